@@ -1,0 +1,78 @@
+#pragma once
+/// The limb as the tracking task sees it: three velocity-controlled joints (J1 hip, J2 knee, J3 ankle).
+/// Both the Box2D limb (`SimLimb`) and the real limb on the CAN bus (`hw::CanLimb`) implement it.
+///
+/// Frames and signs (DESIGN §2): W is the rig frame, origin on the ground line below the hip, x forward,
+/// y up. q1 is link 1's angle from straight down, q2 and q3 each link's angle relative to the link
+/// above, all counter-clockwise positive; torques are counter-clockwise positive, the torque the motor
+/// applies to the link below it.
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace sim2d {
+
+inline constexpr int kNumJoints = 3;
+using JointVector = Eigen::Vector3d;
+
+/// What each link touches this control step (index 0 = link 1 thigh, 1 = link 2 shank, 2 = link 3 foot).
+struct Contacts {
+  std::array<bool, kNumJoints> ground{};  ///< link i touches the ground edge
+  std::array<bool, kNumJoints> ramp{};    ///< link i touches the ramp
+  bool self = false;                      ///< two non-adjacent links (1 and 3) touch
+};
+
+/// Why the limb is in an illegal configuration (DESIGN §2, "Interference").
+enum class Interference {
+  kNone,
+  kLinkOnTerrain,  ///< a link other than the foot touches the ground or the ramp
+  kSelfContact,    ///< links 1 and 3 touch
+  kJointLimit,     ///< a joint is at its limit
+  kNotFinite,      ///< a NaN or infinity in the state
+};
+
+const char* ToString(Interference interference);
+
+/// The limb's state after a control step. All quantities in SI units, W frame.
+struct LimbState {
+  double t_s = 0.0;          ///< time since the last Reset, s
+  JointVector q_rad = JointVector::Zero();          ///< joint (encoder) angles, rad
+  JointVector omega_rad_s = JointVector::Zero();    ///< joint speeds, rad/s
+  JointVector tau_nm = JointVector::Zero();  ///< motor torques averaged over the last step, N·m
+  /// Hip, knee, ankle and endpoint positions in W, m (by forward kinematics from q).
+  std::array<Eigen::Vector2d, kNumJoints + 1> p_W_m{};
+  Contacts contacts;
+  std::array<bool, kNumJoints> at_limit{};  ///< joint i is at (within tolerance of) its limit
+  Interference interference = Interference::kNone;
+
+  const Eigen::Vector2d& endpoint_W_m() const { return p_W_m[kNumJoints]; }
+};
+
+/// The ramp obstacle's placement: a trapezoid standing on the ground, its base starting at x0_m.
+/// Its dimensions come from TerrainConfig.
+struct RampPlacement {
+  double x0_m = 0.0;  ///< x of the base's rear (smaller-x) corner in W, m
+};
+
+class Limb {
+ public:
+  virtual ~Limb() = default;
+
+  /// Re-poses the limb at q_home (rad), zero speed, and lets it settle; the state's time restarts at 0.
+  /// @throws std::runtime_error if the limb cannot get there (a real limb out of range, say).
+  virtual void Reset(const JointVector& q_home_rad) = 0;
+  /// Sets the joint speed command (rad/s) held through the next Advance.
+  virtual void Command(const JointVector& omega_cmd_rad_s) = 0;
+  /// Advances one control step (control_period_s) under the current command.
+  virtual void Advance() = 0;
+  virtual const LimbState& state() const = 0;
+  /// The control period, s.
+  virtual double control_period_s() const = 0;
+  /// Places the ramp obstacle (nullopt removes it). A real limb only records where it is.
+  virtual void PlaceRamp(std::optional<RampPlacement> ramp) = 0;
+};
+
+}  // namespace sim2d

@@ -1,0 +1,45 @@
+include(GoogleTest)
+
+# One test executable per module, tests/<module>/*_test.cpp, linked against that module only, so the
+# test binaries mirror the dependency graph (agent's tests never link Box2D).
+foreach(module sim2d agent render hw)
+  file(GLOB ${module}_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  if(${module}_tests)
+    add_executable(${module}_tests ${${module}_tests})
+    target_include_directories(${module}_tests PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${module}_tests PRIVATE ${module} GTest::gtest_main)
+    target_compile_definitions(${module}_tests PRIVATE
+      GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GAITLAB_BIN="$<TARGET_FILE:gaitlab>")
+    gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  endif()
+endforeach()
+if(TARGET render_tests)
+  # The video test reads rollout.mp4 back with cv::VideoCapture.
+  target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::videoio)
+endif()
+
+# End-to-end tests run the real gaitlab binary (app is an executable, nothing links it).
+file(GLOB app_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
+if(app_tests)
+  add_executable(app_tests ${app_tests})
+  target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(app_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+    yaml-cpp)
+  add_dependencies(app_tests gaitlab)
+  target_compile_definitions(app_tests PRIVATE
+    GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GAITLAB_BIN="$<TARGET_FILE:gaitlab>")
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app)
+endif()
+
+if(GAITLAB_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  # tests/bench/<module>_bench.cpp -> <module>_bench
+  file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  foreach(bench ${benches})
+    get_filename_component(name ${bench} NAME_WE)
+    string(REPLACE "_bench" "" module ${name})
+    add_executable(${name} ${bench})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} PRIVATE ${module} benchmark::benchmark_main)
+  endforeach()
+endif()
