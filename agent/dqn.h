@@ -1,0 +1,110 @@
+#pragma once
+/// The Deep Q-Network learner: ε-greedy acting, a replay memory, (Double) DQN updates with a Huber
+/// loss and Adam, a target network synced by Polyak averaging or hard copies, and checkpoints.
+///
+/// One environment step reads, top to bottom:
+///   a = dqn.Act(s);  …step the environment…;  dqn.Remember(s, a, r, s_next, terminal);
+///   loss = dqn.Learn();
+/// `terminal` means the MDP ended (the TD target drops the bootstrap term); an attempt cut short by
+/// a time limit is not terminal.
+
+#include <cstdint>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "agent/adam.h"
+#include "agent/checkpoint.h"
+#include "agent/dqn_config.h"
+#include "agent/exploration.h"
+#include "agent/mlp.h"
+#include "agent/replay_memory.h"
+
+namespace agent {
+
+class Dqn {
+ public:
+  using Network = Mlp<float>;
+
+  /// A learner for states of `state_dim` floats and `num_actions` discrete actions; every random
+  /// draw (initial weights, exploration, replay sampling) comes from one generator seeded by
+  /// `seed`.
+  /// @throws std::invalid_argument on a bad config or a non-positive dimension.
+  Dqn(int state_dim, int num_actions, const DqnConfig& config, std::uint64_t seed);
+
+  /// ε-greedy action: uniform with probability epsilon(), else ActGreedy.
+  int Act(std::span<const float> state);
+  /// argmax_a Q(state, a) (the lowest index on ties). Not thread-safe: it reuses a workspace.
+  int ActGreedy(std::span<const float> state) const;
+  /// Q(state, ·) of the online network.
+  std::vector<float> QValues(std::span<const float> state) const;
+
+  /// Stores a transition and counts one environment step (the ε schedule runs on these).
+  void Remember(std::span<const float> s, int action, float reward, std::span<const float> s_next,
+                bool terminal);
+  /// Runs the learning steps that are due after the latest Remember (learning_starts, train_every,
+  /// gradient_steps) and the target sync; returns the mean loss of the updates it ran, or NaN if
+  /// none ran. Calling it twice after one Remember runs nothing the second time.
+  float Learn();
+
+  /// ε at the current environment step.
+  double epsilon() const { return schedule_.Value(env_steps_); }
+  std::int64_t env_steps() const { return env_steps_; }
+  /// Learning steps (gradient updates) run so far.
+  std::int64_t updates() const { return updates_; }
+  int state_dim() const { return state_dim_; }
+  int num_actions() const { return num_actions_; }
+  const DqnConfig& config() const { return config_; }
+  const ReplayMemory& replay() const { return replay_; }
+  const Network& online() const { return online_; }
+  const Network& target() const { return target_; }
+
+  /// Writes a checkpoint atomically (`path + ".tmp"`, then rename): the config and shape, both
+  /// networks, Adam's moments, the step counters, the generator's state, the replay memory if
+  /// `include_replay`, and the caller's opaque `extra` blob; CRC-32 protected.
+  /// @throws CheckpointError if the file cannot be written.
+  void Save(const std::string& path, bool include_replay, const std::string& extra = {}) const;
+  /// Loads a checkpoint written by Save, with the config and shape stored in it.
+  /// @throws CheckpointError naming the file and the fault (missing, truncated, corrupted, wrong
+  /// version, wrong shape).
+  static Dqn Load(const std::string& path);
+  /// Loads a checkpoint into this learner, whose shape (state_dim, num_actions, hidden) the file
+  /// must match; everything else, the config included, comes from the file.
+  /// @throws CheckpointError as Load, and with "wrong network shape" if the shapes differ.
+  void Restore(const std::string& path);
+  /// The `extra` blob of the last Load or Restore (empty otherwise).
+  const std::string& extra() const { return extra_; }
+
+  /// The checkpoint format's version written by this build.
+  static constexpr std::uint32_t kCheckpointVersion = 1;
+
+ private:
+  // One gradient step on a sampled batch; returns its loss.
+  float Update();
+  void SyncTarget();
+  void ReadCheckpoint(const std::string& path, bool check_shape);
+
+  int state_dim_;
+  int num_actions_;
+  DqnConfig config_;
+  EpsilonSchedule schedule_;
+  std::mt19937_64 rng_;
+  Network online_;
+  Network target_;
+  Adam<float> adam_;
+  ReplayMemory replay_;
+  std::int64_t env_steps_ = 0;
+  std::int64_t updates_ = 0;
+  std::int64_t last_learn_step_ = -1;  // env_steps_ at the last Learn, so a second call is a no-op
+  std::string extra_;
+
+  // Preallocated batch buffers and workspaces: a learning step allocates nothing.
+  Network::Matrix s_, s_next_, grad_q_;
+  std::vector<int> indices_, actions_;
+  std::vector<float> rewards_, dones_, targets_, gradient_;
+  Network::Workspace ws_online_, ws_online_next_, ws_target_next_;
+  mutable Network::Workspace ws_act_;
+};
+
+}  // namespace agent

@@ -1,0 +1,72 @@
+#include "agent/replay_memory.h"
+
+#include <cassert>
+
+namespace agent {
+
+ReplayMemory::ReplayMemory(int capacity, int state_dim)
+    : capacity_(capacity),
+      state_dim_(state_dim),
+      states_(state_dim, capacity),
+      next_states_(state_dim, capacity),
+      actions_(capacity, 0),
+      rewards_(capacity, 0.0f),
+      dones_(capacity, 0) {
+  assert(capacity > 0 && state_dim > 0);
+}
+
+void ReplayMemory::Push(std::span<const float> s, int action, float reward,
+                        std::span<const float> s_next, bool done) {
+  assert(static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_);
+  states_.col(head_) = Eigen::Map<const Eigen::VectorXf>(s.data(), state_dim_);
+  next_states_.col(head_) = Eigen::Map<const Eigen::VectorXf>(s_next.data(), state_dim_);
+  actions_[head_] = action;
+  rewards_[head_] = reward;
+  dones_[head_] = done ? 1 : 0;
+  head_ = (head_ + 1) % capacity_;
+  if (size_ < capacity_) ++size_;
+  ++pushes_;
+}
+
+void ReplayMemory::SampleIndices(std::mt19937_64& rng, std::span<int> indices) const {
+  assert(size_ > 0);
+  std::uniform_int_distribution<int> pick(0, size_ - 1);
+  for (int& i : indices) i = pick(rng);
+}
+
+void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int> action,
+                          std::span<float> reward, Matrix& s_next, std::span<float> done) const {
+  const auto batch = static_cast<Eigen::Index>(indices.size());
+  assert(s.rows() == state_dim_ && s.cols() == batch);
+  assert(s_next.rows() == state_dim_ && s_next.cols() == batch);
+  assert(action.size() == indices.size() && reward.size() == indices.size() &&
+         done.size() == indices.size());
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const int i = indices[b];
+    assert(i >= 0 && i < size_);
+    s.col(b) = states_.col(i);
+    s_next.col(b) = next_states_.col(i);
+    action[b] = actions_[i];
+    reward[b] = rewards_[i];
+    done[b] = dones_[i] ? 1.0f : 0.0f;
+  }
+}
+
+Eigen::Map<const Eigen::VectorXf> ReplayMemory::state(int slot) const {
+  assert(slot >= 0 && slot < size_);
+  return {states_.col(slot).data(), state_dim_};
+}
+
+Eigen::Map<const Eigen::VectorXf> ReplayMemory::next_state(int slot) const {
+  assert(slot >= 0 && slot < size_);
+  return {next_states_.col(slot).data(), state_dim_};
+}
+
+void ReplayMemory::SetCursor(int size, int head, std::int64_t pushes) {
+  assert(size >= 0 && size <= capacity_ && head >= 0 && head < capacity_ && pushes >= size);
+  size_ = size;
+  head_ = head;
+  pushes_ = pushes;
+}
+
+}  // namespace agent

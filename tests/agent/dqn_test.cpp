@@ -1,0 +1,321 @@
+// Dqn's bookkeeping: config validation, the learning cadence, target syncs, determinism and
+// checkpoints.
+
+#include "agent/dqn.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+namespace agent {
+namespace {
+
+constexpr int kStateDim = 5;
+constexpr int kActions = 4;
+
+DqnConfig SmallConfig() {
+  DqnConfig c;
+  c.hidden = {16, 8};
+  c.replay_capacity = 500;
+  c.batch_size = 16;
+  c.learning_starts = 50;
+  c.epsilon_decay_steps = 400;
+  return c;
+}
+
+// Feeds `steps` random transitions (from its own seeded generator) through Act/Remember/Learn.
+void Drive(Dqn& dqn, int steps, std::uint64_t env_seed) {
+  std::mt19937_64 rng(env_seed);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::vector<float> s(dqn.state_dim()), s_next(dqn.state_dim());
+  for (float& x : s) x = normal(rng);
+  for (int i = 0; i < steps; ++i) {
+    const int a = dqn.Act(s);
+    for (float& x : s_next) x = normal(rng);
+    const float r = normal(rng);
+    const bool done = std::uniform_int_distribution<int>(0, 9)(rng) == 0;
+    dqn.Remember(s, a, r, s_next, done);
+    dqn.Learn();
+    s = s_next;
+  }
+}
+
+std::vector<float> Params(const Dqn::Network& net) {
+  return {net.parameters().begin(), net.parameters().end()};
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("agent_dqn_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+std::vector<std::uint8_t> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void WriteBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string LoadError(const std::string& path) {
+  try {
+    Dqn::Load(path);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DqnConfigTest, DefaultsAreValidAndTheProbesSettings) {
+  const DqnConfig c;
+  EXPECT_NO_THROW(c.Validate());
+  EXPECT_EQ(c.hidden, (std::vector<int>{64, 64}));
+  EXPECT_TRUE(c.double_dqn);
+  EXPECT_EQ(c.target_update, "polyak");
+  EXPECT_DOUBLE_EQ(c.tau, 0.005);
+  EXPECT_DOUBLE_EQ(c.gamma, 0.97);
+  EXPECT_EQ(c.replay_capacity, 100000);
+  EXPECT_EQ(c.batch_size, 64);
+  EXPECT_EQ(c.learning_starts, 2000);
+  EXPECT_EQ(c.epsilon_decay_steps, 100000);
+}
+
+TEST(DqnConfigTest, ValidateNamesTheFieldAndRange) {
+  auto message = [](auto mutate) {
+    DqnConfig c;
+    mutate(c);
+    try {
+      c.Validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message([](DqnConfig& c) { c.lr = 0; }).find("dqn.lr"), std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) { c.gamma = 1.5; }).find("dqn.gamma = 1.5"),
+            std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) {
+              c.hidden = {64, 0};
+            }).find("dqn.hidden[1]"),
+            std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) { c.target_update = "soft"; }).find("polyak or hard"),
+            std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) { c.batch_size = 200000; }).find("[1, 65536]"),
+            std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) {
+              c.epsilon_decay = "exponential";
+              c.epsilon_end = 0;
+            }).find("dqn.epsilon_end"),
+            std::string::npos);
+  EXPECT_NE(message([](DqnConfig& c) { c.replay_capacity = 10; }).find("dqn.replay_capacity"),
+            std::string::npos);
+  DqnConfig bad;
+  bad.tau = 0;
+  EXPECT_THROW(Dqn(kStateDim, kActions, bad, 1), std::invalid_argument);
+  EXPECT_THROW(Dqn(0, kActions, DqnConfig{}, 1), std::invalid_argument);
+}
+
+TEST(DqnTest, LearningCadenceFollowsStartsTrainEveryAndGradientSteps) {
+  DqnConfig c = SmallConfig();
+  c.learning_starts = 40;
+  c.train_every = 4;
+  c.gradient_steps = 3;
+  Dqn dqn(kStateDim, kActions, c, 3);
+  std::vector<float> s(kStateDim, 0.5f);
+  int ran = 0;
+  for (int step = 1; step <= 100; ++step) {
+    dqn.Remember(s, step % kActions, 1.0f, s, false);
+    const float loss = dqn.Learn();
+    const bool due = step >= 40 && step % 4 == 0;
+    EXPECT_EQ(!std::isnan(loss), due) << "step " << step;
+    EXPECT_TRUE(std::isnan(dqn.Learn())) << "a second Learn after one Remember runs nothing";
+    ran += due ? 1 : 0;
+  }
+  EXPECT_EQ(dqn.env_steps(), 100);
+  EXPECT_EQ(dqn.updates(), 3 * ran);
+}
+
+TEST(DqnTest, HardSyncCopiesTheOnlineNetworkEveryNUpdates) {
+  DqnConfig c = SmallConfig();
+  c.target_update = "hard";
+  c.target_sync_every = 5;
+  c.learning_starts = c.batch_size;
+  Dqn dqn(kStateDim, kActions, c, 5);
+  const std::vector<float> initial_target = Params(dqn.target());
+  Drive(dqn, c.batch_size + 3, 9);  // 4 updates: no sync yet
+  ASSERT_EQ(dqn.updates(), 4);
+  EXPECT_EQ(Params(dqn.target()), initial_target);
+  EXPECT_NE(Params(dqn.online()), initial_target);
+  Drive(dqn, 1, 10);  // the 5th update syncs
+  EXPECT_EQ(Params(dqn.target()), Params(dqn.online()));
+}
+
+TEST(DqnTest, PolyakMovesTheTargetByTau) {
+  DqnConfig c = SmallConfig();
+  c.tau = 0.25;
+  c.learning_starts = c.batch_size;
+  Dqn dqn(kStateDim, kActions, c, 5);
+  const std::vector<float> before = Params(dqn.target());
+  Drive(dqn, c.batch_size, 9);  // exactly one update
+  ASSERT_EQ(dqn.updates(), 1);
+  const std::vector<float> online = Params(dqn.online());
+  const std::vector<float> after = Params(dqn.target());
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    ASSERT_NEAR(after[i], 0.75f * before[i] + 0.25f * online[i], 1e-6f) << i;
+  }
+}
+
+TEST(DqnTest, SameSeedSameParametersAfterThousandUpdates) {
+  DqnConfig c = SmallConfig();
+  Dqn a(kStateDim, kActions, c, 42);
+  Dqn b(kStateDim, kActions, c, 42);
+  Dqn other(kStateDim, kActions, c, 43);
+  const int steps = static_cast<int>(c.learning_starts) + 999;
+  Drive(a, steps, 1);
+  Drive(b, steps, 1);
+  Drive(other, steps, 1);
+  ASSERT_EQ(a.updates(), 1000);
+  EXPECT_EQ(Params(a.online()), Params(b.online()));
+  EXPECT_EQ(Params(a.target()), Params(b.target()));
+  EXPECT_NE(Params(a.online()), Params(other.online()));
+}
+
+TEST(DqnTest, EpsilonFollowsTheScheduleOverEnvironmentSteps) {
+  DqnConfig c = SmallConfig();
+  c.epsilon_start = 1.0;
+  c.epsilon_end = 0.1;
+  c.epsilon_decay_steps = 100;
+  Dqn dqn(kStateDim, kActions, c, 1);
+  EXPECT_DOUBLE_EQ(dqn.epsilon(), 1.0);
+  Drive(dqn, 50, 2);
+  EXPECT_NEAR(dqn.epsilon(), 0.55, 1e-12);
+  Drive(dqn, 100, 3);
+  EXPECT_DOUBLE_EQ(dqn.epsilon(), 0.1);
+}
+
+TEST(DqnTest, GreedyWhenEpsilonIsZero) {
+  DqnConfig c = SmallConfig();
+  c.epsilon_start = 0;
+  c.epsilon_end = 0;
+  Dqn dqn(kStateDim, kActions, c, 1);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<float> normal;
+  for (int i = 0; i < 50; ++i) {
+    std::vector<float> s(kStateDim);
+    for (float& x : s) x = normal(rng);
+    const std::vector<float> q = dqn.QValues(s);
+    const int best = static_cast<int>(std::max_element(q.begin(), q.end()) - q.begin());
+    EXPECT_EQ(dqn.ActGreedy(s), best);
+    EXPECT_EQ(dqn.Act(s), best);
+  }
+}
+
+TEST(DqnCheckpointTest, RoundTripGivesIdenticalQAndNextUpdate) {
+  DqnConfig c = SmallConfig();
+  c.epsilon_decay = "exponential";
+  Dqn dqn(kStateDim, kActions, c, 17);
+  Drive(dqn, 200, 5);
+  const std::string path = TempPath("roundtrip.ckpt");
+  dqn.Save(path, /*include_replay=*/true, "attempt=12;best=0.8");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  Dqn loaded = Dqn::Load(path);
+  EXPECT_EQ(loaded.extra(), "attempt=12;best=0.8");
+  EXPECT_EQ(loaded.config(), dqn.config());
+  EXPECT_EQ(loaded.env_steps(), dqn.env_steps());
+  EXPECT_EQ(loaded.updates(), dqn.updates());
+  EXPECT_EQ(loaded.epsilon(), dqn.epsilon());
+  EXPECT_EQ(loaded.replay().size(), dqn.replay().size());
+  const std::vector<float> probe{0.1f, -0.4f, 0.9f, 0.0f, 2.0f};
+  EXPECT_EQ(loaded.QValues(probe), dqn.QValues(probe));  // bit-identical
+  EXPECT_EQ(Params(loaded.target()), Params(dqn.target()));
+  // The same generator state, replay and Adam moments: the next 20 steps match bit for bit.
+  Drive(dqn, 20, 6);
+  Drive(loaded, 20, 6);
+  EXPECT_EQ(Params(loaded.online()), Params(dqn.online()));
+  EXPECT_EQ(loaded.QValues(probe), dqn.QValues(probe));
+
+  // Without the replay memory: same networks, an empty memory.
+  dqn.Save(path, /*include_replay=*/false);
+  Dqn no_replay = Dqn::Load(path);
+  EXPECT_EQ(no_replay.replay().size(), 0);
+  EXPECT_EQ(no_replay.QValues(probe), dqn.QValues(probe));
+  EXPECT_EQ(no_replay.extra(), "");
+  std::filesystem::remove(path);
+}
+
+TEST(DqnCheckpointTest, RestoreChecksTheShape) {
+  DqnConfig c = SmallConfig();
+  Dqn dqn(kStateDim, kActions, c, 17);
+  Drive(dqn, 80, 5);
+  const std::string path = TempPath("shape.ckpt");
+  dqn.Save(path, false);
+
+  Dqn same_shape(kStateDim, kActions, c, 99);
+  same_shape.Restore(path);
+  const std::vector<float> probe(kStateDim, 0.3f);
+  EXPECT_EQ(same_shape.QValues(probe), dqn.QValues(probe));
+
+  DqnConfig wider = c;
+  wider.hidden = {32, 8};
+  Dqn other(kStateDim, kActions, wider, 99);
+  const std::vector<float> before = other.QValues(probe);
+  try {
+    other.Restore(path);
+    FAIL() << "Restore accepted a 5-16-8-4 file into a 5-32-8-4 agent";
+  } catch (const CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("wrong network shape"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("5-16-8-4"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("5-32-8-4"), std::string::npos) << msg;
+  }
+  EXPECT_EQ(other.QValues(probe), before) << "a failed Restore must leave the agent as it was";
+  Dqn fewer_actions(kStateDim, kActions - 1, c, 99);
+  EXPECT_THROW(fewer_actions.Restore(path), CheckpointError);
+  std::filesystem::remove(path);
+}
+
+TEST(DqnCheckpointTest, EachFaultHasItsOwnMessage) {
+  Dqn dqn(kStateDim, kActions, SmallConfig(), 17);
+  Drive(dqn, 100, 5);
+  const std::string path = TempPath("fault.ckpt");
+  dqn.Save(path, true, "extra");
+  const std::vector<std::uint8_t> good = ReadBytes(path);
+  ASSERT_NO_THROW(Dqn::Load(path));
+
+  auto expect_fault = [&](const std::vector<std::uint8_t>& bytes, const std::string& fault) {
+    WriteBytes(path, bytes);
+    const std::string msg = LoadError(path);
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(fault), std::string::npos) << "expected '" << fault << "' in: " << msg;
+  };
+  std::vector<std::uint8_t> flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  expect_fault(flipped, "corrupted (CRC-32 mismatch");
+  std::vector<std::uint8_t> truncated(good.begin(), good.begin() + good.size() / 3);
+  expect_fault(truncated, "truncated");
+  expect_fault(std::vector<std::uint8_t>(good.begin(), good.begin() + 10), "truncated");
+  std::vector<std::uint8_t> version = good;
+  version[8] = 7;  // the u32 version follows the 8-byte magic
+  expect_fault(version, "wrong format version 7");
+  std::vector<std::uint8_t> magic = good;
+  magic[0] = 'X';
+  expect_fault(magic, "bad magic");
+  std::filesystem::remove(path);
+  EXPECT_NE(LoadError(path).find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace agent
