@@ -1,0 +1,1252 @@
+#include "app/config_schema.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+using internal::Binding;
+using internal::Value;
+using internal::ValueKind;
+
+// Top-level keys that are not fields of the root struct.
+constexpr const char* kExtends = "extends";
+constexpr const char* kName = "name";
+constexpr const char* kDescription = "description";
+constexpr const char* kSweep = "sweep";
+constexpr const char* kCompare = "compare";
+const std::vector<std::string> kReserved = {kExtends, kName, kDescription, kSweep, kCompare};
+
+constexpr const char* kOverrideFile = "--set";
+
+// A grid this large is a typo (a list pasted into the wrong key), not an experiment.
+constexpr std::size_t kMaxSweepVariants = 10000;
+// Beyond this many failing variants the rest say nothing new.
+constexpr std::size_t kMaxReportedVariantIssues = 10;
+// Variant names become folder names; keep them well under the usual 255-byte limit.
+constexpr std::size_t kMaxVariantNameChars = 160;
+// FNV-1a, a hash that is the same on every platform, so truncated variant names are stable.
+constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
+constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+// A suggestion is offered only when fewer edits than this separate the keys (by key length).
+constexpr std::size_t kShortKeyChars = 4;
+constexpr std::size_t kMediumKeyChars = 8;
+constexpr int kShortKeyEdits = 1;
+constexpr int kMediumKeyEdits = 2;
+constexpr int kLongKeyEdits = 3;
+// A typed segment that is a prefix of a known one (`batch` of `batch_size`) must be this long.
+constexpr std::size_t kMinPrefixChars = 3;
+
+// ---------------------------------------------------------------------------------------------
+// Small text helpers
+
+std::string Trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string::npos) return "";
+  const auto last = s.find_last_not_of(" \t");
+  return s.substr(first, last - first + 1);
+}
+
+std::string Join(const std::vector<std::string>& parts, const std::string& sep) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    if (i > 0) out += sep;
+    out += parts[i];
+  }
+  return out;
+}
+
+std::vector<std::string> Split(const std::string& key, char sep) {
+  std::vector<std::string> parts;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto dot = key.find(sep, start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
+std::string LastSegment(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+std::string Parent(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? "" : key.substr(0, dot);
+}
+
+// Shortest text that parses back to exactly `x` (std::to_chars' shortest round-trip form), in
+// YAML's spelling for the non-finite values.
+std::string FormatDouble(double x) {
+  if (std::isnan(x)) return ".nan";
+  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
+  assert(result.ec == std::errc());
+  return std::string(buffer, result.ptr);
+}
+
+std::string QuoteString(const std::string& s) {
+  std::string out = "\"";
+  for (const unsigned char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char hex[8];
+          std::snprintf(hex, sizeof(hex), "\\x%02x", c);
+          out += hex;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// A value as YAML flow text that parses back to the same value.
+struct ValueFormatter {
+  std::string operator()(double x) const { return FormatDouble(x); }
+  std::string operator()(std::int64_t x) const { return std::to_string(x); }
+  std::string operator()(std::uint64_t x) const { return std::to_string(x); }
+  std::string operator()(bool x) const { return x ? "true" : "false"; }
+  std::string operator()(const std::string& x) const { return QuoteString(x); }
+  template <class T>
+  std::string operator()(const std::vector<T>& xs) const {
+    std::vector<std::string> parts;
+    for (const auto& x : xs) parts.push_back((*this)(x));
+    return "[" + Join(parts, ", ") + "]";
+  }
+};
+
+std::string FormatValue(const Value& value) {
+  return std::visit(ValueFormatter{}, value);
+}
+
+bool IsKeyChar(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+// ---------------------------------------------------------------------------------------------
+// Describing keys
+
+std::string UnitSuffix(const Binding& b) {
+  return b.unit.empty() || b.unit == "1" ? "" : " " + b.unit;
+}
+
+std::string TypeName(const Binding& b) {
+  switch (b.kind) {
+    case ValueKind::kDouble:
+      return "number";
+    case ValueKind::kInt:
+      return "integer";
+    case ValueKind::kUInt:
+      return "unsigned integer";
+    case ValueKind::kBool:
+      return "bool";
+    case ValueKind::kString:
+      return "string";
+    case ValueKind::kDoubleList:
+      return b.fixed_size > 0 ? "list of " + std::to_string(b.fixed_size) + " numbers"
+                              : "list of numbers";
+    case ValueKind::kIntList:
+      return "list of integers";
+    case ValueKind::kStringList:
+      return "list of strings";
+  }
+  assert(false && "unknown ValueKind");
+  return "";
+}
+
+std::string AllowedText(const Binding& b) {
+  switch (b.kind) {
+    case ValueKind::kDouble:
+    case ValueKind::kDoubleList:
+    case ValueKind::kInt:
+    case ValueKind::kIntList:
+    case ValueKind::kUInt:
+      return b.range.unbounded() ? "" : b.range.ToString();
+    case ValueKind::kBool:
+      return "true | false";
+    case ValueKind::kString:
+    case ValueKind::kStringList:
+      return Join(b.choices, " | ");
+  }
+  return "";
+}
+
+// "a number in (0, 1] kg", "one of fused | force", "a list of 3 numbers, each in (0, 2] m".
+std::string Expected(const Binding& b) {
+  const std::string range = b.range.unbounded() ? "" : b.range.ToString() + UnitSuffix(b);
+  const std::string choices = Join(b.choices, " | ");
+  switch (b.kind) {
+    case ValueKind::kDouble:
+      return range.empty() ? "a number" : "a number in " + range;
+    case ValueKind::kInt:
+      return range.empty() ? "an integer" : "an integer in " + range;
+    case ValueKind::kUInt:
+      return range.empty() ? "an unsigned integer" : "an unsigned integer in " + range;
+    case ValueKind::kBool:
+      return "true or false";
+    case ValueKind::kString:
+      return choices.empty() ? "a string" : "one of " + choices;
+    case ValueKind::kDoubleList:
+    case ValueKind::kIntList: {
+      std::string what = "a list of ";
+      if (b.fixed_size > 0) what += std::to_string(b.fixed_size) + " ";
+      what += b.kind == ValueKind::kDoubleList ? "numbers" : "integers";
+      return range.empty() ? what : what + ", each in " + range;
+    }
+    case ValueKind::kStringList:
+      return choices.empty() ? "a list of strings" : "a list of strings, each one of " + choices;
+  }
+  return "";
+}
+
+// What the user wrote, for "got ...".
+std::string Describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      return "nothing";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence: {
+      std::vector<std::string> parts;
+      for (const auto& element : node) parts.push_back(Describe(element));
+      return "[" + Join(parts, ", ") + "]";
+    }
+    case YAML::NodeType::Scalar:
+      return node.Tag() == "!" ? QuoteString(node.Scalar()) : node.Scalar();
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing scalars strictly: a quoted scalar is a string, whatever it looks like.
+
+bool IsPlain(const YAML::Node& node) {
+  return node.IsScalar() && node.Tag() != "!";
+}
+
+bool ParseDouble(const YAML::Node& node, double* out) {
+  if (!IsPlain(node)) return false;
+  std::string text = node.Scalar();
+  static const std::vector<std::string> kInf = {".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF"};
+  static const std::vector<std::string> kNegInf = {"-.inf", "-.Inf", "-.INF"};
+  static const std::vector<std::string> kNan = {".nan", ".NaN", ".NAN"};
+  auto in = [&text](const std::vector<std::string>& spellings) {
+    return std::find(spellings.begin(), spellings.end(), text) != spellings.end();
+  };
+  if (in(kInf)) return *out = std::numeric_limits<double>::infinity(), true;
+  if (in(kNegInf)) return *out = -std::numeric_limits<double>::infinity(), true;
+  if (in(kNan)) return *out = std::numeric_limits<double>::quiet_NaN(), true;
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  if (text.empty() ||
+      !(std::isdigit(static_cast<unsigned char>(text[0])) || text[0] == '-' || text[0] == '.')) {
+    return false;  // from_chars would take "inf" and "nan", which YAML spells differently
+  }
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), *out);
+  return result.ec == std::errc() && result.ptr == text.data() + text.size();
+}
+
+template <class Int>
+bool ParseInteger(const YAML::Node& node, Int* out) {
+  if (!IsPlain(node)) return false;
+  std::string text = node.Scalar();
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  if (std::is_unsigned_v<Int> && !text.empty() && text[0] == '-') return false;
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), *out);
+  return !text.empty() && result.ec == std::errc() && result.ptr == text.data() + text.size();
+}
+
+bool ParseBool(const YAML::Node& node, bool* out) {
+  if (!IsPlain(node)) return false;
+  return YAML::convert<bool>::decode(node, *out);
+}
+
+bool InChoices(const Binding& b, const std::string& s) {
+  return b.choices.empty() || std::find(b.choices.begin(), b.choices.end(), s) != b.choices.end();
+}
+
+// One scalar element of a key's value; false when it is not of the key's (element) type or allowed.
+bool ParseElement(const Binding& b, const YAML::Node& node, Value* out) {
+  switch (b.kind) {
+    case ValueKind::kDouble:
+    case ValueKind::kDoubleList: {
+      double x = 0.0;
+      if (!ParseDouble(node, &x) || !b.range.Contains(x)) return false;
+      *out = x;
+      return true;
+    }
+    case ValueKind::kInt:
+    case ValueKind::kIntList: {
+      std::int64_t x = 0;
+      if (!ParseInteger(node, &x) || x < b.int_lo || x > b.int_hi ||
+          !b.range.Contains(static_cast<double>(x))) {
+        return false;
+      }
+      *out = x;
+      return true;
+    }
+    case ValueKind::kUInt: {
+      std::uint64_t x = 0;
+      if (!ParseInteger(node, &x) || !b.range.Contains(static_cast<double>(x))) return false;
+      *out = x;
+      return true;
+    }
+    case ValueKind::kBool: {
+      bool x = false;
+      if (!ParseBool(node, &x)) return false;
+      *out = x;
+      return true;
+    }
+    case ValueKind::kString:
+    case ValueKind::kStringList:
+      // Any scalar is a string (`name: 123` means "123"); null is not.
+      if (!node.IsScalar() || !InChoices(b, node.Scalar())) return false;
+      *out = node.Scalar();
+      return true;
+  }
+  return false;
+}
+
+bool IsList(ValueKind kind) {
+  return kind == ValueKind::kDoubleList || kind == ValueKind::kIntList ||
+         kind == ValueKind::kStringList;
+}
+
+// The whole value of a key; on failure `message` says what was expected and what was written.
+bool ParseValue(const Binding& b, const YAML::Node& node, Value* out, std::string* message) {
+  const std::string got = "expected " + Expected(b) + ", got " + Describe(node);
+  if (!IsList(b.kind)) {
+    if (!node.IsScalar() || !ParseElement(b, node, out)) {
+      *message = got;
+      return false;
+    }
+    return true;
+  }
+  if (!node.IsSequence()) {
+    *message = got;
+    return false;
+  }
+  if (b.fixed_size > 0 && node.size() != b.fixed_size) {
+    *message = got + " (" + std::to_string(node.size()) + " elements)";
+    return false;
+  }
+  std::vector<double> doubles;
+  std::vector<std::int64_t> ints;
+  std::vector<std::string> strings;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    Value element;
+    if (!node[i].IsScalar() || !ParseElement(b, node[i], &element)) {
+      *message = got + " (element " + std::to_string(i + 1) + " is " + Describe(node[i]) + ")";
+      return false;
+    }
+    if (b.kind == ValueKind::kDoubleList) doubles.push_back(std::get<double>(element));
+    if (b.kind == ValueKind::kIntList) ints.push_back(std::get<std::int64_t>(element));
+    if (b.kind == ValueKind::kStringList) strings.push_back(std::get<std::string>(element));
+  }
+  if (b.kind == ValueKind::kDoubleList) *out = std::move(doubles);
+  if (b.kind == ValueKind::kIntList) *out = std::move(ints);
+  if (b.kind == ValueKind::kStringList) *out = std::move(strings);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Suggestions
+
+// Initials of a snake_case segment: `learning_rate` → `lr`.
+std::string Initials(const std::string& segment) {
+  std::string out;
+  for (const auto& word : Split(segment, '_')) {
+    if (!word.empty()) out += word[0];
+  }
+  return out;
+}
+
+int AllowedEdits(std::size_t length) {
+  if (length <= kShortKeyChars) return kShortKeyEdits;
+  if (length <= kMediumKeyChars) return kMediumKeyEdits;
+  return kLongKeyEdits;
+}
+
+// Best candidate for a misspelt `key` among `candidates` (keys, sections and reserved words).
+std::string BestSuggestion(const std::string& key, const std::vector<std::string>& candidates) {
+  // 1. The whole key, a few edits away (`dqn.lrr` → `dqn.lr`).
+  std::string best;
+  int best_distance = AllowedEdits(key.size()) + 1;
+  for (const auto& c : candidates) {
+    const int d = EditDistance(key, c);
+    if (d < best_distance) best_distance = d, best = c;
+  }
+  if (!best.empty()) return best;
+
+  // 2. Same section, the last segment close, abbreviated or spelt out (`dqn.learning_rate` →
+  // `dqn.lr`,
+  //    `dqn.batch` → `dqn.batch_size`).
+  const std::string parent = Parent(key);
+  const std::string last = LastSegment(key);
+  best_distance = AllowedEdits(last.size()) + 1;
+  for (const auto& c : candidates) {
+    if (Parent(c) != parent) continue;
+    const std::string c_last = LastSegment(c);
+    int d = EditDistance(last, c_last);
+    const bool abbreviation = Initials(last) == c_last || Initials(c_last) == last;
+    const bool prefix = std::min(last.size(), c_last.size()) >= kMinPrefixChars &&
+                        (c_last.rfind(last, 0) == 0 || last.rfind(c_last, 0) == 0);
+    if (abbreviation || prefix) d = 0;
+    if (d < best_distance) best_distance = d, best = c;
+  }
+  if (!best.empty()) return best;
+
+  // 3. The same last segment in another section (`limb.mass_kg` → `load.mass_kg`).
+  best_distance = std::numeric_limits<int>::max();
+  for (const auto& c : candidates) {
+    if (c.find('.') == std::string::npos || LastSegment(c) != last) continue;
+    const int d = EditDistance(key, c);
+    if (d < best_distance) best_distance = d, best = c;
+  }
+  return best;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+struct Leaf {
+  YAML::Node value;
+  std::string file;
+  int line = 0;
+  int order = 0;  // position of first appearance, for stable reports
+};
+
+// Flattened keys in order of first appearance; a later Put of the same key wins.
+struct LeafMap {
+  std::map<std::string, Leaf> leaves;
+  std::vector<std::string> order;
+
+  void Put(const std::string& key, Leaf leaf) {
+    auto it = leaves.find(key);
+    if (it == leaves.end()) {
+      order.push_back(key);
+      leaves.emplace(key, std::move(leaf));
+    } else {
+      it->second = std::move(leaf);
+    }
+  }
+  void Erase(const std::string& key) {
+    if (leaves.erase(key) != 0) order.erase(std::find(order.begin(), order.end(), key));
+  }
+  const Leaf* Find(const std::string& key) const {
+    auto it = leaves.find(key);
+    return it == leaves.end() ? nullptr : &it->second;
+  }
+};
+
+struct Merged {
+  LeafMap values;    // dotted field keys
+  LeafMap reserved;  // name, description
+  LeafMap sweep;     // dotted field keys → lists
+  LeafMap compare;   // compare sub-keys
+  std::vector<std::string> files;
+};
+
+int LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.line < 0 ? 0 : mark.line + 1;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Public helpers
+
+std::string ConfigIssue::ToString() const {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line);
+  out += ": ";
+  if (!key.empty()) out += "key '" + key + "': ";
+  return out + message;
+}
+
+namespace {
+std::string JoinIssues(const std::vector<ConfigIssue>& issues) {
+  std::vector<std::string> lines;
+  for (const auto& issue : issues) lines.push_back(issue.ToString());
+  return Join(lines, "\n");
+}
+
+std::vector<ConfigIssue> Sorted(std::vector<ConfigIssue> issues) {
+  assert(!issues.empty());
+  // Files in the order they were met, lines ascending within a file.
+  std::vector<std::string> files;
+  for (const auto& issue : issues) {
+    if (std::find(files.begin(), files.end(), issue.file) == files.end())
+      files.push_back(issue.file);
+  }
+  auto rank = [&files](const std::string& f) {
+    return std::find(files.begin(), files.end(), f) - files.begin();
+  };
+  std::stable_sort(issues.begin(), issues.end(), [&](const ConfigIssue& a, const ConfigIssue& b) {
+    if (a.file != b.file) return rank(a.file) < rank(b.file);
+    return a.line < b.line;
+  });
+  return issues;
+}
+}  // namespace
+
+ConfigError::ConfigError(std::vector<ConfigIssue> all)
+    : std::runtime_error(JoinIssues(Sorted(all))), issues(Sorted(std::move(all))) {
+  file = issues.front().file;
+  line = issues.front().line;
+  key = issues.front().key;
+}
+
+ConfigError::ConfigError(std::string file_, int line_, std::string key_, std::string message)
+    : ConfigError(std::vector<ConfigIssue>{
+          {std::move(file_), line_, std::move(key_), std::move(message)}}) {}
+
+bool Range::Contains(double x) const {
+  if (std::isnan(x)) return allow_nan;
+  const bool above = lo_open ? x > lo : x >= lo;
+  const bool below = hi_open ? x < hi : x <= hi;
+  return above && below;
+}
+
+bool Range::unbounded() const {
+  return std::isinf(lo) && lo < 0 && std::isinf(hi) && hi > 0 && lo_open && hi_open;
+}
+
+std::string Range::ToString() const {
+  auto bound = [](double x) {
+    if (std::isinf(x)) return std::string(x > 0 ? "inf" : "-inf");
+    return FormatDouble(x);
+  };
+  std::string out = (lo_open ? "(" : "[") + bound(lo) + ", " + bound(hi) + (hi_open ? ")" : "]");
+  if (allow_nan) out += " or .nan";
+  return out;
+}
+
+int EditDistance(const std::string& a, const std::string& b) {
+  // Optimal string alignment: insert, delete, substitute, swap two neighbours, each costing one.
+  const std::size_t n = a.size();
+  const std::size_t m = b.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const int cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m];
+}
+
+std::string FilesystemSafe(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (IsKeyChar(c) || c == '.' || c == '=' || c == ',' || c == '+' || c == '-') {
+      out += c;
+    } else if (c == '[' || c == ']' || c == '{' || c == '}' || c == '"' || c == '\'') {
+      continue;
+    } else {
+      out += '_';
+    }
+  }
+  if (out.empty() || out[0] == '.') out.insert(out.begin(), '_');
+  return out;
+}
+
+std::string ListKeysText(const std::vector<KeyInfo>& keys) {
+  const std::vector<std::string> header = {"key", "type", "default", "unit", "allowed", "doc"};
+  std::vector<std::vector<std::string>> rows = {header};
+  for (const auto& k : keys) {
+    rows.push_back({k.key, k.type, k.default_value, k.unit, k.allowed, k.doc});
+  }
+  std::vector<std::size_t> width(header.size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  }
+  std::string out;
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      line += row[c];
+      if (c + 1 < row.size()) line += std::string(width[c] - row[c].size() + 2, ' ');
+    }
+    out += Trim(line) + "\n";
+  }
+  return out;
+}
+
+std::string ListKeysMarkdown(const std::vector<KeyInfo>& keys) {
+  auto cell = [](const std::string& s) {
+    std::string out;
+    for (const char c : s) {
+      if (c == '|')
+        out += "\\|";
+      else
+        out += c;
+    }
+    return out;
+  };
+  auto code = [&cell](const std::string& s) { return s.empty() ? "" : "`" + cell(s) + "`"; };
+  std::string out;
+  std::string section = "\x01";  // never a real section
+  for (const auto& k : keys) {
+    const auto dot = k.key.find('.');
+    const std::string top = dot == std::string::npos ? "" : k.key.substr(0, dot);
+    if (top != section) {
+      section = top;
+      if (!out.empty()) out += "\n";
+      out += top.empty() ? "### Top-level keys\n\n" : "### `" + top + "`\n\n";
+      out += "| key | type | default | unit | allowed | doc |\n|---|---|---|---|---|---|\n";
+    }
+    out += "| " + code(k.key) + " | " + cell(k.type) + " | " + code(k.default_value) + " | " +
+           cell(k.unit) + " | " + code(k.allowed) + " | " + cell(k.doc) + " |\n";
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The core
+
+namespace internal {
+
+struct SchemaCore::Impl {
+  using Issues = std::vector<ConfigIssue>;
+
+  static bool IsSection(const SchemaCore& core, const std::string& prefix) {
+    const std::string with_dot = prefix + ".";
+    auto it = core.index_.lower_bound(with_dot);
+    return it != core.index_.end() && it->first.rfind(with_dot, 0) == 0;
+  }
+
+  static std::string UnknownMessage(const SchemaCore& core, const std::string& key) {
+    const std::string suggestion = core.Suggest(key);
+    return suggestion.empty() ? "unknown key" : "unknown key, did you mean '" + suggestion + "'?";
+  }
+
+  // Flattens `node` (found at dotted `prefix`, written at file:line) into field leaves of `out`.
+  // `seen` catches a key given twice within one file or one override.
+  static void Flatten(const SchemaCore& core, const YAML::Node& node, const std::string& prefix,
+                      const std::string& file, int line, LeafMap* out,
+                      std::map<std::string, int>* seen, Issues* issues) {
+    const auto binding = core.index_.find(prefix);
+    if (node.IsMap()) {
+      if (binding != core.index_.end()) {
+        issues->push_back(
+            {file, line, prefix,
+             "expected " + Expected(core.bindings_[binding->second]) + ", got a mapping"});
+        return;
+      }
+      if (!prefix.empty() && !IsSection(core, prefix)) {
+        issues->push_back({file, line, prefix, UnknownMessage(core, prefix)});
+        return;
+      }
+      for (const auto& entry : node) {
+        const int entry_line = LineOf(entry.first);
+        if (!entry.first.IsScalar() || entry.first.Scalar().empty()) {
+          issues->push_back({file, entry_line, prefix, "expected a key name"});
+          continue;
+        }
+        const std::string key =
+            prefix.empty() ? entry.first.Scalar() : prefix + "." + entry.first.Scalar();
+        Flatten(core, entry.second, key, file, entry_line, out, seen, issues);
+      }
+      return;
+    }
+    if (binding == core.index_.end()) {
+      if (IsSection(core, prefix)) {
+        // `dqn:` with nothing under it is an empty section, not a mistake.
+        if (node.IsNull()) return;
+        issues->push_back({file, line, prefix,
+                           "is a section: expected a mapping of its keys, got " + Describe(node)});
+      } else {
+        issues->push_back({file, line, prefix, UnknownMessage(core, prefix)});
+      }
+      return;
+    }
+    if (auto [it, inserted] = seen->emplace(prefix, line); !inserted) {
+      issues->push_back(
+          {file, line, prefix, "given twice (first at line " + std::to_string(it->second) + ")"});
+      return;
+    }
+    out->Put(prefix, Leaf{node, file, line, 0});
+  }
+
+  // A sweep mapping: dotted key → list, possibly nested (`sweep: {load: {mass_kg: [3, 7]}}`).
+  static void FlattenSweep(const SchemaCore& core, const YAML::Node& node,
+                           const std::string& prefix, const std::string& file, int line,
+                           LeafMap* out, Issues* issues) {
+    if (node.IsMap() && core.index_.count(prefix) == 0) {
+      for (const auto& entry : node) {
+        if (!entry.first.IsScalar()) {
+          issues->push_back({file, LineOf(entry.first), kSweep, "expected a key name"});
+          continue;
+        }
+        const std::string key =
+            prefix.empty() ? entry.first.Scalar() : prefix + "." + entry.first.Scalar();
+        FlattenSweep(core, entry.second, key, file, LineOf(entry.first), out, issues);
+      }
+      return;
+    }
+    if (prefix.empty()) {
+      issues->push_back({file, line, kSweep, "expected a mapping of key → list of values"});
+      return;
+    }
+    out->Put(prefix, Leaf{node, file, line, 0});
+  }
+
+  static void FlattenCompare(const YAML::Node& node, const std::string& file, int line,
+                             LeafMap* out, Issues* issues) {
+    if (node.IsNull()) return;
+    if (!node.IsMap()) {
+      issues->push_back({file, line, kCompare, "expected a mapping, got " + Describe(node)});
+      return;
+    }
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) {
+        issues->push_back({file, LineOf(entry.first), kCompare, "expected a key name"});
+        continue;
+      }
+      out->Put(entry.first.Scalar(), Leaf{entry.second, file, LineOf(entry.first), 0});
+    }
+  }
+
+  // Reads one file and, depth-first, the files it extends, into `merged` (later wins).
+  static void ReadFile(const SchemaCore& core, const fs::path& path, const std::string& display,
+                       std::vector<fs::path>* stack, Merged* merged, Issues* issues) {
+    std::ifstream in(path);
+    if (!in) {
+      issues->push_back({display, 0, "", "cannot open the file"});
+      return;
+    }
+    YAML::Node root;
+    try {
+      root = YAML::Load(in);
+    } catch (const YAML::ParserException& e) {
+      issues->push_back(
+          {display, e.mark.line < 0 ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg});
+      return;
+    }
+    merged->files.push_back(display);
+    if (root.IsNull()) return;  // an empty file: every key at its default
+    if (!root.IsMap()) {
+      issues->push_back({display, LineOf(root), "",
+                         "expected a mapping of keys at the top level, got " + Describe(root)});
+      return;
+    }
+
+    // Bases first, so that this file's keys win.
+    if (const YAML::Node extends = root[kExtends]) {
+      std::vector<YAML::Node> bases;
+      if (extends.IsScalar()) {
+        bases.push_back(extends);
+      } else if (extends.IsSequence()) {
+        for (const auto& base : extends) bases.push_back(base);
+      }
+      if (bases.empty() || !std::all_of(bases.begin(), bases.end(),
+                                        [](const YAML::Node& b) { return b.IsScalar(); })) {
+        issues->push_back({display, LineOf(extends), kExtends,
+                           "expected a path or a list of paths, got " + Describe(extends)});
+        bases.clear();
+      }
+      for (const auto& base : bases) {
+        const fs::path base_path = path.parent_path() / base.Scalar();
+        const std::string base_display =
+            (fs::path(display).parent_path() / base.Scalar()).lexically_normal().string();
+        std::error_code ec;
+        const fs::path canonical = fs::weakly_canonical(base_path, ec);
+        if (std::find(stack->begin(), stack->end(), canonical) != stack->end()) {
+          std::vector<std::string> chain;
+          for (const auto& p : *stack) chain.push_back(p.filename().string());
+          chain.push_back(canonical.filename().string());
+          issues->push_back(
+              {display, LineOf(base), kExtends, "extends cycle: " + Join(chain, " -> ")});
+          continue;
+        }
+        if (!fs::is_regular_file(base_path, ec)) {
+          issues->push_back({display, LineOf(base), kExtends,
+                             "cannot open '" + base.Scalar() + "' (looked for " +
+                                 base_path.lexically_normal().string() + ")"});
+          continue;
+        }
+        stack->push_back(canonical);
+        ReadFile(core, base_path, base_display, stack, merged, issues);
+        stack->pop_back();
+      }
+    }
+
+    std::map<std::string, int> seen;
+    for (const auto& entry : root) {
+      const int line = LineOf(entry.first);
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "";
+      if (key == kExtends) continue;
+      if (key == kName || key == kDescription) {
+        merged->reserved.Put(key, Leaf{entry.second, display, line, 0});
+      } else if (key == kSweep) {
+        if (!entry.second.IsNull()) {
+          FlattenSweep(core, entry.second, "", display, line, &merged->sweep, issues);
+        }
+      } else if (key == kCompare) {
+        FlattenCompare(entry.second, display, line, &merged->compare, issues);
+      } else if (key.empty()) {
+        issues->push_back({display, line, "", "expected a key name"});
+      } else {
+        Flatten(core, entry.second, key, display, line, &merged->values, &seen, issues);
+      }
+    }
+  }
+
+  // `KEY=VALUE` overrides, applied over the merged files. Returns the field keys they set.
+  static std::set<std::string> ApplyOverrides(const SchemaCore& core,
+                                              const std::vector<std::string>& overrides,
+                                              Merged* merged, Issues* issues) {
+    std::set<std::string> set_keys;
+    for (const auto& text : overrides) {
+      const auto eq = text.find('=');
+      if (eq == std::string::npos) {
+        issues->push_back({kOverrideFile, 0, Trim(text), "expected KEY=VALUE, got '" + text + "'"});
+        continue;
+      }
+      const std::string key = Trim(text.substr(0, eq));
+      const std::string value_text = text.substr(eq + 1);
+      if (key.empty()) {
+        issues->push_back({kOverrideFile, 0, "", "expected KEY=VALUE, got '" + text + "'"});
+        continue;
+      }
+      YAML::Node value;
+      try {
+        // An empty VALUE is an empty string, not YAML's null: `--set run.tag=` clears a tag.
+        value = Trim(value_text).empty() ? YAML::Node(std::string()) : YAML::Load(value_text);
+      } catch (const YAML::ParserException& e) {
+        issues->push_back({kOverrideFile, 0, key, "VALUE is not valid YAML: " + e.msg});
+        continue;
+      }
+      if (key == kExtends) {
+        issues->push_back({kOverrideFile, 0, key, "cannot be set from the command line"});
+      } else if (key == kName || key == kDescription) {
+        merged->reserved.Put(key, Leaf{value, kOverrideFile, 0, 0});
+      } else if (key.rfind(std::string(kSweep) + ".", 0) == 0) {
+        merged->sweep.Put(key.substr(std::string(kSweep).size() + 1),
+                          Leaf{value, kOverrideFile, 0, 0});
+      } else if (key.rfind(std::string(kCompare) + ".", 0) == 0) {
+        merged->compare.Put(key.substr(std::string(kCompare).size() + 1),
+                            Leaf{value, kOverrideFile, 0, 0});
+      } else {
+        LeafMap added;
+        std::map<std::string, int> seen;
+        Flatten(core, value, key, kOverrideFile, 0, &added, &seen, issues);
+        for (const auto& k : added.order) {
+          merged->values.Put(k, added.leaves.at(k));
+          set_keys.insert(k);
+        }
+      }
+    }
+    return set_keys;
+  }
+
+  // The first known key that `message` names as a whole word (the longest, if several overlap).
+  static std::string KeyNamedIn(const SchemaCore& core, const std::string& message) {
+    std::string found;
+    std::size_t found_at = std::string::npos;
+    for (const auto& b : core.bindings_) {
+      for (auto at = message.find(b.key); at != std::string::npos;
+           at = message.find(b.key, at + 1)) {
+        const std::size_t end = at + b.key.size();
+        const bool starts = at == 0 || !(IsKeyChar(message[at - 1]) || message[at - 1] == '.');
+        const bool ends = end == message.size() || !IsKeyChar(message[end]);
+        if (!starts || !ends) continue;
+        if (at < found_at || (at == found_at && b.key.size() > found.size())) {
+          found = b.key;
+          found_at = at;
+        }
+        break;
+      }
+    }
+    return found;
+  }
+
+  // Runs the validator on `root`; a std::invalid_argument becomes an issue located at the key it
+  // names.
+  static void RunValidator(const SchemaCore& core, const void* root, const std::string& context,
+                           const std::function<ConfigIssue(const std::string& key)>& locate,
+                           Issues* issues) {
+    if (!core.ops_.validate) return;
+    try {
+      core.ops_.validate(root);
+    } catch (const std::invalid_argument& e) {
+      ConfigIssue issue = locate(KeyNamedIn(core, e.what()));
+      issue.message = context + e.what();
+      issues->push_back(std::move(issue));
+    }
+  }
+
+  // Expands and checks the sweep grid; every variant is applied to a copy of `root` and validated.
+  static std::vector<SweepVariant> ExpandSweep(const SchemaCore& core, const void* root,
+                                               const Merged& merged, Issues* issues) {
+    struct Axis {
+      std::string key;
+      const Binding* binding;
+      std::vector<Value> values;
+    };
+    std::vector<Axis> axes;
+    for (const auto& key : merged.sweep.order) {
+      const Leaf& leaf = merged.sweep.leaves.at(key);
+      const auto it = core.index_.find(key);
+      if (it == core.index_.end()) {
+        issues->push_back(
+            {leaf.file, leaf.line, key, "cannot sweep: " + UnknownMessage(core, key)});
+        continue;
+      }
+      const Binding& b = core.bindings_[it->second];
+      if (!leaf.value.IsSequence() || leaf.value.size() == 0) {
+        issues->push_back(
+            {leaf.file, leaf.line, key,
+             "expected a non-empty list of values to sweep, got " + Describe(leaf.value)});
+        continue;
+      }
+      Axis axis{key, &b, {}};
+      for (const auto& element : leaf.value) {
+        Value v;
+        std::string message;
+        if (!ParseValue(b, element, &v, &message)) {
+          const int line = leaf.file == kOverrideFile ? 0 : LineOf(element);
+          issues->push_back({leaf.file, line, key, "sweep value: " + message});
+          continue;
+        }
+        axis.values.push_back(std::move(v));
+      }
+      axes.push_back(std::move(axis));
+    }
+    if (axes.empty() || !issues->empty()) return {};
+
+    std::size_t count = 1;
+    for (const auto& axis : axes) {
+      if (count > kMaxSweepVariants / axis.values.size()) {
+        const Leaf& leaf = merged.sweep.leaves.at(axes.front().key);
+        issues->push_back(
+            {leaf.file, leaf.line, kSweep,
+             "the grid has more than " + std::to_string(kMaxSweepVariants) + " variants"});
+        return {};
+      }
+      count *= axis.values.size();
+    }
+
+    std::vector<SweepVariant> grid;
+    std::set<std::string> names;
+    std::size_t failing = 0;
+    for (std::size_t flat = 0; flat < count; ++flat) {
+      // Row-major: the last axis varies fastest.
+      std::vector<std::size_t> pick(axes.size());
+      std::size_t rest = flat;
+      for (std::size_t a = axes.size(); a-- > 0;) {
+        pick[a] = rest % axes[a].values.size();
+        rest /= axes[a].values.size();
+      }
+      SweepVariant variant;
+      std::vector<std::string> parts;
+      std::shared_ptr<void> copy = core.ops_.clone(root);
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        const Value& v = axes[a].values[pick[a]];
+        variant.assignments.push_back({axes[a].key, FormatValue(v)});
+        // `[64, 64]` reads as `64_64` in a folder name.
+        std::string shown;
+        for (const char c : FormatValue(v)) {
+          if (c == ',')
+            shown += '_';
+          else if (c != ' ')
+            shown += c;
+        }
+        parts.push_back(axes[a].key + "=" + FilesystemSafe(shown));
+        axes[a].binding->set(copy.get(), v);
+      }
+      variant.name = UniqueName(FilesystemSafe(Join(parts, ",")), &names);
+
+      const std::size_t before = issues->size();
+      RunValidator(
+          core, copy.get(), "sweep variant '" + variant.name + "': ",
+          [&](const std::string& key) { return Locate(merged, key, true); }, issues);
+      if (issues->size() > before && ++failing > kMaxReportedVariantIssues) {
+        issues->pop_back();
+      }
+      grid.push_back(std::move(variant));
+    }
+    if (failing > kMaxReportedVariantIssues) {
+      const Leaf& leaf = merged.sweep.leaves.at(axes.front().key);
+      issues->push_back({leaf.file, leaf.line, kSweep,
+                         std::to_string(failing - kMaxReportedVariantIssues) +
+                             " more sweep variants fail validation"});
+    }
+    return grid;
+  }
+
+  static std::string UniqueName(std::string name, std::set<std::string>* names) {
+    if (name.size() > kMaxVariantNameChars) {
+      std::uint64_t hash = kFnvOffset;
+      for (const char c : name) hash = (hash ^ static_cast<unsigned char>(c)) * kFnvPrime;
+      char hex[32];
+      std::snprintf(hex, sizeof(hex), "-%016llx", static_cast<unsigned long long>(hash));
+      name = name.substr(0, kMaxVariantNameChars - std::string(hex).size()) + hex;
+    }
+    std::string unique = name;
+    for (int n = 2; names->count(unique) != 0; ++n) unique = name + "-" + std::to_string(n);
+    names->insert(unique);
+    return unique;
+  }
+
+  // Where `key` was last set (a sweep entry first when `sweep` is true); the main file otherwise.
+  static ConfigIssue Locate(const Merged& merged, const std::string& key, bool sweep) {
+    const Leaf* leaf = sweep ? merged.sweep.Find(key) : nullptr;
+    if (leaf == nullptr) leaf = merged.values.Find(key);
+    if (leaf != nullptr) return {leaf->file, leaf->line, key, ""};
+    return {merged.files.empty() ? "" : merged.files.front(), 0, key, ""};
+  }
+
+  static std::string ScalarText(const Leaf& leaf, const std::string& key, Issues* issues) {
+    if (!leaf.value.IsScalar()) {
+      issues->push_back(
+          {leaf.file, leaf.line, key, "expected a string, got " + Describe(leaf.value)});
+      return "";
+    }
+    return leaf.value.Scalar();
+  }
+
+  static bool ValidName(const std::string& name) {
+    return !name.empty() && name[0] != '.' && std::all_of(name.begin(), name.end(), [](char c) {
+      return IsKeyChar(c) || c == '.' || c == '-';
+    });
+  }
+};
+
+void SchemaCore::AddBinding(Binding binding) {
+  assert(!binding.key.empty());
+  assert(index_.count(binding.key) == 0 && "a key is bound twice");
+  assert(std::find(kReserved.begin(), kReserved.end(), Split(binding.key, '.').front()) ==
+             kReserved.end() &&
+         "a key's first segment is a reserved word");
+  assert(std::all_of(binding.key.begin(), binding.key.end(),
+                     [](char c) { return IsKeyChar(c) || c == '.'; }) &&
+         binding.key.find("..") == std::string::npos && binding.key.back() != '.' &&
+         "keys are dotted snake_case names");
+  assert((!IsSection(binding.key)) && "a key is also the section of another key");
+  assert(binding.get && binding.set);
+  index_.emplace(binding.key, bindings_.size());
+  bindings_.push_back(std::move(binding));
+  // No key may be the prefix section of another: `dqn` and `dqn.lr` cannot both be keys.
+  for (std::string p = Parent(bindings_.back().key); !p.empty(); p = Parent(p)) {
+    assert(index_.count(p) == 0 && "a key is also the section of another key");
+  }
+}
+
+bool SchemaCore::IsSection(const std::string& prefix) const {
+  return Impl::IsSection(*this, prefix);
+}
+
+std::string SchemaCore::Suggest(const std::string& key) const {
+  std::vector<std::string> candidates;
+  std::set<std::string> sections;
+  for (const auto& b : bindings_) {
+    candidates.push_back(b.key);
+    for (std::string p = Parent(b.key); !p.empty(); p = Parent(p)) sections.insert(p);
+  }
+  candidates.insert(candidates.end(), sections.begin(), sections.end());
+  if (key.find('.') == std::string::npos) {
+    candidates.insert(candidates.end(), kReserved.begin(), kReserved.end());
+  }
+  return BestSuggestion(key, candidates);
+}
+
+ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
+                                const std::vector<std::string>& overrides) const {
+  Impl::Issues issues;
+  Merged merged;
+  std::vector<fs::path> stack;
+  std::error_code ec;
+  stack.push_back(fs::weakly_canonical(path, ec));
+  Impl::ReadFile(*this, path, path, &stack, &merged, &issues);
+  if (merged.files.empty()) throw ConfigError(issues);  // the main file itself is unreadable
+  const std::set<std::string> overridden = Impl::ApplyOverrides(*this, overrides, &merged, &issues);
+  for (const auto& key : overridden) merged.sweep.Erase(key);  // the command line wins
+
+  // Every field leaf, checked and applied.
+  for (const auto& key : merged.values.order) {
+    const Leaf& leaf = merged.values.leaves.at(key);
+    const Binding& b = bindings_[index_.at(key)];
+    Value value;
+    std::string message;
+    if (!ParseValue(b, leaf.value, &value, &message)) {
+      issues.push_back({leaf.file, leaf.line, key, message});
+      continue;
+    }
+    b.set(root, value);
+  }
+
+  ExperimentInfo info;
+  info.files = merged.files;
+  info.name = fs::path(path).stem().string();
+  if (const Leaf* leaf = merged.reserved.Find(kName)) {
+    const std::string name = Impl::ScalarText(*leaf, kName, &issues);
+    if (leaf->value.IsScalar() && !Impl::ValidName(name)) {
+      issues.push_back({leaf->file, leaf->line, kName,
+                        "expected a name of letters, digits, '.', '_' and '-' not starting with "
+                        "'.', got " +
+                            Describe(leaf->value)});
+    }
+    info.name = name;
+  }
+  if (const Leaf* leaf = merged.reserved.Find(kDescription)) {
+    info.description = Impl::ScalarText(*leaf, kDescription, &issues);
+  }
+  for (const auto& key : merged.compare.order) {
+    const Leaf& leaf = merged.compare.leaves.at(key);
+    CompareField field{{}, leaf.value.IsSequence(), leaf.file, leaf.line};
+    bool ok = leaf.value.IsScalar() || leaf.value.IsSequence();
+    if (leaf.value.IsScalar()) field.values.push_back(leaf.value.Scalar());
+    if (leaf.value.IsSequence()) {
+      for (const auto& element : leaf.value) {
+        ok = ok && element.IsScalar();
+        if (element.IsScalar()) field.values.push_back(element.Scalar());
+      }
+    }
+    if (!ok) {
+      issues.push_back({leaf.file, leaf.line, std::string(kCompare) + "." + key,
+                        "expected a string or a list of strings, got " + Describe(leaf.value)});
+      continue;
+    }
+    info.compare.emplace(key, std::move(field));
+  }
+
+  // Cross-field rules only make sense once every key parsed.
+  if (issues.empty()) {
+    Impl::RunValidator(
+        *this, root, "", [&](const std::string& key) { return Impl::Locate(merged, key, false); },
+        &issues);
+  }
+  if (issues.empty()) info.sweep = Impl::ExpandSweep(*this, root, merged, &issues);
+  if (!issues.empty()) throw ConfigError(std::move(issues));
+  return info;
+}
+
+void SchemaCore::Apply(void* root, const std::vector<Assignment>& assignments,
+                       const std::string& source) const {
+  Impl::Issues issues;
+  std::vector<std::pair<const Binding*, Value>> parsed;
+  for (const auto& a : assignments) {
+    const auto it = index_.find(a.key);
+    if (it == index_.end()) {
+      issues.push_back({source, 0, a.key, Impl::UnknownMessage(*this, a.key)});
+      continue;
+    }
+    const Binding& b = bindings_[it->second];
+    YAML::Node node;
+    try {
+      node = a.value.empty() ? YAML::Node(std::string()) : YAML::Load(a.value);
+    } catch (const YAML::ParserException& e) {
+      issues.push_back({source, 0, a.key, "value is not valid YAML: " + e.msg});
+      continue;
+    }
+    Value value;
+    std::string message;
+    if (!ParseValue(b, node, &value, &message)) {
+      issues.push_back({source, 0, a.key, message});
+      continue;
+    }
+    parsed.emplace_back(&b, std::move(value));
+  }
+  if (!issues.empty()) throw ConfigError(std::move(issues));
+
+  // Validate a copy so that a failing assignment leaves `root` as it was.
+  std::shared_ptr<void> copy = ops_.clone(root);
+  for (const auto& [b, value] : parsed) b->set(copy.get(), value);
+  Impl::RunValidator(
+      *this, copy.get(), "",
+      [&](const std::string& key) {
+        return ConfigIssue{source, 0, key, ""};
+      },
+      &issues);
+  if (!issues.empty()) throw ConfigError(std::move(issues));
+  for (const auto& [b, value] : parsed) b->set(root, value);
+}
+
+std::vector<KeyInfo> SchemaCore::Keys(const void* defaults) const {
+  std::vector<KeyInfo> keys;
+  for (const auto& b : bindings_) {
+    keys.push_back(
+        {b.key, TypeName(b), FormatValue(b.get(defaults)), b.unit, AllowedText(b), b.doc});
+  }
+  return keys;
+}
+
+std::string SchemaCore::Emit(const void* root, const std::string& name,
+                             const std::string& description) const {
+  // Group keys by section in order of first appearance, so `a.x, b.y, a.z` nests as a: {x, z}, b:
+  // {y}.
+  struct Node {
+    std::vector<std::string> children;  // segment names in order
+    std::map<std::string, Node> sub;
+    const Binding* binding = nullptr;
+  };
+  Node tree;
+  for (const auto& b : bindings_) {
+    Node* node = &tree;
+    for (const auto& segment : Split(b.key, '.')) {
+      if (node->sub.count(segment) == 0) node->children.push_back(segment);
+      node = &node->sub[segment];
+    }
+    node->binding = &b;
+  }
+  std::string out = "# Resolved experiment: every key with the value this run used.\n";
+  if (!name.empty()) out += std::string(kName) + ": " + QuoteString(name) + "\n";
+  if (!description.empty())
+    out += std::string(kDescription) + ": " + QuoteString(description) + "\n";
+  std::function<void(const Node&, int)> emit = [&](const Node& node, int depth) {
+    for (const auto& segment : node.children) {
+      const Node& child = node.sub.at(segment);
+      const std::string indent(2 * depth, ' ');
+      if (child.binding != nullptr) {
+        out += indent + segment + ": " + FormatValue(child.binding->get(root)) + "\n";
+      } else {
+        out += indent + segment + ":\n";
+        emit(child, depth + 1);
+      }
+    }
+  };
+  emit(tree, 0);
+  return out;
+}
+
+}  // namespace internal
+}  // namespace app
