@@ -1,0 +1,65 @@
+#include "sim2d/actuator.h"
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace sim2d {
+namespace {
+
+constexpr double kMaxKp = 1e5;
+constexpr double kMaxKd = 1e4;
+constexpr double kMinWindupFactor = 1.0;
+constexpr double kMaxWindupFactor = 100.0;
+
+void Require(bool ok, const std::string& field, double value, const std::string& allowed) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << field << " = " << value << " is out of range: expected " << allowed;
+  throw std::invalid_argument(msg.str());
+}
+
+}  // namespace
+
+double MitTorque(const ImpedanceCommand& command, double theta_rad, double omega_rad_s,
+                 double torque_limit_nm) {
+  const double tau = command.kp_nm_per_rad * (command.p_ref_rad - theta_rad) +
+                     command.kd_nm_s_per_rad * (command.omega_ref_rad_s - omega_rad_s) +
+                     command.tau_ff_nm;
+  return std::clamp(tau, -torque_limit_nm, torque_limit_nm);
+}
+
+JointVector ImplicitMitTorques(const ImpedanceCommands& commands, const JointVector& q_rad,
+                               const JointVector& omega_rad_s,
+                               const Eigen::Matrix<double, kNumJoints, kNumJoints>& mass_kg_m2,
+                               const JointVector& bias_nm, double h_s, double torque_limit_nm) {
+  JointVector tau0, damping;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const ImpedanceCommand& c = commands[i];
+    tau0[i] = c.kp_nm_per_rad * (c.p_ref_rad - q_rad[i]) + c.kd_nm_s_per_rad * c.omega_ref_rad_s +
+              c.tau_ff_nm;
+    damping[i] = c.kd_nm_s_per_rad + h_s * c.kp_nm_per_rad;
+  }
+  Eigen::Matrix<double, kNumJoints, kNumJoints> lhs = mass_kg_m2;
+  lhs.diagonal() += h_s * damping;
+  const JointVector rhs = tau0 - damping.cwiseProduct(omega_rad_s) - bias_nm;
+  const JointVector accel = lhs.llt().solve(rhs);
+  JointVector tau = tau0 - damping.cwiseProduct(omega_rad_s + h_s * accel);
+  return tau.cwiseMax(-torque_limit_nm).cwiseMin(torque_limit_nm);
+}
+
+void ActuatorConfig::Validate() const {
+  for (int i = 0; i < kNumJoints; ++i) {
+    const std::string n = std::to_string(i);
+    Require(kp_nm_per_rad[i] >= 0 && kp_nm_per_rad[i] <= kMaxKp,
+            "sim.actuator.kp_nm_per_rad[" + n + "]", kp_nm_per_rad[i], "[0, 1e5] N·m/rad");
+    Require(kd_nm_s_per_rad[i] > 0 && kd_nm_s_per_rad[i] <= kMaxKd,
+            "sim.actuator.kd_nm_s_per_rad[" + n + "]", kd_nm_s_per_rad[i], "(0, 1e4] N·m·s/rad");
+  }
+  Require(windup_limit_factor >= kMinWindupFactor && windup_limit_factor <= kMaxWindupFactor,
+          "sim.actuator.windup_limit_factor", windup_limit_factor, "[1, 100]");
+}
+
+}  // namespace sim2d

@@ -1,0 +1,67 @@
+#pragma once
+/// The motor driver's torque law (MIT mode, DESIGN §2 and §8), shared by SimLimb and the motor
+/// emulator: τ = kp·(p_ref − θ) + kd·(ω_ref − ω) + τ_ff, clamped to the torque limit, applied as
+/// equal and opposite torques on the two links the joint connects.
+///
+/// The law is stiff next to the light links (kd·h/I of the unloaded foot is ≈ 100 at h = 1 ms), so
+/// evaluating it explicitly at the start of a sub-step diverges. ImplicitMitTorques evaluates it at
+/// the *end* of the sub-step instead (backward Euler on the spring and the damper) using the limb's
+/// mass matrix and bias torques; this is stable for any gains as long as the model does not
+/// overestimate the joint-space inertia by more than 2× (contacts and joint limits only add
+/// inertia).
+
+#include <array>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "sim2d/limb.h"
+
+namespace sim2d {
+
+/// One joint's MIT-mode command: what an MIT CAN command frame carries.
+struct ImpedanceCommand {
+  double p_ref_rad = 0.0;        ///< position reference, rad
+  double omega_ref_rad_s = 0.0;  ///< velocity reference, rad/s
+  double kp_nm_per_rad = 0.0;    ///< position gain, N·m/rad, ≥ 0
+  double kd_nm_s_per_rad = 0.0;  ///< velocity gain, N·m·s/rad, ≥ 0
+  double tau_ff_nm = 0.0;        ///< feed-forward torque, N·m
+};
+
+using ImpedanceCommands = std::array<ImpedanceCommand, kNumJoints>;
+
+/// The law at (θ, ω), clamped to ±torque_limit_nm: what the motor applies for this state, N·m.
+double MitTorque(const ImpedanceCommand& command, double theta_rad, double omega_rad_s,
+                 double torque_limit_nm);
+
+/// The law evaluated at the end of a sub-step of h seconds, N·m, each clamped to ±torque_limit_nm.
+/// With M the joint-space mass matrix and b the bias torques (Coriolis, gravity, load) at the
+/// start, the free chain moves by M·(ω⁺ − ω)/h = τ − b, θ⁺ = θ + h·ω⁺ (Box2D's symplectic Euler);
+/// solving τ = kp·(p_ref − θ⁺) + kd·(ω_ref − ω⁺) + τ_ff for τ gives, with D = diag(kd + h·kp),
+///   y = (M + h·D)⁻¹ (kp·(p_ref − θ) + kd·ω_ref + τ_ff − D·ω − b),   τ = τ0 − D·(ω + h·y).
+/// p_ref is the reference at the end of the sub-step.
+JointVector ImplicitMitTorques(const ImpedanceCommands& commands, const JointVector& q_rad,
+                               const JointVector& omega_rad_s,
+                               const Eigen::Matrix<double, kNumJoints, kNumJoints>& mass_kg_m2,
+                               const JointVector& bias_nm, double h_s, double torque_limit_nm);
+
+/// SimLimb's velocity servo: how a plain speed command becomes an impedance command per joint.
+/// p_ref integrates the speed command (so a held pose does not sag), ω_ref is the command, and
+/// τ_ff is the reference mechanics' bias torque (gravity, Coriolis, load) at the measured state.
+struct ActuatorConfig {
+  /// Position gains of the velocity servo, N·m/rad. Each in [0, 1e5].
+  std::array<double, kNumJoints> kp_nm_per_rad{600.0, 300.0, 60.0};
+  /// Velocity gains of the velocity servo, N·m·s/rad. Each in (0, 1e4].
+  std::array<double, kNumJoints> kd_nm_s_per_rad{60.0, 30.0, 6.0};
+  /// Feed the reference mechanics' bias torques (gravity, Coriolis, load) forward: without it the
+  /// servo holds a pose only by position error (sag = g(q)/kp).
+  bool bias_feedforward = true;
+  /// Largest |p_ref − θ| the velocity servo keeps, as a multiple of torque_limit / kp: a blocked
+  /// joint does not wind its reference up without bound. Range [1, 100].
+  double windup_limit_factor = 1.0;
+
+  /// @throws std::invalid_argument naming the field (sim.actuator.*) and its allowed range.
+  void Validate() const;
+};
+
+}  // namespace sim2d

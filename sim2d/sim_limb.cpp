@@ -1,0 +1,427 @@
+#include "sim2d/sim_limb.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <box2d/box2d.h>
+
+#include "sim2d/kinematics.h"
+
+namespace sim2d {
+namespace {
+
+static_assert(static_cast<float>(SimLimb::kLinearSlop_m) == b2_linearSlop,
+              "SimLimb::kLinearSlop_m must match Box2D");
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// The ground edge spans far beyond the limb's reach (0.5 m): any x the limb can touch.
+constexpr double kGroundHalfLength_m = 10.0;
+
+// Collision categories: terrain collides with every link; of the links only 1 and 3 collide with
+// each other (adjacent links share a joint and never collide).
+constexpr uint16 kTerrainBits = 0x0001;
+constexpr std::array<uint16, kNumJoints> kLinkBits{0x0002, 0x0004, 0x0008};
+constexpr std::array<uint16, kNumJoints> kLinkMasks{kTerrainBits | 0x0008, kTerrainBits,
+                                                    kTerrainBits | 0x0002};
+
+// Fixture tags, stored in b2FixtureUserData::pointer.
+enum FixtureTag : uintptr_t { kTagGround = 1, kTagRamp = 2, kTagLink0 = 10 };
+
+void Require(bool ok, const std::string& field, double value, const std::string& allowed) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << field << " = " << value << " is out of range: expected " << allowed;
+  throw std::invalid_argument(msg.str());
+}
+
+b2Vec2 ToB2(const Eigen::Vector2d& v) {
+  return b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y()));
+}
+Eigen::Vector2d FromB2(const b2Vec2& v) {
+  return {v.x, v.y};
+}
+
+bool AllFinite(const LimbState& s) {
+  return s.q_rad.allFinite() && s.omega_rad_s.allFinite() && s.tau_nm.allFinite();
+}
+
+enum class JointMode { kVelocity, kImpedance };
+
+}  // namespace
+
+void SimConfig::Validate() const {
+  Require(control_period_s > 0 && control_period_s <= 0.1, "sim.control_period_s", control_period_s,
+          "(0, 0.1] s");
+  Require(substeps >= 1 && substeps <= 1000, "sim.substeps", substeps, "[1, 1000]");
+  Require(velocity_iterations >= 1 && velocity_iterations <= 100, "sim.velocity_iterations",
+          velocity_iterations, "[1, 100]");
+  Require(position_iterations >= 1 && position_iterations <= 100, "sim.position_iterations",
+          position_iterations, "[1, 100]");
+  Require(settle_steps >= 0 && settle_steps <= 1000, "sim.settle_steps", settle_steps, "[0, 1000]");
+  Require(link_radius_m > 0 && link_radius_m <= 0.05, "sim.link_radius_m", link_radius_m,
+          "(0, 0.05] m");
+  Require(terrain_skin_m >= 0 && terrain_skin_m <= 0.02, "sim.terrain_skin_m", terrain_skin_m,
+          "[0, 0.02] m");
+  Require(friction >= 0 && friction <= 2, "sim.friction", friction, "[0, 2]");
+  Require(limit_tolerance_deg >= 0 && limit_tolerance_deg <= 10, "sim.limit_tolerance_deg",
+          limit_tolerance_deg, "[0, 10] deg");
+  actuator.Validate();
+}
+
+struct SimLimb::Impl {
+  Impl(const SimConfig& s, const LimbConfig& l, const LoadConfig& ld, const TerrainConfig& t)
+      : sim(s), limb(l), load(ld), terrain(t), dynamics(l, ld, t.gravity_m_s2) {}
+
+  void BuildWorld();
+  void Pose(const JointVector& q_rad);
+  void SubStep(JointVector& tau_sum, Contacts& contacts, std::array<bool, kNumJoints>& at_limit);
+  void ControlStep();
+  void ReadJoints(JointVector& q, JointVector& omega) const;
+
+  SimConfig sim;
+  LimbConfig limb;
+  LoadConfig load;
+  TerrainConfig terrain;
+  LimbDynamics dynamics;
+  double h_s = 0.0;
+  JointVector lower_rad, upper_rad;
+  double limit_tolerance_rad = 0.0;
+
+  std::unique_ptr<b2World> world;
+  b2Body* ground = nullptr;
+  b2Body* ramp_body = nullptr;
+  std::array<b2Body*, kNumJoints> links{};
+  std::array<b2RevoluteJoint*, kNumJoints> joints{};
+  std::optional<RampPlacement> ramp;
+
+  std::array<JointMode, kNumJoints> mode{};
+  ImpedanceCommands impedance{};
+  JointVector omega_cmd = JointVector::Zero();
+  JointVector p_ref = JointVector::Zero();
+  LimbState state;
+};
+
+void SimLimb::Impl::BuildWorld() {
+  world = std::make_unique<b2World>(b2Vec2(0.0f, static_cast<float>(-terrain.gravity_m_s2)));
+  world->SetAllowSleeping(false);
+
+  b2BodyDef ground_def;
+  ground = world->CreateBody(&ground_def);
+  b2EdgeShape edge;
+  edge.SetTwoSided(b2Vec2(static_cast<float>(-kGroundHalfLength_m), 0.0f),
+                   b2Vec2(static_cast<float>(kGroundHalfLength_m), 0.0f));
+  edge.m_radius = static_cast<float>(sim.terrain_skin_m);
+  b2FixtureDef terrain_fixture;
+  terrain_fixture.shape = &edge;
+  terrain_fixture.friction = static_cast<float>(sim.friction);
+  terrain_fixture.filter.categoryBits = kTerrainBits;
+  terrain_fixture.userData.pointer = kTagGround;
+  ground->CreateFixture(&terrain_fixture);
+
+  // The ramp: a trapezoid on the ground, its rear base corner at the body origin.
+  b2BodyDef ramp_def;
+  ramp_def.enabled = false;
+  ramp_body = world->CreateBody(&ramp_def);
+  const float base = static_cast<float>(terrain.ramp_base_m);
+  const float height = static_cast<float>(terrain.ramp_height_m);
+  const float run = static_cast<float>(terrain.ramp_run_m);
+  const b2Vec2 corners[4] = {b2Vec2(0.0f, 0.0f), b2Vec2(base, 0.0f), b2Vec2(base - run, height),
+                             b2Vec2(run, height)};
+  b2PolygonShape trapezoid;
+  trapezoid.Set(corners, 4);
+  trapezoid.m_radius = static_cast<float>(sim.terrain_skin_m);
+  terrain_fixture.shape = &trapezoid;
+  terrain_fixture.userData.pointer = kTagRamp;
+  ramp_body->CreateFixture(&terrain_fixture);
+
+  // The links, built at q = 0 (hanging straight down) so every joint's reference angle is 0. Each
+  // body's origin is its upper joint and the link runs along its local −y.
+  const float r = static_cast<float>(sim.link_radius_m);
+  float y_top = static_cast<float>(limb.hip_height_m);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const float length = static_cast<float>(limb.link_length_m[i]);
+    b2BodyDef def;
+    def.type = b2_dynamicBody;
+    def.position.Set(0.0f, y_top);
+    b2Body* body = world->CreateBody(&def);
+
+    b2FixtureDef fixture;
+    fixture.density = 0.0f;  // mass data is set below, from the reference mechanics
+    fixture.friction = static_cast<float>(sim.friction);
+    fixture.filter.categoryBits = kLinkBits[i];
+    fixture.filter.maskBits = kLinkMasks[i];
+    fixture.userData.pointer = kTagLink0 + i;
+    // A capsule: a box of the link's length with exact (skinless) faces and two end circles.
+    b2PolygonShape box;
+    box.SetAsBox(r, 0.5f * length, b2Vec2(0.0f, -0.5f * length), 0.0f);
+    box.m_radius = 0.0f;
+    fixture.shape = &box;
+    body->CreateFixture(&fixture);
+    b2CircleShape cap;
+    cap.m_radius = r;
+    fixture.shape = &cap;
+    cap.m_p.Set(0.0f, 0.0f);
+    body->CreateFixture(&fixture);
+    cap.m_p.Set(0.0f, -length);
+    body->CreateFixture(&fixture);
+
+    const RigidLink& rigid = dynamics.links()[i];
+    b2MassData mass;
+    mass.mass = static_cast<float>(rigid.mass_kg);
+    mass.center.Set(0.0f, static_cast<float>(-rigid.com_m));
+    mass.I = static_cast<float>(rigid.inertia_joint_kg_m2);  // Box2D: about the body origin
+    body->SetMassData(&mass);
+    links[i] = body;
+
+    b2RevoluteJointDef joint;
+    joint.bodyA = i == 0 ? ground : links[i - 1];
+    joint.bodyB = body;
+    joint.localAnchorA =
+        i == 0 ? b2Vec2(0.0f, y_top) : b2Vec2(0.0f, static_cast<float>(-limb.link_length_m[i - 1]));
+    joint.localAnchorB.SetZero();
+    joint.referenceAngle = 0.0f;
+    joint.enableLimit = true;
+    joint.lowerAngle = static_cast<float>(lower_rad[i]);
+    joint.upperAngle = static_cast<float>(upper_rad[i]);
+    joint.collideConnected = false;
+    joints[i] = static_cast<b2RevoluteJoint*>(world->CreateJoint(&joint));
+    y_top -= length;
+  }
+  if (ramp) {
+    ramp_body->SetTransform(b2Vec2(static_cast<float>(ramp->x0_m), 0.0f), 0.0f);
+    ramp_body->SetEnabled(true);
+  }
+}
+
+void SimLimb::Impl::ReadJoints(JointVector& q, JointVector& omega) const {
+  for (int i = 0; i < kNumJoints; ++i) {
+    q[i] = joints[i]->GetJointAngle();
+    omega[i] = joints[i]->GetJointSpeed();
+  }
+}
+
+void SimLimb::Impl::Pose(const JointVector& q_rad) {
+  const JointPositions p = ForwardKinematics(limb, q_rad);
+  const JointVector theta = AbsoluteAngles(q_rad);
+  for (int i = 0; i < kNumJoints; ++i) {
+    links[i]->SetTransform(ToB2(p[i]), static_cast<float>(theta[i]));
+    links[i]->SetLinearVelocity(b2Vec2_zero);
+    links[i]->SetAngularVelocity(0.0f);
+  }
+}
+
+void SimLimb::Impl::SubStep(JointVector& tau_sum, Contacts& contacts,
+                            std::array<bool, kNumJoints>& at_limit) {
+  // Actuator: the MIT law of every joint, evaluated implicitly over this sub-step.
+  JointVector q, omega;
+  ReadJoints(q, omega);
+  const MassMatrix3 mass = dynamics.MassMatrix(q);
+  const JointVector bias = dynamics.BiasTorques(q, omega);
+  ImpedanceCommands commands = impedance;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (mode[i] != JointMode::kVelocity) continue;
+    const double kp = sim.actuator.kp_nm_per_rad[i];
+    p_ref[i] += h_s * omega_cmd[i];
+    if (kp > 0) {
+      const double windup = sim.actuator.windup_limit_factor * limb.torque_limit_nm / kp;
+      p_ref[i] = std::clamp(p_ref[i], q[i] - windup, q[i] + windup);
+    }
+    commands[i] = ImpedanceCommand{p_ref[i], omega_cmd[i], kp, sim.actuator.kd_nm_s_per_rad[i],
+                                   sim.actuator.bias_feedforward ? bias[i] : 0.0};
+  }
+  const JointVector tau =
+      ImplicitMitTorques(commands, q, omega, mass, bias, h_s, limb.torque_limit_nm);
+  // Motor i turns link i (below) and reacts on link i−1 (the static rig for the hip).
+  for (int i = 0; i < kNumJoints; ++i) {
+    links[i]->ApplyTorque(static_cast<float>(tau[i]), true);
+    if (i > 0) links[i - 1]->ApplyTorque(static_cast<float>(-tau[i]), true);
+  }
+  if (dynamics.endpoint_weight_n() > 0) {
+    b2Body* foot = links[kNumJoints - 1];
+    const b2Vec2 tip =
+        foot->GetWorldPoint(b2Vec2(0.0f, static_cast<float>(-limb.link_length_m[kNumJoints - 1])));
+    foot->ApplyForce(b2Vec2(0.0f, static_cast<float>(-dynamics.endpoint_weight_n())), tip, true);
+  }
+
+  world->Step(static_cast<float>(h_s), sim.velocity_iterations, sim.position_iterations);
+  tau_sum += tau;
+
+  // What touched during this sub-step.
+  for (b2Contact* c = world->GetContactList(); c != nullptr; c = c->GetNext()) {
+    if (!c->IsTouching() || !c->IsEnabled()) continue;
+    uintptr_t a = c->GetFixtureA()->GetUserData().pointer;
+    uintptr_t b = c->GetFixtureB()->GetUserData().pointer;
+    if (a > b) std::swap(a, b);
+    if (a >= kTagLink0) {
+      contacts.self = true;  // the filter lets only links 1 and 3 meet
+    } else if (b >= kTagLink0) {
+      const int link = static_cast<int>(b - kTagLink0);
+      (a == kTagGround ? contacts.ground : contacts.ramp)[link] = true;
+    }
+  }
+  ReadJoints(q, omega);
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (q[i] <= lower_rad[i] + limit_tolerance_rad || q[i] >= upper_rad[i] - limit_tolerance_rad) {
+      at_limit[i] = true;
+    }
+  }
+}
+
+void SimLimb::Impl::ControlStep() {
+  JointVector tau_sum = JointVector::Zero();
+  Contacts contacts;
+  std::array<bool, kNumJoints> at_limit{};
+  for (int k = 0; k < sim.substeps; ++k) SubStep(tau_sum, contacts, at_limit);
+
+  LimbState& s = state;
+  s.t_s += sim.control_period_s;
+  ReadJoints(s.q_rad, s.omega_rad_s);
+  s.tau_nm = tau_sum / sim.substeps;
+  s.p_W_m = ForwardKinematics(limb, s.q_rad);
+  s.contacts = contacts;
+  s.at_limit = at_limit;
+  s.interference = Interference::kNone;
+  const bool link_on_terrain =
+      contacts.ground[0] || contacts.ground[1] || contacts.ramp[0] || contacts.ramp[1];
+  if (!AllFinite(s)) {
+    s.interference = Interference::kNotFinite;
+  } else if (link_on_terrain) {
+    s.interference = Interference::kLinkOnTerrain;
+  } else if (contacts.self) {
+    s.interference = Interference::kSelfContact;
+  } else if (std::any_of(at_limit.begin(), at_limit.end(), [](bool b) { return b; })) {
+    s.interference = Interference::kJointLimit;
+  }
+}
+
+SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
+                 const TerrainConfig& terrain) {
+  sim.Validate();
+  limb.Validate();
+  load.Validate();
+  terrain.Validate();
+  impl_ = std::make_unique<Impl>(sim, limb, load, terrain);
+  Impl& m = *impl_;
+  m.h_s = sim.control_period_s / sim.substeps;
+  for (int i = 0; i < kNumJoints; ++i) {
+    m.lower_rad[i] = limb.joint_lower_deg[i] * kDegToRad;
+    m.upper_rad[i] = limb.joint_upper_deg[i] * kDegToRad;
+  }
+  m.limit_tolerance_rad = sim.limit_tolerance_deg * kDegToRad;
+  m.BuildWorld();
+  // Start at rest in the middle of the joint ranges' intersection with q = 0 where possible.
+  JointVector q0 = JointVector::Zero().cwiseMax(m.lower_rad).cwiseMin(m.upper_rad);
+  Reset(q0);
+}
+
+SimLimb::~SimLimb() = default;
+
+void SimLimb::Reset(const JointVector& q_home_rad) {
+  Impl& m = *impl_;
+  if (!q_home_rad.allFinite()) throw std::runtime_error("SimLimb::Reset: q_home is not finite");
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (q_home_rad[i] < m.lower_rad[i] || q_home_rad[i] > m.upper_rad[i]) {
+      std::ostringstream msg;
+      msg << "SimLimb::Reset: q_home[" << i << "] = " << q_home_rad[i] / kDegToRad
+          << " deg is outside the joint limits [" << m.limb.joint_lower_deg[i] << ", "
+          << m.limb.joint_upper_deg[i] << "] deg";
+      throw std::runtime_error(msg.str());
+    }
+  }
+  // A NaN poisons Box2D's warm-start impulses and contacts: only then is the world rebuilt.
+  if (!AllFinite(m.state)) m.BuildWorld();
+  m.Pose(q_home_rad);
+  m.mode.fill(JointMode::kVelocity);
+  m.omega_cmd.setZero();
+  m.p_ref = q_home_rad;
+  // Settle under a hold command: joint impulses and contacts warm up, the pose stays put.
+  for (int k = 0; k < m.sim.settle_steps; ++k) m.ControlStep();
+  if (m.sim.settle_steps == 0) {
+    m.state = LimbState{};
+    m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
+    m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
+  }
+  m.state.t_s = 0.0;
+}
+
+void SimLimb::Command(const JointVector& omega_cmd_rad_s) {
+  Impl& m = *impl_;
+  const double limit = m.limb.velocity_limit_rad_s;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (m.mode[i] != JointMode::kVelocity) {
+      // Entering velocity mode: the position reference starts where the joint is.
+      m.mode[i] = JointMode::kVelocity;
+      m.p_ref[i] = m.joints[i]->GetJointAngle();
+    }
+    // NaN commands become 0 (std::clamp would pass them through).
+    const double w = std::isfinite(omega_cmd_rad_s[i]) ? omega_cmd_rad_s[i] : 0.0;
+    m.omega_cmd[i] = std::clamp(w, -limit, limit);
+  }
+}
+
+void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
+  assert(joint >= 0 && joint < kNumJoints);
+  impl_->mode[joint] = JointMode::kImpedance;
+  impl_->impedance[joint] = command;
+}
+
+void SimLimb::Advance() {
+  impl_->ControlStep();
+}
+
+const LimbState& SimLimb::state() const {
+  return impl_->state;
+}
+double SimLimb::control_period_s() const {
+  return impl_->sim.control_period_s;
+}
+
+void SimLimb::PlaceRamp(std::optional<RampPlacement> ramp) {
+  Impl& m = *impl_;
+  m.ramp = ramp;
+  if (ramp) {
+    m.ramp_body->SetTransform(b2Vec2(static_cast<float>(ramp->x0_m), 0.0f), 0.0f);
+    m.ramp_body->SetEnabled(true);
+  } else {
+    m.ramp_body->SetEnabled(false);
+  }
+}
+
+const std::optional<RampPlacement>& SimLimb::ramp() const {
+  return impl_->ramp;
+}
+const LimbDynamics& SimLimb::dynamics() const {
+  return impl_->dynamics;
+}
+const SimConfig& SimLimb::sim_config() const {
+  return impl_->sim;
+}
+const LimbConfig& SimLimb::limb_config() const {
+  return impl_->limb;
+}
+const LoadConfig& SimLimb::load_config() const {
+  return impl_->load;
+}
+const TerrainConfig& SimLimb::terrain_config() const {
+  return impl_->terrain;
+}
+
+double SimLimb::contact_rest_height_m() const {
+  return impl_->sim.link_radius_m + impl_->sim.terrain_skin_m - kLinearSlop_m;
+}
+
+std::array<Eigen::Vector2d, kNumJoints + 1> SimLimb::BodyPositionsForTest() const {
+  const Impl& m = *impl_;
+  std::array<Eigen::Vector2d, kNumJoints + 1> p{};
+  p[0] = FromB2(m.joints[0]->GetAnchorA());
+  for (int i = 1; i < kNumJoints; ++i) p[i] = FromB2(m.links[i]->GetPosition());
+  p[kNumJoints] = FromB2(m.links[kNumJoints - 1]->GetWorldPoint(
+      b2Vec2(0.0f, static_cast<float>(-m.limb.link_length_m[kNumJoints - 1]))));
+  return p;
+}
+
+}  // namespace sim2d
