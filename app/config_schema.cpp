@@ -131,13 +131,30 @@ std::string QuoteString(const std::string& s) {
   return out + "\"";
 }
 
+// A string YAML reads back as that same string without quotes: a word that no YAML reader takes for
+// a number, a bool or null.
+bool IsSafePlain(const std::string& s) {
+  static const std::set<std::string> kWords = {"true", "false", "yes",  "no",  "on", "off",
+                                               "y",    "n",     "null", "nan", "inf"};
+  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
+  std::string lower;
+  for (const char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' ||
+          c == '/')) {
+      return false;
+    }
+    lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return kWords.count(lower) == 0;
+}
+
 // A value as YAML flow text that parses back to the same value.
 struct ValueFormatter {
   std::string operator()(double x) const { return FormatDouble(x); }
   std::string operator()(std::int64_t x) const { return std::to_string(x); }
   std::string operator()(std::uint64_t x) const { return std::to_string(x); }
   std::string operator()(bool x) const { return x ? "true" : "false"; }
-  std::string operator()(const std::string& x) const { return QuoteString(x); }
+  std::string operator()(const std::string& x) const { return IsSafePlain(x) ? x : QuoteString(x); }
   template <class T>
   std::string operator()(const std::vector<T>& xs) const {
     std::vector<std::string> parts;
@@ -444,7 +461,6 @@ struct Leaf {
   YAML::Node value;
   std::string file;
   int line = 0;
-  int order = 0;  // position of first appearance, for stable reports
 };
 
 // Flattened keys in order of first appearance; a later Put of the same key wins.
@@ -622,19 +638,28 @@ std::string ListKeysMarkdown(const std::vector<KeyInfo>& keys) {
     return out;
   };
   auto code = [&cell](const std::string& s) { return s.empty() ? "" : "`" + cell(s) + "`"; };
-  std::string out;
-  std::string section = "\x01";  // never a real section
+  auto section_of = [](const std::string& key) {
+    const auto dot = key.find('.');
+    return dot == std::string::npos ? std::string() : key.substr(0, dot);
+  };
+  // Sections in order of first appearance, top-level keys first.
+  std::vector<std::string> sections = {""};
   for (const auto& k : keys) {
-    const auto dot = k.key.find('.');
-    const std::string top = dot == std::string::npos ? "" : k.key.substr(0, dot);
-    if (top != section) {
-      section = top;
-      if (!out.empty()) out += "\n";
-      out += top.empty() ? "### Top-level keys\n\n" : "### `" + top + "`\n\n";
-      out += "| key | type | default | unit | allowed | doc |\n|---|---|---|---|---|---|\n";
+    const std::string top = section_of(k.key);
+    if (std::find(sections.begin(), sections.end(), top) == sections.end()) sections.push_back(top);
+  }
+  std::string out;
+  for (const auto& section : sections) {
+    std::string rows;
+    for (const auto& k : keys) {
+      if (section_of(k.key) != section) continue;
+      rows += "| " + code(k.key) + " | " + cell(k.type) + " | " + code(k.default_value) + " | " +
+              cell(k.unit) + " | " + code(k.allowed) + " | " + cell(k.doc) + " |\n";
     }
-    out += "| " + code(k.key) + " | " + cell(k.type) + " | " + code(k.default_value) + " | " +
-           cell(k.unit) + " | " + code(k.allowed) + " | " + cell(k.doc) + " |\n";
+    if (rows.empty()) continue;
+    if (!out.empty()) out += "\n";
+    out += section.empty() ? "### Top-level keys\n\n" : "### `" + section + "`\n\n";
+    out += "| key | type | default | unit | allowed | doc |\n|---|---|---|---|---|---|\n" + rows;
   }
   return out;
 }
@@ -703,7 +728,7 @@ struct SchemaCore::Impl {
           {file, line, prefix, "given twice (first at line " + std::to_string(it->second) + ")"});
       return;
     }
-    out->Put(prefix, Leaf{node, file, line, 0});
+    out->Put(prefix, Leaf{node, file, line});
   }
 
   // A sweep mapping: dotted key → list, possibly nested (`sweep: {load: {mass_kg: [3, 7]}}`).
@@ -726,7 +751,7 @@ struct SchemaCore::Impl {
       issues->push_back({file, line, kSweep, "expected a mapping of key → list of values"});
       return;
     }
-    out->Put(prefix, Leaf{node, file, line, 0});
+    out->Put(prefix, Leaf{node, file, line});
   }
 
   static void FlattenCompare(const YAML::Node& node, const std::string& file, int line,
@@ -741,7 +766,7 @@ struct SchemaCore::Impl {
         issues->push_back({file, LineOf(entry.first), kCompare, "expected a key name"});
         continue;
       }
-      out->Put(entry.first.Scalar(), Leaf{entry.second, file, LineOf(entry.first), 0});
+      out->Put(entry.first.Scalar(), Leaf{entry.second, file, LineOf(entry.first)});
     }
   }
 
@@ -815,7 +840,7 @@ struct SchemaCore::Impl {
       const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "";
       if (key == kExtends) continue;
       if (key == kName || key == kDescription) {
-        merged->reserved.Put(key, Leaf{entry.second, display, line, 0});
+        merged->reserved.Put(key, Leaf{entry.second, display, line});
       } else if (key == kSweep) {
         if (!entry.second.IsNull()) {
           FlattenSweep(core, entry.second, "", display, line, &merged->sweep, issues);
@@ -858,19 +883,26 @@ struct SchemaCore::Impl {
       if (key == kExtends) {
         issues->push_back({kOverrideFile, 0, key, "cannot be set from the command line"});
       } else if (key == kName || key == kDescription) {
-        merged->reserved.Put(key, Leaf{value, kOverrideFile, 0, 0});
+        merged->reserved.Put(key, Leaf{value, kOverrideFile, 0});
       } else if (key.rfind(std::string(kSweep) + ".", 0) == 0) {
         merged->sweep.Put(key.substr(std::string(kSweep).size() + 1),
-                          Leaf{value, kOverrideFile, 0, 0});
+                          Leaf{value, kOverrideFile, 0});
       } else if (key.rfind(std::string(kCompare) + ".", 0) == 0) {
         merged->compare.Put(key.substr(std::string(kCompare).size() + 1),
-                            Leaf{value, kOverrideFile, 0, 0});
+                            Leaf{value, kOverrideFile, 0});
       } else {
         LeafMap added;
         std::map<std::string, int> seen;
         Flatten(core, value, key, kOverrideFile, 0, &added, &seen, issues);
         for (const auto& k : added.order) {
-          merged->values.Put(k, added.leaves.at(k));
+          // Checked here too, so that mistakes are reported in command-line order.
+          const Leaf& leaf = added.leaves.at(k);
+          Value parsed;
+          std::string message;
+          if (!ParseValue(core.bindings_[core.index_.at(k)], leaf.value, &parsed, &message)) {
+            issues->push_back({kOverrideFile, 0, k, message});
+          }
+          merged->values.Put(k, leaf);
           set_keys.insert(k);
         }
       }
@@ -878,37 +910,38 @@ struct SchemaCore::Impl {
     return set_keys;
   }
 
-  // The first known key that `message` names as a whole word (the longest, if several overlap).
-  static std::string KeyNamedIn(const SchemaCore& core, const std::string& message) {
-    std::string found;
-    std::size_t found_at = std::string::npos;
+  // The known keys `message` names as whole words, in the order it names them.
+  static std::vector<std::string> KeysNamedIn(const SchemaCore& core, const std::string& message) {
+    std::vector<std::pair<std::size_t, std::string>> found;
     for (const auto& b : core.bindings_) {
       for (auto at = message.find(b.key); at != std::string::npos;
            at = message.find(b.key, at + 1)) {
         const std::size_t end = at + b.key.size();
         const bool starts = at == 0 || !(IsKeyChar(message[at - 1]) || message[at - 1] == '.');
         const bool ends = end == message.size() || !IsKeyChar(message[end]);
-        if (!starts || !ends) continue;
-        if (at < found_at || (at == found_at && b.key.size() > found.size())) {
-          found = b.key;
-          found_at = at;
+        if (starts && ends) {
+          found.emplace_back(at, b.key);
+          break;
         }
-        break;
       }
     }
-    return found;
+    std::sort(found.begin(), found.end());
+    std::vector<std::string> keys;
+    for (auto& [at, key] : found) keys.push_back(std::move(key));
+    return keys;
   }
 
-  // Runs the validator on `root`; a std::invalid_argument becomes an issue located at the key it
-  // names.
+  using Locator = std::function<ConfigIssue(const std::vector<std::string>& keys)>;
+
+  // Runs the validator on `root`; a std::invalid_argument becomes an issue that `locate` places at
+  // one of the keys its message names.
   static void RunValidator(const SchemaCore& core, const void* root, const std::string& context,
-                           const std::function<ConfigIssue(const std::string& key)>& locate,
-                           Issues* issues) {
+                           const Locator& locate, Issues* issues) {
     if (!core.ops_.validate) return;
     try {
       core.ops_.validate(root);
     } catch (const std::invalid_argument& e) {
-      ConfigIssue issue = locate(KeyNamedIn(core, e.what()));
+      ConfigIssue issue = locate(KeysNamedIn(core, e.what()));
       issue.message = context + e.what();
       issues->push_back(std::move(issue));
     }
@@ -998,7 +1031,7 @@ struct SchemaCore::Impl {
       const std::size_t before = issues->size();
       RunValidator(
           core, copy.get(), "sweep variant '" + variant.name + "': ",
-          [&](const std::string& key) { return Locate(merged, key, true); }, issues);
+          [&](const std::vector<std::string>& keys) { return Locate(merged, keys, true); }, issues);
       if (issues->size() > before && ++failing > kMaxReportedVariantIssues) {
         issues->pop_back();
       }
@@ -1027,12 +1060,19 @@ struct SchemaCore::Impl {
     return unique;
   }
 
-  // Where `key` was last set (a sweep entry first when `sweep` is true); the main file otherwise.
-  static ConfigIssue Locate(const Merged& merged, const std::string& key, bool sweep) {
-    const Leaf* leaf = sweep ? merged.sweep.Find(key) : nullptr;
-    if (leaf == nullptr) leaf = merged.values.Find(key);
-    if (leaf != nullptr) return {leaf->file, leaf->line, key, ""};
-    return {merged.files.empty() ? "" : merged.files.front(), 0, key, ""};
+  // Where the first of `keys` that a sweep (when `sweep`), a file or an override set was written;
+  // the main file when none was written anywhere.
+  static ConfigIssue Locate(const Merged& merged, const std::vector<std::string>& keys,
+                            bool sweep) {
+    if (sweep) {
+      for (const auto& key : keys) {
+        if (const Leaf* leaf = merged.sweep.Find(key)) return {leaf->file, leaf->line, key, ""};
+      }
+    }
+    for (const auto& key : keys) {
+      if (const Leaf* leaf = merged.values.Find(key)) return {leaf->file, leaf->line, key, ""};
+    }
+    return {merged.files.front(), 0, keys.empty() ? "" : keys.front(), ""};
   }
 
   static std::string ScalarText(const Leaf& leaf, const std::string& key, Issues* issues) {
@@ -1108,7 +1148,8 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
     Value value;
     std::string message;
     if (!ParseValue(b, leaf.value, &value, &message)) {
-      issues.push_back({leaf.file, leaf.line, key, message});
+      // Overrides were reported by ApplyOverrides already.
+      if (leaf.file != kOverrideFile) issues.push_back({leaf.file, leaf.line, key, message});
       continue;
     }
     b.set(root, value);
@@ -1152,7 +1193,8 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
   // Cross-field rules only make sense once every key parsed.
   if (issues.empty()) {
     Impl::RunValidator(
-        *this, root, "", [&](const std::string& key) { return Impl::Locate(merged, key, false); },
+        *this, root, "",
+        [&](const std::vector<std::string>& keys) { return Impl::Locate(merged, keys, false); },
         &issues);
   }
   if (issues.empty()) info.sweep = Impl::ExpandSweep(*this, root, merged, &issues);
@@ -1193,8 +1235,8 @@ void SchemaCore::Apply(void* root, const std::vector<Assignment>& assignments,
   for (const auto& [b, value] : parsed) b->set(copy.get(), value);
   Impl::RunValidator(
       *this, copy.get(), "",
-      [&](const std::string& key) {
-        return ConfigIssue{source, 0, key, ""};
+      [&](const std::vector<std::string>& keys) {
+        return ConfigIssue{source, 0, keys.empty() ? "" : keys.front(), ""};
       },
       &issues);
   if (!issues.empty()) throw ConfigError(std::move(issues));

@@ -34,6 +34,7 @@ struct TestRoot {
   LimbSection limb;
   std::vector<std::string> tags;
   std::vector<double> levels_rad_s{-0.5, 0.0, 0.5};
+  std::string note = "plain";
 };
 
 bool operator==(const TestRoot& a, const TestRoot& b) {
@@ -42,7 +43,7 @@ bool operator==(const TestRoot& a, const TestRoot& b) {
          a.load.mass_kg == b.load.mass_kg && a.load.mode == b.load.mode &&
          a.limb.link_length_m == b.limb.link_length_m &&
          a.limb.self_collide == b.limb.self_collide && a.tags == b.tags &&
-         a.levels_rad_s == b.levels_rad_s;
+         a.levels_rad_s == b.levels_rad_s && a.note == b.note;
 }
 
 Schema<TestRoot> MakeSchema() {
@@ -68,6 +69,7 @@ Schema<TestRoot> MakeSchema() {
   s.AddChoice("tags", &TestRoot::tags, {"paper", "fig5", "fig6", "probe"}, "labels of the run");
   s.Add("levels_rad_s", &TestRoot::levels_rad_s, "rad/s", Range::Closed(-5, 5),
         "joint speed levels");
+  s.Add("note", &TestRoot::note, "", Range{}, "free text");
   s.SetValidator([](const TestRoot& r) {
     if (static_cast<std::uint64_t>(r.dqn.batch_size) > r.dqn.replay_capacity) {
       throw std::invalid_argument("dqn.batch_size must not exceed dqn.replay_capacity");
@@ -414,10 +416,36 @@ TEST(ConfigSchemaTest, EmitThenReloadGivesTheSameConfig) {
   EXPECT_EQ(s.Emit(again.config, again.name, again.description), text);
 }
 
+TEST(ConfigSchemaTest, StringsThatLookLikeOtherTypesRoundTrip) {
+  const auto s = MakeSchema();
+  const fs::path dir = TempFolder("strings");
+  for (const std::string note :
+       {"yes", "null", "1e3", "a: b", "", "#x", "- y", "[z]", "plain_word"}) {
+    TestRoot root;
+    root.note = note;
+    WriteFile(dir / "config.yaml", s.Emit(root));
+    EXPECT_EQ(s.Load((dir / "config.yaml").string()).config.note, note);
+  }
+  // A plain word stays unquoted, so config.yaml reads naturally.
+  EXPECT_NE(s.Emit(TestRoot{}).find("\nnote: plain\n"), std::string::npos);
+}
+
+TEST(ConfigSchemaTest, SweepVariantsAreValidatedTogether) {
+  // Each value is fine alone, but a replay memory of 16 cannot hold a batch of 32.
+  const ConfigError e = LoadError(Fixture("sweep.yaml"), {"sweep.dqn.replay_capacity=[16, 1000]"});
+  ASSERT_EQ(e.issues.size(), 6u) << e.what();  // every variant with capacity 16: 2 masses × 3 seeds
+  EXPECT_EQ(e.key, "dqn.replay_capacity");
+  EXPECT_EQ(e.file, "--set");
+  EXPECT_NE(
+      std::string(e.what()).find("sweep variant 'load.mass_kg=3,seed=1,dqn.replay_capacity=16'"),
+      std::string::npos)
+      << e.what();
+}
+
 TEST(ConfigSchemaTest, KeyListingsShowEveryKey) {
   const auto s = MakeSchema();
   const auto keys = s.Keys();
-  ASSERT_EQ(keys.size(), 11u);
+  ASSERT_EQ(keys.size(), 12u);
   EXPECT_EQ(keys[1].key, "dqn.lr");
   EXPECT_EQ(keys[1].type, "number");
   EXPECT_EQ(keys[1].default_value, "0.001");
@@ -427,7 +455,7 @@ TEST(ConfigSchemaTest, KeyListingsShowEveryKey) {
   EXPECT_EQ(keys[7].default_value, "[0.2, 0.2, 0.08]");
 
   const std::string text = ListKeysText(keys);
-  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 12);  // header + one line per key
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 13);  // header + one line per key
   // Columns are aligned: the doc column starts at the same offset on every line.
   std::istringstream lines(text);
   std::string header, line;
@@ -440,8 +468,7 @@ TEST(ConfigSchemaTest, KeyListingsShowEveryKey) {
   }
   const std::string md = ListKeysMarkdown(keys);
   EXPECT_NE(md.find("### `dqn`"), std::string::npos);
-  EXPECT_NE(md.find("| `load.mode` | string | `\"fused\"` |  | `fused \\| force` |"),
-            std::string::npos)
+  EXPECT_NE(md.find("| `load.mode` | string | `fused` |  | `fused \\| force` |"), std::string::npos)
       << md;
 }
 
