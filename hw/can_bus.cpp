@@ -1,0 +1,208 @@
+#include "hw/can_bus.h"
+
+#include <cassert>
+#include <charconv>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include <arpa/inet.h>
+
+namespace hw {
+namespace {
+
+// Linux interface names are at most IFNAMSIZ - 1 = 15 characters.
+constexpr size_t kMaxInterfaceNameLen = 15;
+constexpr const char* kUriForms =
+    "expected socketcan:IFNAME (e.g. socketcan:can0) or udp:LOCAL_PORT@HOST:REMOTE_PORT "
+    "(e.g. udp:20000@127.0.0.1:20001)";
+
+[[noreturn]] void BadUri(const std::string& uri, const std::string& why) {
+  throw std::invalid_argument("bad bus URI '" + uri + "': " + why + "; " + kUriForms);
+}
+
+uint16_t ParsePort(const std::string& uri, const std::string& text, const char* which,
+                   bool allow_zero) {
+  unsigned value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value > 0xFFFF ||
+      (!allow_zero && value == 0)) {
+    BadUri(uri, std::string(which) + " '" + text + "' is not a port number in [" +
+                    (allow_zero ? "0" : "1") + ", 65535]");
+  }
+  return static_cast<uint16_t>(value);
+}
+
+// The two endpoints of an in-process bus share one queue per direction.
+struct MemoryWire {
+  std::mutex mutex;
+  std::condition_variable ready[2];
+  std::deque<CanFrame> queue[2];  // queue[i]: frames waiting for endpoint i
+};
+
+class MemoryBus final : public CanBus {
+ public:
+  MemoryBus(std::shared_ptr<MemoryWire> wire, int side)
+      : wire_(std::move(wire)), side_(side), name_("memory:" + std::to_string(side)) {}
+
+  bool Send(const CanFrame& frame) override {
+    {
+      std::lock_guard lock(wire_->mutex);
+      wire_->queue[1 - side_].push_back(frame);
+    }
+    wire_->ready[1 - side_].notify_one();
+    ++counters_.frames_sent;
+    return true;
+  }
+
+  std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) override {
+    std::unique_lock lock(wire_->mutex);
+    auto& queue = wire_->queue[side_];
+    if (!wire_->ready[side_].wait_for(lock, timeout, [&] { return !queue.empty(); })) {
+      return std::nullopt;
+    }
+    const CanFrame frame = queue.front();
+    queue.pop_front();
+    ++counters_.frames_received;
+    if (frame.error()) {
+      ++counters_.error_frames;
+      state_ = NextBusState(state_, frame);
+    }
+    return frame;
+  }
+
+  BusState state() const override { return state_; }
+  const BusCounters& counters() const override { return counters_; }
+  const std::string& last_error() const override { return no_error_; }
+  const std::string& name() const override { return name_; }
+
+ private:
+  std::shared_ptr<MemoryWire> wire_;
+  int side_;
+  std::string name_;
+  BusState state_ = BusState::kErrorActive;
+  BusCounters counters_;
+  std::string no_error_;
+};
+
+}  // namespace
+
+const char* ToString(BusState state) {
+  switch (state) {
+    case BusState::kErrorActive:
+      return "error-active";
+    case BusState::kErrorPassive:
+      return "error-passive";
+    case BusState::kBusOff:
+      return "bus-off";
+  }
+  return "unknown";
+}
+
+BusState NextBusState(BusState current, const CanFrame& error_frame) {
+  assert(error_frame.error());
+  if (error_frame.id & kCanErrBusOff) return BusState::kBusOff;
+  if ((error_frame.id & kCanErrCrtl) && error_frame.len > 1 &&
+      (error_frame.data[1] & (kCanErrCrtlRxPassive | kCanErrCrtlTxPassive))) {
+    return BusState::kErrorPassive;
+  }
+  if (error_frame.id & kCanErrRestarted) return BusState::kErrorActive;
+  return current;
+}
+
+bool CanBus::SendBatch(std::span<const CanFrame> frames) {
+  bool ok = true;
+  for (const CanFrame& frame : frames) ok = Send(frame) && ok;
+  return ok;
+}
+
+BusUri ParseBusUri(const std::string& uri) {
+  BusUri out;
+  const size_t colon = uri.find(':');
+  if (colon == std::string::npos) BadUri(uri, "no transport prefix");
+  const std::string scheme = uri.substr(0, colon);
+  const std::string rest = uri.substr(colon + 1);
+  if (scheme == "socketcan") {
+    out.kind = BusUri::Kind::kSocketCan;
+    if (rest.empty() || rest.size() > kMaxInterfaceNameLen ||
+        rest.find_first_of("/: \t") != std::string::npos) {
+      BadUri(uri, "'" + rest + "' is not an interface name (1 to 15 characters, no '/', ':')");
+    }
+    out.interface_name = rest;
+    return out;
+  }
+  if (scheme != "udp") BadUri(uri, "unknown transport '" + scheme + "'");
+  out.kind = BusUri::Kind::kUdp;
+  const size_t at = rest.find('@');
+  const size_t port_colon = rest.rfind(':');
+  if (at == std::string::npos || port_colon == std::string::npos || port_colon < at) {
+    BadUri(uri, "the udp form needs LOCAL_PORT@HOST:REMOTE_PORT");
+  }
+  out.local_port = ParsePort(uri, rest.substr(0, at), "LOCAL_PORT", /*allow_zero=*/true);
+  out.host = rest.substr(at + 1, port_colon - at - 1);
+  out.remote_port = ParsePort(uri, rest.substr(port_colon + 1), "REMOTE_PORT", false);
+  in_addr addr{};
+  if (out.host != "localhost" && inet_pton(AF_INET, out.host.c_str(), &addr) != 1) {
+    BadUri(uri, "HOST '" + out.host + "' is not a numeric IPv4 address or localhost");
+  }
+  return out;
+}
+
+std::unique_ptr<CanBus> OpenBus(const std::string& uri) {
+  const BusUri parsed = ParseBusUri(uri);
+  if (parsed.kind == BusUri::Kind::kSocketCan) return OpenSocketCanBus(parsed.interface_name);
+  return OpenUdpBus(parsed.local_port, parsed.host, parsed.remote_port);
+}
+
+std::pair<std::unique_ptr<CanBus>, std::unique_ptr<CanBus>> MakeMemoryBusPair() {
+  auto wire = std::make_shared<MemoryWire>();
+  return {std::make_unique<MemoryBus>(wire, 0), std::make_unique<MemoryBus>(wire, 1)};
+}
+
+PrintingBus::PrintingBus(std::unique_ptr<CanBus> inner, std::ostream& out,
+                         std::string interface_name, bool print_received)
+    : inner_(std::move(inner)),
+      out_(out),
+      interface_name_(std::move(interface_name)),
+      print_received_(print_received),
+      name_(inner_ ? inner_->name() + " (printed)" : "dry-run:" + interface_name_) {}
+
+bool PrintingBus::Send(const CanFrame& frame) {
+  out_ << FormatCandump(interface_name_, frame) << '\n';
+  if (inner_) return inner_->Send(frame);
+  ++counters_.frames_sent;
+  return true;
+}
+
+bool PrintingBus::SendBatch(std::span<const CanFrame> frames) {
+  for (const CanFrame& frame : frames) out_ << FormatCandump(interface_name_, frame) << '\n';
+  if (inner_) return inner_->SendBatch(frames);
+  counters_.frames_sent += frames.size();
+  return true;
+}
+
+std::optional<CanFrame> PrintingBus::Receive(std::chrono::nanoseconds timeout) {
+  if (!inner_) {
+    std::this_thread::sleep_for(timeout);
+    return std::nullopt;
+  }
+  std::optional<CanFrame> frame = inner_->Receive(timeout);
+  if (frame && print_received_) out_ << FormatCandump(interface_name_, *frame) << '\n';
+  return frame;
+}
+
+BusState PrintingBus::state() const {
+  return inner_ ? inner_->state() : BusState::kErrorActive;
+}
+
+const BusCounters& PrintingBus::counters() const {
+  return inner_ ? inner_->counters() : counters_;
+}
+
+const std::string& PrintingBus::last_error() const {
+  return inner_ ? inner_->last_error() : no_error_;
+}
+
+}  // namespace hw

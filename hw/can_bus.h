@@ -1,0 +1,128 @@
+#pragma once
+/// CAN transports (DESIGN §8): a raw SocketCAN socket, CAN frames in cannelloni's UDP format, an
+/// in-process pair for tests and dry runs, and a decorator that prints the frames passing through.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <utility>
+
+#include "hw/can_frame.h"
+
+namespace hw {
+
+/// The controller's view of the bus. Error-active is normal; error-passive means many errors were
+/// seen; bus-off means the controller stopped taking part in traffic.
+enum class BusState { kErrorActive, kErrorPassive, kBusOff };
+
+const char* ToString(BusState state);
+
+/// The bus state after `error_frame` (asserted to be an error frame): bus-off on kCanErrBusOff,
+/// error-passive on a controller rx/tx-passive report, error-active again on kCanErrRestarted.
+BusState NextBusState(BusState current, const CanFrame& error_frame);
+
+/// What a bus has seen since it was opened. Counters only grow.
+struct BusCounters {
+  uint64_t frames_sent = 0;          ///< frames handed to the transport successfully
+  uint64_t frames_received = 0;      ///< frames delivered by Receive (error frames included)
+  uint64_t send_failures = 0;        ///< Send/SendBatch calls that failed (frames counted once)
+  uint64_t error_frames = 0;         ///< error frames received
+  uint64_t malformed_datagrams = 0;  ///< UDP: datagrams that failed to decode, dropped
+  uint64_t foreign_datagrams = 0;    ///< UDP: datagrams from a sender other than HOST:PORT, dropped
+  uint64_t receive_failures = 0;     ///< reads that failed at the socket
+};
+
+/// A CAN bus endpoint. Not thread-safe: one thread uses one endpoint.
+class CanBus {
+ public:
+  virtual ~CanBus() = default;
+
+  /// Sends one frame. Returns false (and counts a send failure, see last_error()) when the
+  /// transport refused it; never throws.
+  virtual bool Send(const CanFrame& frame) = 0;
+  /// Sends several frames, in one datagram where the transport allows it. Returns false if any
+  /// frame was refused.
+  virtual bool SendBatch(std::span<const CanFrame> frames);
+  /// Waits up to `timeout` for a frame. Error frames are delivered too (frame.error() is true) and
+  /// update state(). Returns nullopt on timeout; malformed or foreign input is counted and dropped.
+  virtual std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) = 0;
+  virtual BusState state() const = 0;
+  virtual const BusCounters& counters() const = 0;
+  /// The most recent transport error in words ("" if none).
+  virtual const std::string& last_error() const = 0;
+  /// The bus URI, for messages (`udp:20000@127.0.0.1:20001`, `socketcan:can0`).
+  virtual const std::string& name() const = 0;
+};
+
+/// A parsed bus URI.
+struct BusUri {
+  enum class Kind { kSocketCan, kUdp };
+  Kind kind = Kind::kUdp;
+  std::string interface_name;  ///< socketcan: the interface, e.g. `can0`
+  uint16_t local_port = 0;     ///< udp: port bound locally (0 = any free port)
+  std::string host;            ///< udp: the peer's numeric IPv4 address (`localhost` = 127.0.0.1)
+  uint16_t remote_port = 0;    ///< udp: the peer's port
+};
+
+/// Parses `socketcan:IFNAME` or `udp:LOCAL_PORT@HOST:REMOTE_PORT`.
+/// @throws std::invalid_argument naming the URI and the two accepted forms.
+BusUri ParseBusUri(const std::string& uri);
+
+/// Opens the bus a URI names (see ParseBusUri).
+/// @throws std::invalid_argument for a bad URI; std::runtime_error when the transport cannot be
+///   opened (no CAN in the kernel: the message says so and names the udp: transport; a port in
+///   use).
+std::unique_ptr<CanBus> OpenBus(const std::string& uri);
+
+/// A raw SocketCAN socket bound to `interface_name`, error frames enabled, non-blocking reads.
+/// @throws std::runtime_error as OpenBus.
+std::unique_ptr<CanBus> OpenSocketCanBus(const std::string& interface_name);
+
+/// A UDP socket bound to `local_port` (on 127.0.0.1 when `host` is a loopback address, else on all
+/// addresses) that exchanges cannelloni datagrams with host:remote_port. A datagram from any other
+/// address or port is counted in foreign_datagrams and dropped.
+/// @throws std::invalid_argument for a host that is not a numeric IPv4 address or `localhost`;
+///   std::runtime_error when the socket cannot be bound.
+std::unique_ptr<CanBus> OpenUdpBus(uint16_t local_port, const std::string& host,
+                                   uint16_t remote_port);
+
+/// Two in-process endpoints joined back to back: what one sends, the other receives. Each endpoint
+/// may live in its own thread. For tests, and for dry runs against an emulated limb.
+std::pair<std::unique_ptr<CanBus>, std::unique_ptr<CanBus>> MakeMemoryBusPair();
+
+/// A decorator that prints every frame sent (and, if asked, received) through it, one line each in
+/// candump's format, to `out`. With a null `inner` bus it sends nothing, receives nothing (Receive
+/// waits out its timeout) and never fails: the frames are only printed.
+///
+/// A dry run of the real limb cannot read a limb, so it runs the policy against an emulated one:
+/// `CanLimb` on a `PrintingBus` over one end of `MakeMemoryBusPair()`, a `MotorEmulator` on a
+/// simulated limb at the other end (see motor_emulator.h, `EmulatorThread`).
+class PrintingBus final : public CanBus {
+ public:
+  /// `interface_name` is the first column of each line (candump prints the interface there).
+  PrintingBus(std::unique_ptr<CanBus> inner, std::ostream& out, std::string interface_name = "can0",
+              bool print_received = false);
+
+  bool Send(const CanFrame& frame) override;
+  bool SendBatch(std::span<const CanFrame> frames) override;
+  std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) override;
+  BusState state() const override;
+  const BusCounters& counters() const override;
+  const std::string& last_error() const override;
+  const std::string& name() const override { return name_; }
+
+ private:
+  std::unique_ptr<CanBus> inner_;
+  std::ostream& out_;
+  std::string interface_name_;
+  bool print_received_;
+  std::string name_;
+  BusCounters counters_;  // used when there is no inner bus
+  std::string no_error_;
+};
+
+}  // namespace hw

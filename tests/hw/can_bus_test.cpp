@@ -1,0 +1,266 @@
+#include "hw/can_bus.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <sstream>
+#include <thread>
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "hw/cannelloni.h"
+
+#include "tests/hw/test_ports.h"
+
+namespace hw {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(BusUriTest, ParsesBothForms) {
+  const BusUri can = ParseBusUri("socketcan:can0");
+  EXPECT_EQ(can.kind, BusUri::Kind::kSocketCan);
+  EXPECT_EQ(can.interface_name, "can0");
+  const BusUri udp = ParseBusUri("udp:20000@127.0.0.1:20001");
+  EXPECT_EQ(udp.kind, BusUri::Kind::kUdp);
+  EXPECT_EQ(udp.local_port, 20000);
+  EXPECT_EQ(udp.host, "127.0.0.1");
+  EXPECT_EQ(udp.remote_port, 20001);
+  EXPECT_EQ(ParseBusUri("udp:0@localhost:9").local_port, 0);
+}
+
+TEST(BusUriTest, BadUrisAreUsageErrorsNamingTheUriAndTheForms) {
+  for (const std::string uri :
+       {"", "can0", "tcp:1@127.0.0.1:2", "socketcan:", "socketcan:a/b",
+        "socketcan:waytoolonginterfacename", "udp:", "udp:1@127.0.0.1", "udp:x@127.0.0.1:2",
+        "udp:70000@127.0.0.1:2", "udp:1@127.0.0.1:0", "udp:1@not-an-address:2", "udp:1:2@3"}) {
+    try {
+      ParseBusUri(uri);
+      ADD_FAILURE() << "accepted '" << uri << "'";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("'" + uri + "'"), std::string::npos) << what;
+      EXPECT_NE(what.find("socketcan:IFNAME"), std::string::npos) << what;
+      EXPECT_NE(what.find("udp:LOCAL_PORT@HOST:REMOTE_PORT"), std::string::npos) << what;
+    }
+  }
+  EXPECT_THROW(OpenBus("bogus"), std::invalid_argument);
+}
+
+TEST(CandumpTest, FormatsLikeCandump) {
+  const CanFrame f = MakeFrame(0x001, {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF});
+  EXPECT_EQ(FormatCandump("can0", f), "can0  001   [8]  7F FF 7F F0 00 00 07 FF");
+  EXPECT_EQ(FormatCandump("can1", MakeFrame(0x1ABCDE, {0x01}, true)), "can1  001ABCDE   [1]  01");
+  EXPECT_EQ(FormatCandump("can0", MakeFrame(0x7FF, {})), "can0  7FF   [0] ");
+}
+
+TEST(ErrorFrameTest, StateFollowsErrorClasses) {
+  CanFrame busoff;
+  busoff.id = kCanErrFlag | kCanErrBusOff;
+  busoff.len = 8;
+  EXPECT_EQ(NextBusState(BusState::kErrorActive, busoff), BusState::kBusOff);
+  EXPECT_NE(DescribeErrorFrame(busoff).find("bus-off"), std::string::npos);
+  CanFrame passive;
+  passive.id = kCanErrFlag | kCanErrCrtl;
+  passive.len = 8;
+  passive.data[1] = kCanErrCrtlTxPassive;
+  EXPECT_EQ(NextBusState(BusState::kErrorActive, passive), BusState::kErrorPassive);
+  EXPECT_NE(DescribeErrorFrame(passive).find("tx error passive"), std::string::npos);
+  CanFrame restarted;
+  restarted.id = kCanErrFlag | kCanErrRestarted;
+  EXPECT_EQ(NextBusState(BusState::kBusOff, restarted), BusState::kErrorActive);
+}
+
+TEST(MemoryBusTest, FramesCrossBetweenThreads) {
+  auto [a, b] = MakeMemoryBusPair();
+  std::thread echo([&, &b = b] {
+    for (int i = 0; i < 3; ++i) {
+      auto f = b->Receive(milliseconds(2000));
+      if (!f) return;
+      f->data[0] = static_cast<uint8_t>(f->data[0] + 1);
+      b->Send(*f);
+    }
+  });
+  for (uint8_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(a->Send(MakeFrame(0x10 + i, {i})));
+    const auto back = a->Receive(milliseconds(2000));
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(back->can_id(), 0x10u + i);
+    EXPECT_EQ(back->data[0], i + 1);
+  }
+  echo.join();
+  EXPECT_FALSE(a->Receive(milliseconds(1)).has_value());
+  EXPECT_EQ(a->counters().frames_sent, 3u);
+  EXPECT_EQ(a->counters().frames_received, 3u);
+}
+
+TEST(PrintingBusTest, DryRunPrintsAndSendsNothing) {
+  std::ostringstream out;
+  PrintingBus dry(nullptr, out);
+  const CanFrame frames[] = {MakeFrame(1, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC}),
+                             MakeFrame(2, {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF})};
+  EXPECT_TRUE(dry.SendBatch(frames));
+  EXPECT_EQ(out.str(),
+            "can0  001   [8]  FF FF FF FF FF FF FF FC\n"
+            "can0  002   [8]  7F FF 7F F0 00 00 07 FF\n");
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(dry.Receive(milliseconds(5)).has_value());
+  EXPECT_GE(std::chrono::steady_clock::now() - start, milliseconds(5));
+  EXPECT_EQ(dry.counters().frames_sent, 2u);
+}
+
+TEST(PrintingBusTest, PassesFramesThroughToTheInnerBus) {
+  auto [a, b] = MakeMemoryBusPair();
+  std::ostringstream out;
+  PrintingBus printed(std::move(a), out, "vcan0", /*print_received=*/true);
+  printed.Send(MakeFrame(3, {0x01, 0x02}));
+  const auto got = b->Receive(milliseconds(100));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->can_id(), 3u);
+  b->Send(MakeFrame(0, {0x03}));
+  EXPECT_TRUE(printed.Receive(milliseconds(100)).has_value());
+  EXPECT_EQ(out.str(), "vcan0  003   [2]  01 02\nvcan0  000   [1]  03\n");
+}
+
+TEST(UdpBusTest, FramesRoundTripOverLoopback) {
+  testing::UdpPair pair = testing::MakeUdpPair();
+  const CanFrame one = MakeFrame(0x001, {1, 2, 3, 4, 5, 6, 7, 8});
+  ASSERT_TRUE(pair.a->Send(one));
+  auto got = pair.b->Receive(milliseconds(1000));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(*got, one);
+
+  // A batch travels in one datagram and arrives in order.
+  std::vector<CanFrame> batch;
+  for (uint32_t i = 0; i < 5; ++i) {
+    batch.push_back(MakeFrame(0x100 + i, {static_cast<uint8_t>(i)}, i % 2 == 1));
+  }
+  ASSERT_TRUE(pair.b->SendBatch(batch));
+  for (const CanFrame& expected : batch) {
+    got = pair.a->Receive(milliseconds(1000));
+    ASSERT_TRUE(got.has_value());
+    EXPECT_EQ(*got, expected);
+  }
+  EXPECT_FALSE(pair.a->Receive(milliseconds(5)).has_value());
+  EXPECT_EQ(pair.b->counters().frames_sent, 5u);
+  EXPECT_EQ(pair.a->counters().frames_received, 5u);
+  EXPECT_EQ(pair.a->name(),
+            "udp:" + std::to_string(pair.port_a) + "@127.0.0.1:" + std::to_string(pair.port_b));
+}
+
+// A raw UDP socket on 127.0.0.1 at `port` (0 = any), for injecting datagrams.
+class RawUdp {
+ public:
+  explicit RawUdp(uint16_t port) {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(port);
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ok_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+  }
+  ~RawUdp() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return ok_; }
+  void SendTo(uint16_t port, const std::vector<uint8_t>& bytes) {
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(port);
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+  }
+
+ private:
+  int fd_ = -1;
+  bool ok_ = false;
+};
+
+TEST(UdpBusTest, MalformedAndForeignDatagramsAreCountedAndDropped) {
+  // The bus expects its peer at `peer_port`; a raw socket bound there plays the peer.
+  std::unique_ptr<CanBus> bus;
+  std::unique_ptr<RawUdp> peer;
+  uint16_t bus_port = 0;
+  for (int i = 0; i < 50 && !bus; ++i) {
+    bus_port = testing::RandomPort();
+    const uint16_t peer_port = testing::RandomPort();
+    if (peer_port == bus_port) continue;
+    peer = std::make_unique<RawUdp>(peer_port);
+    if (!peer->ok()) continue;
+    try {
+      bus = OpenUdpBus(bus_port, "127.0.0.1", peer_port);
+    } catch (const std::runtime_error&) {
+    }
+  }
+  ASSERT_TRUE(bus) << "no free port pair";
+
+  const CanFrame good_frame = MakeFrame(0x005, {9, 8, 7});
+  const std::vector<uint8_t> good = EncodeCannelloni(std::span(&good_frame, 1), 0);
+  std::vector<uint8_t> wrong_version = good;
+  wrong_version[0] = 3;
+  std::vector<uint8_t> overcount = good;
+  overcount[4] = 7;
+  peer->SendTo(bus_port, {0x02, 0x00});   // short
+  peer->SendTo(bus_port, wrong_version);  // wrong version
+  peer->SendTo(bus_port, overcount);      // count larger than the payload
+  RawUdp stranger(0);                     // right format, wrong sender
+  stranger.SendTo(bus_port, good);
+  peer->SendTo(bus_port, good);  // the only one to deliver
+
+  const auto got = bus->Receive(milliseconds(1000));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(*got, good_frame);
+  EXPECT_FALSE(bus->Receive(milliseconds(20)).has_value());
+  EXPECT_EQ(bus->counters().malformed_datagrams, 3u);
+  EXPECT_EQ(bus->counters().foreign_datagrams, 1u);
+  EXPECT_EQ(bus->counters().frames_received, 1u);
+}
+
+TEST(UdpBusTest, PortInUseIsARuntimeError) {
+  testing::UdpPair pair = testing::MakeUdpPair();
+  EXPECT_THROW(OpenUdpBus(pair.port_a, "127.0.0.1", pair.port_b), std::runtime_error);
+}
+
+bool KernelHasCan() {
+  const int fd = ::socket(PF_CAN, SOCK_RAW, 1 /* CAN_RAW */);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+TEST(SocketCanTest, WithoutKernelCanTheErrorSaysSoAndNamesUdp) {
+  if (KernelHasCan()) GTEST_SKIP() << "this kernel has CAN; the no-CAN message cannot be provoked";
+  try {
+    OpenBus("socketcan:can0");
+    FAIL() << "expected runtime_error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no CAN support"), std::string::npos) << what;
+    EXPECT_NE(what.find("udp:LOCAL_PORT@HOST:REMOTE_PORT"), std::string::npos) << what;
+    EXPECT_NE(what.find("socketcan:can0"), std::string::npos) << what;
+  }
+}
+
+TEST(SocketCanTest, RoundTripOnVcan) {
+  if (!KernelHasCan()) GTEST_SKIP() << "this kernel has no CAN (socket(PF_CAN) fails)";
+  // Creating vcan0 needs the vcan module and CAP_NET_ADMIN; skip when either is missing.
+  if (std::system("ip link show vcan0 >/dev/null 2>&1") != 0 &&
+      std::system("ip link add dev vcan0 type vcan >/dev/null 2>&1 && "
+                  "ip link set up vcan0 >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "vcan0 cannot be created here (no vcan module or no CAP_NET_ADMIN)";
+  }
+  // Two sockets on one vcan: each sees the other's frames (not its own, CAN_RAW_RECV_OWN_MSGS off).
+  auto tx = OpenBus("socketcan:vcan0");
+  auto rx = OpenBus("socketcan:vcan0");
+  const CanFrame f = MakeFrame(0x123, {0xDE, 0xAD, 0xBE, 0xEF});
+  ASSERT_TRUE(tx->Send(f)) << tx->last_error();
+  const auto got = rx->Receive(milliseconds(500));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(*got, f);
+}
+
+}  // namespace
+}  // namespace hw
