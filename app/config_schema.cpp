@@ -28,6 +28,8 @@ constexpr const char* kCompare = "compare";
 const std::vector<std::string> kReserved = {kExtends, kName, kDescription, kSweep, kCompare};
 
 constexpr const char* kOverrideFile = "--set";
+// The name of an experiment made of defaults and overrides only.
+constexpr const char* kDefaultName = "defaults";
 
 // A grid this large is a typo (a list pasted into the wrong key), not an experiment.
 constexpr std::size_t kMaxSweepVariants = 10000;
@@ -1072,7 +1074,8 @@ struct SchemaCore::Impl {
     for (const auto& key : keys) {
       if (const Leaf* leaf = merged.values.Find(key)) return {leaf->file, leaf->line, key, ""};
     }
-    return {merged.files.front(), 0, keys.empty() ? "" : keys.front(), ""};
+    const std::string file = merged.files.empty() ? kOverrideFile : merged.files.front();
+    return {file, 0, keys.empty() ? "" : keys.front(), ""};
   }
 
   static std::string ScalarText(const Leaf& leaf, const std::string& key, Issues* issues) {
@@ -1133,11 +1136,13 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
                                 const std::vector<std::string>& overrides) const {
   Impl::Issues issues;
   Merged merged;
-  std::vector<fs::path> stack;
-  std::error_code ec;
-  stack.push_back(fs::weakly_canonical(path, ec));
-  Impl::ReadFile(*this, path, path, &stack, &merged, &issues);
-  if (merged.files.empty()) throw ConfigError(issues);  // the main file itself is unreadable
+  if (!path.empty()) {
+    std::vector<fs::path> stack;
+    std::error_code ec;
+    stack.push_back(fs::weakly_canonical(path, ec));
+    Impl::ReadFile(*this, path, path, &stack, &merged, &issues);
+    if (merged.files.empty()) throw ConfigError(issues);  // the main file itself is unreadable
+  }
   const std::set<std::string> overridden = Impl::ApplyOverrides(*this, overrides, &merged, &issues);
   for (const auto& key : overridden) merged.sweep.Erase(key);  // the command line wins
 
@@ -1157,7 +1162,7 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
 
   ExperimentInfo info;
   info.files = merged.files;
-  info.name = fs::path(path).stem().string();
+  info.name = path.empty() ? kDefaultName : fs::path(path).stem().string();
   if (const Leaf* leaf = merged.reserved.Find(kName)) {
     const std::string name = Impl::ScalarText(*leaf, kName, &issues);
     if (leaf->value.IsScalar() && !Impl::ValidName(name)) {

@@ -207,6 +207,7 @@ class SchemaCore {
   bool HasKey(const std::string& key) const { return index_.count(key) != 0; }
   std::string Suggest(const std::string& key) const;
 
+  /// An empty `path` loads the defaults and the overrides only.
   ExperimentInfo Load(void* root, const std::string& path,
                       const std::vector<std::string>& overrides) const;
   void Apply(void* root, const std::vector<Assignment>& assignments,
@@ -398,6 +399,15 @@ class Schema {
                         const std::vector<std::string>& overrides = {}) const {
     Experiment<Root> experiment;
     static_cast<ExperimentInfo&>(experiment) = core_.Load(&experiment.config, path, overrides);
+    return experiment;
+  }
+
+  /// The defaults with `overrides` applied, checked as Load checks a file (name `defaults`; a sweep
+  /// can still come from `sweep.KEY=[...]` overrides).
+  /// @throws ConfigError listing every mistake.
+  Experiment<Root> LoadDefaults(const std::vector<std::string>& overrides = {}) const {
+    Experiment<Root> experiment;
+    static_cast<ExperimentInfo&>(experiment) = core_.Load(&experiment.config, "", overrides);
     return experiment;
   }
 

@@ -114,6 +114,23 @@ TEST(ConfigSchemaTest, EmptyFileGivesDefaults) {
   EXPECT_TRUE(loaded.compare.empty());
 }
 
+TEST(ConfigSchemaTest, DefaultsWithOverridesNeedNoFile) {
+  const auto s = MakeSchema();
+  const auto loaded = s.LoadDefaults({"dqn.lr=0.5"});
+  TestRoot expected;
+  expected.dqn.lr = 0.5;
+  EXPECT_TRUE(loaded.config == expected);
+  EXPECT_EQ(loaded.name, "defaults");
+  EXPECT_TRUE(loaded.files.empty());
+  try {
+    s.LoadDefaults({"dqn.replay_capacity=4"});
+    ADD_FAILURE() << "the validator should reject a replay memory smaller than a batch";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file, "--set");
+    EXPECT_EQ(e.key, "dqn.replay_capacity");
+  }
+}
+
 TEST(ConfigSchemaTest, ValidFileFillsEveryField) {
   const auto loaded = MakeSchema().Load(Fixture("valid.yaml"));
   const TestRoot& r = loaded.config;
