@@ -541,7 +541,9 @@ std::vector<ConfigIssue> Sorted(std::vector<ConfigIssue> issues) {
 }  // namespace
 
 ConfigError::ConfigError(std::vector<ConfigIssue> all)
-    : std::runtime_error(JoinIssues(Sorted(all))), issues(Sorted(std::move(all))) {
+    : std::runtime_error(""), issues(Sorted(std::move(all))) {
+  // The message needs the sorted list, which exists only once the members are built.
+  static_cast<std::runtime_error&>(*this) = std::runtime_error(JoinIssues(issues));
   file = issues.front().file;
   line = issues.front().line;
   key = issues.front().key;

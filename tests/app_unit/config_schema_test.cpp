@@ -398,6 +398,21 @@ TEST(ConfigSchemaTest, SweepValuesAreValidatedAndSetWins) {
   EXPECT_EQ(lists.sweep[0].assignments[0].value, "[64, 64]");
 }
 
+TEST(ConfigSchemaTest, OversizedSweepIsRefused) {
+  // 101 × 100 = 10100 variants, beyond the 10000 a sweep may have.
+  std::string seeds = "sweep.seed=[0";
+  for (int i = 1; i <= 100; ++i) seeds += "," + std::to_string(i);
+  std::string lrs = "sweep.dqn.lr=[0.01";
+  for (int i = 2; i <= 100; ++i) lrs += "," + std::to_string(i / 100.0);
+  const ConfigError e = LoadError(Fixture("empty.yaml"), {seeds + "]", lrs + "]"});
+  ASSERT_EQ(e.issues.size(), 1u);
+  EXPECT_NE(e.issues[0].message.find("more than 10000 variants"), std::string::npos);
+  // 101 × 99 fits.
+  lrs = "sweep.dqn.lr=[0.02";
+  for (int i = 3; i <= 100; ++i) lrs += "," + std::to_string(i / 100.0);
+  EXPECT_EQ(MakeSchema().LoadDefaults({seeds + "]", lrs + "]"}).sweep.size(), 101u * 99u);
+}
+
 TEST(ConfigSchemaTest, ApplyAssignmentsValidatesAndLeavesRootOnError) {
   const auto s = MakeSchema();
   TestRoot root;
