@@ -1,0 +1,496 @@
+#include "sim2d/tracking_env.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "sim2d/kinematics.h"
+
+#include "tests/sim2d/fake_limb.h"
+
+namespace sim2d {
+namespace {
+
+using testing::FakeLimb;
+constexpr double kPi = std::numbers::pi;
+
+/// The joint speeds that move the endpoint by dp in one control step, to first order.
+JointVector SpeedsFor(const LimbConfig& limb, const JointVector& q, const Eigen::Vector2d& dp,
+                      double dt) {
+  const EndpointJacobianMatrix J = EndpointJacobian(limb, q);
+  const Eigen::Matrix<double, 3, 2> J_pinv = J.transpose() * (J * J.transpose()).inverse();
+  return J_pinv * dp / dt;
+}
+
+/// A step that moves the endpoint (almost exactly, to first order) onto the current target.
+StepResult StepToTarget(TrackingEnv& env, const LimbConfig& limb, double fraction = 1.0) {
+  const LimbState& s = env.limb_state();
+  const Eigen::Vector2d dp = fraction * (env.target().p_W_m - s.endpoint_W_m());
+  return env.StepCommand(SpeedsFor(limb, s.q_rad, dp, env.limb().control_period_s()));
+}
+
+/// A limb fast enough to reach a 10 mm distant point in one 10 ms step (7 rad/s near home).
+LimbConfig FastLimb() {
+  LimbConfig limb;
+  limb.velocity_limit_rad_s = 20.0;
+  return limb;
+}
+
+struct Fixture {
+  explicit Fixture(TaskConfig t = {}, std::uint64_t seed = 1)
+      : task(t), fake(limb, terrain), env(fake, limb, terrain, task, seed) {}
+  LimbConfig limb = FastLimb();
+  TerrainConfig terrain;
+  TaskConfig task;
+  FakeLimb fake;
+  TrackingEnv env;
+};
+
+TEST(TrackingEnvTest, HomePostureReachesTheFirstPointLikeALeg) {
+  Fixture f;
+  const JointVector q = f.env.q_home_rad();
+  const Eigen::Vector2d p0 = f.env.gait().points()[0].p_W_m;
+  EXPECT_LT((ForwardKinematics(f.limb, q)[3] - p0).norm(), 1e-9);
+  EXPECT_GT(q[0], 0.0);  // thigh forward
+  EXPECT_LT(q[1], 0.0);  // knee bent backwards
+  f.env.Reset();
+  EXPECT_EQ(f.fake.reset_count, 1);
+  EXPECT_LT((f.fake.state().endpoint_W_m() - p0).norm(), 1e-9);
+  // Closest to the hint among the postures on the point: moving along the null space costs.
+  const JointVector hint(30 * kPi / 180, -60 * kPi / 180, 30 * kPi / 180);
+  const EndpointJacobianMatrix J = EndpointJacobian(f.limb, q);
+  const Eigen::Vector3d n = J.row(0).transpose().cross(Eigen::Vector3d(J(1, 0), J(1, 1), J(1, 2)));
+  EXPECT_NEAR(n.normalized().dot(q - hint), 0.0, 1e-6);
+}
+
+TEST(TrackingEnvTest, StateOfAKnownPoseAndTarget) {
+  TaskConfig t;
+  t.state.include_velocities = true;
+  t.state.include_previous_action = true;
+  Fixture f(t);
+  Eigen::VectorXd s = f.env.Reset();
+  ASSERT_EQ(s.size(), 11);
+  ASSERT_EQ(f.env.state_size(), 11);
+  const Eigen::Vector2d p = f.fake.state().endpoint_W_m();
+  const Eigen::Vector2d target = f.env.plan()[1].p_W_m;
+  EXPECT_EQ(f.env.target_index(), 1);
+  EXPECT_NEAR(s[0], std::atan2(target.y() - p.y(), target.x() - p.x()) / kPi, 1e-12);
+  EXPECT_NEAR(s[1], (target - p).norm() / 0.02, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s[2 + i], f.env.q_home_rad()[i] / kPi, 1e-12);
+  for (int i = 5; i < 11; ++i) EXPECT_EQ(s[i], 0.0);
+  // The first swing point lies up and forward of point 0: the angle is in (0, π/2).
+  EXPECT_GT(s[0], 0.0);
+  EXPECT_LT(s[0], 0.5);
+  const StepResult r = f.env.Step(2);  // (−0.5, −0.5, +0.5)
+  EXPECT_NEAR(r.state[5], -1.0, 1e-12);
+  EXPECT_NEAR(r.state[7], 1.0, 1e-12);
+  EXPECT_NEAR(r.state[8], -1.0, 1e-12);
+  EXPECT_NEAR(r.state[10], 1.0, 1e-12);
+}
+
+TEST(TrackingEnvTest, CosSinEncodingHasUnitDirection) {
+  TaskConfig t;
+  t.state.angle_encoding = "cos_sin";
+  Fixture f(t);
+  const Eigen::VectorXd s = f.env.Reset();
+  ASSERT_EQ(s.size(), 6);
+  EXPECT_NEAR(std::hypot(s[0], s[1]), 1.0, 1e-12);
+  const Eigen::Vector2d v = f.env.plan()[1].p_W_m - f.fake.state().endpoint_W_m();
+  EXPECT_NEAR(s[0], v.normalized().x(), 1e-12);
+}
+
+TEST(TrackingEnvTest, ActionDecoding) {
+  Fixture f;
+  ASSERT_EQ(f.env.num_actions(), 27);
+  EXPECT_EQ(f.env.DecodeAction(0), JointVector(-0.5, -0.5, -0.5));
+  EXPECT_EQ(f.env.DecodeAction(13), JointVector(0, 0, 0));
+  EXPECT_EQ(f.env.DecodeAction(26), JointVector(0.5, 0.5, 0.5));
+  EXPECT_EQ(f.env.DecodeAction(1 * 9 + 2 * 3 + 0), JointVector(0, 0.5, -0.5));
+  for (int a = 0; a < 27; ++a) {
+    for (int b = 0; b < a; ++b) EXPECT_NE(f.env.DecodeAction(a), f.env.DecodeAction(b));
+  }
+  f.env.Reset();
+  const JointVector q0 = f.fake.state().q_rad;
+  f.env.Step(1 * 9 + 2 * 3 + 0);
+  EXPECT_EQ(f.fake.command(), JointVector(0, 0.5, -0.5));
+  EXPECT_NEAR((f.fake.state().q_rad - q0 - 0.01 * JointVector(0, 0.5, -0.5)).norm(), 0, 1e-15);
+
+  TaskConfig t;
+  t.actions.levels_rad_s = {-1.0, 1.0};
+  Fixture two(t);
+  EXPECT_EQ(two.env.num_actions(), 8);
+  EXPECT_EQ(two.env.DecodeAction(5), JointVector(1, -1, 1));
+}
+
+TEST(TrackingEnvTest, ReachingAPointPaysReachAndAdvancesTheTarget) {
+  Fixture f;
+  f.env.Reset();
+  const StepResult r = StepToTarget(f.env, f.limb);
+  EXPECT_TRUE(r.info.reached);
+  EXPECT_LT(r.info.distance_m, 0.005);
+  EXPECT_DOUBLE_EQ(r.info.terms.reach, 10.0);
+  EXPECT_EQ(r.info.point, 1);
+  EXPECT_EQ(f.env.target_index(), 2);
+  EXPECT_FALSE(r.done());
+  EXPECT_NEAR(r.reward, r.info.terms.total(), 1e-12);
+  EXPECT_NEAR(r.reward, 10.0 + 1.0 - 0.1, 1e-12);  // reach + progress + step
+  // The state now points at the new target.
+  const Eigen::Vector2d v = f.env.plan()[2].p_W_m - f.fake.state().endpoint_W_m();
+  EXPECT_NEAR(r.state[1], v.norm() / 0.02, 1e-12);
+
+  TaskConfig off;
+  off.reward.reach = 0;
+  Fixture g(off);
+  g.env.Reset();
+  const StepResult r2 = StepToTarget(g.env, g.limb);
+  EXPECT_TRUE(r2.info.reached);
+  EXPECT_EQ(r2.info.terms.reach, 0.0);
+}
+
+TEST(TrackingEnvTest, AStepCostsStepAndNothingElse) {
+  Fixture f;
+  f.env.Reset();
+  const StepResult r = f.env.Step(13);  // all joints still
+  EXPECT_DOUBLE_EQ(r.info.terms.step, -0.1);
+  EXPECT_EQ(r.info.terms.progress, 0.0);  // the distance did not go down
+  EXPECT_EQ(r.info.terms.reach, 0.0);
+  EXPECT_EQ(r.info.terms.fail, 0.0);
+  EXPECT_EQ(r.info.terms.torque_balance, 0.0);
+  EXPECT_EQ(r.info.terms.path, 0.0);
+  EXPECT_DOUBLE_EQ(r.reward, -0.1);
+  EXPECT_EQ(r.info.fail_cause, FailCause::kNone);
+  EXPECT_FALSE(r.done());
+}
+
+TEST(TrackingEnvTest, ProgressBinaryAndProportional) {
+  Fixture f;
+  f.env.Reset();
+  const double d0 = (f.env.target().p_W_m - f.fake.state().endpoint_W_m()).norm();
+  StepResult r = StepToTarget(f.env, f.limb, 0.3);  // closer, not reached
+  ASSERT_FALSE(r.info.reached);
+  EXPECT_LT(r.info.distance_m, d0);
+  EXPECT_DOUBLE_EQ(r.info.terms.progress, 1.0);
+  r = StepToTarget(f.env, f.limb, -0.3);  // away
+  EXPECT_EQ(r.info.terms.progress, 0.0);
+
+  TaskConfig t;
+  t.reward.progress_mode = "proportional";
+  t.reward.progress = 2.0;
+  Fixture g(t);
+  g.env.Reset();
+  const double e0 = (g.env.target().p_W_m - g.fake.state().endpoint_W_m()).norm();
+  r = StepToTarget(g.env, g.limb, 0.3);
+  EXPECT_NEAR(r.info.terms.progress, 2.0 * (e0 - r.info.distance_m) / 0.001, 1e-9);
+  EXPECT_GT(r.info.terms.progress, 0.0);
+  const double e1 = r.info.distance_m;
+  r = StepToTarget(g.env, g.limb, -0.3);
+  EXPECT_NEAR(r.info.terms.progress, 2.0 * (e1 - r.info.distance_m) / 0.001, 1e-9);
+  EXPECT_LT(r.info.terms.progress, 0.0);
+}
+
+TEST(TrackingEnvTest, FailuresPayFailAndEndTheAttempt) {
+  {  // too far from the path: terminal
+    Fixture f;
+    f.env.Reset();
+    StepResult r;
+    double err_before = 0;
+    for (int i = 0; i < 20 && !r.done(); ++i) {  // 4 mm steps up and back, off the path
+      err_before = r.info.path_err_m;
+      r = f.env.StepCommand(SpeedsFor(f.limb, f.fake.state().q_rad, {-0.002, 0.0035}, 0.01));
+    }
+    EXPECT_EQ(r.info.fail_cause, FailCause::kTooFar);
+    EXPECT_GT(r.info.path_err_m, 0.03);
+    EXPECT_LE(err_before, 0.03);  // it ended at the first step beyond the fail distance
+    EXPECT_DOUBLE_EQ(r.info.terms.fail, -50.0);
+    EXPECT_TRUE(r.terminal);
+    EXPECT_FALSE(r.truncated);
+    EXPECT_FALSE(r.info.reached);
+    EXPECT_EQ(f.env.fail_counts()[static_cast<int>(FailCause::kTooFar)], 1);
+  }
+  {  // the limb's interference flag: terminal
+    Fixture f;
+    f.env.Reset();
+    f.fake.force_interference = Interference::kSelfContact;
+    const StepResult r = f.env.Step(13);
+    EXPECT_EQ(r.info.fail_cause, FailCause::kInterference);
+    EXPECT_EQ(r.info.interference, Interference::kSelfContact);
+    EXPECT_DOUBLE_EQ(r.info.terms.fail, -50.0);
+    EXPECT_TRUE(r.terminal);
+  }
+  {  // too many steps on one point: a truncation
+    TaskConfig t;
+    t.max_steps_per_point = 5;
+    Fixture f(t);
+    f.env.Reset();
+    for (int i = 0; i < 4; ++i) EXPECT_FALSE(f.env.Step(13).done()) << i;
+    const StepResult r = f.env.Step(13);
+    EXPECT_EQ(r.info.fail_cause, FailCause::kTimeout);
+    EXPECT_DOUBLE_EQ(r.info.terms.fail, -50.0);
+    EXPECT_TRUE(r.truncated);
+    EXPECT_FALSE(r.terminal);
+  }
+  {  // fail weight off
+    TaskConfig t;
+    t.reward.fail = 0;
+    Fixture f(t);
+    f.env.Reset();
+    f.fake.force_interference = Interference::kJointLimit;
+    const StepResult r = f.env.Step(13);
+    EXPECT_TRUE(r.done());
+    EXPECT_EQ(r.info.terms.fail, 0.0);
+  }
+}
+
+TEST(TrackingEnvTest, TorqueBalancePenaltyAndDelta) {
+  const JointVector tau_a(3.0, -1.0, 0.5);  // pairs 2, 0.5, 2.5: D = 5/3
+  const auto pairs = TorqueDifferencePairs(tau_a);
+  EXPECT_DOUBLE_EQ(pairs[0], 2.0);
+  EXPECT_DOUBLE_EQ(pairs[1], 0.5);
+  EXPECT_DOUBLE_EQ(pairs[2], 2.5);
+  EXPECT_NEAR(TorqueDifference(tau_a), 5.0 / 3.0, 1e-15);
+  EXPECT_DOUBLE_EQ(TorqueDifference(JointVector(-2, 2, 2)), 0.0);  // magnitudes balanced
+
+  TaskConfig t;
+  t.reward.torque_balance = 0.2;
+  t.reward.torque_mode = "penalty";
+  t.reward.torque_scale_nm = 2.0;
+  Fixture f(t);
+  f.fake.tau_override = tau_a;
+  f.env.Reset();
+  StepResult r = f.env.Step(13);
+  EXPECT_NEAR(r.info.terms.torque_balance, -0.2 * (5.0 / 3.0) / 2.0, 1e-12);
+  EXPECT_NEAR(r.info.torque_diff_nm, 5.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.info.torque_diff_pairs_nm[2], 2.5);
+
+  t.reward.torque_mode = "delta";
+  Fixture g(t);
+  g.fake.tau_override = tau_a;
+  g.env.Reset();
+  g.fake.tau_override = JointVector(1.0, -1.0, 0.5);  // D = (0 + 0.5 + 0.5) / 3, down
+  r = g.env.Step(13);
+  EXPECT_DOUBLE_EQ(r.info.terms.torque_balance, 0.2);
+  r = g.env.Step(13);  // unchanged: no reward
+  EXPECT_EQ(r.info.terms.torque_balance, 0.0);
+  g.fake.tau_override = tau_a;  // up
+  r = g.env.Step(13);
+  EXPECT_EQ(r.info.terms.torque_balance, 0.0);
+  EXPECT_NEAR(r.reward, -0.1, 1e-12);
+}
+
+TEST(TrackingEnvTest, PathTermCostsTheDistanceToThePath) {
+  TaskConfig t;
+  t.reward.path = 0.5;
+  Fixture f(t);
+  f.env.Reset();
+  const StepResult r = f.env.StepCommand(
+      SpeedsFor(f.limb, f.fake.state().q_rad, {0.0, -0.004}, 0.01));  // below the stance line
+  EXPECT_GT(r.info.path_err_m, 0.003);
+  EXPECT_NEAR(r.info.path_err_m, f.env.path().Distance(f.fake.state().endpoint_W_m()), 1e-15);
+  EXPECT_NEAR(r.info.terms.path, -0.5 * r.info.path_err_m / 0.001, 1e-12);
+}
+
+TEST(TrackingEnvTest, CompletedCycleAndTheNextOne) {
+  Fixture f;
+  Eigen::VectorXd s = f.env.Reset();
+  StepResult r;
+  int steps = 0;
+  double last_offset = 0;
+  do {
+    r = StepToTarget(f.env, f.limb);
+    ++steps;
+    ASSERT_TRUE(r.info.reached) << steps;
+    EXPECT_GE(r.info.ground_offset_m, last_offset - 1e-12);  // G only moves forward
+    last_offset = r.info.ground_offset_m;
+  } while (!r.done() && steps < 100);
+  EXPECT_EQ(steps, 40);
+  EXPECT_TRUE(r.info.cycle_completed);
+  EXPECT_EQ(r.info.point, 40);
+  EXPECT_EQ(r.info.fail_cause, FailCause::kNone);
+  EXPECT_TRUE(r.truncated);  // the gait goes on: bootstrap
+  EXPECT_FALSE(r.terminal);
+  EXPECT_NEAR(r.info.ground_offset_m, 0.16, 1e-3);
+  EXPECT_TRUE(f.env.cycle_completed());
+  s = f.env.ContinueNextCycle();
+  EXPECT_EQ(f.env.cycle(), 1);
+  EXPECT_EQ(f.env.target_index(), 1);
+  EXPECT_NEAR(f.env.cycle_ground_offset_m(), 0.16, 1e-12);
+  EXPECT_LT((s - r.state).norm(), 1e-15);  // the state at completion already showed point 1
+  EXPECT_EQ(f.fake.reset_count, 1);        // no re-pose
+  r = StepToTarget(f.env, f.limb);
+  EXPECT_EQ(r.info.cycle, 1);
+  EXPECT_EQ(r.info.step, 0);
+  EXPECT_NEAR(r.info.ground_offset_m, 0.16, 1e-9);  // swing: G stands still
+
+  TaskConfig t;
+  t.completion_is_terminal = true;
+  Fixture g(t);
+  g.env.Reset();
+  do r = StepToTarget(g.env, g.limb);
+  while (!r.done());
+  EXPECT_TRUE(r.terminal);
+  EXPECT_FALSE(r.truncated);
+}
+
+TEST(TrackingEnvTest, RampAppearsAndThePlanClearsIt) {
+  TaskConfig t;
+  t.ramp.enabled = true;
+  t.ramp.appear_probability = 1.0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    Fixture f(t, seed);
+    f.env.Reset();
+    const std::vector<GaitPoint> nominal = f.env.gait().points();
+    int appeared_at = f.env.ramp() ? 1 : -1;
+    StepResult r;
+    for (int i = 0; i < 40 && !r.done(); ++i) {
+      r = StepToTarget(f.env, f.limb);
+      ASSERT_NE(r.info.fail_cause, FailCause::kRamp) << "seed " << seed;
+      if (r.info.ramp_appeared) appeared_at = f.env.target_index();
+    }
+    ASSERT_TRUE(f.env.ramp().has_value()) << seed;
+    ASSERT_GT(appeared_at, 0);
+    const RampGeometry ramp = *f.env.ramp();
+    ASSERT_TRUE(f.fake.ramp().has_value());
+    EXPECT_DOUBLE_EQ(f.fake.ramp()->x0_m, ramp.x0_m);
+    EXPECT_GE(ramp.center_x_m(), -0.08);
+    EXPECT_LE(ramp.center_x_m(), 0.08);
+    for (int i = 0; i <= 40; ++i) {
+      const Eigen::Vector2d p = f.env.plan()[i].p_W_m;
+      if (i < appeared_at) {
+        EXPECT_EQ(p, nominal[i].p_W_m) << i;  // the past is not re-planned
+      } else {
+        EXPECT_GE(ramp.DistanceToSurface(p), 0.010 - 1e-12) << "seed " << seed << " point " << i;
+      }
+    }
+    // The next cycle is planned over the ramp from its first point.
+    if (r.info.cycle_completed) {
+      f.env.ContinueNextCycle();
+      for (const GaitPoint& g : f.env.plan()) {
+        EXPECT_GE(ramp.DistanceToSurface(g.p_W_m), 0.010 - 1e-12);
+      }
+    }
+  }
+}
+
+TEST(TrackingEnvTest, FootOnTheRampIsARampFailure) {
+  TaskConfig t;
+  t.ramp.enabled = true;
+  t.ramp.appear_probability = 1.0;
+  Fixture f(t, 3);
+  f.env.Reset();
+  StepResult r;
+  while (!f.env.ramp() && !r.done()) r = StepToTarget(f.env, f.limb);
+  ASSERT_TRUE(f.env.ramp().has_value());
+  // Push the toe 5 mm into the ramp's top, near the endpoint's x.
+  const RampGeometry ramp = *f.env.ramp();
+  const Eigen::Vector2d p = f.fake.state().endpoint_W_m();
+  const Eigen::Vector2d goal(ramp.center_x_m(), ramp.height_m - 0.005);
+  const double dt = 0.01;
+  for (int i = 0; i < 50 && !r.done(); ++i) {
+    const Eigen::Vector2d e = goal - f.fake.state().endpoint_W_m();
+    const Eigen::Vector2d dp = e.norm() > 0.004 ? Eigen::Vector2d(0.004 * e.normalized()) : e;
+    r = f.env.StepCommand(SpeedsFor(f.limb, f.fake.state().q_rad, dp, dt));
+  }
+  (void)p;
+  ASSERT_TRUE(r.done());
+  EXPECT_EQ(r.info.fail_cause, FailCause::kRamp);
+  EXPECT_TRUE(r.info.contacts.ramp[2]);
+  EXPECT_DOUBLE_EQ(r.info.terms.fail, -50.0);
+  EXPECT_TRUE(r.terminal);
+}
+
+TEST(TrackingEnvTest, SameSeedSameRunDifferentSeedDifferentRamp) {
+  TaskConfig t;
+  t.ramp.enabled = true;
+  t.ramp.appear_probability = 0.7;
+  const auto run = [&](std::uint64_t seed) {
+    Fixture f(t, seed);
+    std::mt19937_64 policy(99);
+    std::uniform_int_distribution<int> action(0, 26);
+    std::vector<double> trace;
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      f.env.Reset();
+      for (int i = 0; i < 60; ++i) {
+        // Mostly toward the target so that points get reached and the ramp gets its chance.
+        const StepResult r = i % 3 == 0 ? f.env.Step(action(policy)) : StepToTarget(f.env, f.limb);
+        trace.push_back(r.reward);
+        trace.push_back(r.info.endpoint_W_m.x());
+        if (r.done()) break;
+      }
+      trace.push_back(f.env.ramp() ? f.env.ramp()->x0_m : 1e9);
+    }
+    return trace;
+  };
+  const auto a = run(5), b = run(5), c = run(6);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+TEST(TrackingEnvTest, ConfigErrorsNameTheKey) {
+  LimbConfig limb;
+  TerrainConfig terrain;
+  FakeLimb fake(limb, terrain);
+  const auto message = [&](const TaskConfig& t) -> std::string {
+    try {
+      TrackingEnv env(fake, limb, terrain, t, 1);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  TaskConfig t;
+  t.actions.levels_rad_s = {-6.0, 0.0, 6.0};  // beyond the 5 rad/s limit
+  EXPECT_NE(message(t).find("actions.levels_rad_s[0]"), std::string::npos);
+  t = TaskConfig{};
+  t.actions.levels_rad_s = {0.5, 0.5};
+  EXPECT_NE(message(t).find("actions.levels_rad_s[1]"), std::string::npos);
+  t = TaskConfig{};
+  t.reward.step = 0.1;
+  EXPECT_NE(message(t).find("reward.step"), std::string::npos);
+  t = TaskConfig{};
+  t.reward.torque_mode = "ratio";
+  EXPECT_NE(message(t).find("reward.torque_mode"), std::string::npos);
+  t = TaskConfig{};
+  t.reach_threshold_m = 0;
+  EXPECT_NE(message(t).find("task.reach_threshold_m"), std::string::npos);
+  t = TaskConfig{};
+  t.home_hint_deg = {30, 10, 0};  // knee beyond its 5° limit
+  EXPECT_NE(message(t).find("task.home_hint_deg[1]"), std::string::npos);
+  t = TaskConfig{};
+  t.gait.center_x_m = 0.6;  // out of reach
+  EXPECT_NE(message(t).find("gait"), std::string::npos);
+  t = TaskConfig{};
+  t.state.distance_scale_m = 0;
+  EXPECT_NE(message(t).find("state.distance_scale_m"), std::string::npos);
+}
+
+TEST(TrackingEnvTest, PointsFileGaitRuns) {
+  const auto path = std::filesystem::temp_directory_path() / "gaitlab_env_points.csv";
+  std::ofstream(path) << "x,y,phase\n-0.04,0.01,stance\n-0.02,0.04,swing\n0.02,0.04,swing\n"
+                         "0.04,0.01,swing\n0.0,0.01,stance\n";
+  TaskConfig t;
+  t.gait.type = "points";
+  t.gait.points_file = path.string();
+  Fixture f(t);
+  f.env.Reset();
+  EXPECT_LT((f.fake.state().endpoint_W_m() - Eigen::Vector2d(-0.04, 0.01)).norm(), 1e-9);
+  StepResult r;
+  int steps = 0;
+  // Steps of at most 4 mm toward each target.
+  while (!r.done() && steps < 200) {
+    const Eigen::Vector2d e = f.env.target().p_W_m - f.fake.state().endpoint_W_m();
+    const Eigen::Vector2d dp = e.norm() > 0.004 ? Eigen::Vector2d(0.004 * e.normalized()) : e;
+    r = f.env.StepCommand(SpeedsFor(f.limb, f.fake.state().q_rad, dp, 0.01));
+    ++steps;
+  }
+  EXPECT_TRUE(r.info.cycle_completed);
+  EXPECT_EQ(r.info.fail_cause, FailCause::kNone);
+  EXPECT_NEAR(r.info.ground_offset_m, 0.08, 0.005);  // within the reach threshold
+}
+
+}  // namespace
+}  // namespace sim2d
