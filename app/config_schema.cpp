@@ -40,6 +40,9 @@ constexpr std::size_t kMaxVariantNameChars = 160;
 // FNV-1a, a hash that is the same on every platform, so truncated variant names are stable.
 constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+// Doubles hold every integer up to 2^53 exactly; beyond it a float literal may not be the integer
+// meant.
+constexpr double kMaxExactInteger = 9007199254740992.0;
 // A suggestion is offered only when fewer edits than this separate the keys (by key length).
 constexpr std::size_t kShortKeyChars = 4;
 constexpr std::size_t kMediumKeyChars = 8;
@@ -268,6 +271,12 @@ std::string Describe(const YAML::Node& node) {
   return "";
 }
 
+// 1-based line of a node, 0 when yaml-cpp does not know it.
+int LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.line < 0 ? 0 : mark.line + 1;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Parsing scalars strictly: a quoted scalar is a string, whatever it looks like.
 
@@ -303,7 +312,15 @@ bool ParseInteger(const YAML::Node& node, Int* out) {
   if (!text.empty() && text[0] == '+') text.erase(0, 1);
   if (std::is_unsigned_v<Int> && !text.empty() && text[0] == '-') return false;
   const auto result = std::from_chars(text.data(), text.data() + text.size(), *out);
-  return !text.empty() && result.ec == std::errc() && result.ptr == text.data() + text.size();
+  if (!text.empty() && result.ec == std::errc() && result.ptr == text.data() + text.size()) {
+    return true;
+  }
+  // A whole number written as a float, `2e6` steps or `64.0`, is meant as that integer; 1.5 is not.
+  double x = 0.0;
+  if (!ParseDouble(node, &x) || x != std::floor(x) || std::fabs(x) > kMaxExactInteger) return false;
+  if (std::is_unsigned_v<Int> && x < 0) return false;
+  *out = static_cast<Int>(x);
+  return true;
 }
 
 bool ParseBool(const YAML::Node& node, bool* out) {
@@ -362,8 +379,10 @@ bool IsList(ValueKind kind) {
          kind == ValueKind::kStringList;
 }
 
-// The whole value of a key; on failure `message` says what was expected and what was written.
-bool ParseValue(const Binding& b, const YAML::Node& node, Value* out, std::string* message) {
+// The whole value of a key; on failure `message` says what was expected and what was written, and
+// `line` (when given) becomes the line of the failing element of a list written over several lines.
+bool ParseValue(const Binding& b, const YAML::Node& node, Value* out, std::string* message,
+                int* line = nullptr) {
   const std::string got = "expected " + Expected(b) + ", got " + Describe(node);
   if (!IsList(b.kind)) {
     if (!node.IsScalar() || !ParseElement(b, node, out)) {
@@ -387,6 +406,7 @@ bool ParseValue(const Binding& b, const YAML::Node& node, Value* out, std::strin
     Value element;
     if (!node[i].IsScalar() || !ParseElement(b, node[i], &element)) {
       *message = got + " (element " + std::to_string(i + 1) + " is " + Describe(node[i]) + ")";
+      if (line != nullptr && LineOf(node[i]) > 0) *line = LineOf(node[i]);
       return false;
     }
     if (b.kind == ValueKind::kDoubleList) doubles.push_back(std::get<double>(element));
@@ -495,11 +515,6 @@ struct Merged {
   LeafMap compare;   // compare sub-keys
   std::vector<std::string> files;
 };
-
-int LineOf(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.line < 0 ? 0 : mark.line + 1;
-}
 
 }  // namespace
 
@@ -1154,9 +1169,10 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
     const Binding& b = bindings_[index_.at(key)];
     Value value;
     std::string message;
-    if (!ParseValue(b, leaf.value, &value, &message)) {
+    int line = leaf.line;
+    if (!ParseValue(b, leaf.value, &value, &message, &line)) {
       // Overrides were reported by ApplyOverrides already.
-      if (leaf.file != kOverrideFile) issues.push_back({leaf.file, leaf.line, key, message});
+      if (leaf.file != kOverrideFile) issues.push_back({leaf.file, line, key, message});
       continue;
     }
     b.set(root, value);

@@ -218,6 +218,11 @@ TEST(ConfigSchemaTest, RangeBoundsAreExactAndNonFiniteRejected) {
   // 2^31 does not fit an int field even though the range alone would not catch a huge batch.
   EXPECT_THROW(s.Load(Fixture("empty.yaml"), {"dqn.batch_size=2147483648"}), ConfigError);
   EXPECT_THROW(s.Load(Fixture("empty.yaml"), {"dqn.replay_capacity=-5"}), ConfigError);
+  // A whole number in float notation is that integer.
+  EXPECT_EQ(s.Load(Fixture("empty.yaml"), {"dqn.replay_capacity=2e6"}).config.dqn.replay_capacity,
+            2000000u);
+  EXPECT_EQ(s.Load(Fixture("empty.yaml"), {"dqn.batch_size=64.0"}).config.dqn.batch_size, 64);
+  EXPECT_THROW(s.Load(Fixture("empty.yaml"), {"dqn.replay_capacity=1e300"}), ConfigError);
 
   EXPECT_TRUE(Range::Closed(-std::numeric_limits<double>::infinity(), 0)
                   .Contains(-std::numeric_limits<double>::infinity()));
@@ -267,6 +272,16 @@ TEST(ConfigSchemaTest, MappingAndScalarMixUps) {
   EXPECT_EQ(e.issues[1].key, "load");
   EXPECT_EQ(e.issues[1].line, 4);
   EXPECT_NE(e.issues[1].message.find("is a section"), std::string::npos);
+}
+
+TEST(ConfigSchemaTest, BadListElementNamesItsOwnLine) {
+  const fs::path dir = TempFolder("block_list");
+  WriteFile(dir / "x.yaml", "levels_rad_s:\n  - -0.5\n  - 0\n  - 9\n");
+  const ConfigError e = LoadError((dir / "x.yaml").string());
+  ASSERT_EQ(e.issues.size(), 1u) << e.what();
+  EXPECT_EQ(e.line, 4);
+  EXPECT_EQ(e.issues[0].message,
+            "expected a list of numbers, each in [-5, 5] rad/s, got [-0.5, 0, 9] (element 3 is 9)");
 }
 
 TEST(ConfigSchemaTest, DuplicateKeyInOneFile) {
