@@ -64,6 +64,7 @@ void SimConfig::Validate() const {
   Require(settle_steps >= 0 && settle_steps <= 1000, "sim.settle_steps", settle_steps, "[0, 1000]");
   Require(link_radius_m > 0 && link_radius_m <= 0.05, "sim.link_radius_m", link_radius_m,
           "(0, 0.05] m");
+  // The foot's tip cap must fit on the foot (checked against the limb in SimLimb's constructor).
   Require(terrain_skin_m >= 0 && terrain_skin_m <= 0.02, "sim.terrain_skin_m", terrain_skin_m,
           "[0, 0.02] m");
   Require(friction >= 0 && friction <= 2, "sim.friction", friction, "[0, 2]");
@@ -155,9 +156,13 @@ void SimLimb::Impl::BuildWorld() {
     fixture.filter.categoryBits = kLinkBits[i];
     fixture.filter.maskBits = kLinkMasks[i];
     fixture.userData.pointer = kTagLink0 + i;
-    // A capsule: a box of the link's length with exact (skinless) faces and two end circles.
+    // A capsule: a box with exact (skinless) faces between two end circles. The foot's lower cap is
+    // drawn in by its radius so that the endpoint is the foot's tip, the lowest point when the foot
+    // stands vertical.
+    const bool foot = i == kNumJoints - 1;
+    const float axis_end = foot ? length - r : length;
     b2PolygonShape box;
-    box.SetAsBox(r, 0.5f * length, b2Vec2(0.0f, -0.5f * length), 0.0f);
+    box.SetAsBox(r, 0.5f * axis_end, b2Vec2(0.0f, -0.5f * axis_end), 0.0f);
     box.m_radius = 0.0f;
     fixture.shape = &box;
     body->CreateFixture(&fixture);
@@ -166,7 +171,7 @@ void SimLimb::Impl::BuildWorld() {
     fixture.shape = &cap;
     cap.m_p.Set(0.0f, 0.0f);
     body->CreateFixture(&fixture);
-    cap.m_p.Set(0.0f, -length);
+    cap.m_p.Set(0.0f, -axis_end);
     body->CreateFixture(&fixture);
 
     const RigidLink& rigid = dynamics.links()[i];
@@ -304,6 +309,8 @@ SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig&
   limb.Validate();
   load.Validate();
   terrain.Validate();
+  Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], "sim.link_radius_m",
+          sim.link_radius_m, "below half of limb.link_length_m[2]");
   impl_ = std::make_unique<Impl>(sim, limb, load, terrain);
   Impl& m = *impl_;
   m.h_s = sim.control_period_s / sim.substeps;
@@ -411,7 +418,7 @@ const TerrainConfig& SimLimb::terrain_config() const {
 }
 
 double SimLimb::contact_rest_height_m() const {
-  return impl_->sim.link_radius_m + impl_->sim.terrain_skin_m - kLinearSlop_m;
+  return impl_->sim.terrain_skin_m;
 }
 
 std::array<Eigen::Vector2d, kNumJoints + 1> SimLimb::BodyPositionsForTest() const {

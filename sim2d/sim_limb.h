@@ -29,13 +29,14 @@ struct SimConfig {
   /// Control steps the limb holds its pose after a Reset before time restarts at 0. Range [0,
   /// 1000].
   int settle_steps = 30;
-  /// Radius of each link's collision capsule around its axis, m; the endpoint is the centre of the
-  /// foot's end cap. Range (0, 0.05].
+  /// Radius of each link's collision capsule around its axis, m. The foot's capsule ends at the
+  /// endpoint: the endpoint is the foot's tip. Range (0, 0.05], below half the foot's length.
   double link_radius_m = 0.004;
-  /// Collision skin of the ground and the ramp (Box2D's shape radius; its default 1 cm made the
-  /// foot rest 15 mm above the ground), m. A surface stops the endpoint at link_radius_m +
-  /// terrain_skin_m − 5 mm (Box2D's linear slop) above it. Range [0, 0.02].
-  double terrain_skin_m = 0.005;
+  /// Collision skin of the ground and the ramp (Box2D's shape radius), m. A surface stops the foot
+  /// this far above it: Box2D's contacts act from the skin's edge and do not sink into it. Box2D's
+  /// default (1 cm on both shapes) made the foot rest 15–20 mm above the ground, above the 10 mm
+  /// stance line. Range [0, 0.02].
+  double terrain_skin_m = 0.002;
   /// Coulomb friction coefficient between links and terrain. Range [0, 2].
   double friction = 0.6;
   /// A joint within this angle of a limit counts as at the limit, degrees. Range [0, 10].
@@ -79,7 +80,7 @@ class SimLimb final : public Limb {
   const LimbConfig& limb_config() const;
   const LoadConfig& load_config() const;
   const TerrainConfig& terrain_config() const;
-  /// Height above a surface at which the endpoint comes to rest on it, m.
+  /// Height above a surface at which a vertical foot's endpoint comes to rest on it, m.
   double contact_rest_height_m() const;
 
   /// For tests: the hip anchor, then where the Box2D bodies put the knee, the ankle and the
