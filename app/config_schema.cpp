@@ -1,13 +1,12 @@
 #include "app/config_schema.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
@@ -98,10 +97,11 @@ std::string Parent(const std::string& key) {
 std::string FormatDouble(double x) {
   if (std::isnan(x)) return ".nan";
   if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
+  // The longest shortest-form double, -2.2250738585072014e-308, has 24 characters.
+  std::array<char, 32> buffer;
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x);
   assert(result.ec == std::errc());
-  return std::string(buffer, result.ptr);
+  return std::string(buffer.data(), result.ptr);
 }
 
 std::string QuoteString(const std::string& s) {
@@ -124,10 +124,12 @@ std::string QuoteString(const std::string& s) {
         out += "\\r";
         break;
       default:
-        if (c < 0x20 || c == 0x7f) {
-          char hex[8];
-          std::snprintf(hex, sizeof(hex), "\\x%02x", c);
-          out += hex;
+        if (std::iscntrl(c)) {
+          // YAML's own escape for a byte, so the string reads back unchanged.
+          constexpr char kHexDigits[] = "0123456789abcdef";
+          out += "\\x";
+          out += kHexDigits[c >> 4];
+          out += kHexDigits[c & 0xf];
         } else {
           out += static_cast<char>(c);
         }
@@ -1035,12 +1037,15 @@ struct SchemaCore::Impl {
         const Value& v = axes[a].values[pick[a]];
         variant.assignments.push_back({axes[a].key, FormatValue(v)});
         // `[64, 64]` reads as `64_64` in a folder name.
+        const std::string text = FormatValue(v);
         std::string shown;
-        for (const char c : FormatValue(v)) {
-          if (c == ',')
+        for (std::size_t i = 0; i < text.size(); ++i) {
+          if (text[i] == ',') {
             shown += '_';
-          else if (c != ' ')
-            shown += c;
+            if (i + 1 < text.size() && text[i + 1] == ' ') ++i;  // the list separator's space
+          } else {
+            shown += text[i];
+          }
         }
         parts.push_back(axes[a].key + "=" + FilesystemSafe(shown));
         axes[a].binding->set(copy.get(), v);
@@ -1069,9 +1074,10 @@ struct SchemaCore::Impl {
     if (name.size() > kMaxVariantNameChars) {
       std::uint64_t hash = kFnvOffset;
       for (const char c : name) hash = (hash ^ static_cast<unsigned char>(c)) * kFnvPrime;
-      char hex[32];
-      std::snprintf(hex, sizeof(hex), "-%016llx", static_cast<unsigned long long>(hash));
-      name = name.substr(0, kMaxVariantNameChars - std::string(hex).size()) + hex;
+      constexpr char kHexDigits[] = "0123456789abcdef";
+      std::string suffix = "-";
+      for (int shift = 60; shift >= 0; shift -= 4) suffix += kHexDigits[(hash >> shift) & 0xf];
+      name = name.substr(0, kMaxVariantNameChars - suffix.size()) + suffix;
     }
     std::string unique = name;
     for (int n = 2; names->count(unique) != 0; ++n) unique = name + "-" + std::to_string(n);

@@ -413,6 +413,20 @@ TEST(ConfigSchemaTest, SweepValuesAreValidatedAndSetWins) {
   EXPECT_EQ(lists.sweep[0].assignments[0].value, "[64, 64]");
 }
 
+TEST(ConfigSchemaTest, LongVariantNamesAreCutButStayDistinct) {
+  const std::string stem(300, 'a');
+  const std::string sweep = "sweep.note=[" + stem + "x, " + stem + "y, " + "\"a/b c\"]";
+  const auto loaded = MakeSchema().LoadDefaults({sweep});
+  ASSERT_EQ(loaded.sweep.size(), 3u);
+  EXPECT_LE(loaded.sweep[0].name.size(), 160u);
+  EXPECT_LE(loaded.sweep[1].name.size(), 160u);
+  EXPECT_NE(loaded.sweep[0].name, loaded.sweep[1].name);
+  EXPECT_EQ(loaded.sweep[2].name, "note=a_b_c");
+  EXPECT_EQ(loaded.sweep[2].assignments[0].value, "\"a/b c\"");
+  // The same grid gets the same names (a resumed sweep finds its folders).
+  EXPECT_EQ(MakeSchema().LoadDefaults({sweep}).sweep[0].name, loaded.sweep[0].name);
+}
+
 TEST(ConfigSchemaTest, OversizedSweepIsRefused) {
   // 101 × 100 = 10100 variants, beyond the 10000 a sweep may have.
   std::string seeds = "sweep.seed=[0";
