@@ -861,7 +861,9 @@ struct SchemaCore::Impl {
       const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "";
       if (key == kExtends) continue;
       if (key == kName || key == kDescription) {
-        merged->reserved.Put(key, Leaf{entry.second, display, line});
+        // A base is shared by many experiments: its name would send them all to one run folder.
+        const bool is_main_file = stack->size() == 1;
+        if (is_main_file) merged->reserved.Put(key, Leaf{entry.second, display, line});
       } else if (key == kSweep) {
         if (!entry.second.IsNull()) {
           FlattenSweep(core, entry.second, "", display, line, &merged->sweep, issues);
@@ -1127,14 +1129,14 @@ void SchemaCore::AddBinding(Binding binding) {
                      [](char c) { return IsKeyChar(c) || c == '.'; }) &&
          binding.key.find("..") == std::string::npos && binding.key.back() != '.' &&
          "keys are dotted snake_case names");
-  assert((!IsSection(binding.key)) && "a key is also the section of another key");
+  // A key cannot also be a section: `dqn` and `dqn.lr` cannot both be keys, in either order.
+  assert(!IsSection(binding.key) && "a key is also the section of another key");
+  for (std::string p = Parent(binding.key); !p.empty(); p = Parent(p)) {
+    assert(index_.count(p) == 0 && "a key is also the section of another key");
+  }
   assert(binding.get && binding.set);
   index_.emplace(binding.key, bindings_.size());
   bindings_.push_back(std::move(binding));
-  // No key may be the prefix section of another: `dqn` and `dqn.lr` cannot both be keys.
-  for (std::string p = Parent(bindings_.back().key); !p.empty(); p = Parent(p)) {
-    assert(index_.count(p) == 0 && "a key is also the section of another key");
-  }
 }
 
 bool SchemaCore::IsSection(const std::string& prefix) const {
@@ -1186,7 +1188,7 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
 
   ExperimentInfo info;
   info.files = merged.files;
-  info.name = path.empty() ? kDefaultName : fs::path(path).stem().string();
+  info.name = path.empty() ? kDefaultName : FilesystemSafe(fs::path(path).stem().string());
   if (const Leaf* leaf = merged.reserved.Find(kName)) {
     const std::string name = Impl::ScalarText(*leaf, kName, &issues);
     if (leaf->value.IsScalar() && !Impl::ValidName(name)) {

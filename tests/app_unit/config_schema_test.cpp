@@ -321,6 +321,8 @@ TEST(ConfigSchemaTest, ExtendsMergesDepthFirstLaterWins) {
   EXPECT_EQ(r.load.mass_kg, 7.0);  // base_c comes after base_b in the list
   EXPECT_EQ(r.load.mode, "force");
   EXPECT_EQ(loaded.sweep.size(), 2u);  // a base's sweep is inherited
+  EXPECT_EQ(loaded.name, "child");     // but not its name
+  EXPECT_EQ(loaded.description, "");
   ASSERT_EQ(loaded.files.size(), 4u);
   EXPECT_EQ(loaded.files.front(), Fixture("child.yaml"));
   EXPECT_EQ(loaded.files.back(), Fixture("base_c.yaml"));
