@@ -1,0 +1,342 @@
+// Figures across runs: torque comparison, grouped bars, tables, and the gait figure.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numeric>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "render/canvas.h"
+#include "render/figure_common.h"
+#include "render/figures.h"
+
+namespace render {
+
+using detail::Figure;
+using detail::HAlign;
+using detail::kMmPerM;
+using detail::LegendEntry;
+using detail::LegendKind;
+using detail::Mix;
+using detail::Panel;
+using detail::TextRole;
+using detail::VAlign;
+
+namespace {
+
+constexpr double kComparisonPanelFactor = 0.8;  // height of each stacked panel, in panel heights
+constexpr double kGroupWidth = 0.8;             // share of a group's slot the bars fill
+constexpr double kSeedSpread = 0.6;             // share of a bar's width the seed dots spread over
+constexpr double kSeedDotDarken = 0.55;         // seed dot colour: the bar colour toward black
+constexpr double kCapFactor = 2.0;              // error bar half cap, in marker radii
+constexpr double kBarsWidthPerGroupPx = 150.0;  // bar chart width per group, style px
+constexpr double kRowShadeAlpha = 0.35;         // alternating table row shade: grid colour share
+constexpr double kCellPadFactor = 1.5;          // table cell padding, in paddings
+constexpr double kGaitsHeightFactor = 1.4;      // gait figure height, in panel heights
+constexpr Rgb kBlack{0, 0, 0};
+
+bool IsNumber(const std::string& s) {
+  if (s.empty()) return false;
+  if (s == "nan" || s == "-nan" || s == "NaN" || s == "inf" || s == "-inf") return true;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  // Trailing units or percent signs still read as numbers for alignment ("12.5 %").
+  return end != s.c_str() && (*end == '\0' || *end == ' ' || *end == '%');
+}
+
+}  // namespace
+
+void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
+                          const std::vector<std::string>& labels, const std::string& out_png,
+                          const PlotStyle& style) {
+  if (run_dirs.size() != labels.size()) {
+    throw std::invalid_argument(out_png + ": " + std::to_string(run_dirs.size()) + " runs but " +
+                                std::to_string(labels.size()) + " labels");
+  }
+  if (run_dirs.empty()) throw std::invalid_argument(out_png + ": no runs to compare");
+  style.Validate();
+  std::vector<std::vector<EvalStep>> runs;
+  for (const std::string& dir : run_dirs) {
+    const std::string path = (std::filesystem::path(dir) / "eval.csv").string();
+    runs.push_back(ReadEvalCsv(path));
+    if (runs.back().empty()) throw std::runtime_error(path + ": no data rows");
+  }
+
+  // One time and one torque scale for all panels.
+  double t_lo = 1e300, t_hi = -1e300, tau_lo = 0, tau_hi = 0;
+  for (const auto& eval : runs) {
+    for (const auto& s : eval) {
+      t_lo = std::min(t_lo, s.t_s);
+      t_hi = std::max(t_hi, s.t_s);
+      for (double v : s.tau_nm) {
+        if (!std::isfinite(v)) continue;
+        tau_lo = std::min(tau_lo, v);
+        tau_hi = std::max(tau_hi, v);
+      }
+    }
+    const auto spans = detail::PhaseSpans(eval);
+    t_hi = std::max(t_hi, spans.back().first.second);
+  }
+  if (!(t_lo < t_hi)) t_hi = t_lo + 1;
+  if (!(tau_lo < tau_hi)) tau_hi = tau_lo + 1;
+  const auto tt = detail::NiceTicks(t_lo, t_hi, style.target_ticks);
+  const auto yt = detail::NiceTicks(tau_lo, tau_hi, style.target_ticks);
+
+  const double panel_h = style.panel_height_px * kComparisonPanelFactor;
+  Figure measure(1, 1, style);
+  const double header_guess =
+      (measure.TextSize("Ag", TextRole::kTitle).height * 2) / measure.k() + style.padding_px * 3;
+  const double height = header_guess + panel_h * runs.size();
+  Figure fig(style.panel_width_px, static_cast<int>(height), style);
+  const double top = detail::DrawHeader(fig, "Motor torques compared", detail::TorqueLegend(style));
+  const double each = (height - top) / runs.size();
+  for (size_t r = 0; r < runs.size(); ++r) {
+    Panel p(fig, {0, top + r * each, double(style.panel_width_px), each});
+    p.SetTitle(labels[r]);
+    p.SetYLabel("torque (N·m)");
+    const bool last = r + 1 == runs.size();
+    p.SetShowXTickLabels(last);
+    if (last) p.SetXLabel("time (s)");
+    p.SetXLimits(tt.values.front(), tt.values.back());
+    p.SetYLimits(yt.values.front(), yt.values.back());
+    p.Layout();
+    detail::DrawTorquePanel(p, runs[r], style);
+    p.Finish();
+  }
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const PlotStyle& style) {
+  if (bars.groups.empty() || bars.series.empty()) {
+    throw std::invalid_argument(out_png + ": a bar chart needs at least one group and one series");
+  }
+  if (bars.values.size() != bars.groups.size()) {
+    throw std::invalid_argument(out_png + ": values has " + std::to_string(bars.values.size()) +
+                                " groups, expected " + std::to_string(bars.groups.size()));
+  }
+  for (size_t g = 0; g < bars.values.size(); ++g) {
+    if (bars.values[g].size() != bars.series.size()) {
+      throw std::invalid_argument(out_png + ": values[" + std::to_string(g) + "] has " +
+                                  std::to_string(bars.values[g].size()) + " series, expected " +
+                                  std::to_string(bars.series.size()));
+    }
+  }
+  style.Validate();
+
+  struct Stat {
+    double mean = 0, sd = 0;
+    std::vector<double> seeds;
+  };
+  std::vector<std::vector<Stat>> stats(bars.groups.size(), std::vector<Stat>(bars.series.size()));
+  for (size_t g = 0; g < bars.groups.size(); ++g) {
+    for (size_t s = 0; s < bars.series.size(); ++s) {
+      Stat& st = stats[g][s];
+      for (double v : bars.values[g][s]) {
+        if (std::isfinite(v)) st.seeds.push_back(v);
+      }
+      if (st.seeds.empty()) continue;
+      st.mean = std::accumulate(st.seeds.begin(), st.seeds.end(), 0.0) / st.seeds.size();
+      double ss = 0;
+      for (double v : st.seeds) ss += (v - st.mean) * (v - st.mean);
+      // Sample standard deviation: the seeds are a sample of the runs one could make.
+      st.sd = st.seeds.size() > 1 ? std::sqrt(ss / (st.seeds.size() - 1)) : 0;
+    }
+  }
+
+  const double width = std::max<double>(style.panel_width_px * kComparisonPanelFactor,
+                                        kBarsWidthPerGroupPx * bars.groups.size());
+  Figure fig(static_cast<int>(width), style.panel_height_px, style);
+  Panel p(fig, {0, 0, width, double(style.panel_height_px)});
+  p.SetTitle(bars.title);
+  p.SetXLabel(bars.x_label);
+  p.SetYLabel(bars.y_label);
+  p.SetCategories(bars.groups);
+  for (size_t s = 0; s < bars.series.size(); ++s) {
+    p.AddLegend({bars.series[s], style.palette[s % style.palette.size()], LegendKind::kPatch});
+  }
+  p.AddLegend({"seed", Mix(style.foreground, style.background, 1.0), LegendKind::kMarker});
+  p.AddLegend({"mean +/- 1 s.d.", style.foreground, LegendKind::kLine});
+  p.IncludeY(0.0);
+  for (const auto& group : stats) {
+    for (const Stat& st : group) {
+      for (double v : st.seeds) p.IncludeY(v);
+      if (!st.seeds.empty()) {
+        p.IncludeY(st.mean + st.sd);
+        p.IncludeY(st.mean - st.sd);
+      }
+    }
+  }
+  p.Layout();
+  const double bar_w = kGroupWidth / bars.series.size();
+  for (size_t g = 0; g < bars.groups.size(); ++g) {
+    for (size_t s = 0; s < bars.series.size(); ++s) {
+      const Stat& st = stats[g][s];
+      if (st.seeds.empty()) continue;
+      const Rgb color = style.palette[s % style.palette.size()];
+      const double x = g + (s - (bars.series.size() - 1) / 2.0) * bar_w;
+      p.Box(x - bar_w / 2, 0.0, x + bar_w / 2, st.mean, color, style.foreground,
+            style.thin_line_px);
+      p.ErrorBar(x, st.mean - st.sd, st.mean + st.sd, style.foreground, style.thin_line_px * 2,
+                 style.marker_radius_px * kCapFactor);
+      std::vector<double> dx, dy;
+      for (size_t k = 0; k < st.seeds.size(); ++k) {
+        const double spread = bar_w * kSeedSpread;
+        const double f = st.seeds.size() > 1 ? double(k) / (st.seeds.size() - 1) - 0.5 : 0.0;
+        dx.push_back(x + f * spread);
+        dy.push_back(st.seeds[k]);
+      }
+      p.Markers(dx, dy, Mix(color, kBlack, 1 - kSeedDotDarken), style.marker_radius_px);
+      p.Markers(dx, dy, style.background, style.marker_radius_px, /*filled=*/false);
+    }
+  }
+  p.HLine(0.0, style.foreground, style.thin_line_px);
+  p.Finish();
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& style) {
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    if (table.rows[r].size() > table.header.size()) {
+      throw std::invalid_argument(out_png + ": table row " + std::to_string(r + 1) + " has " +
+                                  std::to_string(table.rows[r].size()) + " cells, the header has " +
+                                  std::to_string(table.header.size()));
+    }
+  }
+  if (table.header.empty()) throw std::invalid_argument(out_png + ": a table needs a header row");
+  style.Validate();
+  Figure measure(1, 1, style);
+  const double k = measure.k();
+  const double cell_pad = style.padding_px * kCellPadFactor;
+  const size_t cols = table.header.size();
+  std::vector<double> col_w(cols, 0);
+  for (size_t c = 0; c < cols; ++c) {
+    col_w[c] = measure.TextSize(table.header[c], TextRole::kLabel).width / k;
+    for (const auto& row : table.rows) {
+      if (c < row.size())
+        col_w[c] = std::max(col_w[c], measure.TextSize(row[c], TextRole::kBody).width / k);
+    }
+    col_w[c] += 2 * cell_pad;
+  }
+  const double header_h = measure.TextSize("Ag", TextRole::kLabel).height / k + 2 * cell_pad;
+  const double row_h = measure.TextSize("Ag", TextRole::kBody).height / k + 2 * cell_pad;
+  const double title_h =
+      table.title.empty()
+          ? 0
+          : measure.TextSize(table.title, TextRole::kTitle).height / k + 2 * style.padding_px;
+  const double table_w = std::accumulate(col_w.begin(), col_w.end(), 0.0);
+  const double width =
+      std::max(table_w, measure.TextSize(table.title, TextRole::kTitle).width / k) +
+      2 * style.padding_px;
+  const double height = title_h + header_h + row_h * table.rows.size() + 2 * style.padding_px;
+  Figure fig(static_cast<int>(std::ceil(width)), static_cast<int>(std::ceil(height)), style);
+  cv::Mat& img = fig.image();
+  if (!table.title.empty()) fig.DrawTitle(table.title);
+
+  const double x0 = (width - table_w) / 2;
+  const double y0 = title_h + style.padding_px;
+  const int thin = std::max(1, static_cast<int>(std::lround(fig.ToDraw(style.thin_line_px))));
+  auto px = [&](double v) { return static_cast<int>(std::lround(fig.ToDraw(v))); };
+  const Rgb shade = Mix(style.grid, style.background, kRowShadeAlpha);
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    if (r % 2 == 1) {
+      const double y = y0 + header_h + r * row_h;
+      cv::rectangle(img, cv::Rect(px(x0), px(y), px(table_w), px(row_h)), detail::ToBgr(shade),
+                    cv::FILLED);
+    }
+  }
+  auto draw_row = [&](const std::vector<std::string>& cells, double y, double h, TextRole role) {
+    double x = x0;
+    for (size_t c = 0; c < cols; ++c) {
+      const std::string text = c < cells.size() ? cells[c] : "";
+      const bool right = role == TextRole::kBody && IsNumber(text);
+      const double tx = right ? x + col_w[c] - cell_pad : x + cell_pad;
+      fig.DrawText(text, {fig.ToDraw(tx), fig.ToDraw(y + h / 2)},
+                   right ? HAlign::kRight : HAlign::kLeft, VAlign::kCenter, role, style.foreground);
+      x += col_w[c];
+    }
+  };
+  draw_row(table.header, y0, header_h, TextRole::kLabel);
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    draw_row(table.rows[r], y0 + header_h + r * row_h, row_h, TextRole::kBody);
+  }
+  const cv::Scalar fg = detail::ToBgr(style.foreground);
+  cv::line(img, {px(x0), px(y0)}, {px(x0 + table_w), px(y0)}, fg, thin * 2);
+  cv::line(img, {px(x0), px(y0 + header_h)}, {px(x0 + table_w), px(y0 + header_h)}, fg, thin);
+  const double y_end = y0 + header_h + row_h * table.rows.size();
+  cv::line(img, {px(x0), px(y_end)}, {px(x0 + table_w), px(y_end)}, fg, thin * 2);
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std::string>& labels,
+               const std::string& out_png, const PlotStyle& style) {
+  if (gait_csvs.size() != labels.size()) {
+    throw std::invalid_argument(out_png + ": " + std::to_string(gait_csvs.size()) +
+                                " gait files but " + std::to_string(labels.size()) + " labels");
+  }
+  if (gait_csvs.empty()) throw std::invalid_argument(out_png + ": no gait files to draw");
+  style.Validate();
+  std::vector<std::vector<GaitPoint>> gaits;
+  for (const auto& path : gait_csvs) gaits.push_back(ReadGaitCsv(path));
+
+  const double width = style.panel_width_px;
+  const double height = style.panel_height_px * kGaitsHeightFactor;
+  Figure fig(static_cast<int>(width), static_cast<int>(height), style);
+  std::vector<LegendEntry> legend;
+  for (size_t i = 0; i < gaits.size(); ++i) {
+    legend.push_back({labels[i], style.palette[i % style.palette.size()], LegendKind::kLine});
+  }
+  legend.push_back({"ground", style.terrain, LegendKind::kLine});
+  std::vector<RampShape> all;
+  for (const auto& g : gaits) {
+    for (const auto& p : g) all.push_back(p.ramp);
+  }
+  const auto ramps = detail::DistinctRamps(all);
+  if (!ramps.empty()) legend.push_back({"ramp", detail::RampFill(style), LegendKind::kPatch});
+  legend.push_back(
+      {"stance point (filled) / swing point (open)", style.foreground, LegendKind::kMarker});
+  const double top =
+      detail::DrawHeader(fig, "Gait: target endpoint path in the rig frame W", legend);
+  Panel p(fig, {0, top, width, height - top});
+  p.SetXLabel("x_W (mm)");
+  p.SetYLabel("y (mm)");
+  p.SetEqualAspect(true);
+  p.IncludeY(0.0);
+  for (const auto& g : gaits) {
+    for (const auto& pt : g) {
+      p.IncludeX(pt.p_W.x * kMmPerM);
+      p.IncludeY(pt.p_W.y * kMmPerM);
+    }
+  }
+  for (const auto& r : ramps) detail::IncludeRamp(p, r, 0.0);
+  p.Layout();
+  for (const auto& r : ramps) detail::DrawRamp(p, r, 0.0, style);
+  p.HLine(0.0, style.terrain, style.line_width_px);
+  for (size_t i = 0; i < gaits.size(); ++i) {
+    const Rgb color = style.palette[i % style.palette.size()];
+    for (const auto& [b, e] : detail::CycleRanges(gaits[i])) {
+      std::vector<double> x, y, sx, sy, wx, wy;
+      for (size_t j = b; j < e; ++j) {
+        const GaitPoint& pt = gaits[i][j];
+        x.push_back(pt.p_W.x * kMmPerM);
+        y.push_back(pt.p_W.y * kMmPerM);
+        (pt.stance ? sx : wx).push_back(x.back());
+        (pt.stance ? sy : wy).push_back(y.back());
+      }
+      p.Line(x, y, color, style.line_width_px);
+      p.Markers(sx, sy, color, style.marker_radius_px);
+      p.Markers(wx, wy, style.background, style.marker_radius_px);
+      p.Markers(wx, wy, color, style.marker_radius_px, /*filled=*/false);
+    }
+  }
+  p.Finish();
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+}  // namespace render

@@ -1,0 +1,108 @@
+#pragma once
+/// The paper-style figures of a run folder and of comparisons across runs (DESIGN §6). Every
+/// function takes plain records or file paths and writes its file atomically (a temporary name in
+/// the same folder, then rename). Figures are PNG; the rollout video is MP4 (H.264, or MPEG-4 part
+/// 2 where no H.264 encoder is available) with an MJPG AVI fallback.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/plot_style.h"
+#include "render/run_records.h"
+
+namespace render {
+
+/// What DrawRunFigures draws. Keys of the experiment file's `render` section.
+struct RunFigureOptions {
+  /// Write figures/rollout.mp4 (the slowest figure by far).
+  bool video = true;
+  /// One video frame every this many control steps; at 100 Hz control, 2 gives 50 fps real time.
+  /// Range [1, 100].
+  int video_every_n_steps = 2;
+  /// Control period of the logged run, s (100 Hz control by default); sets the video's frame rate.
+  /// Range (0, 1].
+  double control_period_s = 0.01;
+  /// Attempts in the moving window of the learning curve's completion rate. Range [1, 100000].
+  int learning_window = 20;
+
+  /// @throws std::invalid_argument naming the field (`render.KEY`) and its allowed range.
+  void Validate() const;
+};
+
+/// Reads RUN_DIR/{train,eval,gait}.csv and summary.json and writes RUN_DIR/figures/trajectory.png,
+/// torque.png, learning_curve.png and rollout.mp4 (rollout.avi if MP4 cannot be written). A missing
+/// train.csv (an evaluation-only run) skips the learning curve, and then summary.json is optional.
+/// @throws std::runtime_error naming the file and what is wrong (a missing column names it).
+void DrawRunFigures(const std::string& run_dir, const RunFigureOptions& options = {},
+                    const PlotStyle& style = {});
+
+/// Figures 3 and 4: left, the gait, the endpoint's path and faded limb postures in the rig frame W
+/// with the ground and the ramp; right, the same cycles walked out in the ground frame G. mm axes.
+/// @throws std::runtime_error when eval is empty or the file cannot be written.
+void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                    const std::string& out_png, const PlotStyle& style = {});
+
+/// Figures 5 and 6: the three motor torques over time with stance and swing shaded.
+/// @throws std::runtime_error when eval is empty or the file cannot be written.
+void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
+                const std::string& title = "Motor torques", const PlotStyle& style = {});
+
+/// Learning curve: moving-window completion rate (with the greedy evaluations), points reached per
+/// attempt, ε, and the TD loss (log scale); the convergence attempt marked when there is one.
+/// @throws std::runtime_error when train is empty, window < 1, or the file cannot be written.
+void DrawLearningCurve(const std::vector<TrainAttempt>& train,
+                       std::optional<int> cycles_to_converge, int window,
+                       const std::string& out_png, const PlotStyle& style = {});
+
+/// The rollout video: the limb, the gait, the target, the ramp, a torque bar per motor and the
+/// time, one frame per `every_n_steps` control steps at real time (fps = 1 / (every_n_steps ·
+/// period)). Tries H.264 (`avc1`) then MPEG-4 (`mp4v`) into out_mp4; if neither opens, writes MJPG
+/// into the same name with `.avi`.
+/// @return the path written (out_mp4 or its .avi sibling).
+/// @throws std::runtime_error when eval is empty, the arguments are out of range, or no writer
+/// opens.
+std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                              const std::string& out_mp4, int every_n_steps,
+                              double control_period_s, const PlotStyle& style = {});
+
+/// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
+/// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).
+/// @throws std::runtime_error when the counts differ, a run's eval.csv is bad, or on a write error.
+void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
+                          const std::vector<std::string>& labels, const std::string& out_png,
+                          const PlotStyle& style = {});
+
+/// A grouped bar chart: for each group (x category) one bar per series, the mean over seeds with an
+/// error bar of ± one standard deviation, and every seed's value as a dot.
+struct GroupedBars {
+  std::string title;
+  std::string x_label;
+  std::string y_label;  ///< with its unit, e.g. "torque difference (N·m)"
+  std::vector<std::string> groups;
+  std::vector<std::string> series;
+  /// values[group][series][seed]; NaN seeds are skipped, an empty list draws no bar.
+  std::vector<std::vector<std::vector<double>>> values;
+};
+/// @throws std::invalid_argument when the shape of values does not match groups × series;
+/// std::runtime_error on a write error.
+void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png,
+                     const PlotStyle& style = {});
+
+/// A table rendered as an image: a header row and rows of text; cells that parse as numbers are
+/// right-aligned, others left-aligned.
+struct Table {
+  std::string title;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+/// @throws std::invalid_argument when a row is longer than the header; std::runtime_error on a
+/// write error.
+void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& style = {});
+
+/// Figure 2: one or more gait.csv files drawn in W with the ground and any ramp, without training.
+/// @throws std::runtime_error naming a bad file; std::invalid_argument when the counts differ.
+void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std::string>& labels,
+               const std::string& out_png, const PlotStyle& style = {});
+
+}  // namespace render

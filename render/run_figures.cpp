@@ -1,0 +1,456 @@
+// The figures of one run folder: trajectory (paper Figures 3, 4), torque (Figures 5, 6), learning
+// curve, and DrawRunFigures, which reads the folder and writes them all.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "render/canvas.h"
+#include "render/figure_common.h"
+#include "render/figures.h"
+
+namespace render {
+
+using detail::Figure;
+using detail::kMmPerM;
+using detail::LegendEntry;
+using detail::LegendKind;
+using detail::Mix;
+using detail::Panel;
+
+namespace {
+
+constexpr double kTrajectoryHeightFactor = 1.6;  // trajectory figure height, in panel heights
+// Width a trajectory panel needs besides its plot area (axis labels, ticks), style px; generous
+// so that equal aspect widens x rather than the shared y range.
+constexpr double kGeometricMarginPx = 110.0;
+constexpr double kGeometricSlack = 1.08;  // extra plot width over the data's aspect
+constexpr double kGeometricTopPx = 70.0;  // panel title and bottom axis text, style px
+constexpr double kMinGeometricPanelPx = 260.0;
+constexpr double kLearningWidthFactor = 1.4;  // learning-curve figure width, in panel widths
+constexpr int kLearningRows = 2;
+constexpr int kLearningCols = 2;
+constexpr double kCompletionPad = 0.03;  // completion axis [−pad, 1 + pad] so 0 and 1 stay visible
+constexpr double kPostureWidthFactor = 0.75;  // posture line width, in data line widths
+constexpr double kSmallMarkerFactor = 0.6;    // gait and attempt dots, in marker radii
+constexpr double kGaitWidthFactor = 2.5;      // target gait line width, in data line widths: a
+                                              // light band the endpoint's path runs inside
+constexpr double kHeadroom = 0.05;  // space above the highest point (the hip), share of its height
+
+// Postures: the foreground faded; thin and darker than the wide, light gait band.
+Rgb PostureColour(const PlotStyle& style) {
+  return Mix(style.foreground, style.background, style.posture_alpha);
+}
+
+// The trajectory of one frame: W (offset 0) or G (each record's ground offset).
+struct FrameView {
+  bool ground_frame = false;
+  double Shift(double offset_m) const { return ground_frame ? offset_m : 0.0; }
+};
+
+// The ramps to draw in a frame, each with its x shift. In W each distinct ramp once; in G a ramp
+// sits where the stance foot meets it: shifted by the cycle's first stance point's ground offset.
+std::vector<std::pair<RampShape, double>> RampsInView(const std::vector<EvalStep>& eval,
+                                                      const std::vector<GaitPoint>& gait,
+                                                      FrameView view) {
+  std::vector<std::pair<RampShape, double>> ramps;
+  if (!view.ground_frame) {
+    std::vector<RampShape> all;
+    for (const auto& s : eval) all.push_back(s.ramp);
+    for (const auto& g : gait) all.push_back(g.ramp);
+    for (const RampShape& r : detail::DistinctRamps(all)) ramps.emplace_back(r, 0.0);
+    return ramps;
+  }
+  for (const auto& [b, e] : detail::CycleRanges(gait)) {
+    if (!gait[b].ramp.present()) continue;
+    double shift = view.Shift(gait[b].ground_offset_m);
+    for (size_t i = b; i < e; ++i) {
+      if (gait[i].stance) {
+        shift = view.Shift(gait[i].ground_offset_m);
+        break;
+      }
+    }
+    ramps.emplace_back(gait[b].ramp, shift);
+  }
+  return ramps;
+}
+
+// Data limits (mm) of a geometric panel: the ground, the limb, the gait and the ramps, with a
+// small margin (headroom over the hip) so no joint sits on the frame.
+struct Limits {
+  double x_lo = 1e300, x_hi = -1e300, y_lo = 0, y_hi = 0;
+  void Add(double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    x_lo = std::min(x_lo, x);
+    x_hi = std::max(x_hi, x);
+    y_lo = std::min(y_lo, y);
+    y_hi = std::max(y_hi, y);
+  }
+};
+
+Limits GeometricLimits(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                       FrameView view) {
+  Limits m;
+  for (const EvalStep& s : eval) {
+    for (const Point2& p : s.joints_W) {
+      m.Add((p.x + view.Shift(s.ground_offset_m)) * kMmPerM, p.y * kMmPerM);
+    }
+  }
+  for (const GaitPoint& g : gait) {
+    m.Add((g.p_W.x + view.Shift(g.ground_offset_m)) * kMmPerM, g.p_W.y * kMmPerM);
+  }
+  for (const auto& [r, shift] : RampsInView(eval, gait, view)) {
+    for (const Point2& c : r.Corners()) m.Add((c.x + shift) * kMmPerM, c.y * kMmPerM);
+  }
+  if (!(m.x_lo < m.x_hi)) {
+    m.x_lo = -1;
+    m.x_hi = 1;
+  }
+  if (!(m.y_lo < m.y_hi)) m.y_hi = m.y_lo + 1;
+  const double margin = kHeadroom * std::max(m.x_hi - m.x_lo, m.y_hi - m.y_lo);
+  m.x_lo -= margin;
+  m.x_hi += margin;
+  m.y_hi += margin;
+  if (m.y_lo < 0) m.y_lo -= margin;
+  return m;
+}
+
+void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
+                        const std::vector<GaitPoint>& gait, FrameView view,
+                        const PlotStyle& style) {
+  const Limits m = GeometricLimits(eval, gait, view);
+  panel.SetXLimits(m.x_lo, m.x_hi);
+  panel.SetYLimits(m.y_lo, m.y_hi);
+  const auto ramps = RampsInView(eval, gait, view);
+  panel.SetEqualAspect(true);
+  panel.Layout();
+
+  // Terrain under everything.
+  for (const auto& [r, shift] : ramps) detail::DrawRamp(panel, r, shift, style);
+  panel.HLine(0.0, style.terrain, style.line_width_px);
+
+  // Target gait.
+  for (const auto& [b, e] : detail::CycleRanges(gait)) {
+    std::vector<double> x, y;
+    for (size_t i = b; i < e; ++i) {
+      x.push_back((gait[i].p_W.x + view.Shift(gait[i].ground_offset_m)) * kMmPerM);
+      y.push_back(gait[i].p_W.y * kMmPerM);
+    }
+    panel.Line(x, y, style.gait, style.line_width_px * kGaitWidthFactor);
+  }
+
+  // Faded postures, then the endpoint's path on top.
+  const Rgb posture = PostureColour(style);
+  for (const auto& [b, e] : detail::CycleRanges(eval)) {
+    const int n = style.postures_per_cycle;
+    for (int j = 0; j < n; ++j) {
+      const size_t i = b + (e - b) * j / n;
+      const EvalStep& s = eval[i];
+      std::vector<double> x, y;
+      for (const Point2& p : s.joints_W) {
+        x.push_back((p.x + view.Shift(s.ground_offset_m)) * kMmPerM);
+        y.push_back(p.y * kMmPerM);
+      }
+      panel.Line(x, y, posture, style.line_width_px * kPostureWidthFactor);
+      panel.Markers(x, y, posture, style.marker_radius_px * kSmallMarkerFactor);
+    }
+  }
+  for (const auto& [b, e] : detail::CycleRanges(eval)) {
+    std::vector<double> x, y;
+    for (size_t i = b; i < e; ++i) {
+      const Point2& p = eval[i].joints_W[3];
+      x.push_back((p.x + view.Shift(eval[i].ground_offset_m)) * kMmPerM);
+      y.push_back(p.y * kMmPerM);
+    }
+    panel.Line(x, y, style.palette[0], style.line_width_px);
+  }
+  panel.Finish();
+}
+
+void RequireEval(const std::vector<EvalStep>& eval, const std::string& out) {
+  if (eval.empty())
+    throw std::runtime_error(out + ": no evaluation steps to draw (eval.csv empty)");
+}
+
+}  // namespace
+
+void RunFigureOptions::Validate() const {
+  auto fail = [](const std::string& key, double v, const std::string& allowed) {
+    std::ostringstream msg;
+    msg << key << " = " << v << " is out of range: expected " << allowed;
+    throw std::invalid_argument(msg.str());
+  };
+  if (video_every_n_steps < 1 || video_every_n_steps > 100) {
+    fail("render.video_every_n_steps", video_every_n_steps, "an integer in [1, 100]");
+  }
+  if (!(control_period_s > 0 && control_period_s <= 1)) {
+    fail("render.control_period_s", control_period_s, "(0, 1] s");
+  }
+  if (learning_window < 1 || learning_window > 100000) {
+    fail("render.learning_window", learning_window, "an integer in [1, 100000]");
+  }
+}
+
+void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                    const std::string& out_png, const PlotStyle& style) {
+  RequireEval(eval, out_png);
+  style.Validate();
+  const double height = style.panel_height_px * kTrajectoryHeightFactor;
+
+  std::vector<LegendEntry> legend{{"target gait", style.gait, LegendKind::kLine},
+                                  {"endpoint path", style.palette[0], LegendKind::kLine},
+                                  {"limb postures", PostureColour(style), LegendKind::kLine},
+                                  {"ground", style.terrain, LegendKind::kLine}};
+  bool any_ramp = false;
+  for (const auto& g : gait) any_ramp = any_ramp || g.ramp.present();
+  for (const auto& s : eval) any_ramp = any_ramp || s.ramp.present();
+  if (any_ramp) legend.push_back({"ramp", detail::RampFill(style), LegendKind::kPatch});
+
+  // Panel widths follow the data's aspect at the shared height.
+  const Limits lw = GeometricLimits(eval, gait, FrameView{false});
+  const Limits lg = GeometricLimits(eval, gait, FrameView{true});
+  const double xw = lw.x_hi - lw.x_lo, yw = lw.y_hi - lw.y_lo;
+  const double xg = lg.x_hi - lg.x_lo, yg = lg.y_hi - lg.y_lo;
+  const double plot_h = height - kGeometricTopPx * 2;
+  const double width_w =
+      std::max(kMinGeometricPanelPx, kGeometricMarginPx + plot_h * xw / yw * kGeometricSlack);
+  const double width_g =
+      std::max(kMinGeometricPanelPx, kGeometricMarginPx + plot_h * xg / yg * kGeometricSlack);
+
+  Figure fig(static_cast<int>(std::ceil(width_w + width_g)), static_cast<int>(height), style);
+  const double top = detail::DrawHeader(fig, "Endpoint trajectory and limb postures", legend);
+  Panel w(fig, {0, top, width_w, height - top});
+  w.SetTitle("rig frame W");
+  w.SetXLabel("x_W (mm)");
+  w.SetYLabel("y (mm)");
+  DrawGeometricPanel(w, eval, gait, FrameView{false}, style);
+  Panel g(fig, {width_w, top, width_g, height - top});
+  g.SetTitle("ground frame G (x_G = x_W + ground offset)");
+  g.SetXLabel("x_G (mm)");
+  g.SetYLabel("y (mm)");
+  DrawGeometricPanel(g, eval, gait, FrameView{true}, style);
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+namespace detail {
+
+// Stance and swing spans [t0, t1) of an evaluation, from the phase column.
+std::vector<std::pair<std::pair<double, double>, bool>> PhaseSpans(
+    const std::vector<EvalStep>& eval) {
+  std::vector<std::pair<std::pair<double, double>, bool>> spans;
+  if (eval.empty()) return spans;
+  const double dt = eval.size() > 1 ? (eval.back().t_s - eval.front().t_s) / (eval.size() - 1) : 0;
+  size_t begin = 0;
+  for (size_t i = 1; i <= eval.size(); ++i) {
+    if (i == eval.size() || eval[i].stance != eval[begin].stance) {
+      const double t1 = i < eval.size() ? eval[i].t_s : eval.back().t_s + dt;
+      spans.push_back({{eval[begin].t_s, t1}, eval[begin].stance});
+      begin = i;
+    }
+  }
+  return spans;
+}
+
+// The torque panel body shared by the torque figure and the comparison.
+void DrawTorquePanel(Panel& panel, const std::vector<EvalStep>& eval, const PlotStyle& style) {
+  for (const auto& [span, stance] : PhaseSpans(eval)) {
+    panel.VSpan(span.first, span.second, stance ? style.stance_shade : style.swing_shade);
+  }
+  panel.HLine(0.0, style.foreground, style.thin_line_px);
+  std::vector<double> t;
+  for (const auto& s : eval) t.push_back(s.t_s);
+  for (int j = 0; j < 3; ++j) {
+    std::vector<double> tau;
+    for (const auto& s : eval) tau.push_back(s.tau_nm[j]);
+    panel.Line(t, tau, style.palette[j], style.line_width_px);
+  }
+}
+
+std::vector<LegendEntry> TorqueLegend(const PlotStyle& style) {
+  return {{"J1 hip", style.palette[0], LegendKind::kLine},
+          {"J2 knee", style.palette[1], LegendKind::kLine},
+          {"J3 ankle", style.palette[2], LegendKind::kLine},
+          {"stance", style.stance_shade, LegendKind::kPatch},
+          {"swing", style.swing_shade, LegendKind::kPatch}};
+}
+
+}  // namespace detail
+
+void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
+                const std::string& title, const PlotStyle& style) {
+  RequireEval(eval, out_png);
+  style.Validate();
+  Figure fig(style.panel_width_px, style.panel_height_px, style);
+  Panel p(fig, {0, 0, double(style.panel_width_px), double(style.panel_height_px)});
+  p.SetTitle(title);
+  p.SetXLabel("time (s)");
+  p.SetYLabel("torque (N·m)");
+  for (const auto& e : detail::TorqueLegend(style)) p.AddLegend(e);
+  for (const auto& s : eval) {
+    p.IncludeX(s.t_s);
+    for (double v : s.tau_nm) p.IncludeY(v);
+  }
+  const auto spans = detail::PhaseSpans(eval);
+  if (!spans.empty()) p.IncludeX(spans.back().first.second);
+  p.IncludeY(0.0);
+  p.Layout();
+  detail::DrawTorquePanel(p, eval, style);
+  p.Finish();
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+void DrawLearningCurve(const std::vector<TrainAttempt>& train,
+                       std::optional<int> cycles_to_converge, int window,
+                       const std::string& out_png, const PlotStyle& style) {
+  if (train.empty()) throw std::runtime_error(out_png + ": no training attempts to draw");
+  if (window < 1) {
+    throw std::runtime_error(out_png + ": learning window " + std::to_string(window) +
+                             " must be at least 1");
+  }
+  style.Validate();
+  const double width = style.panel_width_px * kLearningWidthFactor;
+  const double height = style.panel_height_px * kLearningRows;
+  Figure fig(static_cast<int>(width), static_cast<int>(height), style);
+
+  std::vector<double> attempt, rate, eval, reached, epsilon, loss;
+  double completed_in_window = 0;
+  for (size_t i = 0; i < train.size(); ++i) {
+    const TrainAttempt& a = train[i];
+    attempt.push_back(a.attempt);
+    completed_in_window += a.completed ? 1 : 0;
+    if (i >= static_cast<size_t>(window))
+      completed_in_window -= train[i - window].completed ? 1 : 0;
+    rate.push_back(completed_in_window / std::min<double>(window, i + 1));
+    eval.push_back(a.eval_completion);
+    reached.push_back(a.points_reached);
+    epsilon.push_back(a.epsilon);
+    loss.push_back(a.loss);
+  }
+  const Rgb converge_color = style.foreground;
+  const std::string title = cycles_to_converge ? "Learning curve (converged at attempt " +
+                                                     std::to_string(*cycles_to_converge) + ")"
+                                               : "Learning curve (did not converge)";
+  std::vector<LegendEntry> legend;
+  if (cycles_to_converge) legend.push_back({"converged", converge_color, LegendKind::kDashed});
+  const double top = detail::DrawHeader(fig, title, legend);
+  const double cell_w = width / kLearningCols, cell_h = (height - top) / kLearningRows;
+  auto cell = [&](int r, int c) {
+    return cv::Rect2d(c * cell_w, top + r * cell_h, cell_w, cell_h);
+  };
+  auto mark = [&](Panel& p) {
+    if (cycles_to_converge) p.VLine(*cycles_to_converge, converge_color, style.thin_line_px, true);
+  };
+  auto x_range = [&](Panel& p) {
+    p.IncludeX(attempt.front());
+    p.IncludeX(attempt.back());
+  };
+
+  // Completion rate.
+  Panel pc(fig, cell(0, 0));
+  pc.SetTitle("completion rate");
+  pc.SetXLabel("attempt");
+  pc.SetYLabel("rate");
+  pc.AddLegend({"moving mean of " + std::to_string(window), style.palette[0], LegendKind::kLine});
+  const bool any_eval =
+      std::any_of(eval.begin(), eval.end(), [](double v) { return std::isfinite(v); });
+  if (any_eval) pc.AddLegend({"greedy evaluation", style.palette[1], LegendKind::kMarker});
+  x_range(pc);
+  pc.SetYLimits(-kCompletionPad, 1 + kCompletionPad);
+  pc.Layout();
+  mark(pc);
+  pc.Line(attempt, rate, style.palette[0], style.line_width_px);
+  pc.Markers(attempt, eval, style.palette[1], style.marker_radius_px);
+  pc.Finish();
+
+  // Points reached.
+  Panel pr(fig, cell(0, 1));
+  pr.SetTitle("gait points reached per attempt");
+  pr.SetXLabel("attempt");
+  pr.SetYLabel("points");
+  pr.AddLegend({"attempt", style.palette[0], LegendKind::kMarker});
+  pr.AddLegend({"points per cycle", style.palette[1], LegendKind::kDashed});
+  x_range(pr);
+  pr.IncludeY(0.0);
+  pr.Include({}, reached);
+  pr.IncludeY(train.back().points_per_cycle * (1 + kHeadroom));
+  pr.Layout();
+  mark(pr);
+  pr.HLine(train.back().points_per_cycle, style.palette[1], style.line_width_px, true);
+  pr.Markers(attempt, reached, style.palette[0], style.marker_radius_px * kSmallMarkerFactor);
+  pr.Finish();
+
+  // Exploration.
+  Panel pe(fig, cell(1, 0));
+  pe.SetTitle("exploration rate");
+  pe.SetXLabel("attempt");
+  pe.SetYLabel("epsilon");
+  x_range(pe);
+  pe.IncludeY(0.0);
+  pe.Include({}, epsilon);
+  pe.Layout();
+  mark(pe);
+  pe.Line(attempt, epsilon, style.palette[2], style.line_width_px);
+  pe.Finish();
+
+  // Loss.
+  Panel pl(fig, cell(1, 1));
+  pl.SetTitle("mean TD loss");
+  pl.SetXLabel("attempt");
+  pl.SetYLabel("loss (log scale)");
+  pl.SetLogY(true);
+  x_range(pl);
+  pl.Include({}, loss);
+  pl.Layout();
+  mark(pl);
+  const bool any_loss =
+      std::any_of(loss.begin(), loss.end(), [](double v) { return std::isfinite(v) && v > 0; });
+  if (any_loss) {
+    pl.Line(attempt, loss, style.palette[3], style.line_width_px);
+  } else {
+    pl.Annotate((pl.x_lo() + pl.x_hi()) / 2, std::sqrt(pl.y_lo() * pl.y_hi()), "no learning steps",
+                detail::HAlign::kCenter, detail::VAlign::kCenter, style.foreground);
+  }
+  pl.Finish();
+
+  detail::EnsureParentFolder(out_png);
+  fig.Save(out_png);
+}
+
+void DrawRunFigures(const std::string& run_dir, const RunFigureOptions& options,
+                    const PlotStyle& style) {
+  options.Validate();
+  style.Validate();
+  namespace fs = std::filesystem;
+  const fs::path dir(run_dir);
+  if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
+  const std::vector<EvalStep> eval = ReadEvalCsv((dir / "eval.csv").string());
+  const std::vector<GaitPoint> gait = ReadGaitCsv((dir / "gait.csv").string());
+  if (eval.empty()) throw std::runtime_error((dir / "eval.csv").string() + ": no data rows");
+  const fs::path figures = dir / "figures";
+
+  std::string torque_title = "Motor torques";
+  std::optional<RunSummary> summary;
+  if (fs::exists(dir / "summary.json")) summary = ReadSummaryJson((dir / "summary.json").string());
+  if (summary && !summary->name.empty()) torque_title += ": " + summary->name;
+
+  DrawTrajectory(eval, gait, (figures / "trajectory.png").string(), style);
+  DrawTorque(eval, (figures / "torque.png").string(), torque_title, style);
+  if (fs::exists(dir / "train.csv")) {
+    if (!summary)
+      throw std::runtime_error((dir / "summary.json").string() + ": cannot open the file");
+    const std::vector<TrainAttempt> train = ReadTrainCsv((dir / "train.csv").string());
+    if (train.empty()) throw std::runtime_error((dir / "train.csv").string() + ": no data rows");
+    DrawLearningCurve(train, summary->cycles_to_converge, options.learning_window,
+                      (figures / "learning_curve.png").string(), style);
+  }
+  if (options.video) {
+    WriteRolloutVideo(eval, gait, (figures / "rollout.mp4").string(), options.video_every_n_steps,
+                      options.control_period_s, style);
+  }
+}
+
+}  // namespace render

@@ -1,0 +1,210 @@
+// The rollout video: one frame per few control steps of the greedy evaluation, at real time.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <opencv2/videoio.hpp>
+
+#include "render/canvas.h"
+#include "render/figure_common.h"
+#include "render/figures.h"
+
+namespace render {
+
+using detail::Figure;
+using detail::kMmPerM;
+using detail::Panel;
+
+namespace {
+
+constexpr double kLimbViewFraction = 0.62;   // share of the frame width given to the limb
+constexpr double kLimbWidthFactor = 2.5;     // limb link width, in data line widths
+constexpr double kJointRadiusFactor = 1.6;   // joint circle radius, in marker radii
+constexpr double kTargetRadiusFactor = 2.2;  // target ring radius, in marker radii
+constexpr double kBarHalfWidth = 0.3;        // torque bar half width, in category spacings
+constexpr double kHeadroom = 0.05;           // space above the hip, share of its height
+constexpr double kGaitWidthFactor = 2.5;     // gait band width, in data line widths
+constexpr double kCategoryRoom = 1.5;        // category label needs this share of its slot
+
+struct Codec {
+  const char* fourcc;
+  const char* extension;
+};
+// H.264 plays everywhere (browsers included); MPEG-4 part 2 is the fallback for builds without
+// libx264; MJPG in AVI always works with OpenCV's built-in writer.
+constexpr Codec kCodecs[] = {{"avc1", ".mp4"}, {"mp4v", ".mp4"}, {"MJPG", ".avi"}};
+
+int Even(double v) {
+  return 2 * static_cast<int>(std::lround(v / 2));
+}
+
+// Fixed view limits so the picture does not jump from frame to frame.
+struct View {
+  double x_lo, x_hi, y_lo, y_hi, tau_max;
+};
+
+View ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                 int target_ticks) {
+  double x_lo = 1e300, x_hi = -1e300, y_hi = 0, tau = 0;
+  auto add = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    x_lo = std::min(x_lo, x);
+    x_hi = std::max(x_hi, x);
+    y_hi = std::max(y_hi, y);
+  };
+  for (const EvalStep& s : eval) {
+    for (const Point2& p : s.joints_W) add(p.x, p.y);
+    if (s.ramp.present()) {
+      for (const Point2& c : s.ramp.Corners()) add(c.x, c.y);
+    }
+    for (double t : s.tau_nm) {
+      if (std::isfinite(t)) tau = std::max(tau, std::abs(t));
+    }
+  }
+  for (const GaitPoint& g : gait) add(g.p_W.x, g.p_W.y);
+  if (!(x_lo < x_hi)) {
+    x_lo = -1;
+    x_hi = 1;
+  }
+  const auto xt = detail::NiceTicks(x_lo * kMmPerM, x_hi * kMmPerM, target_ticks);
+  const auto yt =
+      detail::NiceTicks(0.0, std::max(y_hi * (1 + kHeadroom) * kMmPerM, 1.0), target_ticks);
+  const auto tt = detail::NiceTicks(0.0, std::max(tau, 1e-3), target_ticks);
+  return {xt.values.front(), xt.values.back(), yt.values.front(), yt.values.back(),
+          tt.values.back()};
+}
+
+void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+               size_t index, const View& view, size_t cycle_begin) {
+  const PlotStyle& st = fig.style();
+  const EvalStep& s = eval[index];
+  char stamp[128];
+  std::snprintf(stamp, sizeof stamp, "t = %.2f s    cycle %d    %s", s.t_s, s.cycle,
+                s.stance ? "stance" : "swing");
+  const double top = detail::DrawHeader(fig, stamp, {});
+  const double w = fig.width_px(), h = fig.height_px();
+
+  // The limb in W.
+  Panel limb(fig, {0, top, w * kLimbViewFraction, h - top});
+  limb.SetXLabel("x_W (mm)");
+  limb.SetYLabel("y (mm)");
+  limb.SetXLimits(view.x_lo, view.x_hi);
+  limb.SetYLimits(view.y_lo, view.y_hi);
+  limb.SetEqualAspect(true);
+  limb.AddLegend({"gait", st.gait, detail::LegendKind::kLine});
+  limb.AddLegend({"endpoint path", st.palette[0], detail::LegendKind::kLine});
+  limb.AddLegend({"target", st.palette[1], detail::LegendKind::kMarker});
+  limb.Layout();
+  detail::DrawRamp(limb, s.ramp, 0.0, st);
+  limb.HLine(0.0, st.terrain, st.line_width_px);
+  std::vector<double> gx, gy;
+  for (const GaitPoint& g : gait) {
+    if (g.cycle != s.cycle) continue;
+    gx.push_back(g.p_W.x * kMmPerM);
+    gy.push_back(g.p_W.y * kMmPerM);
+  }
+  limb.Line(gx, gy, st.gait, st.line_width_px * kGaitWidthFactor);
+  std::vector<double> tx, ty;
+  for (size_t i = cycle_begin; i <= index; ++i) {
+    tx.push_back(eval[i].joints_W[3].x * kMmPerM);
+    ty.push_back(eval[i].joints_W[3].y * kMmPerM);
+  }
+  limb.Line(tx, ty, st.palette[0], st.line_width_px);
+  std::vector<double> lx, ly;
+  for (const Point2& p : s.joints_W) {
+    lx.push_back(p.x * kMmPerM);
+    ly.push_back(p.y * kMmPerM);
+  }
+  limb.Line(lx, ly, st.foreground, st.line_width_px * kLimbWidthFactor);
+  limb.Markers(lx, ly, st.foreground, st.marker_radius_px * kJointRadiusFactor);
+  limb.Markers({s.target_W.x * kMmPerM}, {s.target_W.y * kMmPerM}, st.palette[1],
+               st.marker_radius_px * kTargetRadiusFactor, /*filled=*/false);
+  limb.Finish();
+
+  // A torque bar per motor on one fixed scale.
+  Panel bars(fig, {w * kLimbViewFraction, top, w * (1 - kLimbViewFraction), h - top});
+  bars.SetTitle("motor torque");
+  bars.SetYLabel("torque (N·m)");
+  // Long motor names when there is room for them, else the joint numbers.
+  const double slot = fig.ToDraw(w * (1 - kLimbViewFraction)) / 3;
+  const bool room = fig.TextSize("J3 ankle", detail::TextRole::kBody).width * kCategoryRoom < slot;
+  bars.SetCategories(room ? std::vector<std::string>{"J1 hip", "J2 knee", "J3 ankle"}
+                          : std::vector<std::string>{"J1", "J2", "J3"});
+  bars.SetYLimits(-view.tau_max, view.tau_max);
+  bars.Layout();
+  for (int j = 0; j < 3; ++j) {
+    if (!std::isfinite(s.tau_nm[j])) continue;
+    bars.Box(j - kBarHalfWidth, 0.0, j + kBarHalfWidth, s.tau_nm[j], st.palette[j], st.foreground,
+             st.thin_line_px);
+  }
+  bars.HLine(0.0, st.foreground, st.thin_line_px);
+  bars.Finish();
+}
+
+}  // namespace
+
+std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                              const std::string& out_mp4, int every_n_steps,
+                              double control_period_s, const PlotStyle& style_in) {
+  if (eval.empty()) throw std::runtime_error(out_mp4 + ": no evaluation steps to draw");
+  RunFigureOptions check;
+  check.video_every_n_steps = every_n_steps;
+  check.control_period_s = control_period_s;
+  check.Validate();
+  // Frames are drawn at output resolution: supersampling every frame would cost several times the
+  // encoding, and motion hides the jaggies that it removes.
+  PlotStyle style = style_in;
+  style.supersample = 1;
+  style.Validate();
+  const int width = Even(style.video_width_px * style.scale);
+  const int height = Even(style.video_height_px * style.scale);
+  const double fps = 1.0 / (every_n_steps * control_period_s);
+  detail::EnsureParentFolder(out_mp4);
+
+  const std::filesystem::path mp4(out_mp4);
+  cv::VideoWriter writer;
+  std::string path, tmp;
+  for (const Codec& codec : kCodecs) {
+    path = std::filesystem::path(mp4).replace_extension(codec.extension).string();
+    tmp = detail::TemporaryPath(path);
+    const int fourcc =
+        cv::VideoWriter::fourcc(codec.fourcc[0], codec.fourcc[1], codec.fourcc[2], codec.fourcc[3]);
+    try {
+      if (writer.open(tmp, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) break;
+    } catch (const cv::Exception&) {
+      // An encoder missing from this OpenCV build: try the next one.
+    }
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
+  if (!writer.isOpened()) {
+    throw std::runtime_error(out_mp4 + ": no video writer opens (tried avc1, mp4v, MJPG)");
+  }
+
+  const auto cycles = detail::CycleRanges(eval);
+  const View view = ComputeView(eval, gait, style.target_ticks);
+  size_t cycle = 0;
+  for (size_t i = 0; i < eval.size(); i += every_n_steps) {
+    while (cycle + 1 < cycles.size() && i >= cycles[cycle].second) ++cycle;
+    Figure fig(static_cast<int>(width / style.scale), static_cast<int>(height / style.scale),
+               style);
+    DrawFrame(fig, eval, gait, i, view, cycles[cycle].first);
+    cv::Mat frame = fig.Output();
+    if (frame.cols != width || frame.rows != height) {
+      cv::Mat fitted(height, width, frame.type(), detail::ToBgr(style.background));
+      frame(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows)))
+          .copyTo(
+              fitted(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows))));
+      frame = fitted;
+    }
+    writer.write(frame);
+  }
+  writer.release();
+  detail::CommitTemporary(tmp, path);
+  return path;
+}
+
+}  // namespace render

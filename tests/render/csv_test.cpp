@@ -1,0 +1,79 @@
+// The run-folder CSV reader: columns by header name, nan tolerated, errors name file, row and
+// column.
+
+#include "render/csv.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "render/plot_style.h"
+
+namespace render {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Csv, ReadsColumnsByNameInAnyOrder) {
+  const CsvTable t = CsvTable::Parse("b,a,phase\n1.5,2,swing\n-3e-2,4,stance\n", "mem.csv");
+  EXPECT_EQ(t.num_rows(), 2);
+  const auto a = t.Numbers("a");
+  const auto b = t.Numbers("b");
+  EXPECT_DOUBLE_EQ(a[0], 2);
+  EXPECT_DOUBLE_EQ(a[1], 4);
+  EXPECT_DOUBLE_EQ(b[1], -0.03);
+  EXPECT_EQ(t.Strings("phase")[1], "stance");
+}
+
+TEST(Csv, NanAndEmptyFieldsAreNaN) {
+  const CsvTable t = CsvTable::Parse("x,y\nnan,1\n,2\n-nan,3\r\n", "mem.csv");
+  const auto x = t.Numbers("x");
+  ASSERT_EQ(x.size(), 3u);
+  for (double v : x) EXPECT_TRUE(std::isnan(v));
+  EXPECT_DOUBLE_EQ(t.Numbers("y")[2], 3);  // CRLF line ends too
+}
+
+TEST(Csv, MissingColumnNamesFileAndColumn) {
+  const CsvTable t = CsvTable::Parse("x,y\n1,2\n", "runs/a/eval.csv");
+  const std::string msg = ErrorOf([&] { t.Numbers("tau1_nm"); });
+  EXPECT_NE(msg.find("runs/a/eval.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("tau1_nm"), std::string::npos) << msg;
+}
+
+TEST(Csv, BadNumberNamesRowAndColumn) {
+  const CsvTable t = CsvTable::Parse("x,y\n1,2\n3,oops\n", "f.csv");
+  const std::string msg = ErrorOf([&] { t.Numbers("y"); });
+  EXPECT_NE(msg.find("f.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("row 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'y'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("oops"), std::string::npos) << msg;
+}
+
+TEST(Csv, RaggedRowAndMissingFileAreErrors) {
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("x,y\n1,2,3\n", "f.csv"); }).find("f.csv:2"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { CsvTable::Read("/nonexistent/train.csv"); }).find("train.csv"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("", "empty.csv"); }).find("empty.csv"), std::string::npos);
+}
+
+TEST(PlotStyle, ValidateNamesTheKey) {
+  PlotStyle s;
+  EXPECT_NO_THROW(s.Validate());
+  s.scale = 10;
+  EXPECT_NE(ErrorOf([&] { s.Validate(); }).find("render.scale"), std::string::npos);
+  s = {};
+  s.palette.resize(2);
+  EXPECT_NE(ErrorOf([&] { s.Validate(); }).find("render.palette"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace render

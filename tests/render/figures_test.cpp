@@ -1,0 +1,235 @@
+// The run-folder figures from a synthetic run folder (tests/render/fixture.h): each exists with the
+// expected size and carries its data's colours; the video reads back with the expected frames; bad
+// input names the file and the column. Set GAITLAB_RENDER_LOOK_DIR to keep the figures for a look.
+
+#include "render/figures.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tests/render/fixture.h"
+
+namespace render {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder per test under the system temp dir.
+std::string TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("gaitlab_render_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+// Copies a figure to the look folder when one is asked for.
+void KeepForLook(const std::string& path, const std::string& as) {
+  const char* dir = std::getenv("GAITLAB_RENDER_LOOK_DIR");
+  if (dir == nullptr) return;
+  fs::create_directories(dir);
+  fs::copy_file(path, fs::path(dir) / as, fs::copy_options::overwrite_existing);
+}
+
+// Fraction of pixels within tol (per channel) of an RGB colour.
+double ColourFraction(const cv::Mat& bgr, Rgb c, int tol = 40) {
+  int n = 0;
+  for (int r = 0; r < bgr.rows; ++r) {
+    for (int col = 0; col < bgr.cols; ++col) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, col);
+      if (std::abs(p[2] - c.r) <= tol && std::abs(p[1] - c.g) <= tol &&
+          std::abs(p[0] - c.b) <= tol) {
+        ++n;
+      }
+    }
+  }
+  return double(n) / (bgr.rows * bgr.cols);
+}
+
+double NonBackgroundFraction(const cv::Mat& bgr) {
+  return 1.0 - ColourFraction(bgr, Rgb{255, 255, 255}, 3);
+}
+
+bool NoTemporaryFiles(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp") != std::string::npos) return false;
+  }
+  return true;
+}
+
+PlotStyle SmallVideoStyle() {
+  PlotStyle s;
+  s.video_width_px = 640;
+  s.video_height_px = 360;
+  return s;
+}
+
+TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
+  const std::string dir = TempDir("run");
+  render_test::FixtureOptions o;
+  o.ramp = true;
+  o.cycles = 3;
+  render_test::WriteFixtureRun(dir, o);
+  const PlotStyle style = SmallVideoStyle();
+  DrawRunFigures(dir, {}, style);
+
+  const fs::path figures = fs::path(dir) / "figures";
+  for (const char* name : {"trajectory.png", "torque.png", "learning_curve.png", "rollout.mp4"}) {
+    ASSERT_TRUE(fs::exists(figures / name)) << name;
+    KeepForLook((figures / name).string(), name);
+  }
+  EXPECT_TRUE(NoTemporaryFiles(figures.string()));
+
+  // Torque: the figure size, the three motor colours, the stance shade, a sane amount of ink.
+  const cv::Mat torque = cv::imread((figures / "torque.png").string());
+  ASSERT_FALSE(torque.empty());
+  EXPECT_EQ(torque.cols, style.panel_width_px);
+  EXPECT_EQ(torque.rows, style.panel_height_px);
+  for (int j = 0; j < 3; ++j) EXPECT_GT(ColourFraction(torque, style.palette[j]), 1e-3) << j;
+  EXPECT_GT(ColourFraction(torque, style.stance_shade, 2), 0.05);
+  EXPECT_GT(ColourFraction(torque, style.swing_shade, 2), 0.05);
+  EXPECT_LT(ColourFraction(torque, style.palette[3]), 1e-4);  // no fourth series
+
+  // Trajectory: its height, wider than tall (W and a three-cycle walk in G), gait grey, path blue.
+  const cv::Mat traj = cv::imread((figures / "trajectory.png").string());
+  ASSERT_FALSE(traj.empty());
+  EXPECT_EQ(traj.rows, static_cast<int>(style.panel_height_px * 1.6));
+  EXPECT_GT(traj.cols, traj.rows);
+  EXPECT_GT(ColourFraction(traj, style.gait, 12), 1e-3);
+  EXPECT_GT(ColourFraction(traj, style.palette[0]), 1e-3);
+  const double ink = NonBackgroundFraction(traj);
+  EXPECT_GT(ink, 0.03);
+  EXPECT_LT(ink, 0.6);
+
+  const cv::Mat learning = cv::imread((figures / "learning_curve.png").string());
+  ASSERT_FALSE(learning.empty());
+  EXPECT_EQ(learning.rows, style.panel_height_px * 2);
+  EXPECT_GT(ColourFraction(learning, style.palette[0]), 1e-3);
+  EXPECT_GT(ColourFraction(learning, style.palette[2]), 1e-4);  // epsilon
+  EXPECT_GT(ColourFraction(learning, style.palette[3]), 1e-4);  // loss
+
+  // Video: every 2nd of the eval rows, at the frame size asked for.
+  cv::VideoCapture video((figures / "rollout.mp4").string());
+  ASSERT_TRUE(video.isOpened());
+  const int rows = render_test::FixtureEvalRows(o);
+  int frames = 0;
+  cv::Mat frame;
+  while (video.read(frame)) {
+    if (frames == 0) {
+      EXPECT_EQ(frame.cols, style.video_width_px);
+      EXPECT_EQ(frame.rows, style.video_height_px);
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, (rows + 1) / 2);
+  EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 50.0, 0.5);
+}
+
+TEST(RunFigures, EvaluationOnlyRunSkipsTheLearningCurve) {
+  const std::string dir = TempDir("eval_only");
+  render_test::FixtureOptions o;
+  o.train = false;
+  render_test::WriteFixtureRun(dir, o);
+  fs::remove(fs::path(dir) / "summary.json");
+  RunFigureOptions options;
+  options.video = false;
+  DrawRunFigures(dir, options);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "figures" / "trajectory.png"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "figures" / "torque.png"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "figures" / "learning_curve.png"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "figures" / "rollout.mp4"));
+}
+
+TEST(RunFigures, NotConvergedRunStillDrawsItsLearningCurve) {
+  const std::string dir = TempDir("not_converged");
+  render_test::FixtureOptions o;
+  o.converged = false;
+  render_test::WriteFixtureRun(dir, o);
+  RunFigureOptions options;
+  options.video = false;
+  options.learning_window = 5;
+  DrawRunFigures(dir, options);
+  const std::string path = (fs::path(dir) / "figures" / "learning_curve.png").string();
+  ASSERT_TRUE(fs::exists(path));
+  KeepForLook(path, "learning_curve_not_converged.png");
+}
+
+// Runs f and returns the message of the std::runtime_error it throws ("" if none).
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunFigures, MissingColumnNamesFileAndColumn) {
+  const std::string dir = TempDir("bad_column");
+  render_test::WriteFixtureRun(dir);
+  // Rewrite eval.csv with tau2_nm renamed.
+  const fs::path eval = fs::path(dir) / "eval.csv";
+  std::ifstream in(eval);
+  std::stringstream text;
+  text << in.rdbuf();
+  in.close();
+  std::string s = text.str();
+  s.replace(s.find("tau2_nm"), 7, "tau2_xx");
+  std::ofstream(eval) << s;
+  const std::string msg = ErrorOf([&] { DrawRunFigures(dir); });
+  EXPECT_NE(msg.find("eval.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("tau2_nm"), std::string::npos) << msg;
+}
+
+TEST(RunFigures, MissingFileIsNamed) {
+  const std::string dir = TempDir("missing_file");
+  render_test::WriteFixtureRun(dir);
+  fs::remove(fs::path(dir) / "gait.csv");
+  const std::string msg = ErrorOf([&] { DrawRunFigures(dir); });
+  EXPECT_NE(msg.find("gait.csv"), std::string::npos) << msg;
+}
+
+TEST(RunFigures, MalformedNumberNamesColumn) {
+  const std::string dir = TempDir("bad_number");
+  render_test::WriteFixtureRun(dir);
+  const fs::path train = fs::path(dir) / "train.csv";
+  std::ifstream in(train);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::stringstream rest;
+  rest << in.rdbuf();
+  in.close();
+  first.replace(0, first.find(','), "one");  // attempt = "one"
+  std::ofstream(train) << header << "\n" << first << "\n" << rest.str();
+  RunFigureOptions options;
+  options.video = false;
+  const std::string msg = ErrorOf([&] { DrawRunFigures(dir, options); });
+  EXPECT_NE(msg.find("train.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'attempt'"), std::string::npos) << msg;
+}
+
+TEST(RunFigures, OptionsAreValidated) {
+  RunFigureOptions o;
+  o.video_every_n_steps = 0;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o = {};
+  o.learning_window = 0;
+  try {
+    o.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("render.learning_window"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace render
