@@ -136,10 +136,11 @@ struct CompareField {
 
 /// What an experiment file says besides the config struct's fields.
 struct ExperimentInfo {
-  /// `name:`, or the main file's stem when absent. Letters, digits, `.`, `_`, `-`; not starting
-  /// with `.`.
+  /// `name:` of the main file or `--set name=...` (a base's name is ignored: bases are shared),
+  /// else the main file's stem. Letters, digits, `.`, `_`, `-`, not starting with `.`: a folder
+  /// name.
   std::string name;
-  std::string description;  ///< `description:`, empty when absent
+  std::string description;  ///< `description:` of the main file or `--set`, empty when absent
   /// The sweep grid in row-major order (the first swept key varies slowest); empty without a sweep.
   /// Keys also given with `--set` are dropped from the sweep: the command line wins.
   std::vector<SweepVariant> sweep;
