@@ -3,14 +3,12 @@
 ///
 /// The integrator binds every key of the experiment file to a field of the root struct once:
 ///
-///     app::Schema<Experiment> schema;
-///     schema.Add("dqn.lr", &Experiment::dqn, &agent::DqnConfig::lr, "1", app::Range::LeftOpen(0,
-///     1),
+///     app::Schema<Root> schema;
+///     schema.Add("dqn.lr", &Root::dqn, &DqnConfig::lr, "1", app::Range::LeftOpen(0, 1),
 ///                "Adam step size");
-///     schema.AddChoice("load.mode", &Experiment::load, &sim2d::LoadConfig::mode, {"fused",
-///     "force"},
+///     schema.AddChoice("load.mode", &Root::load, &LoadConfig::mode, {"fused", "force"},
 ///                      "how the payload acts on the limb");
-///     schema.SetValidator([](const Experiment& e) { e.limb.Validate(); });
+///     schema.SetValidator([](const Root& r) { r.limb.Validate(); });
 ///     auto loaded = schema.Load("experiments/quickstart.yaml", {"dqn.lr=3e-4"});
 ///
 /// An experiment file is a YAML mapping; nested mappings flatten to dotted keys (`dqn: {lr: 3e-4}`
