@@ -73,8 +73,8 @@ class ByteReader {
   void GetArrayInto(std::span<T> out, const char* field) {
     const auto n = Get<std::uint64_t>();
     if (n != out.size()) {
-      Fail(std::string("wrong shape: ") + field + " holds " + std::to_string(n) +
-           " values, expected " + std::to_string(out.size()));
+      Fail(std::string("wrong network shape (") + field + " holds " + std::to_string(n) +
+           " values, the stored shape needs " + std::to_string(out.size()) + ")");
     }
     std::memcpy(out.data(), Take(out.size_bytes()), out.size_bytes());
   }

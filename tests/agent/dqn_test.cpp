@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -310,6 +311,17 @@ TEST(DqnCheckpointTest, EachFaultHasItsOwnMessage) {
   std::vector<std::uint8_t> version = good;
   version[8] = 7;  // the u32 version follows the 8-byte magic
   expect_fault(version, "wrong format version 7");
+  // A well-formed file (valid CRC) whose stored shape disagrees with its parameter arrays: the
+  // first hidden width (after the 20-byte header, state_dim, num_actions and the u64 layer count)
+  // changed from 16 to 17, the CRC recomputed.
+  std::vector<std::uint8_t> shape = good;
+  constexpr std::size_t kFirstHidden = 20 + 4 + 4 + 8;
+  ASSERT_EQ(shape[kFirstHidden], 16);
+  shape[kFirstHidden] = 17;
+  const std::uint32_t crc =
+      Crc32(std::span<const std::uint8_t>(shape).first(shape.size() - sizeof(std::uint32_t)));
+  std::memcpy(shape.data() + shape.size() - sizeof(crc), &crc, sizeof(crc));
+  expect_fault(shape, "wrong network shape (the online network holds 268 values");
   std::vector<std::uint8_t> magic = good;
   magic[0] = 'X';
   expect_fault(magic, "bad magic");
