@@ -36,6 +36,7 @@ constexpr double kBarsWidthPerGroupPx = 150.0;  // bar chart width per group, st
 constexpr double kRowShadeAlpha = 0.35;         // alternating table row shade: grid colour share
 constexpr double kCellPadFactor = 1.5;          // table cell padding, in paddings
 constexpr double kGaitsHeightFactor = 1.4;      // gait figure height, in panel heights
+constexpr double kOverlapWiden = 1.5;           // extra line width per later gait, in line widths
 constexpr Rgb kBlack{0, 0, 0};
 
 bool IsNumber(const std::string& s) {
@@ -82,7 +83,6 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
   }
   if (!(t_lo < t_hi)) t_hi = t_lo + 1;
   if (!(tau_lo < tau_hi)) tau_hi = tau_lo + 1;
-  const auto tt = detail::NiceTicks(t_lo, t_hi, style.target_ticks);
   const auto yt = detail::NiceTicks(tau_lo, tau_hi, style.target_ticks);
 
   const double panel_h = style.panel_height_px * kComparisonPanelFactor;
@@ -100,7 +100,8 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
     const bool last = r + 1 == runs.size();
     p.SetShowXTickLabels(last);
     if (last) p.SetXLabel("time (s)");
-    p.SetXLimits(tt.values.front(), tt.values.back());
+    // Time axes end where the data ends; nice ticks inside.
+    p.SetXLimits(t_lo, t_hi);
     p.SetYLimits(yt.values.front(), yt.values.back());
     p.Layout();
     detail::DrawTorquePanel(p, runs[r], style);
@@ -158,7 +159,7 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
   for (size_t s = 0; s < bars.series.size(); ++s) {
     p.AddLegend({bars.series[s], style.palette[s % style.palette.size()], LegendKind::kPatch});
   }
-  p.AddLegend({"seed", Mix(style.foreground, style.background, 1.0), LegendKind::kMarker});
+  p.AddLegend({"seed", style.foreground, LegendKind::kMarker});
   p.AddLegend({"mean +/- 1 s.d.", style.foreground, LegendKind::kLine});
   p.IncludeY(0.0);
   for (const auto& group : stats) {
@@ -189,8 +190,9 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
         dx.push_back(x + f * spread);
         dy.push_back(st.seeds[k]);
       }
+      // A background halo keeps a dot readable over the bar, the error bar and other dots.
+      p.Markers(dx, dy, style.background, style.marker_radius_px + style.thin_line_px);
       p.Markers(dx, dy, Mix(color, kBlack, 1 - kSeedDotDarken), style.marker_radius_px);
-      p.Markers(dx, dy, style.background, style.marker_radius_px, /*filled=*/false);
     }
   }
   p.HLine(0.0, style.foreground, style.thin_line_px);
@@ -328,7 +330,9 @@ void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std:
         (pt.stance ? sx : wx).push_back(x.back());
         (pt.stance ? sy : wy).push_back(y.back());
       }
-      p.Line(x, y, color, style.line_width_px);
+      // Earlier gaits wider, so a later gait that runs on top of one leaves it visible as a band.
+      const double widen = 1 + kOverlapWiden * (gaits.size() - 1 - i);
+      p.Line(x, y, color, style.line_width_px * widen);
       p.Markers(sx, sy, color, style.marker_radius_px);
       p.Markers(wx, wy, style.background, style.marker_radius_px);
       p.Markers(wx, wy, color, style.marker_radius_px, /*filled=*/false);

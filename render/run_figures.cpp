@@ -290,11 +290,13 @@ void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
   p.SetYLabel("torque (N·m)");
   for (const auto& e : detail::TorqueLegend(style)) p.AddLegend(e);
   for (const auto& s : eval) {
-    p.IncludeX(s.t_s);
     for (double v : s.tau_nm) p.IncludeY(v);
   }
+  // The time axis ends where the data ends (nice ticks inside): rounding out to a 1-2-5 tick
+  // can waste a fifth of the width.
   const auto spans = detail::PhaseSpans(eval);
-  if (!spans.empty()) p.IncludeX(spans.back().first.second);
+  const double t_end = spans.back().first.second;
+  p.SetXLimits(eval.front().t_s, t_end > eval.front().t_s ? t_end : eval.front().t_s + 1);
   p.IncludeY(0.0);
   p.Layout();
   detail::DrawTorquePanel(p, eval, style);

@@ -1,0 +1,191 @@
+// Figures across runs: the torque comparison, grouped bars, a table, and the gait figure, from
+// synthetic run folders. Set GAITLAB_RENDER_LOOK_DIR to keep the figures for a look.
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "render/figures.h"
+
+#include "tests/render/fixture.h"
+
+namespace render {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("gaitlab_render_cmp_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+void KeepForLook(const std::string& path) {
+  const char* dir = std::getenv("GAITLAB_RENDER_LOOK_DIR");
+  if (dir == nullptr) return;
+  fs::create_directories(dir);
+  fs::copy_file(path, fs::path(dir) / fs::path(path).filename(),
+                fs::copy_options::overwrite_existing);
+}
+
+// Pixels within tol of colour c in each row band [y0, y1).
+int CountColour(const cv::Mat& bgr, Rgb c, int y0, int y1, int tol = 40) {
+  int n = 0;
+  for (int r = std::max(0, y0); r < std::min(bgr.rows, y1); ++r) {
+    for (int col = 0; col < bgr.cols; ++col) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, col);
+      if (std::abs(p[2] - c.r) <= tol && std::abs(p[1] - c.g) <= tol &&
+          std::abs(p[0] - c.b) <= tol) {
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+// Rows (top to bottom) where colour c appears, as [first, last].
+std::pair<int, int> RowSpan(const cv::Mat& bgr, Rgb c, int x0, int x1, int tol = 40) {
+  int first = -1, last = -1;
+  for (int r = 0; r < bgr.rows; ++r) {
+    for (int col = std::max(0, x0); col < std::min(bgr.cols, x1); ++col) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, col);
+      if (std::abs(p[2] - c.r) <= tol && std::abs(p[1] - c.g) <= tol &&
+          std::abs(p[0] - c.b) <= tol) {
+        if (first < 0) first = r;
+        last = r;
+        break;
+      }
+    }
+  }
+  return {first, last};
+}
+
+TEST(Compare, TorqueComparisonStacksRunsOnOneScale) {
+  const std::string a = TempDir("a"), b = TempDir("b");
+  render_test::FixtureOptions o;
+  render_test::WriteFixtureRun(a, o);
+  o.torque_scale = 0.4;  // the "with torque reward" run: smaller torques
+  render_test::WriteFixtureRun(b, o);
+  const std::string out = (fs::path(TempDir("out")) / "torque_comparison.png").string();
+  const PlotStyle style;
+  DrawTorqueComparison({a, b}, {"without torque reward", "with torque reward"}, out, style);
+  KeepForLook(out);
+  const cv::Mat img = cv::imread(out);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, style.panel_width_px);
+  // On one torque scale the smaller run's hip curve spans fewer rows than the larger one's.
+  const int half = img.rows / 2;
+  const cv::Mat top = img(cv::Rect(0, 0, img.cols, half));
+  const cv::Mat bottom = img(cv::Rect(0, half, img.cols, img.rows - half));
+  const auto [t0, t1] = RowSpan(top, style.palette[0], img.cols / 4, img.cols);
+  const auto [b0, b1] = RowSpan(bottom, style.palette[0], img.cols / 4, img.cols);
+  ASSERT_GE(t0, 0);
+  ASSERT_GE(b0, 0);
+  const double ratio = double(b1 - b0) / (t1 - t0);
+  EXPECT_NEAR(ratio, 0.4, 0.1);
+  for (int j = 0; j < 3; ++j) EXPECT_GT(CountColour(bottom, style.palette[j], 0, bottom.rows), 100);
+}
+
+TEST(Compare, TorqueComparisonNeedsOneLabelPerRun) {
+  EXPECT_THROW(DrawTorqueComparison({"x"}, {}, "/tmp/never.png"), std::invalid_argument);
+  const std::string msg = [&] {
+    try {
+      DrawTorqueComparison({"/nonexistent_run"}, {"a"}, "/tmp/never.png");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(msg.find("/nonexistent_run/eval.csv"), std::string::npos) << msg;
+}
+
+TEST(Compare, GroupedBarsShowMeansErrorsAndSeeds) {
+  GroupedBars bars;
+  bars.title = "Torque difference by load";
+  bars.x_label = "load (kg)";
+  bars.y_label = "torque difference (N\u00B7m)";
+  bars.groups = {"3 kg", "4 kg", "7 kg"};
+  bars.series = {"without torque reward", "with torque reward"};
+  bars.values = {{{4.1, 4.5, 3.9}, {2.9, 3.2, 3.0}},
+                 {{5.2, 5.6, 5.0}, {3.6, 3.4, 4.0}},
+                 {{8.9, 9.5, 8.1}, {5.9, 6.3, std::nan("")}}};
+  const PlotStyle style;
+  const std::string out = (fs::path(TempDir("bars")) / "bars.png").string();
+  DrawGroupedBars(bars, out, style);
+  KeepForLook(out);
+  const cv::Mat img = cv::imread(out);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.rows, style.panel_height_px);
+  const int a = CountColour(img, style.palette[0], 0, img.rows, 20);
+  const int b = CountColour(img, style.palette[1], 0, img.rows, 20);
+  EXPECT_GT(a, 1000);
+  EXPECT_GT(b, 1000);
+  // Bars are drawn to their means: the first series' total is larger, so is its ink.
+  EXPECT_GT(a, b);
+
+  bars.values.pop_back();
+  EXPECT_THROW(DrawGroupedBars(bars, out, style), std::invalid_argument);
+}
+
+TEST(Compare, TableGrowsByOneRowHeightPerRow) {
+  Table t;
+  t.title = "torque_diff_nm by load_kg";
+  t.header = {"load (kg)", "torque reward", "torque diff (N\u00B7m)", "seeds"};
+  t.rows = {{"3", "off", "4.17", "3"}, {"3", "on", "3.03", "3"}, {"7", "off", "8.83", "3"}};
+  const std::string dir = TempDir("table");
+  const std::string out3 = (fs::path(dir) / "table.png").string();
+  DrawTable(t, out3);
+  KeepForLook(out3);
+  t.rows.push_back({"7", "on", "6.10", "2"});
+  t.rows.push_back({"4", "off", "5.27", "3"});
+  const std::string out5 = (fs::path(dir) / "table5.png").string();
+  DrawTable(t, out5);
+  const cv::Mat i3 = cv::imread(out3), i5 = cv::imread(out5);
+  ASSERT_FALSE(i3.empty());
+  ASSERT_FALSE(i5.empty());
+  EXPECT_EQ(i3.cols, i5.cols);
+  // Two more rows of equal height: the height difference is even and the same per row.
+  const int per_row = (i5.rows - i3.rows) / 2;
+  EXPECT_GT(per_row, 10);
+  EXPECT_LE(std::abs((i5.rows - i3.rows) - 2 * per_row), 1);
+  t.rows.push_back({"1", "2", "3", "4", "5"});
+  EXPECT_THROW(DrawTable(t, out5), std::invalid_argument);
+}
+
+TEST(Compare, GaitFigureDrawsEachGaitInItsColour) {
+  const std::string flat = TempDir("gait_flat"), ramp = TempDir("gait_ramp");
+  render_test::FixtureOptions o;
+  o.cycles = 1;
+  o.train = false;
+  render_test::WriteFixtureRun(flat, o);
+  o.cycles = 2;
+  o.ramp = true;
+  render_test::WriteFixtureRun(ramp, o);
+  const std::string out = (fs::path(TempDir("gaits")) / "gaits.png").string();
+  const PlotStyle style;
+  DrawGaits({(fs::path(flat) / "gait.csv").string(), (fs::path(ramp) / "gait.csv").string()},
+            {"normal gait", "with the ramp"}, out, style);
+  KeepForLook(out);
+  const cv::Mat img = cv::imread(out);
+  ASSERT_FALSE(img.empty());
+  EXPECT_GT(CountColour(img, style.palette[0], 0, img.rows, 30), 200);
+  EXPECT_GT(CountColour(img, style.palette[1], 0, img.rows, 30), 200);
+  // The ramp gait rises higher: its colour's topmost row is above the flat gait's (below the
+  // title and legend, which take the top 15 %).
+  const cv::Mat plot = img(cv::Rect(0, img.rows * 15 / 100, img.cols, img.rows * 85 / 100));
+  const auto [f0, f1] = RowSpan(plot, style.palette[0], 0, plot.cols, 30);
+  const auto [r0, r1] = RowSpan(plot, style.palette[1], 0, plot.cols, 30);
+  (void)f1;
+  (void)r1;
+  EXPECT_LT(r0, f0);
+}
+
+}  // namespace
+}  // namespace render
