@@ -1,0 +1,286 @@
+#include "hw/motor_emulator.h"
+
+#include <algorithm>
+#include <cassert>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace hw {
+namespace {
+
+constexpr uint32_t kMaxStandardId = 0x7FF;
+constexpr int kMinTemperatureC = -20;  // the AK firmware's reporting range
+constexpr int kMaxTemperatureC = 127;
+constexpr double kMsPerS = 1000.0;
+// A garbled reply gets one of: a flipped payload bit, a cut length, a wrong motor id.
+constexpr int kGarbleModes = 3;
+constexpr uint8_t kWrongIdBit = 0x80;  // motor ids are < 128 in practice, so this names no motor
+constexpr int kBitsPerByte = 8;
+
+template <typename T>
+void Require(bool ok, const std::string& field, T value, const std::string& allowed) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << field << " = " << value << " is out of range: expected " << allowed;
+  throw std::invalid_argument(msg.str());
+}
+
+}  // namespace
+
+void EmulatorConfig::Validate() const {
+  std::set<uint32_t> ids;
+  for (int i = 0; i < sim2d::kNumJoints; ++i) {
+    const std::string prefix = "emulator.joints[" + std::to_string(i) + "]";
+    joints[i].Validate(prefix);
+    Require(ids.insert(joints[i].can_id).second, prefix + ".can_id", joints[i].can_id,
+            "unique among the joints");
+    Require(joints[i].can_id != master_can_id, prefix + ".can_id", joints[i].can_id,
+            "different from emulator.master_can_id");
+  }
+  Require(master_can_id <= kMaxStandardId, "emulator.master_can_id", master_can_id, "[0, 0x7FF]");
+  Require(limp_timeout_s >= 0.001 && limp_timeout_s <= 10, "emulator.limp_timeout_s",
+          limp_timeout_s, "[0.001, 10] s");
+  Require(temperature_c >= kMinTemperatureC && temperature_c <= kMaxTemperatureC,
+          "emulator.temperature_c", temperature_c, "[-20, 127] °C");
+  Require(drop_probability >= 0 && drop_probability <= 1, "emulator.drop_probability",
+          drop_probability, "[0, 1]");
+  Require(delay_ms >= 0 && delay_ms <= 1000, "emulator.delay_ms", delay_ms, "[0, 1000] ms");
+  Require(garble_probability >= 0 && garble_probability <= 1, "emulator.garble_probability",
+          garble_probability, "[0, 1]");
+  Require(silent_after_s >= 0 && silent_after_s <= 1e6, "emulator.silent_after_s", silent_after_s,
+          "[0, 1e6] s (0 = never)");
+  Require(silent_joint >= 0 && silent_joint <= sim2d::kNumJoints, "emulator.silent_joint",
+          silent_joint, "[0, 3] (0 = all)");
+}
+
+MotorEmulator::MotorEmulator(const EmulatorConfig& config, sim2d::SimLimb& limb)
+    : config_((config.Validate(), config)), limb_(limb), rng_(config.seed) {}
+
+EmulatorCounters MotorEmulator::counters() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+std::vector<WireEvent> MotorEmulator::wire() const {
+  std::lock_guard lock(mutex_);
+  return wire_;
+}
+
+std::array<sim2d::ImpedanceCommand, sim2d::kNumJoints> MotorEmulator::commands() const {
+  std::lock_guard lock(mutex_);
+  return commands_;
+}
+
+std::array<bool, sim2d::kNumJoints> MotorEmulator::motor_mode() const {
+  std::lock_guard lock(mutex_);
+  return motor_mode_;
+}
+
+void MotorEmulator::GoLimp(int joint) {
+  commands_[joint] = sim2d::ImpedanceCommand{};
+  limb_.SetImpedance(joint, commands_[joint]);
+  limp_[joint] = true;
+}
+
+bool MotorEmulator::Silent(int joint, Clock::time_point now) const {
+  if (config_.silent_after_s <= 0 || !seen_first_frame_) return false;
+  if (config_.silent_joint != 0 && config_.silent_joint != joint + 1) return false;
+  return std::chrono::duration<double>(now - first_frame_).count() >= config_.silent_after_s;
+}
+
+void MotorEmulator::Run(CanBus& bus, const std::atomic<bool>& stop) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(limb_.control_period_s()));
+  {
+    std::lock_guard lock(mutex_);
+    for (int j = 0; j < sim2d::kNumJoints; ++j) {
+      motor_mode_[j] = false;
+      GoLimp(j);
+    }
+  }
+  last_tick_ = Clock::now();
+  Clock::time_point next_tick = last_tick_ + period;
+  while (!stop.load(std::memory_order_acquire)) {
+    Clock::time_point now = Clock::now();
+    if (now >= next_tick) {
+      std::lock_guard lock(mutex_);
+      Tick(now);
+      next_tick += period;
+      if (now - next_tick > period) {
+        // Far behind real time (a loaded machine): skip ahead rather than race to catch up.
+        ++counters_.late_ticks;
+        next_tick = now + period;
+      }
+    }
+    Clock::time_point wake = next_tick;
+    {
+      std::lock_guard lock(mutex_);
+      // Replies held back by the delay fault go out when due, in order.
+      auto due_end = std::stable_partition(pending_.begin(), pending_.end(),
+                                           [&](const PendingReply& r) { return r.due <= now; });
+      for (auto it = pending_.begin(); it != due_end; ++it) SendNow(bus, it->frame);
+      pending_.erase(pending_.begin(), due_end);
+      for (const PendingReply& r : pending_) wake = std::min(wake, r.due);
+    }
+    now = Clock::now();
+    const std::optional<CanFrame> frame =
+        bus.Receive(wake > now ? wake - now : Clock::duration::zero());
+    if (frame) {
+      std::lock_guard lock(mutex_);
+      HandleFrame(bus, *frame, Clock::now());
+    }
+  }
+}
+
+void MotorEmulator::Tick(Clock::time_point now) {
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const double idle = std::chrono::duration<double>(now - last_command_[j]).count();
+    if (motor_mode_[j] && !limp_[j] && idle > config_.limp_timeout_s) {
+      GoLimp(j);
+      ++counters_.limp_events;
+    }
+  }
+  limb_.Advance();
+  last_tick_ = now;
+  ++counters_.ticks;
+}
+
+void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_point now) {
+  if (config_.record_wire) wire_.push_back(WireEvent{now, false, frame});
+  ++counters_.frames_received;
+  if (frame.error() || frame.remote() || frame.extended() || frame.fd) {
+    ++counters_.frames_ignored;
+    return;
+  }
+  int j = 0;
+  while (j < sim2d::kNumJoints && config_.joints[j].can_id != frame.can_id()) ++j;
+  if (j == sim2d::kNumJoints) {
+    ++counters_.frames_ignored;
+    return;
+  }
+  if (!seen_first_frame_) {
+    seen_first_frame_ = true;
+    first_frame_ = now;
+  }
+  if (unit_(rng_) < config_.drop_probability) {
+    ++counters_.dropped;
+    return;
+  }
+  if (Silent(j, now)) {
+    ++counters_.silenced;
+    return;
+  }
+  if (frame.len != kMitCommandLen) {
+    ++counters_.frames_ignored;
+    return;
+  }
+  const JointCanConfig& joint = config_.joints[j];
+  const std::span<const uint8_t> data(frame.data.data(), kMitCommandLen);
+  if (const std::optional<MitSpecial> special = ClassifySpecial(data)) {
+    ++counters_.specials;
+    switch (*special) {
+      case MitSpecial::kEnterMotorMode:
+        // The firmware starts motor mode with a zero command: limp until the first command.
+        motor_mode_[j] = true;
+        GoLimp(j);
+        last_command_[j] = now;
+        break;
+      case MitSpecial::kExitMotorMode:
+        motor_mode_[j] = false;
+        GoLimp(j);
+        break;
+      case MitSpecial::kSetZero:
+        encoder_zero_rad_[j] = MotorPositionFromJoint(joint, limb_.state().q_rad[j]);
+        break;
+    }
+  } else if (motor_mode_[j]) {
+    MitCommand command = UnpackCommand(data, joint.motor);
+    // The command's position is in the motor's (possibly re-zeroed) encoder frame.
+    command.p_rad += encoder_zero_rad_[j];
+    commands_[j] = JointCommandFromMotor(joint, command);
+    limb_.SetImpedance(j, commands_[j]);
+    limp_[j] = false;
+    last_command_[j] = now;
+    ++counters_.commands_applied;
+  }
+  Reply(bus, j, now);
+}
+
+void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
+  const JointCanConfig& joint = config_.joints[j];
+  const sim2d::LimbState& s = limb_.state();
+  // The limb's state is from the last tick; extrapolate the angle to now, as a motor reading its
+  // encoder between the simulator's steps would see it.
+  const double since_tick =
+      std::min(std::chrono::duration<double>(now - last_tick_).count(), limb_.control_period_s());
+  const double q = s.q_rad[j] + s.omega_rad_s[j] * since_tick;
+  MitReply reply;
+  reply.motor_id = static_cast<uint8_t>(joint.can_id);
+  reply.p_rad = MotorPositionFromJoint(joint, q) - encoder_zero_rad_[j];
+  reply.v_rad_s = joint.direction * joint.gear_ratio * s.omega_rad_s[j];
+  reply.tau_nm = joint.direction * s.tau_nm[j] / joint.gear_ratio;
+  reply.temperature_c = config_.temperature_c;
+  reply.error_code = 0;
+  CanFrame frame;
+  frame.id = config_.master_can_id;
+  frame.len = static_cast<uint8_t>(
+      PackReply(reply, joint.motor, config_.long_replies,
+                std::span<uint8_t, kMitLongReplyLen>(frame.data.data(), kMitLongReplyLen)));
+  if (unit_(rng_) < config_.garble_probability) {
+    Garble(&frame);
+    ++counters_.garbled;
+  }
+  if (config_.delay_ms > 0) {
+    const auto delay = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(config_.delay_ms / kMsPerS));
+    pending_.push_back(PendingReply{now + delay, frame});
+  } else {
+    SendNow(bus, frame);
+  }
+}
+
+void MotorEmulator::Garble(CanFrame* frame) {
+  switch (static_cast<int>(rng_() % kGarbleModes)) {
+    case 0: {  // one flipped bit in the position, speed or torque bytes
+      const int bit = static_cast<int>(rng_() % ((kMitReplyLen - 1) * kBitsPerByte));
+      frame->data[1 + bit / kBitsPerByte] ^= static_cast<uint8_t>(1u << (bit % kBitsPerByte));
+      break;
+    }
+    case 1:  // cut short
+      frame->len = static_cast<uint8_t>(rng_() % kMitReplyLen);
+      std::fill(frame->data.begin() + frame->len, frame->data.end(), 0);
+      break;
+    default:  // the wrong motor id
+      frame->data[0] ^= kWrongIdBit;
+      break;
+  }
+}
+
+void MotorEmulator::SendNow(CanBus& bus, const CanFrame& frame) {
+  bus.Send(frame);
+  if (config_.record_wire) wire_.push_back(WireEvent{Clock::now(), true, frame});
+  ++counters_.replies_sent;
+}
+
+EmulatorThread::EmulatorThread(MotorEmulator& emulator, CanBus& bus)
+    : thread_([this, &emulator, &bus] {
+        try {
+          emulator.Run(bus, stop_);
+        } catch (...) {
+          error_ = std::current_exception();
+        }
+      }) {}
+
+EmulatorThread::~EmulatorThread() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+void EmulatorThread::Stop() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+}  // namespace hw

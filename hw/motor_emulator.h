@@ -1,0 +1,153 @@
+#pragma once
+/// The motor emulator (DESIGN §8): three MIT motors on a bus whose shafts are a simulated limb's
+/// joints. Each command frame puts its joint under the motor's torque law τ = kp(p − θ) +
+/// kd(v − ω) + τff within the torque limit (SimLimb::SetImpedance, the same law SimLimb's own
+/// servo uses); every frame addressed to a motor is answered with its position, speed and torque;
+/// a motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
+/// simulated limb advances in real time, one control period per tick. Faults on request: dropped,
+/// delayed and garbled frames, and motors that fall silent.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "hw/can_bus.h"
+#include "hw/can_limb.h"
+#include "hw/mit_protocol.h"
+#include "sim2d/sim_limb.h"
+
+namespace hw {
+
+/// Keys of the experiment file's `emulator` section.
+struct EmulatorConfig {
+  /// The motors and their mounting (as CanLimbConfig::joints; the soft limits are not used).
+  std::array<JointCanConfig, sim2d::kNumJoints> joints = DefaultJointCanConfigs();
+  /// CAN id the replies are sent with (the firmware's CAN_MASTER). Range [0, 0x7FF].
+  uint32_t master_can_id = 0;
+  /// A motor in motor mode with no command for this long goes limp, s. Range [0.001, 10].
+  double limp_timeout_s = 0.025;
+  /// Reply with 8 bytes (temperature and error code, as T-Motor AK firmware does) rather than 6.
+  bool long_replies = true;
+  /// Temperature the motors report, °C. Range [-20, 127].
+  int temperature_c = 30;
+  /// Probability that a received frame is lost (no effect, no reply). Range [0, 1].
+  double drop_probability = 0.0;
+  /// Every reply is sent this much later, ms. Range [0, 1000].
+  double delay_ms = 0.0;
+  /// Probability that a reply is corrupted (a flipped bit, a cut length or a wrong motor id).
+  /// Range [0, 1].
+  double garble_probability = 0.0;
+  /// The motors (or silent_joint alone) stop answering and obeying this long after the first
+  /// frame they see, s; 0 = never. Range [0, 1e6].
+  double silent_after_s = 0.0;
+  /// Which joint falls silent: 1–3, or 0 for all three. Range [0, 3].
+  int silent_joint = 0;
+  /// Seed of the fault generator. Any value.
+  uint64_t seed = 1;
+  /// Keep a log of every frame received and sent (for tests and post-mortems).
+  bool record_wire = false;
+
+  /// @throws std::invalid_argument naming the field (emulator.*) and its allowed range.
+  void Validate() const;
+};
+
+/// What the emulator has counted.
+struct EmulatorCounters {
+  uint64_t frames_received = 0;   ///< frames read from the bus
+  uint64_t frames_ignored = 0;    ///< not for any motor, or not 8 bytes
+  uint64_t commands_applied = 0;  ///< MIT commands applied to a joint
+  uint64_t specials = 0;          ///< enter/exit/zero frames handled
+  uint64_t replies_sent = 0;      ///< replies put on the bus
+  uint64_t dropped = 0;           ///< frames dropped by the drop fault
+  uint64_t garbled = 0;           ///< replies corrupted by the garble fault
+  uint64_t silenced = 0;          ///< frames ignored because the motor fell silent
+  uint64_t limp_events = 0;       ///< times a motor went limp for want of commands
+  uint64_t ticks = 0;             ///< simulated control steps
+  uint64_t late_ticks = 0;        ///< ticks more than a period behind real time (schedule reset)
+};
+
+/// One frame on the emulator's side of the wire.
+struct WireEvent {
+  std::chrono::steady_clock::time_point time;
+  bool sent = false;  ///< true: the emulator sent it; false: it received it
+  CanFrame frame;
+};
+
+class MotorEmulator {
+ public:
+  /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
+  /// Run runs. @throws std::invalid_argument for a bad config.
+  MotorEmulator(const EmulatorConfig& config, sim2d::SimLimb& limb);
+
+  /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
+  /// least once per control period). The motors start outside motor mode, limp.
+  void Run(CanBus& bus, const std::atomic<bool>& stop);
+
+  /// Thread-safe copies, readable while Run runs.
+  EmulatorCounters counters() const;
+  std::vector<WireEvent> wire() const;
+  /// The joint-side command each motor is under (zero gains when limp).
+  std::array<sim2d::ImpedanceCommand, sim2d::kNumJoints> commands() const;
+  /// Whether each motor is in motor mode.
+  std::array<bool, sim2d::kNumJoints> motor_mode() const;
+
+  const EmulatorConfig& config() const { return config_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct PendingReply {
+    Clock::time_point due;
+    CanFrame frame;
+  };
+
+  void HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_point now);
+  void Reply(CanBus& bus, int joint, Clock::time_point now);
+  void SendNow(CanBus& bus, const CanFrame& frame);
+  void Tick(Clock::time_point now);
+  void GoLimp(int joint);
+  void Garble(CanFrame* frame);
+  bool Silent(int joint, Clock::time_point now) const;
+
+  EmulatorConfig config_;
+  sim2d::SimLimb& limb_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+
+  mutable std::mutex mutex_;  // guards the members below that the accessors copy
+  EmulatorCounters counters_;
+  std::vector<WireEvent> wire_;
+  std::array<sim2d::ImpedanceCommand, sim2d::kNumJoints> commands_{};
+  std::array<bool, sim2d::kNumJoints> motor_mode_{};
+
+  std::array<Clock::time_point, sim2d::kNumJoints> last_command_{};
+  std::array<bool, sim2d::kNumJoints> limp_{};
+  std::array<double, sim2d::kNumJoints> encoder_zero_rad_{};  // set by "set zero", motor side
+  bool seen_first_frame_ = false;
+  Clock::time_point first_frame_{};
+  Clock::time_point last_tick_{};
+  std::vector<PendingReply> pending_;
+};
+
+/// Runs a MotorEmulator on its own thread until destroyed (or Stop). For tests and dry runs.
+class EmulatorThread {
+ public:
+  EmulatorThread(MotorEmulator& emulator, CanBus& bus);
+  ~EmulatorThread();
+  EmulatorThread(const EmulatorThread&) = delete;
+  EmulatorThread& operator=(const EmulatorThread&) = delete;
+  /// Stops and joins; rethrows what Run threw, if anything.
+  void Stop();
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+}  // namespace hw

@@ -1,0 +1,601 @@
+#include "hw/can_limb.h"
+
+#include <chrono>
+#include <csignal>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "hw/motor_emulator.h"
+#include "sim2d/actuator.h"
+
+#include "tests/hw/rig.h"
+
+namespace hw {
+namespace {
+
+using sim2d::JointVector;
+using testing::ClearPose;
+using testing::kDeg;
+using testing::Rig;
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+// The speed a motor actually runs at for a commanded joint speed: the command's 12-bit velocity
+// field truncates (AK80-9, direct drive).
+double QuantisedSpeed(double omega) {
+  const MotorModel m;
+  return UintToFloat(FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits),
+                     m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
+}
+const double kSpeedStep = 100.0 / 4095.0;  // one LSB of the velocity field, rad/s
+
+TEST(JointMappingTest, MotorAndJointTermsAreInverse) {
+  JointCanConfig j;
+  j.direction = -1;
+  j.gear_ratio = 2.5;
+  j.zero_offset_rad = 0.3;
+  for (const double q : {-1.2, 0.0, 0.3, 2.0}) {
+    EXPECT_NEAR(JointAngleFromMotor(j, MotorPositionFromJoint(j, q)), q, 1e-12);
+  }
+  // The motor's zero is at the joint's zero offset; motor-positive turns the joint negative.
+  EXPECT_NEAR(JointAngleFromMotor(j, 0.0), 0.3, 1e-12);
+  EXPECT_LT(JointAngleFromMotor(j, 1.0), 0.3);
+
+  // The same MIT law, evaluated in motor or joint terms, gives the same joint torque:
+  // τ_joint = direction·gear·τ_motor at θ_motor, ω_motor of the same joint state.
+  const sim2d::ImpedanceCommand c{0.5, 0.2, 30.0, 2.0, 0.7};
+  const MitCommand m = MotorCommandFromJoint(j, c);
+  const double q = 0.45, w = -0.1;
+  const double p_motor = MotorPositionFromJoint(j, q);
+  const double v_motor = j.direction * j.gear_ratio * w;
+  const double tau_motor = m.kp * (m.p_rad - p_motor) + m.kd * (m.v_rad_s - v_motor) + m.tau_ff_nm;
+  const double tau_joint = sim2d::MitTorque(c, q, w, 1e9);
+  EXPECT_NEAR(j.direction * j.gear_ratio * tau_motor, tau_joint, 1e-9);
+  const sim2d::ImpedanceCommand back = JointCommandFromMotor(j, m);
+  EXPECT_NEAR(back.p_ref_rad, c.p_ref_rad, 1e-12);
+  EXPECT_NEAR(back.omega_ref_rad_s, c.omega_ref_rad_s, 1e-12);
+  EXPECT_NEAR(back.kp_nm_per_rad, c.kp_nm_per_rad, 1e-12);
+  EXPECT_NEAR(back.kd_nm_s_per_rad, c.kd_nm_s_per_rad, 1e-12);
+  EXPECT_NEAR(back.tau_ff_nm, c.tau_ff_nm, 1e-12);
+}
+
+void ExpectInvalid(const CanLimbConfig& config, const std::string& field) {
+  try {
+    config.Validate();
+    ADD_FAILURE() << "accepted a bad " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(CanLimbConfigTest, DefaultsAreValidAndBadFieldsAreNamed) {
+  const CanLimbConfig ok;
+  EXPECT_NO_THROW(ok.Validate());
+  EXPECT_EQ(ok.kp_nm_per_rad[0], 0.0);  // pure velocity mode by default (DESIGN §8)
+  EXPECT_EQ(ok.stale_periods, 3);
+  EXPECT_EQ(ok.control_period_s, 0.01);
+  CanLimbConfig c = ok;
+  c.kd_nm_s_per_rad[1] = 6.0;  // over the AK80-9's kd range of 5
+  ExpectInvalid(c, "real.kd_nm_s_per_rad[1]");
+  c = ok;
+  c.joints[2].can_id = 1;
+  ExpectInvalid(c, "real.joints[2].can_id");
+  c = ok;
+  c.joints[0].can_id = 0;  // the master id
+  ExpectInvalid(c, "real.joints[0].can_id");
+  c = ok;
+  c.homing_speed_rad_s = 10.0;
+  ExpectInvalid(c, "real.homing_speed_rad_s");
+  c = ok;
+  c.joints[1].soft_lower_deg = 10.0;
+  ExpectInvalid(c, "real.joints[1].soft_lower_deg");
+  c = ok;
+  c.joints[0].direction = 0;
+  ExpectInvalid(c, "real.joints[0].direction");
+  c = ok;
+  c.stale_periods = 0;
+  ExpectInvalid(c, "real.stale_periods");
+  EmulatorConfig e;
+  EXPECT_NO_THROW(e.Validate());
+  e.drop_probability = 1.5;
+  EXPECT_THROW(e.Validate(), std::invalid_argument);
+}
+
+TEST(PercentilesTest, NearestRank) {
+  std::vector<double> samples;
+  for (int i = 100; i >= 1; --i) samples.push_back(i);
+  const Percentiles p = ComputePercentiles(samples);
+  EXPECT_EQ(p.count, 100u);
+  EXPECT_EQ(p.p50, 50);
+  EXPECT_EQ(p.p95, 95);
+  EXPECT_EQ(p.p99, 99);
+  EXPECT_EQ(p.max, 100);
+  EXPECT_EQ(ComputePercentiles({}).count, 0u);
+  EXPECT_EQ(ComputePercentiles({7.0}).p99, 7.0);
+}
+
+// End to end over UDP on 127.0.0.1: homing reaches the home posture, then the limb turns at the
+// commanded speeds (as quantised by the protocol) through the emulated motors.
+TEST(CanLimbTest, FollowsCommandedSpeedsThroughTheEmulator) {
+  Rig rig(EmulatorConfig{});
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  const JointVector home = JointVector(35, -75, 40) * kDeg;
+  limb.Reset(home);
+  EXPECT_LE((limb.state().q_rad - home).cwiseAbs().maxCoeff(), 0.5 * kDeg + 1e-3);
+  EXPECT_EQ(limb.state().t_s, 0.0);
+  EXPECT_TRUE(limb.in_motor_mode());
+
+  const JointVector omega(0.4, -0.4, 0.3);
+  constexpr int kSpinUp = 15, kMeasured = 40;
+  for (int k = 0; k < kSpinUp; ++k) {
+    limb.Command(omega);
+    limb.Advance();
+  }
+  const JointVector q0 = limb.state().q_rad;
+  const Clock::time_point t0 = Clock::now();
+  JointVector omega_sum = JointVector::Zero();
+  for (int k = 0; k < kMeasured; ++k) {
+    limb.Command(omega);
+    limb.Advance();
+    omega_sum += limb.state().omega_rad_s;
+  }
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  const JointVector rate = (limb.state().q_rad - q0) / elapsed;
+  const JointVector mean_omega = omega_sum / kMeasured;
+  std::printf(
+      "[follow] commanded %.3f %.3f %.3f rad/s; measured rate %.3f %.3f %.3f; mean "
+      "reported speed %.3f %.3f %.3f\n",
+      omega[0], omega[1], omega[2], rate[0], rate[1], rate[2], mean_omega[0], mean_omega[1],
+      mean_omega[2]);
+  for (int j = 0; j < 3; ++j) {
+    const double expected = QuantisedSpeed(omega[j]);
+    // The reported speed is quantised again (one more LSB); the rate over wall time also absorbs
+    // emulator ticks lost to a loaded machine.
+    EXPECT_NEAR(mean_omega[j], expected, 1.5 * kSpeedStep) << "joint " << j;
+    EXPECT_NEAR(rate[j], expected, 0.1 * std::abs(expected) + kSpeedStep) << "joint " << j;
+  }
+  EXPECT_EQ(limb.counters().replies_rejected, 0u);
+  EXPECT_NEAR(limb.state().t_s, (kSpinUp + kMeasured) * 0.01, 1e-9);
+  // The state's endpoint is the forward kinematics of the measured angles.
+  const auto p = sim2d::ForwardKinematics(sim2d::LimbConfig{}, limb.state().q_rad);
+  EXPECT_NEAR((p[3] - limb.state().endpoint_W_m()).norm(), 0.0, 1e-12);
+  testing::PrintTiming("follow (udp)", limb);
+
+  // CanLimb's view equals the simulated limb's: stopped at once, the emulator has run at most a
+  // couple of ticks past the last reply (0.4 rad/s for 20 ms) plus quantisation.
+  rig.StopEmulator(/*drain=*/false);
+  const JointVector sim_q = rig.sim.state().q_rad;
+  EXPECT_LE((sim_q - limb.state().q_rad).cwiseAbs().maxCoeff(), 0.4 * 0.02 + 0.002);
+}
+
+// Homing moves no joint faster than the cap: every command the emulator received during Reset
+// has |v| ≤ homing_speed_rad_s.
+TEST(CanLimbTest, HomingSpeedIsCapped) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.homing_speed_rad_s = 0.8;
+  CanLimb limb(config, *rig.limb_bus, &stop);
+  const JointVector home = ClearPose() + JointVector(-10, 15, -10) * kDeg;
+  limb.Reset(home);
+  EXPECT_LE((limb.state().q_rad - home).cwiseAbs().maxCoeff(), 0.5 * kDeg + 1e-3);
+  double fastest = 0.0;
+  int commands = 0;
+  for (const WireEvent& e : rig.emulator->wire()) {
+    if (e.sent || e.frame.len != kMitCommandLen ||
+        ClassifySpecial(std::span(e.frame.data.data(), 8)))
+      continue;
+    const MitCommand c = UnpackCommand(std::span(e.frame.data.data(), 8), MotorModel{});
+    fastest = std::max(fastest, std::abs(c.v_rad_s));
+    ++commands;
+  }
+  std::printf("[homing] %d commands, fastest %.3f rad/s (cap 0.8)\n", commands, fastest);
+  EXPECT_GT(commands, 3 * 5);
+  EXPECT_LE(fastest, 0.8 + kSpeedStep);
+  EXPECT_GT(fastest, 0.8 - 2 * kSpeedStep);  // the 15° move saturates at the cap
+}
+
+TEST(CanLimbTest, SilentMotorAtStartupIsNamed) {
+  EmulatorConfig emulated;
+  emulated.joints[1].can_id = 9;  // nothing answers as CAN id 2
+  Rig rig(emulated, Rig::Transport::kMemory);
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.startup_timeout_s = 0.1;
+  CanLimb limb(config, *rig.limb_bus, &stop);
+  try {
+    limb.Reset(ClearPose());
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kSilentMotor);
+    EXPECT_EQ(e.joint(), 1);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("joint J2 (CAN id 2)"), std::string::npos) << what;
+    EXPECT_NE(what.find("enter motor mode"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(limb.in_motor_mode());
+}
+
+TEST(CanLimbTest, StartupRefusesAJointOutsideItsSoftLimits) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.joints[2].soft_upper_deg = 20.0;  // the limb stands at 45°
+  CanLimb limb(config, *rig.limb_bus, &stop);
+  try {
+    limb.Start();
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kOutOfLimits);
+    EXPECT_EQ(e.joint(), 2);
+    EXPECT_NE(std::string(e.what()).find("joint J3 (CAN id 3)"), std::string::npos) << e.what();
+  }
+  // Nothing moved: the only commands on the wire are the stop's zero-velocity frames.
+  for (const WireEvent& e : rig.emulator->wire()) {
+    if (e.sent || ClassifySpecial(std::span(e.frame.data.data(), 8))) continue;
+    EXPECT_NEAR(UnpackCommand(std::span(e.frame.data.data(), 8), MotorModel{}).v_rad_s, 0.0,
+                kSpeedStep);
+  }
+  // A home posture outside the soft limits is refused before any I/O.
+  CanLimb other(CanLimbConfig{}, *rig.limb_bus, &stop);
+  EXPECT_THROW(other.Reset(JointVector(0, 10 * kDeg, 0)), std::runtime_error);
+}
+
+// The emulator's motor 2 falls silent mid-run: the limb stops within three control periods of the
+// first unanswered command and the error names joint J2 and CAN id 2.
+TEST(CanLimbFaultTest, SilentEmulatorStopsTheLimbWithinThreePeriods) {
+  EmulatorConfig emulated;
+  emulated.silent_after_s = 0.4;
+  emulated.silent_joint = 2;
+  Rig rig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  Clock::time_point caught{};
+  try {
+    limb.Reset(ClearPose());
+    for (int k = 0; k < 200; ++k) {
+      limb.Command(JointVector(0.1, -0.1, 0.1));
+      limb.Advance();
+    }
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    caught = Clock::now();
+    EXPECT_EQ(e.cause(), StopCause::kStaleFeedback);
+    EXPECT_EQ(e.joint(), 1);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("joint J2 (CAN id 2)"), std::string::npos) << what;
+    EXPECT_NE(what.find("sent zero velocity and exit motor mode"), std::string::npos) << what;
+    std::printf("[silent] %s\n", what.c_str());
+  }
+  rig.StopEmulator();
+  // The first command to motor 2 that went unanswered: the first one received after its last
+  // reply.
+  const std::vector<WireEvent> wire = rig.emulator->wire();
+  Clock::time_point last_reply{};
+  for (const WireEvent& e : wire) {
+    if (e.sent && e.frame.data[0] == 2) last_reply = e.time;
+  }
+  Clock::time_point first_unanswered{};
+  for (const WireEvent& e : wire) {
+    if (!e.sent && e.frame.can_id() == 2 && e.time > last_reply) {
+      first_unanswered = e.time;
+      break;
+    }
+  }
+  ASSERT_NE(first_unanswered, Clock::time_point{});
+  // Commands to motor 2 (J2 was told −0.1 rad/s) that went unanswered before the stop's own
+  // zero-velocity and exit frames: three, or four when the last reply came in late, during the
+  // next step, and so counted for it.
+  int unanswered = 0;
+  for (const WireEvent& e : wire) {
+    if (e.sent || e.frame.can_id() != 2 || e.time <= last_reply) continue;
+    const std::span<const uint8_t> data(e.frame.data.data(), 8);
+    if (!ClassifySpecial(data) && UnpackCommand(data, MotorModel{}).v_rad_s < -kSpeedStep) {
+      ++unanswered;
+    }
+  }
+  std::printf("[silent] %d commands to J2 unanswered before the stop\n", unanswered);
+  EXPECT_GE(unanswered, 3);
+  EXPECT_LE(unanswered, 4);
+  const double stop_ms = Ms(caught - first_unanswered);
+  const double detect_ms = stop_ms - CanLimbConfig{}.stop_hold_s * 1000.0;
+  std::printf(
+      "[silent] last reply -> stop: %.1f ms; first unanswered command -> stop: %.1f ms "
+      "(of which %.0f ms zero-velocity hold) -> detection after %.1f ms = %.2f periods\n",
+      Ms(caught - last_reply), stop_ms, CanLimbConfig{}.stop_hold_s * 1000.0, detect_ms,
+      detect_ms / 10.0);
+  // Three periods after the first unanswered command (never sooner), plus the scheduler's delay on
+  // a loaded machine (the jitter printed below).
+  EXPECT_GE(detect_ms, 30.0 - 3.0);
+  EXPECT_LE(detect_ms, 40.0 + 20.0);
+  testing::PrintTiming("silent (udp)", limb);
+}
+
+// Dropped and garbled frames are counted and survived.
+TEST(CanLimbFaultTest, DroppedAndGarbledFramesAreCountedAndSurvived) {
+  EmulatorConfig emulated;
+  emulated.drop_probability = 0.04;
+  emulated.garble_probability = 0.04;
+  emulated.seed = 5;
+  Rig rig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  limb.Reset(ClearPose());
+  const JointVector start = limb.state().q_rad;
+  constexpr int kSteps = 150;
+  const JointVector omega(0.2, -0.2, 0.2);
+  for (int k = 0; k < kSteps; ++k) {
+    limb.Command(omega);
+    limb.Advance();
+  }
+  const JointVector moved = limb.state().q_rad - start;
+  limb.Shutdown();
+  rig.StopEmulator();
+  const EmulatorCounters e = rig.emulator->counters();
+  const CanLimbCounters& c = limb.counters();
+  std::printf(
+      "[faults] emulator: %llu received, %llu dropped, %llu garbled, %llu replies; limb: "
+      "%llu replies, %llu rejected, %llu missed over %llu steps\n",
+      (unsigned long long)e.frames_received, (unsigned long long)e.dropped,
+      (unsigned long long)e.garbled, (unsigned long long)e.replies_sent,
+      (unsigned long long)c.replies, (unsigned long long)c.replies_rejected,
+      (unsigned long long)c.replies_missed, (unsigned long long)c.steps);
+  EXPECT_GT(e.dropped, 0u);
+  EXPECT_GT(e.garbled, 0u);
+  EXPECT_GT(c.replies_rejected, 0u);
+  EXPECT_LE(c.replies_rejected, e.garbled);  // only garbled replies can be rejected
+  EXPECT_GE(c.replies_missed, e.dropped);    // every dropped command leaves a step unanswered
+  // And the limb still moved as told.
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(moved[j], QuantisedSpeed(omega[j]) * kSteps * 0.01, 0.3 * kSteps * 0.01 * 0.2)
+        << "joint " << j;
+  }
+  testing::PrintTiming("faults (udp)", limb);
+}
+
+// Near a soft limit the command into the limit is cut back; away from it passes.
+TEST(CanLimbFaultTest, CommandsIntoASoftLimitAreSuppressed) {
+  Rig rig(EmulatorConfig{});
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.joints[0].soft_upper_deg = 50.0;  // J1 homes to 45°, 5° below it
+  CanLimb limb(config, *rig.limb_bus, &stop);
+  limb.Reset(ClearPose());
+  double highest = -1e9;
+  for (int k = 0; k < 60; ++k) {  // 0.6 s at 1 rad/s would carry J1 34° past the limit
+    const double q_before = limb.state().q_rad[0];
+    limb.Command(JointVector(1.0, 0.0, 0.0));
+    limb.Advance();
+    // The speed sent reaches the limit in one step at most.
+    EXPECT_LE(limb.safe_omega_rad_s()[0], std::max(0.0, (50 * kDeg - q_before) / 0.01) + 1e-9);
+    highest = std::max(highest, limb.state().q_rad[0]);
+  }
+  std::printf("[limit] J1 highest %.2f deg (soft limit 50), %llu suppressed steps\n",
+              highest / kDeg, (unsigned long long)limb.counters().limit_suppressions[0]);
+  EXPECT_GT(limb.counters().limit_suppressions[0], 10u);
+  EXPECT_EQ(limb.counters().limit_suppressions[1], 0u);
+  // The limb coasts at most a little past the limit: one step of motion and the servo's lag.
+  EXPECT_LE(highest, 50 * kDeg + 1.5 * kDeg);
+  EXPECT_GT(highest, 48 * kDeg);
+  // Away from the limit is allowed.
+  const double at_limit = limb.state().q_rad[0];
+  for (int k = 0; k < 20; ++k) {
+    limb.Command(JointVector(-0.5, 0.0, 0.0));
+    limb.Advance();
+  }
+  EXPECT_LT(limb.state().q_rad[0], at_limit - 0.05);
+}
+
+// Checks that after `since` the emulator received, for every motor, a zero-velocity command and
+// then "exit motor mode", and nothing after the exit.
+void ExpectZeroVelocityThenExit(const std::vector<WireEvent>& wire, Clock::time_point since) {
+  for (uint32_t id = 1; id <= 3; ++id) {
+    bool zero = false, exit = false, after_exit = false;
+    for (const WireEvent& e : wire) {
+      if (e.sent || e.frame.can_id() != id || e.time < since || e.frame.len != 8) continue;
+      const std::span<const uint8_t> data(e.frame.data.data(), 8);
+      if (exit) after_exit = true;
+      if (ClassifySpecial(data) == MitSpecial::kExitMotorMode) {
+        exit = zero;  // counts only after a zero-velocity command
+      } else if (!ClassifySpecial(data)) {
+        zero = std::abs(UnpackCommand(data, MotorModel{}).v_rad_s) <= kSpeedStep;
+      }
+    }
+    EXPECT_TRUE(zero) << "motor " << id << ": no zero-velocity command";
+    EXPECT_TRUE(exit) << "motor " << id << ": no exit motor mode after it";
+
+    EXPECT_FALSE(after_exit) << "motor " << id << ": frames after exit";
+  }
+}
+
+// A stop request ends the run with zero velocity and exit motor mode on the wire before return.
+TEST(CanLimbFaultTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
+  Rig rig(EmulatorConfig{});
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  limb.Reset(ClearPose());
+  Clock::time_point requested{}, returned{};
+  try {
+    for (int k = 0; k < 500; ++k) {
+      limb.Command(JointVector(0.5, -0.5, 0.5));
+      limb.Advance();
+      if (k == 20) {
+        requested = Clock::now();
+        stop.store(true);
+      }
+    }
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    returned = Clock::now();
+    EXPECT_EQ(e.cause(), StopCause::kStopRequest);
+    EXPECT_EQ(e.joint(), -1);
+  }
+  EXPECT_FALSE(limb.in_motor_mode());
+  rig.StopEmulator();
+  const std::vector<WireEvent> wire = rig.emulator->wire();
+  ExpectZeroVelocityThenExit(wire, requested);
+  Clock::time_point last_exit{};
+  for (const WireEvent& e : wire) {
+    if (!e.sent && ClassifySpecial(std::span(e.frame.data.data(), 8)) == MitSpecial::kExitMotorMode)
+      last_exit = e.time;
+  }
+  std::printf(
+      "[stop] request -> return %.1f ms; the last exit frame reached the emulator %.3f ms "
+      "%s return\n",
+      Ms(returned - requested), std::abs(Ms(last_exit - returned)),
+      last_exit <= returned ? "before" : "after");
+  // The frames were sent before the throw (UDP delivery to the other thread may finish just after).
+  EXPECT_LE(Ms(last_exit - returned), 5.0);
+  EXPECT_LE(Ms(returned - requested), 10.0 + 10.0 + 10.0);  // finish the step, hold, exit
+  const auto modes = rig.emulator->motor_mode();
+  for (bool on : modes) EXPECT_FALSE(on);
+}
+
+// SIGTERM through the installed handler does the same.
+TEST(CanLimbFaultTest, SigtermStopsTheLimb) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  ClearStopRequest();
+  InstallStopSignalHandlers();
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus);  // the global, signal-driven flag
+  limb.Reset(ClearPose());
+  const Clock::time_point raised = Clock::now();
+  try {
+    for (int k = 0; k < 500; ++k) {
+      limb.Command(JointVector(0.2, 0.0, 0.0));
+      limb.Advance();
+      if (k == 5) std::raise(SIGTERM);
+    }
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kStopRequest);
+    EXPECT_NE(std::string(e.what()).find("SIGTERM"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(StopSignal(), SIGTERM);
+  ClearStopRequest();
+  std::signal(SIGTERM, SIG_DFL);
+  rig.StopEmulator();
+  ExpectZeroVelocityThenExit(rig.emulator->wire(), raised);
+}
+
+// A bus decorator that injects an error frame or fails a write on request.
+class FaultyBus final : public CanBus {
+ public:
+  explicit FaultyBus(CanBus& inner) : inner_(inner) {}
+  bool Send(const CanFrame& frame) override { return SendBatch(std::span(&frame, 1)); }
+  bool SendBatch(std::span<const CanFrame> frames) override {
+    if (fail_next_send) {
+      fail_next_send = false;
+      ++counters_.send_failures;
+      error_ = "injected: No buffer space available";
+      return false;
+    }
+    return inner_.SendBatch(frames);
+  }
+  std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) override {
+    if (inject) {
+      CanFrame f = *std::exchange(inject, std::nullopt);
+      state_ = NextBusState(state_, f);
+      return f;
+    }
+    return inner_.Receive(timeout);
+  }
+  BusState state() const override { return state_; }
+  const BusCounters& counters() const override { return counters_; }
+  const std::string& last_error() const override { return error_; }
+  const std::string& name() const override { return inner_.name(); }
+
+  bool fail_next_send = false;
+  std::optional<CanFrame> inject;
+
+ private:
+  CanBus& inner_;
+  BusState state_ = BusState::kErrorActive;
+  BusCounters counters_;
+  std::string error_;
+};
+
+struct BusFault {
+  const char* name;
+  StopCause cause;
+  std::function<void(FaultyBus&)> apply;
+};
+
+TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
+  CanFrame crtl;
+  crtl.id = kCanErrFlag | kCanErrCrtl;
+  crtl.len = 8;
+  crtl.data[1] = kCanErrCrtlRxPassive;
+  CanFrame busoff;
+  busoff.id = kCanErrFlag | kCanErrBusOff;
+  busoff.len = 8;
+  const BusFault faults[] = {
+      {"error frame", StopCause::kErrorFrame, [&](FaultyBus& b) { b.inject = crtl; }},
+      {"bus-off", StopCause::kBusOff, [&](FaultyBus& b) { b.inject = busoff; }},
+      {"failed write", StopCause::kWriteFailed, [](FaultyBus& b) { b.fail_next_send = true; }},
+  };
+  for (const BusFault& fault : faults) {
+    SCOPED_TRACE(fault.name);
+    Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+    FaultyBus bus(*rig.limb_bus);
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, bus, &stop);
+    limb.Reset(ClearPose());
+    Clock::time_point injected{};
+    try {
+      for (int k = 0; k < 100; ++k) {
+        if (k == 10) {
+          injected = Clock::now();
+          fault.apply(bus);
+        }
+        limb.Command(JointVector(0.2, 0.2, -0.2));
+        limb.Advance();
+      }
+      FAIL() << "expected LimbStopped";
+    } catch (const LimbStopped& e) {
+      EXPECT_EQ(e.cause(), fault.cause) << e.what();
+      std::printf("[bus fault] %s\n", e.what());
+    }
+    EXPECT_EQ(limb.counters().steps, limb.counters().steps);  // reached
+    EXPECT_LE(limb.counters().steps, 60u + 11u);              // stopped at once (homing + 10)
+    rig.StopEmulator();
+    ExpectZeroVelocityThenExit(rig.emulator->wire(), injected);
+    // After a stop the limb stays stopped.
+    EXPECT_THROW(limb.Advance(), LimbStopped);
+  }
+}
+
+// Dry run: the frames CanLimb sends, printed in candump's format, while it drives the emulated
+// limb.
+TEST(CanLimbTest, DryRunPrintsTheFramesCanLimbSends) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  std::ostringstream out;
+  PrintingBus printed(std::move(rig.limb_bus), out);
+  std::atomic<bool> stop{false};
+  {
+    CanLimb limb(CanLimbConfig{}, printed, &stop);
+    limb.Reset(ClearPose());
+    limb.Command(JointVector::Zero());
+    limb.Advance();
+  }
+  std::istringstream lines(out.str());
+  std::string line;
+  std::vector<std::string> all;
+  while (std::getline(lines, line)) all.push_back(line);
+  ASSERT_GE(all.size(), 3u + 3u + 3u + 3u);
+  EXPECT_EQ(all[0], "can0  001   [8]  FF FF FF FF FF FF FF FC");
+  EXPECT_EQ(all[1], "can0  002   [8]  FF FF FF FF FF FF FF FC");
+  EXPECT_EQ(all[2], "can0  003   [8]  FF FF FF FF FF FF FF FC");
+  // The destructor left motor mode.
+  EXPECT_EQ(all[all.size() - 1], "can0  003   [8]  FF FF FF FF FF FF FF FD");
+  for (const std::string& l : all) EXPECT_EQ(l.rfind("can0  00", 0), 0u) << l;
+}
+
+}  // namespace
+}  // namespace hw

@@ -1,0 +1,72 @@
+#pragma once
+// Test helper: a simulated limb behind a MotorEmulator on its own thread, joined to the test's
+// CanLimb by a UDP pair on 127.0.0.1 (or an in-memory pair).
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <thread>
+
+#include "hw/can_bus.h"
+#include "hw/can_limb.h"
+#include "hw/motor_emulator.h"
+#include "sim2d/sim_limb.h"
+
+#include "tests/hw/test_ports.h"
+
+namespace hw::testing {
+
+inline constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// A pose with the foot well clear of the ground (endpoint 37 mm up), inside every soft limit.
+inline sim2d::JointVector ClearPose() {
+  return sim2d::JointVector(45, -90, 45) * kDeg;
+}
+
+struct Rig {
+  enum class Transport { kUdp, kMemory };
+
+  explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
+               const sim2d::JointVector& start = ClearPose())
+      : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{}) {
+    sim.Reset(start);
+    config.record_wire = true;
+    emulator = std::make_unique<MotorEmulator>(config, sim);
+    if (transport == Transport::kUdp) {
+      UdpPair pair = MakeUdpPair();
+      limb_bus = std::move(pair.a);
+      motor_bus = std::move(pair.b);
+    } else {
+      auto [a, b] = MakeMemoryBusPair();
+      limb_bus = std::move(a);
+      motor_bus = std::move(b);
+    }
+    thread = std::make_unique<EmulatorThread>(*emulator, *motor_bus);
+  }
+
+  /// Stops the emulator (then the simulated limb may be read), after a pause that lets it handle
+  /// the frames still in flight.
+  void StopEmulator(bool drain = true) {
+    constexpr auto kDrain = std::chrono::milliseconds(30);
+    if (thread && drain) std::this_thread::sleep_for(kDrain);
+    thread.reset();
+  }
+
+  sim2d::SimLimb sim;
+  std::unique_ptr<MotorEmulator> emulator;
+  std::unique_ptr<CanBus> limb_bus, motor_bus;
+  std::unique_ptr<EmulatorThread> thread;  // last: stops first
+};
+
+inline void PrintTiming(const char* what, const CanLimb& limb) {
+  const Percentiles j = limb.jitter_s();
+  const Percentiles l = limb.latency_s();
+  std::printf(
+      "[timing] %s: jitter p50/p95/p99/max = %.0f/%.0f/%.0f/%.0f us (n=%zu); latency "
+      "p50/p95/p99/max = %.0f/%.0f/%.0f/%.0f us (n=%zu)\n",
+      what, j.p50 * 1e6, j.p95 * 1e6, j.p99 * 1e6, j.max * 1e6, j.count, l.p50 * 1e6, l.p95 * 1e6,
+      l.p99 * 1e6, l.max * 1e6, l.count);
+}
+
+}  // namespace hw::testing
