@@ -1,6 +1,7 @@
 #include "sim2d/actuator.h"
 
 #include <algorithm>
+#include <cassert>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,6 +49,22 @@ JointVector ImplicitMitTorques(const ImpedanceCommands& commands, const JointVec
   const JointVector accel = lhs.llt().solve(rhs);
   JointVector tau = tau0 - damping.cwiseProduct(omega_rad_s + h_s * accel);
   return tau.cwiseMax(-torque_limit_nm).cwiseMin(torque_limit_nm);
+}
+
+ImpedanceCommand VelocityServoStep(const ActuatorConfig& config, int joint, double& p_ref_rad,
+                                   double omega_cmd_rad_s, double q_rad, double bias_nm, double h_s,
+                                   double torque_limit_nm) {
+  assert(joint >= 0 && joint < kNumJoints);
+  const double kp = config.kp_nm_per_rad[joint];
+  p_ref_rad += h_s * omega_cmd_rad_s;
+  if (kp > 0) {
+    const double windup = config.windup_limit_factor * torque_limit_nm / kp;
+    p_ref_rad = std::clamp(p_ref_rad, q_rad - windup, q_rad + windup);
+  } else {
+    p_ref_rad = q_rad;  // no position term: the reference just follows the joint
+  }
+  return ImpedanceCommand{p_ref_rad, omega_cmd_rad_s, kp, config.kd_nm_s_per_rad[joint],
+                          config.bias_feedforward ? bias_nm : 0.0};
 }
 
 void ActuatorConfig::Validate() const {

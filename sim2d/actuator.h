@@ -64,4 +64,11 @@ struct ActuatorConfig {
   void Validate() const;
 };
 
+/// One sub-step of the velocity servo for joint `joint`: advances the position reference p_ref_rad
+/// by h·ω_cmd, keeps it within the windup band around the measured angle, and returns the MIT
+/// command (p_ref, ω_cmd, kp, kd, τ_ff = bias when bias_feedforward) that SimLimb applies.
+ImpedanceCommand VelocityServoStep(const ActuatorConfig& config, int joint, double& p_ref_rad,
+                                   double omega_cmd_rad_s, double q_rad, double bias_nm, double h_s,
+                                   double torque_limit_nm);
+
 }  // namespace sim2d

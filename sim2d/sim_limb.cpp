@@ -229,14 +229,8 @@ void SimLimb::Impl::SubStep(JointVector& tau_sum, Contacts& contacts,
   ImpedanceCommands commands = impedance;
   for (int i = 0; i < kNumJoints; ++i) {
     if (mode[i] != JointMode::kVelocity) continue;
-    const double kp = sim.actuator.kp_nm_per_rad[i];
-    p_ref[i] += h_s * omega_cmd[i];
-    if (kp > 0) {
-      const double windup = sim.actuator.windup_limit_factor * limb.torque_limit_nm / kp;
-      p_ref[i] = std::clamp(p_ref[i], q[i] - windup, q[i] + windup);
-    }
-    commands[i] = ImpedanceCommand{p_ref[i], omega_cmd[i], kp, sim.actuator.kd_nm_s_per_rad[i],
-                                   sim.actuator.bias_feedforward ? bias[i] : 0.0};
+    commands[i] = VelocityServoStep(sim.actuator, i, p_ref[i], omega_cmd[i], q[i], bias[i], h_s,
+                                    limb.torque_limit_nm);
   }
   const JointVector tau =
       ImplicitMitTorques(commands, q, omega, mass, bias, h_s, limb.torque_limit_nm);
@@ -372,6 +366,11 @@ void SimLimb::Command(const JointVector& omega_cmd_rad_s) {
 
 void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
   assert(joint >= 0 && joint < kNumJoints);
+  // The MIT frames the emulator decodes are bounded integers: a non-finite field is a bug.
+  assert(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
+         std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
+         std::isfinite(command.tau_ff_nm));
+  assert(command.kp_nm_per_rad >= 0 && command.kd_nm_s_per_rad >= 0);
   impl_->mode[joint] = JointMode::kImpedance;
   impl_->impedance[joint] = command;
 }

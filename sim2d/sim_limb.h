@@ -26,9 +26,10 @@ struct SimConfig {
   int velocity_iterations = 10;
   /// Box2D position iterations per world step. Range [1, 100].
   int position_iterations = 3;
-  /// Control steps the limb holds its pose after a Reset before time restarts at 0. Range [0,
-  /// 1000].
-  int settle_steps = 30;
+  /// Control steps the limb holds its pose after a Reset before time restarts at 0. With the bias
+  /// feed-forward the first step after a re-pose already holds to 2e-5 N·m, so a few suffice;
+  /// without it a 7 kg payload rings down on the servo gains for ~50 steps. Range [0, 1000].
+  int settle_steps = 10;
   /// Radius of each link's collision capsule around its axis, m. The foot's capsule ends at the
   /// endpoint: the endpoint is the foot's tip. Range (0, 0.05], below half the foot's length.
   double link_radius_m = 0.004;

@@ -1,10 +1,10 @@
 // Cost of the simulated limb: one control step (0 and 7 kg), a Reset, the reference mechanics; and,
 // for choosing sim.substeps / sim.velocity_iterations, how well each setting does what it is told.
 //   build-NAME/tests/bench/sim2d_bench   (or with --benchmark_filter=...)
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <numbers>
+
+#include <benchmark/benchmark.h>
 
 #include "sim2d/dynamics.h"
 #include "sim2d/kinematics.h"
@@ -35,8 +35,8 @@ SimConfig Stepping(int substeps, int velocity_iterations) {
 void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
   SimLimb bare(cfg, LimbConfig{}, Load(0.0), TerrainConfig{});
   double speed_err = 0;
-  for (const JointVector& cmd : {JointVector(0.5, 0, 0), JointVector(0.25, -0.25, 0.25),
-                                 JointVector(-0.5, 0.5, -0.5)}) {
+  for (const JointVector& cmd :
+       {JointVector(0.5, 0, 0), JointVector(0.25, -0.25, 0.25), JointVector(-0.5, 0.5, -0.5)}) {
     bare.Reset(kHome);
     bare.Command(cmd);
     bare.Advance();
@@ -53,12 +53,14 @@ void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
   const double dt = heavy.control_period_s();
   const int steps = static_cast<int>(1.0 / dt);
   for (int k = 0; k < steps; ++k) {
-    heavy.Command(0.5 * JointVector(std::sin(2 * kPi * 1.3 * k * dt), std::sin(2 * kPi * 0.7 * k * dt),
+    heavy.Command(0.5 * JointVector(std::sin(2 * kPi * 1.3 * k * dt),
+                                    std::sin(2 * kPi * 0.7 * k * dt),
                                     std::sin(2 * kPi * 1.9 * k * dt)));
     heavy.Advance();
     const LimbState& s = heavy.state();
     const auto bodies = heavy.BodyPositionsForTest();
-    for (int i = 0; i <= kNumJoints; ++i) stretch = std::max(stretch, (bodies[i] - s.p_W_m[i]).norm());
+    for (int i = 0; i <= kNumJoints; ++i)
+      stretch = std::max(stretch, (bodies[i] - s.p_W_m[i]).norm());
     const JointVector id = heavy.dynamics().InverseDynamics(
         0.5 * (q_prev + s.q_rad), 0.5 * (w_prev + s.omega_rad_s), (s.omega_rad_s - w_prev) / dt);
     if (k > 0) sq_err += (s.tau_nm - id).squaredNorm() / kNumJoints;
@@ -73,7 +75,8 @@ void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
 // One control step under a changing command. Args: load kg, substeps, velocity iterations.
 void BM_ControlStep(benchmark::State& state) {
   const double mass = static_cast<double>(state.range(0));
-  const SimConfig cfg = Stepping(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
+  const SimConfig cfg =
+      Stepping(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
   SimLimb sim(cfg, LimbConfig{}, Load(mass), TerrainConfig{});
   sim.Reset(kHome);
   int k = 0;
@@ -98,7 +101,8 @@ BENCHMARK(BM_ControlStep)
     ->Args({7, 20, 10});
 
 void BM_Reset(benchmark::State& state) {
-  SimLimb sim(SimConfig{}, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{});
+  SimLimb sim(SimConfig{}, LimbConfig{}, Load(static_cast<double>(state.range(0))),
+              TerrainConfig{});
   for (auto _ : state) {
     sim.Reset(kHome);
     benchmark::DoNotOptimize(sim.state().q_rad);

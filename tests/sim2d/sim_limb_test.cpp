@@ -352,6 +352,23 @@ TEST(SimLimb, ShankOnTheGroundIsInterference) {
   EXPECT_EQ(s.interference, Interference::kLinkOnTerrain);
 }
 
+TEST(SimLimb, KneeOnTheGroundIsInterference) {
+  // A low hip lets the knee itself reach the ground: leg folded back, foot up and back, the knee is
+  // the lowest point, and turning the hip clockwise puts it down.
+  LimbConfig low_hip;
+  low_hip.hip_height_m = 0.15;
+  SimLimb sim(SimConfig{}, low_hip, LoadConfig{}, TerrainConfig{});
+  const JointVector q(70 * kDeg, -162 * kDeg, -45 * kDeg);
+  const JointPositions p = ForwardKinematics(low_hip, q);
+  ASSERT_LT(p[1].y(), std::min({p[0].y(), p[2].y(), p[3].y()}));
+  sim.Reset(q);
+  ASSERT_EQ(sim.state().interference, Interference::kNone);
+  const LimbState s = DriveUntilInterference(sim, JointVector(-0.5, 0, 0), 100);
+  EXPECT_TRUE(s.contacts.ground[0] || s.contacts.ground[1]);
+  EXPECT_FALSE(s.contacts.ground[2]);
+  EXPECT_EQ(s.interference, Interference::kLinkOnTerrain);
+}
+
 TEST(SimLimb, JointAtItsLimitIsInterference) {
   SimLimb sim = MakeLimb();
   sim.Reset(JointVector(60 * kDeg, -10 * kDeg, 0));
