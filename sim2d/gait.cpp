@@ -224,6 +224,31 @@ double GaitPath::ArcLengthOf(const Eigen::Vector2d& p) const {
   return cumulative_m_[i] + t * (cumulative_m_[i + 1] - cumulative_m_[i]);
 }
 
+double GaitPath::ArcLengthOf(const Eigen::Vector2d& p, double s_lo, double s_hi) const {
+  if (points_.size() == 1) return 0.0;
+  s_lo = std::clamp(s_lo, 0.0, length());
+  s_hi = std::clamp(s_hi, s_lo, length());
+  double best = std::numeric_limits<double>::infinity();
+  double best_s = s_lo;
+  for (std::size_t i = 0; i + 1 < points_.size(); ++i) {
+    const double a = cumulative_m_[i], b = cumulative_m_[i + 1];
+    if (b < s_lo || a > s_hi) continue;
+    // The part of segment i inside [s_lo, s_hi], as parameters along it.
+    const double len = b - a;
+    const double t_lo = len > 0 ? std::max(0.0, (s_lo - a) / len) : 0.0;
+    const double t_hi = len > 0 ? std::min(1.0, (s_hi - a) / len) : 0.0;
+    const Eigen::Vector2d ab = points_[i + 1] - points_[i];
+    const double len2 = ab.squaredNorm();
+    const double t = std::clamp(len2 > 0 ? (p - points_[i]).dot(ab) / len2 : 0.0, t_lo, t_hi);
+    const double d = (points_[i] + t * ab - p).norm();
+    if (d < best) {
+      best = d;
+      best_s = a + t * len;
+    }
+  }
+  return best_s;
+}
+
 Eigen::Vector2d GaitPath::PointAt(double s) const {
   if (points_.size() == 1) return points_[0];
   s = std::clamp(s, 0.0, length());

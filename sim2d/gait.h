@@ -74,6 +74,9 @@ class GaitPath {
   Eigen::Vector2d TangentAt(double s_m) const;
   /// Arc length of the closest point to p, m.
   double ArcLengthOf(const Eigen::Vector2d& p_W_m) const;
+  /// Arc length of the closest point to p among the path's points with arc length in
+  /// [s_lo_m, s_hi_m] (a local search: a closed gait passes its start twice), m.
+  double ArcLengthOf(const Eigen::Vector2d& p_W_m, double s_lo_m, double s_hi_m) const;
   double length() const { return cumulative_m_.empty() ? 0.0 : cumulative_m_.back(); }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
 

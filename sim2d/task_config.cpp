@@ -24,6 +24,7 @@ constexpr double kMaxGain_per_s = 1e3;
 constexpr double kMaxDamping_m = 1.0;
 constexpr double kMaxPathSpeed_m_s = 10.0;
 constexpr double kMaxNullSpaceGain = 100.0;
+constexpr double kMaxBarrierWeight = 1e8;
 constexpr double kMaxReach_m = 0.1;
 constexpr double kMaxFailDistance_m = 1.0;
 constexpr int kMaxStepsPerPoint = 1'000'000;
@@ -139,6 +140,12 @@ void IkConfig::Validate() const {
   Require(max_lead_m > 0 && max_lead_m <= kMaxScale_m, "ik.max_lead_m", max_lead_m, "(0, 1] m");
   Require(null_space_gain >= 0 && null_space_gain <= kMaxNullSpaceGain, "ik.null_space_gain",
           null_space_gain, "[0, 100]");
+  Require(posture_weight_nm_per_rad2 >= 0 && posture_weight_nm_per_rad2 <= kMaxGain_per_s,
+          "ik.posture_weight_nm_per_rad2", posture_weight_nm_per_rad2, "[0, 1000] N·m/rad²");
+  Require(min_joint_height_m >= 0 && min_joint_height_m <= kMaxScale_m, "ik.min_joint_height_m",
+          min_joint_height_m, "[0, 1] m");
+  Require(barrier_weight_nm_per_m2 >= 0 && barrier_weight_nm_per_m2 <= kMaxBarrierWeight,
+          "ik.barrier_weight_nm_per_m2", barrier_weight_nm_per_m2, "[0, 1e8] N·m/m²");
 }
 
 void TaskConfig::Validate() const {

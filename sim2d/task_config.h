@@ -146,8 +146,9 @@ struct StateConfig {
   void Validate() const;
 };
 
-/// The resolved-rate inverse-kinematics baseline (issue 7): q̇ = J⁺(kp·(p_target − p) + v_ff) by
-/// damped least squares, clamped to the velocity limit, with optional null-space torque balancing.
+/// The resolved-rate inverse-kinematics baseline (issue 7, sim2d/ik_controller.h): q̇ =
+/// J⁺(kp·(p_target − p) + v_ff) by damped least squares, clamped to the velocity limit, with
+/// optional null-space torque balancing. The experiment file's `ik` section.
 struct IkConfig {
   /// Position gain, 1/s. Range [0, 1e3].
   double kp_per_s = 20.0;
@@ -164,9 +165,21 @@ struct IkConfig {
   /// How far ahead of the endpoint's closest path point the `track` reference may run, m; the
   /// reference waits when the limb falls behind. Range (0, 1].
   double max_lead_m = 0.01;
-  /// Null-space torque balancing gain α (0 = off), rad/s per unit of the normalised cost gradient.
+  /// Null-space torque balancing gain α (0 = off): q̇ += α(I − J⁺J)(−∇c), c the static torque
+  /// difference (TorqueDifference of the analytic static torques), rad/s per N·m/rad of gradient.
   /// Range [0, 100].
   double null_space_gain = 0.0;
+  /// Weight w of a posture term added to the null-space cost, c(q) + w·|q − q_home|², N·m/rad².
+  /// Without it the balancing keeps folding the ankle back until the shank touches the ground
+  /// (measured at 3 kg: interference in the third cycle at α = 0.2). Range [0, 1e3].
+  double posture_weight_nm_per_rad2 = 0.3;
+  /// The knee and the ankle should stay this high above the ground, m: below it a barrier
+  /// barrier_weight·(min_joint_height_m − y)² joins the null-space cost. The balancing folds the
+  /// ankle back, which brings the shank down to the ground (measured at 7 kg: interference in the
+  /// second cycle without it). Range [0, 1].
+  double min_joint_height_m = 0.04;
+  /// Weight of that barrier, N·m/m². Range [0, 1e8].
+  double barrier_weight_nm_per_m2 = 1e4;
   /// Quantise each joint's command to the nearest of actions.levels_rad_s (a DQN-like controller).
   bool quantize = false;
 

@@ -148,6 +148,8 @@ class TrackingEnv {
   const LimbState& limb_state() const { return limb_.state(); }
   const TaskConfig& config() const { return task_; }
   Limb& limb() { return limb_; }
+  /// The limb's control period (one step), s.
+  double control_period_s() const { return limb_.control_period_s(); }
   /// Failures since construction, indexed by FailCause (kNone counts completed cycles).
   const std::array<std::int64_t, kNumFailCauses>& fail_counts() const { return fail_counts_; }
 

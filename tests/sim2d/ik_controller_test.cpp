@@ -1,0 +1,195 @@
+#include "sim2d/ik_controller.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "sim2d/kinematics.h"
+#include "sim2d/sim_limb.h"
+
+#include "tests/sim2d/fake_limb.h"
+
+namespace sim2d {
+namespace {
+
+using testing::FakeLimb;
+
+LimbConfig FastLimb() {
+  LimbConfig limb;
+  limb.velocity_limit_rad_s = 20.0;
+  return limb;
+}
+
+struct Rollout {
+  bool completed = false;
+  FailCause cause = FailCause::kNone;
+  int steps = 0;
+  double rms_path_err_m = 0.0;
+  double mean_torque_diff_nm = 0.0;
+};
+
+/// `cycles` cycles from Reset under the controller; the figures are those of the last cycle.
+Rollout RunCycle(TrackingEnv& env, IkController& ik, int cycles = 1, int max_steps = 5000) {
+  env.Reset();
+  ik.Reset(env);
+  Rollout out;
+  double se = 0.0, td = 0.0;
+  StepResult r;
+  for (int c = 0; c < cycles; ++c) {
+    if (c > 0) {
+      if (!r.info.cycle_completed) break;
+      env.ContinueNextCycle();
+      ik.Reset(env);
+    }
+    r = StepResult{};
+    out.steps = 0;
+    se = td = 0.0;
+    while (!r.done() && out.steps < max_steps) {
+      r = env.StepCommand(ik.Command(env));
+      se += r.info.path_err_m * r.info.path_err_m;
+      td += r.info.torque_diff_nm;
+      ++out.steps;
+    }
+  }
+  out.completed = r.info.cycle_completed;
+  out.cause = r.info.fail_cause;
+  out.rms_path_err_m = std::sqrt(se / out.steps);
+  out.mean_torque_diff_nm = td / out.steps;
+  return out;
+}
+
+TEST(IkControllerTest, OneStepCutsTheErrorByTheFirstOrderAmount) {
+  const LimbConfig limb = FastLimb();
+  const TerrainConfig terrain;
+  FakeLimb fake(limb, terrain);
+  const TaskConfig task;
+  TrackingEnv env(fake, limb, terrain, task, 1);
+  IkConfig c;
+  c.damping_m = 0.0;
+  c.max_speed_rad_s = 20.0;
+  c.kp_per_s = 20.0;
+  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+  env.Reset();
+  ik.Reset(env);
+  const Eigen::Vector2d target = env.target().p_W_m;
+  const Eigen::Vector2d e0 = target - fake.state().endpoint_W_m();
+  const JointVector qd = ik.Command(env);
+  EXPECT_LT(qd.cwiseAbs().maxCoeff(), 20.0);  // not clamped
+  env.StepCommand(qd);
+  const Eigen::Vector2d e1 = target - fake.state().endpoint_W_m();
+  // e1 = (1 − kp·dt)·e0 to first order; the rest is second order in the 10 mrad joint step.
+  EXPECT_LT((e1 - (1.0 - 20.0 * 0.01) * e0).norm(), 0.01 * e0.norm());
+  EXPECT_NEAR(e1.norm() / e0.norm(), 0.8, 0.01);
+
+  // Damping shortens the step.
+  IkConfig damped = c;
+  damped.damping_m = 0.05;
+  const IkController ik_damped(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, damped);
+  const JointVector q = fake.state().q_rad;
+  const Eigen::Vector2d v_exact = EndpointJacobian(limb, q) * ik.ResolvedRate(q, target, {0, 0});
+  const Eigen::Vector2d v_damped =
+      EndpointJacobian(limb, q) * ik_damped.ResolvedRate(q, target, {0, 0});
+  EXPECT_LT(v_damped.norm(), v_exact.norm());
+  EXPECT_GT(v_damped.dot(v_exact), 0.0);
+}
+
+TEST(IkControllerTest, NullSpaceStepKeepsTheEndpointAndLowersTheCost) {
+  const LimbConfig limb;
+  LoadConfig load;
+  load.mass_kg = 3.0;
+  IkConfig c;
+  c.null_space_gain = 0.5;
+  const IkController ik(limb, load, 9.81, ActionConfig{}, c);
+  for (const JointVector& q :
+       {JointVector(0.47, -1.30, 0.50), JointVector(0.2, -0.6, 0.3), JointVector(0.8, -1.6, 0.2)}) {
+    const JointVector qd = ik.NullSpaceRate(q);
+    ASSERT_GT(qd.norm(), 1e-3);
+    EXPECT_LT((EndpointJacobian(limb, q) * qd).norm(), 1e-13 * qd.norm() + 1e-15);
+    const double c0 = ik.StaticCost(q);
+    const double c1 = ik.StaticCost(q + 1e-3 * qd);
+    EXPECT_LT(c1, c0);
+    // First order: dc = ∇c · q̇ · ε = −α·|N∇c|² · ε.
+    const JointVector g = ik.StaticCostGradient(q);
+    EXPECT_NEAR(c1 - c0, 1e-3 * g.dot(qd), 1e-3 * std::abs(g.dot(qd)) * 0.05);
+    // The endpoint does not move, to second order.
+    const Eigen::Vector2d dp =
+        ForwardKinematics(limb, q + 1e-3 * qd)[3] - ForwardKinematics(limb, q)[3];
+    EXPECT_LT(dp.norm(), 1e-5);
+  }
+  // The gradient is that of the statics: compare a direction with a wider difference.
+  const JointVector q(0.3, -0.9, 0.4);
+  const JointVector u = JointVector(1, 2, -1).normalized();
+  const double fd = (ik.StaticCost(q + 1e-4 * u) - ik.StaticCost(q - 1e-4 * u)) / 2e-4;
+  EXPECT_NEAR(ik.StaticCostGradient(q).dot(u), fd, 1e-5);
+}
+
+TEST(IkControllerTest, LimitKeepsDirectionAndQuantises) {
+  IkConfig c;
+  c.max_speed_rad_s = 0.5;
+  const IkController ik(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+  const JointVector out = ik.Limit(JointVector(2.0, -1.0, 0.5));
+  EXPECT_DOUBLE_EQ(out.cwiseAbs().maxCoeff(), 0.5);
+  EXPECT_NEAR(out.normalized().dot(JointVector(2.0, -1.0, 0.5).normalized()), 1.0, 1e-15);
+  EXPECT_EQ(ik.Limit(JointVector(0.1, -0.2, 0.3)), JointVector(0.1, -0.2, 0.3));
+  c.quantize = true;
+  const IkController q(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+  EXPECT_EQ(q.Limit(JointVector(0.1, -0.3, 0.45)), JointVector(0.0, -0.5, 0.5));
+  c.mode = "spline";
+  try {
+    IkController bad(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ik.mode"), std::string::npos);
+  }
+}
+
+TEST(IkControllerTest, TracksACycleOnTheFakeLimbInBothModes) {
+  const LimbConfig limb;
+  const TerrainConfig terrain;
+  FakeLimb fake(limb, terrain);
+  const TaskConfig task;
+  TrackingEnv env(fake, limb, terrain, task, 1);
+  for (const char* mode : {"points", "track"}) {
+    IkConfig c;
+    c.mode = mode;
+    IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+    const Rollout r = RunCycle(env, ik);
+    EXPECT_TRUE(r.completed) << mode << " " << ToString(r.cause);
+    EXPECT_LT(r.rms_path_err_m, 0.001) << mode;
+  }
+  // Track mode takes about the path length over the reference speed.
+  IkConfig c;
+  c.mode = "track";
+  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+  const Rollout r = RunCycle(env, ik);
+  const double expected_steps = env.path().length() / c.path_speed_m_s / 0.01;
+  EXPECT_NEAR(r.steps, expected_steps, 0.05 * expected_steps);
+}
+
+TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
+  const LimbConfig limb;
+  const TerrainConfig terrain;
+  LoadConfig load;
+  load.mass_kg = 3.0;
+  SimLimb sim(SimConfig{}, limb, load, terrain);
+  const TaskConfig task;
+  TrackingEnv env(sim, limb, terrain, task, 1);
+  IkConfig c;
+  c.mode = "track";
+  IkController plain(limb, load, terrain.gravity_m_s2, task.actions, c);
+  // The third cycle: the balancing needs a cycle or two to move the posture away from home.
+  const Rollout a = RunCycle(env, plain, 3);
+  ASSERT_TRUE(a.completed) << ToString(a.cause);
+  EXPECT_LT(a.rms_path_err_m, 0.0005);
+  c.null_space_gain = 0.2;
+  IkController balanced(limb, load, terrain.gravity_m_s2, task.actions, c);
+  const Rollout b = RunCycle(env, balanced, 3);
+  ASSERT_TRUE(b.completed) << ToString(b.cause);
+  EXPECT_LT(b.rms_path_err_m, 0.0005);
+  // Measured: 2.5 → 2.0 N·m in the third cycle; the null space does not cost tracking.
+  EXPECT_LT(b.mean_torque_diff_nm, 0.9 * a.mean_torque_diff_nm);
+}
+
+}  // namespace
+}  // namespace sim2d
