@@ -76,14 +76,17 @@ class ByteReader {
       Fail(std::string("wrong network shape (") + field + " holds " + std::to_string(n) +
            " values, the stored shape needs " + std::to_string(out.size()) + ")");
     }
-    std::memcpy(out.data(), Take(out.size_bytes()), out.size_bytes());
+    const std::uint8_t* from = Take(out.size_bytes());
+    // memcpy's pointers must be valid even for zero bytes, and an empty span's may be null.
+    if (!out.empty()) std::memcpy(out.data(), from, out.size_bytes());
   }
   template <typename T>
   std::vector<T> GetArray() {
     const auto n = Get<std::uint64_t>();
     if (n > remaining() / sizeof(T)) Fail("corrupted (an array runs past the end of the data)");
     std::vector<T> out(n);
-    std::memcpy(out.data(), Take(n * sizeof(T)), n * sizeof(T));
+    const std::uint8_t* from = Take(n * sizeof(T));
+    if (n > 0) std::memcpy(out.data(), from, n * sizeof(T));
     return out;
   }
   std::string GetString() {
