@@ -100,7 +100,7 @@ std::pair<std::unique_ptr<CanBus>, std::unique_ptr<CanBus>> MakeMemoryBusPair();
 ///
 /// A dry run of the real limb cannot read a limb, so it runs the policy against an emulated one:
 /// `CanLimb` on a `PrintingBus` over one end of `MakeMemoryBusPair()`, a `MotorEmulator` on a
-/// simulated limb at the other end (see motor_emulator.h, `EmulatorThread`).
+/// simulated limb at the other end; `hw::DryRunBus` (motor_emulator.h) packages exactly that.
 class PrintingBus final : public CanBus {
  public:
   /// `interface_name` is the first column of each line (candump prints the interface there).

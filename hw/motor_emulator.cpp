@@ -283,4 +283,18 @@ void EmulatorThread::Stop() {
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
+DryRunBus::DryRunBus(const EmulatorConfig& config, sim2d::SimLimb& sim, std::ostream& out,
+                     const std::string& interface_name)
+    : name_("dry-run:" + interface_name) {
+  auto [limb_end, motor_end] = MakeMemoryBusPair();
+  motor_end_ = std::move(motor_end);
+  printed_ = std::make_unique<PrintingBus>(std::move(limb_end), out, interface_name);
+  emulator_ = std::make_unique<MotorEmulator>(config, sim);
+  thread_ = std::make_unique<EmulatorThread>(*emulator_, *motor_end_);
+}
+
+DryRunBus::~DryRunBus() {
+  thread_.reset();
+}
+
 }  // namespace hw

@@ -12,8 +12,11 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <mutex>
+#include <ostream>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -148,6 +151,38 @@ class EmulatorThread {
   std::atomic<bool> stop_{false};
   std::exception_ptr error_;
   std::thread thread_;
+};
+
+/// The bus of a dry run (`gaitlab real --dry-run`): a dry run cannot read a limb, so CanLimb talks
+/// to motors emulated on a simulated limb, in process, and every frame CanLimb sends is printed in
+/// candump's format. Owns the in-memory bus pair, the emulator and its thread.
+///
+///     DryRunBus bus(emulator_config, sim_limb, std::cout);
+///     CanLimb limb(can_limb_config, bus);   // then Reset, Command, Advance as on the real limb
+class DryRunBus final : public CanBus {
+ public:
+  /// `sim` must outlive this bus; the caller poses it (Reset) first and leaves it alone after.
+  DryRunBus(const EmulatorConfig& config, sim2d::SimLimb& sim, std::ostream& out,
+            const std::string& interface_name = "can0");
+  ~DryRunBus() override;
+
+  bool Send(const CanFrame& frame) override { return printed_->Send(frame); }
+  bool SendBatch(std::span<const CanFrame> frames) override { return printed_->SendBatch(frames); }
+  std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) override {
+    return printed_->Receive(timeout);
+  }
+  BusState state() const override { return printed_->state(); }
+  const BusCounters& counters() const override { return printed_->counters(); }
+  const std::string& last_error() const override { return printed_->last_error(); }
+  const std::string& name() const override { return name_; }
+  const MotorEmulator& emulator() const { return *emulator_; }
+
+ private:
+  std::unique_ptr<CanBus> motor_end_;
+  std::unique_ptr<PrintingBus> printed_;
+  std::unique_ptr<MotorEmulator> emulator_;
+  std::unique_ptr<EmulatorThread> thread_;  // last: stops first
+  std::string name_;
 };
 
 }  // namespace hw

@@ -574,15 +574,21 @@ TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
 // Dry run: the frames CanLimb sends, printed in candump's format, while it drives the emulated
 // limb.
 TEST(CanLimbTest, DryRunPrintsTheFramesCanLimbSends) {
-  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  sim2d::SimLimb sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
+                     sim2d::TerrainConfig{});
+  sim.Reset(ClearPose());
   std::ostringstream out;
-  PrintingBus printed(std::move(rig.limb_bus), out);
   std::atomic<bool> stop{false};
+  const JointVector home = ClearPose() + JointVector(5, -5, 5) * kDeg;
   {
-    CanLimb limb(CanLimbConfig{}, printed, &stop);
-    limb.Reset(ClearPose());
+    DryRunBus bus(EmulatorConfig{}, sim, out);
+    CanLimb limb(CanLimbConfig{}, bus, &stop);
+    limb.Reset(home);
     limb.Command(JointVector::Zero());
     limb.Advance();
+    // The emulated limb really moved home.
+    EXPECT_LE((limb.state().q_rad - home).cwiseAbs().maxCoeff(), 0.5 * kDeg + 1e-3);
+    EXPECT_GT(bus.emulator().counters().commands_applied, 3u * 5);
   }
   std::istringstream lines(out.str());
   std::string line;
