@@ -11,7 +11,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include "agent/adam.h"
 #include "agent/dqn.h"
+#include "agent/mlp.h"
 
 namespace {
 
@@ -105,7 +107,56 @@ void BM_LearnStep(benchmark::State& state) {
                  (double_dqn ? " double" : " vanilla"));
 }
 
+// The learning step's parts, to see where its time goes: one forward pass at batch 64, one
+// backward pass, one Adam step on all parameters.
+void BM_ForwardBatch(benchmark::State& state) {
+  const Net& net = kNets[state.range(0)];
+  agent::Mlp<float> mlp(kStateDim, net.hidden, net.actions);
+  std::mt19937_64 rng(3);
+  mlp.InitializeHe(rng);
+  auto ws = mlp.MakeWorkspace(kBatch);
+  const Eigen::MatrixXf x = Eigen::MatrixXf::Random(kStateDim, kBatch);
+  for (auto _ : state) benchmark::DoNotOptimize(mlp.Forward(x, ws).data());
+  const double flop = 2.0 * static_cast<double>(mlp.MultiplyAddsPerSample()) * kBatch;
+  state.counters["GFLOP_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * flop * 1e-9, benchmark::Counter::kIsRate);
+}
+
+void BM_BackwardBatch(benchmark::State& state) {
+  const Net& net = kNets[state.range(0)];
+  agent::Mlp<float> mlp(kStateDim, net.hidden, net.actions);
+  std::mt19937_64 rng(3);
+  mlp.InitializeHe(rng);
+  auto ws = mlp.MakeWorkspace(kBatch);
+  const Eigen::MatrixXf x = Eigen::MatrixXf::Random(kStateDim, kBatch);
+  const Eigen::MatrixXf grad_out = Eigen::MatrixXf::Random(net.actions, kBatch);
+  std::vector<float> gradient(mlp.num_parameters());
+  mlp.Forward(x, ws);
+  for (auto _ : state) {
+    mlp.Backward(grad_out, ws, gradient);
+    benchmark::DoNotOptimize(gradient.data());
+  }
+  const double w = static_cast<double>(mlp.MultiplyAddsPerSample());
+  const double flop = (4.0 * w - 2.0 * kStateDim * net.hidden.front()) * kBatch;
+  state.counters["GFLOP_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * flop * 1e-9, benchmark::Counter::kIsRate);
+}
+
+void BM_AdamStep(benchmark::State& state) {
+  const Net& net = kNets[state.range(0)];
+  agent::Mlp<float> mlp(kStateDim, net.hidden, net.actions);
+  std::vector<float> gradient(mlp.num_parameters(), 1e-3f);
+  agent::Adam<float> adam(mlp.num_parameters(), {.max_grad_norm = 10.0});
+  for (auto _ : state) {
+    adam.Step(mlp.parameters(), gradient);
+    benchmark::DoNotOptimize(mlp.parameters().data());
+  }
+}
+
 BENCHMARK(BM_ActGreedy)->Arg(0)->Arg(1);
+BENCHMARK(BM_ForwardBatch)->Arg(0)->Arg(1);
+BENCHMARK(BM_BackwardBatch)->Arg(0)->Arg(1);
+BENCHMARK(BM_AdamStep)->Arg(0)->Arg(1);
 BENCHMARK(BM_LearnStep)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0});
 
 }  // namespace
