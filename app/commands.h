@@ -26,6 +26,7 @@ struct RunOptions {
   bool list_keys = false;
   bool list_keys_markdown = false;
   bool print_runs = false;
+  std::optional<std::string> variant;  ///< run only this variant of the sweep
 };
 int RunCommand(const RunOptions& options);
 

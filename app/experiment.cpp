@@ -264,9 +264,12 @@ void AddRun(Schema<E>& s) {
         "added to the seed for the evaluation's generator");
   s.Add("output.figures", &E::output, &OutputConfig::figures, "", Range{},
         "draw the run's figures");
-  s.Add("output.video", &E::output, &OutputConfig::video, "", Range{}, "render rollout.mp4");
-  s.Add("output.video_every_n_steps", &E::output, &OutputConfig::video_every_n_steps, "1",
-        Range::Closed(1, 100), "one video frame every this many control steps");
+  s.Add("render.video", &E::render, &render::RunFigureOptions::video, "", Range{},
+        "render figures/rollout.mp4");
+  s.Add("render.video_every_n_steps", &E::render, &render::RunFigureOptions::video_every_n_steps,
+        "1", Range::Closed(1, 100), "one video frame every this many control steps");
+  s.Add("render.learning_window", &E::render, &render::RunFigureOptions::learning_window, "1",
+        Range::Closed(1, 100000), "attempts in the learning curve's moving completion window");
   s.Add("output.eval_log_cycles", &E::output, &OutputConfig::eval_log_cycles, "1",
         Range::Closed(1, 100000), "evaluation cycles written to eval.csv");
 }
@@ -287,6 +290,7 @@ Schema<E> BuildSchema() {
     e.task.Validate();
     e.ik.Validate();
     e.dqn.Validate();
+    e.render.Validate();
   });
   return s;
 }

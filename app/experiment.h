@@ -9,6 +9,7 @@
 
 #include "agent/dqn_config.h"
 #include "app/config_schema.h"
+#include "render/figures.h"
 #include "sim2d/limb_config.h"
 #include "sim2d/sim_limb.h"
 #include "sim2d/task_config.h"
@@ -49,12 +50,8 @@ struct EvalConfig {
 
 /// What a run writes besides its numbers (`output` section).
 struct OutputConfig {
-  /// Draw trajectory.png, torque.png and learning_curve.png.
+  /// Draw the figures of figures/ (and the video, unless render.video is false).
   bool figures = true;
-  /// Render rollout.mp4.
-  bool video = true;
-  /// One video frame every this many control steps. Range [1, 100].
-  int video_every_n_steps = 2;
   /// Write eval.csv rows for at most this many evaluation cycles (all metrics use every cycle).
   /// Range [1, 100000].
   int eval_log_cycles = 10;
@@ -75,6 +72,8 @@ struct ExperimentConfig {
   TrainConfig train;
   EvalConfig eval;
   OutputConfig output;
+  /// The figures' options (render.control_period_s is not a key: it is sim.control_period_s).
+  render::RunFigureOptions render;
 };
 
 /// The one schema of every key (the loader, --list-keys and docs/experiment-files.md all read it).

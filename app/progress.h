@@ -20,8 +20,8 @@ class Progress {
   Progress(std::string label, long long total, std::string unit, ProgressConfig config = {});
   /// Reports `done` units and a free-form status (e.g. "completion 0.85  ε 0.12  3.1k steps/s").
   void Update(long long done, const std::string& status);
-  /// Draws the final state and ends the line.
-  void Finish(const std::string& status);
+  /// Draws the final state (`done` units) and ends the line.
+  void Finish(long long done, const std::string& status);
 
  private:
   void Draw(long long done, const std::string& status, bool final);

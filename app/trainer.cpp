@@ -1,0 +1,256 @@
+#include "app/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "app/progress.h"
+#include "app/run_folder.h"
+
+namespace app {
+namespace {
+
+// Seed streams of one experiment seed (DeriveSeed).
+constexpr std::uint64_t kAgentStream = 1;
+constexpr std::uint64_t kEnvStream = 100;
+constexpr std::uint64_t kEvalStream = 2;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// One row of train.csv (docs/run-folder.md).
+struct AttemptRow {
+  int attempt = 0;
+  int steps = 0;
+  long long total_steps = 0;
+  int points_reached = 0;
+  int points_per_cycle = 0;
+  bool completed = false;
+  std::string fail_cause = "none";
+  double ret = 0.0;
+  double epsilon = 0.0;
+  double loss = kNaN;
+  double wall_s = 0.0;
+  double eval_completion = kNaN;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(AttemptRow, attempt, steps, total_steps, points_reached,
+                                   points_per_cycle, completed, fail_cause, ret, epsilon, loss,
+                                   wall_s, eval_completion)
+
+/// Everything the loop carries across attempts; stored in last.ckpt for --resume.
+struct LoopState {
+  int attempt = 0;
+  long long total_steps = 0;
+  double wall_s = 0.0;
+  int streak = 0;
+  int converged_at = -1;
+  bool have_best = false;
+  double best_completion = -1.0;
+  double best_rms_mm = 0.0;
+  double last_eval_completion = kNaN;
+  std::array<long long, sim2d::kNumFailCauses> fail_causes{};
+  std::vector<AttemptRow> rows;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(LoopState, attempt, total_steps, wall_s, streak, converged_at,
+                                   have_best, best_completion, best_rms_mm, last_eval_completion,
+                                   fail_causes, rows)
+
+// JSON has no NaN: the checkpoint's blob stores NaN as null.
+nlohmann::json NanToNull(nlohmann::json j) {
+  if (j.is_number_float() && std::isnan(j.get<double>())) return nullptr;
+  if (j.is_structured()) {
+    for (auto& v : j) v = NanToNull(v);
+  }
+  return j;
+}
+nlohmann::json NullToNan(nlohmann::json j) {
+  if (j.is_null()) return kNaN;
+  if (j.is_structured()) {
+    for (auto& v : j) v = NullToNan(v);
+  }
+  return j;
+}
+
+void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::path& path) {
+  CsvTable t({"attempt", "steps", "total_steps", "points_reached", "points_per_cycle", "completed",
+              "fail_cause", "return", "epsilon", "loss", "wall_s", "eval_completion"});
+  for (const AttemptRow& r : rows) {
+    t.Row().Add(r.attempt).Add(r.steps).Add(r.total_steps).Add(r.points_reached);
+    t.Add(r.points_per_cycle).Add(r.completed ? 1 : 0).Add(r.fail_cause).Add(r.ret);
+    t.Add(r.epsilon).Add(r.loss).Add(r.wall_s).Add(r.eval_completion);
+  }
+  t.Write(path);
+}
+
+std::vector<float> ToFloat(const Eigen::VectorXd& v) {
+  std::vector<float> out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = static_cast<float>(v[i]);
+  return out;
+}
+
+}  // namespace
+
+SimTask::SimTask(const ExperimentConfig& config, std::uint64_t seed)
+    : limb(config.sim, config.limb, config.load, config.terrain),
+      env(limb, config.limb, config.terrain, config.task, seed) {}
+
+ControllerStep GreedyController(const agent::Dqn& dqn) {
+  return [&dqn](sim2d::TrackingEnv& env, const Eigen::VectorXd& state) {
+    return env.Step(dqn.ActGreedy(ToFloat(state)));
+  };
+}
+
+EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
+                          int cycles, const EvalLog& log) {
+  SimTask task(config, DeriveSeed(config.seed + config.eval.seed_offset, kEvalStream));
+  return Evaluate(task.env, controller, cycles, log);
+}
+
+TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir,
+                  bool resume) {
+  const TrainConfig& tc = config.train;
+  const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
+  const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
+
+  // The limb and env are rebuilt at every checkpoint boundary with a seed of their own, so a
+  // resumed run continues with exactly the physics and ramp draws of an uninterrupted one.
+  auto make_task = [&](int attempt) {
+    return std::make_unique<SimTask>(
+        config, DeriveSeed(config.seed, kEnvStream + attempt / tc.checkpoint_every_attempts));
+  };
+  std::unique_ptr<SimTask> task = make_task(0);
+  agent::Dqn dqn(task->env.state_size(), task->env.num_actions(), config.dqn,
+                 DeriveSeed(config.seed, kAgentStream));
+  LoopState s;
+  if (resume) {
+    dqn = agent::Dqn::Load(last_ckpt.string());
+    s = NullToNan(nlohmann::json::parse(dqn.extra())).get<LoopState>();
+    task = make_task(s.attempt);
+    spdlog::info("resumed from {} at attempt {} ({} steps)", last_ckpt.string(), s.attempt,
+                 s.total_steps);
+  }
+  const int points_per_cycle = static_cast<int>(task->env.plan().size()) - 1;
+
+  auto save_last = [&] {
+    WriteTrainCsv(s.rows, run_dir / "train.csv");
+    dqn.Save(last_ckpt.string(), tc.checkpoint_replay, NanToNull(s).dump());
+  };
+  // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error.
+  auto evaluate_and_keep_best = [&] {
+    const EvalMetrics m = EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles);
+    s.last_eval_completion = m.completion_rate;
+    const bool better =
+        !s.have_best || m.completion_rate > s.best_completion ||
+        (m.completion_rate == s.best_completion && m.tracking_rms_mm < s.best_rms_mm);
+    if (better) {
+      s.have_best = true;
+      s.best_completion = m.completion_rate;
+      s.best_rms_mm = m.tracking_rms_mm;
+      dqn.Save(best_ckpt.string(), false);
+    }
+    return m.completion_rate;
+  };
+
+  Progress progress("train", tc.max_attempts, "attempts");
+  std::deque<bool>
+      window;  // completions of the last converge_window attempts, for the progress line
+  const auto start = std::chrono::steady_clock::now();
+  const double wall_before = s.wall_s;
+  auto wall_now = [&] {
+    return wall_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+
+  while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
+         (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
+    if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) task = make_task(s.attempt);
+    sim2d::TrackingEnv& env = task->env;
+    AttemptRow row;
+    row.attempt = ++s.attempt;
+    row.points_per_cycle = points_per_cycle;
+    double loss_sum = 0.0;
+    int loss_count = 0;
+
+    std::vector<float> state = ToFloat(env.Reset());
+    for (;;) {
+      // Act
+      const int action = dqn.Act(state);
+      // Step
+      const sim2d::StepResult r = env.Step(action);
+      const std::vector<float> next = ToFloat(r.state);
+      // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
+      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal);
+      // Learn (the target network's sync happens inside)
+      const float loss = dqn.Learn();
+      if (!std::isnan(loss)) {
+        loss_sum += loss;
+        ++loss_count;
+      }
+      ++row.steps;
+      ++s.total_steps;
+      row.ret += r.reward;
+      row.points_reached += r.info.reached ? 1 : 0;
+      state = next;
+      if (r.done()) {
+        row.completed = r.info.cycle_completed;
+        row.fail_cause = sim2d::ToString(r.info.fail_cause);
+        ++s.fail_causes[static_cast<int>(r.info.fail_cause)];
+        break;
+      }
+    }
+
+    // Attempt accounting
+    row.total_steps = s.total_steps;
+    row.epsilon = dqn.epsilon();
+    row.loss = loss_count > 0 ? loss_sum / loss_count : kNaN;
+    s.streak = row.completed ? s.streak + 1 : 0;
+    if (s.converged_at < 0 && s.streak >= tc.converge_window) {
+      s.converged_at = s.attempt - tc.converge_window;
+      spdlog::info("converged: {} attempts in a row completed after attempt {}", tc.converge_window,
+                   s.converged_at);
+    }
+    window.push_back(row.completed);
+    if (static_cast<int>(window.size()) > tc.converge_window) window.pop_front();
+
+    // Greedy evaluation keeps the best policy
+    if (tc.eval_every_attempts > 0 && s.attempt % tc.eval_every_attempts == 0) {
+      row.eval_completion = evaluate_and_keep_best();
+    }
+    row.wall_s = wall_now();
+    s.wall_s = row.wall_s;
+    s.rows.push_back(row);
+
+    // Checkpoint
+    if (s.attempt % tc.checkpoint_every_attempts == 0) save_last();
+
+    // Log
+    const double recent = std::count(window.begin(), window.end(), true) / double(window.size());
+    progress.Update(
+        s.attempt,
+        fmt::format("completion {:.2f}  eps {:.3f}  {:.1f}k steps/s  best eval {:.2f}", recent,
+                    dqn.epsilon(), s.total_steps / std::max(s.wall_s, 1e-9) / 1000.0,
+                    std::max(s.best_completion, 0.0)));
+    if (tc.stop_when_solved && s.converged_at >= 0 && s.last_eval_completion == 1.0) break;
+  }
+
+  // The last policy competes with the best one seen.
+  evaluate_and_keep_best();
+  s.wall_s = wall_now();
+  save_last();
+  progress.Finish(s.attempt, fmt::format("{} attempts, {} steps, {:.1f} s", s.attempt,
+                                         s.total_steps, s.wall_s));
+
+  TrainResult result;
+  result.attempts = s.attempt;
+  result.steps = s.total_steps;
+  result.wall_s = s.wall_s;
+  if (s.converged_at >= 0) result.cycles_to_converge = s.converged_at;
+  result.fail_causes = s.fail_causes;
+  return result;
+}
+
+}  // namespace app
