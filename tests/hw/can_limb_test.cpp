@@ -360,6 +360,26 @@ TEST(CanLimbFaultTest, DroppedAndGarbledFramesAreCountedAndSurvived) {
   testing::PrintTiming("faults (udp)", limb);
 }
 
+// Delayed replies (less than a period) are survived, and the latency the limb measures is the
+// delay the emulator adds.
+TEST(CanLimbFaultTest, DelayedRepliesShowInTheMeasuredLatency) {
+  EmulatorConfig emulated;
+  emulated.delay_ms = 4.0;
+  Rig rig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  limb.Reset(ClearPose());
+  for (int k = 0; k < 50; ++k) {
+    limb.Command(JointVector(0.1, 0.1, -0.1));
+    limb.Advance();
+  }
+  const Percentiles latency = limb.latency_s();
+  testing::PrintTiming("delay 4 ms (udp)", limb);
+  EXPECT_GE(latency.p50, 0.004);
+  EXPECT_LE(latency.p50, 0.004 + 0.002);
+  EXPECT_EQ(limb.counters().replies_missed, 0u);
+}
+
 // Near a soft limit the command into the limit is cut back; away from it passes.
 TEST(CanLimbFaultTest, CommandsIntoASoftLimitAreSuppressed) {
   Rig rig(EmulatorConfig{});
