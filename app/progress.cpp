@@ -42,8 +42,8 @@ void Progress::Update(long long done, const std::string& status) {
   Draw(done, status, false);
 }
 
-void Progress::Finish(const std::string& status) {
-  Draw(total_, status, true);
+void Progress::Finish(long long done, const std::string& status) {
+  Draw(done, status, true);
 }
 
 void Progress::Draw(long long done, const std::string& status, bool final) {
