@@ -314,9 +314,12 @@ SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig&
   }
   m.limit_tolerance_rad = sim.limit_tolerance_deg * kDegToRad;
   m.BuildWorld();
-  // Start at rest in the middle of the joint ranges' intersection with q = 0 where possible.
-  JointVector q0 = JointVector::Zero().cwiseMax(m.lower_rad).cwiseMin(m.upper_rad);
-  Reset(q0);
+  // At rest in the middle of the joint ranges (clear of the ground for the paper rig; q = 0 would
+  // put the foot 8 cm into it). No settling: an attempt starts with Reset.
+  m.Pose(0.5 * (m.lower_rad + m.upper_rad));
+  m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
+  m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
+  m.p_ref = m.state.q_rad;
 }
 
 SimLimb::~SimLimb() = default;
@@ -333,8 +336,10 @@ void SimLimb::Reset(const JointVector& q_home_rad) {
       throw std::runtime_error(msg.str());
     }
   }
-  // A NaN poisons Box2D's warm-start impulses and contacts: only then is the world rebuilt.
-  if (!AllFinite(m.state)) m.BuildWorld();
+  // A fresh world makes the attempt independent of the limb's history (Box2D's warm-start impulses,
+  // contact and broad-phase order), and costs ~6 µs next to the settling's ~30 µs per step. A NaN
+  // poisons those impulses, so it forces a rebuild either way.
+  if (m.sim.reset_rebuilds_world || !AllFinite(m.state)) m.BuildWorld();
   m.Pose(q_home_rad);
   m.mode.fill(JointMode::kVelocity);
   m.omega_cmd.setZero();

@@ -42,6 +42,11 @@ struct SimConfig {
   double friction = 0.6;
   /// A joint within this angle of a limit counts as at the limit, degrees. Range [0, 10].
   double limit_tolerance_deg = 0.5;
+  /// Reset builds a fresh Box2D world (then poses and settles the limb) instead of re-posing the
+  /// old one: the attempt then does not depend on the limb's history (a re-posed world carries
+  /// warm-start impulses and contact order over, and diverged from a fresh one after ~30 steps).
+  /// Measured: building costs ~6 µs, a settle step ~30 µs.
+  bool reset_rebuilds_world = true;
   /// The velocity servo (gains, feed-forward).
   ActuatorConfig actuator;
 
@@ -53,14 +58,16 @@ struct SimConfig {
 /// SetImpedance puts one joint under a raw MIT command until the next Command or Reset.
 class SimLimb final : public Limb {
  public:
-  /// Validates every config. @throws std::invalid_argument naming the offending field.
+  /// Validates every config and poses the limb at rest mid-range; call Reset to start an attempt.
+  /// @throws std::invalid_argument naming the offending field.
   SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
           const TerrainConfig& terrain);
   ~SimLimb() override;
   SimLimb(const SimLimb&) = delete;
   SimLimb& operator=(const SimLimb&) = delete;
 
-  /// Re-poses the limb at q_home (no rebuild), holds it for settle_steps, restarts time at 0.
+  /// Poses the limb at q_home at rest (in a fresh world if reset_rebuilds_world), holds it for
+  /// settle_steps, restarts time at 0. The ramp stays where it was placed.
   /// @throws std::runtime_error if q_home is not finite or outside the joint limits.
   void Reset(const JointVector& q_home_rad) override;
   /// Velocity mode for all joints; each speed clamped to ±velocity_limit_rad_s.

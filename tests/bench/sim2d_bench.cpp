@@ -100,23 +100,26 @@ BENCHMARK(BM_ControlStep)
     ->Args({7, 10, 20})
     ->Args({7, 20, 10});
 
+// Args: load kg, 1 = Reset builds a fresh world (the default), 0 = it re-poses the old one.
 void BM_Reset(benchmark::State& state) {
-  SimLimb sim(SimConfig{}, LimbConfig{}, Load(static_cast<double>(state.range(0))),
-              TerrainConfig{});
+  SimConfig cfg;
+  cfg.reset_rebuilds_world = state.range(1) != 0;
+  SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{});
   for (auto _ : state) {
     sim.Reset(kHome);
     benchmark::DoNotOptimize(sim.state().q_rad);
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_Reset)->ArgName("load_kg")->Arg(0)->Arg(7);
+BENCHMARK(BM_Reset)->ArgNames({"load_kg", "rebuild"})->Args({0, 1})->Args({7, 1})->Args({7, 0});
 
-// Building the world from scratch, for comparison with a Reset (re-pose + settle).
+// Building the world (no settling: the constructor only poses the limb).
 void BM_Construct(benchmark::State& state) {
   for (auto _ : state) {
     SimLimb sim(SimConfig{}, LimbConfig{}, Load(7.0), TerrainConfig{});
     benchmark::DoNotOptimize(sim.state().q_rad);
   }
+  state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Construct);
 

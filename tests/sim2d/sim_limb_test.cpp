@@ -454,7 +454,7 @@ TEST(SimLimb, FootPressedOntoTheRampStopsAtItsSurface) {
   EXPECT_EQ(sim.ramp()->x0_m, 0.2);
 }
 
-// Same seed, same commands: bit-identical states, for two limbs and across a limb's own resets.
+// Same seed, same commands: bit-identical states, for two limbs and for one limb run twice.
 TEST(SimLimb, DeterministicUnderRandomCommands) {
   auto run = [](SimLimb& sim, std::uint64_t seed) {
     std::mt19937_64 rng(seed);
@@ -471,6 +471,17 @@ TEST(SimLimb, DeterministicUnderRandomCommands) {
     }
     return trace;
   };
+  // Re-posing instead of rebuilding keeps Box2D's history, but two limbs still agree bit for bit.
+  {
+    SimConfig repose;
+    repose.reset_rebuilds_world = false;
+    SimLimb a = MakeLimb(3.0, "fused", repose), b = MakeLimb(3.0, "fused", repose);
+    const std::vector<LimbState> ta = run(a, 7), tb = run(b, 7);
+    for (size_t k = 0; k < ta.size(); ++k) {
+      ASSERT_EQ(std::memcmp(ta[k].q_rad.data(), tb[k].q_rad.data(), sizeof(double) * 3), 0) << k;
+      ASSERT_EQ(std::memcmp(ta[k].tau_nm.data(), tb[k].tau_nm.data(), sizeof(double) * 3), 0);
+    }
+  }
   SimLimb a = MakeLimb(3.0), b = MakeLimb(3.0);
   const std::vector<LimbState> ta = run(a, 7), tb = run(b, 7);
   int resets = 0;
@@ -485,6 +496,12 @@ TEST(SimLimb, DeterministicUnderRandomCommands) {
     resets += ta[k].interference != Interference::kNone || k % 250 == 249;
   }
   std::cout << "[ determinism ] 1000 random steps, " << resets << " resets: bit-identical\n";
+  // Reset builds a fresh world: the same limb replays its own run bit for bit.
+  const std::vector<LimbState> ta2 = run(a, 7);
+  for (size_t k = 0; k < ta.size(); ++k) {
+    ASSERT_EQ(std::memcmp(ta[k].q_rad.data(), ta2[k].q_rad.data(), sizeof(double) * 3), 0) << k;
+    ASSERT_EQ(std::memcmp(ta[k].tau_nm.data(), ta2[k].tau_nm.data(), sizeof(double) * 3), 0) << k;
+  }
   // A different seed gives a different run (the comparison above can fail).
   const std::vector<LimbState> tc = run(b, 8);
   EXPECT_NE(std::memcmp(ta.back().q_rad.data(), tc.back().q_rad.data(), sizeof(double) * 3), 0);
