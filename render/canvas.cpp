@@ -670,10 +670,24 @@ void Panel::Markers(const std::vector<double>& x, const std::vector<double>& y, 
   assert(laid_out_ && x.size() == y.size());
   const int r = static_cast<int>(std::lround(fig_.ToDraw(radius_px) * kShiftScale));
   const int w = Thickness(fig_.ToDraw(fig_.style().thin_line_px));
+  // A marker on the plot's edge (a rate of 0 or 1, the last attempt) is drawn whole, over the
+  // margin, rather than cut in half; markers outside the limits are not drawn.
+  const int reach = static_cast<int>(std::ceil(fig_.ToDraw(radius_px))) + w;
+  const cv::Rect grown = cv::Rect(plot_.x - reach, plot_.y - reach, plot_.width + 2 * reach,
+                                  plot_.height + 2 * reach) &
+                         cv::Rect(0, 0, fig_.image().cols, fig_.image().rows);
+  cv::Mat canvas = fig_.image()(grown);
+  const cv::Point offset((plot_.x - grown.x) * (1 << kShift), (plot_.y - grown.y) * (1 << kShift));
+  const double eps = kTickEpsilon * (x_hi_ - x_lo_);
   for (size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || (log_y_ && y[i] <= 0)) continue;
-    cv::circle(roi_, Fixed(ToPixel(x[i], y[i])), r, ToBgr(color), filled ? cv::FILLED : w,
-               cv::LINE_AA, kShift);
+    const bool inside_y =
+        log_y_ ? (y[i] >= y_lo_ * (1 - kTickEpsilon) && y[i] <= y_hi_ * (1 + kTickEpsilon))
+               : (y[i] >= std::min(y_lo_, y_hi_) - kTickEpsilon * std::abs(y_hi_ - y_lo_) &&
+                  y[i] <= std::max(y_lo_, y_hi_) + kTickEpsilon * std::abs(y_hi_ - y_lo_));
+    if (x[i] < x_lo_ - eps || x[i] > x_hi_ + eps || !inside_y) continue;
+    cv::circle(canvas, Fixed(ToPixel(x[i], y[i])) + offset, r, ToBgr(color),
+               filled ? cv::FILLED : w, cv::LINE_AA, kShift);
   }
 }
 
@@ -807,9 +821,19 @@ void Panel::Finish() {
   // Title and legend above the plot.
   double y = outer_.y + pad;
   if (!title_.empty()) {
-    const cv::Rect r = fig_.DrawText(title_, {plot_.x + plot_.width / 2.0, y}, HAlign::kCenter,
-                                     VAlign::kTop, TextRole::kTitle, st.foreground);
-    y = r.y + r.height + pad;
+    // A title wider than its panel steps down a text size, then stays inside the panel: it must
+    // not run into the next panel's title.
+    TextRole role = TextRole::kTitle;
+    const double room = outer_.width - 2 * pad;
+    if (fig_.TextSize(title_, role).width > room) role = TextRole::kLabel;
+    if (fig_.TextSize(title_, role).width > room) role = TextRole::kBody;
+    const double w = fig_.TextSize(title_, role).width;
+    const double cx =
+        std::clamp(plot_.x + plot_.width / 2.0, outer_.x + pad + w / 2,
+                   std::max(outer_.x + pad + w / 2, outer_.x + outer_.width - pad - w / 2));
+    const cv::Rect r =
+        fig_.DrawText(title_, {cx, y}, HAlign::kCenter, VAlign::kTop, role, st.foreground);
+    y = std::max<double>(r.y + r.height, y + fig_.TextSize("Ag", TextRole::kTitle).height) + pad;
   }
   if (!legend_.empty()) fig_.DrawLegend(legend_, {double(plot_.x), y}, plot_.width);
 }

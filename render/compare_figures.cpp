@@ -101,7 +101,7 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
     p.SetShowXTickLabels(last);
     if (last) p.SetXLabel("time (s)");
     // Time axes end where the data ends; nice ticks inside.
-    p.SetXLimits(t_lo, t_hi);
+    p.SetXLimits(detail::TimeAxisStart(t_lo, t_hi), t_hi);
     p.SetYLimits(yt.values.front(), yt.values.back());
     p.Layout();
     detail::DrawTorquePanel(p, runs[r], style);

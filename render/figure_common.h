@@ -42,6 +42,8 @@ std::vector<std::pair<std::pair<double, double>, bool>> PhaseSpans(
     const std::vector<EvalStep>& eval);
 /// A laid-out panel's torque body: phase spans, the zero line, the three motor torques.
 void DrawTorquePanel(Panel& panel, const std::vector<EvalStep>& eval, const PlotStyle& style);
+/// Where a time axis starts: at 0 when the data starts within a few percent of the span after 0.
+double TimeAxisStart(double t0, double t_end);
 /// Legend of the torque plots: the three motors, stance, swing.
 std::vector<LegendEntry> TorqueLegend(const PlotStyle& style);
 

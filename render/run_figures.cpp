@@ -37,6 +37,7 @@ constexpr double kPostureWidthFactor = 0.75;  // posture line width, in data lin
 constexpr double kSmallMarkerFactor = 0.6;    // gait and attempt dots, in marker radii
 constexpr double kGaitWidthFactor = 2.5;      // target gait line width, in data line widths: a
                                               // light band the endpoint's path runs inside
+constexpr double kSnapToZero = 0.05;  // a time axis starting this close to 0 (share) starts at 0
 constexpr double kHeadroom = 0.05;  // space above the highest point (the hip), share of its height
 
 // Postures: the foreground faded; thin and darker than the wide, light gait band.
@@ -143,7 +144,20 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
 
   // Faded postures, then the endpoint's path on top.
   const Rgb posture = PostureColour(style);
-  for (const auto& [b, e] : detail::CycleRanges(eval)) {
+  // In W every cycle's postures fall on top of each other: one cycle's (the first over a ramp, if
+  // any) say as much without the clutter. In G they spread out along the walk.
+  auto cycles = detail::CycleRanges(eval);
+  if (!view.ground_frame && !cycles.empty()) {
+    auto shown = cycles.front();
+    for (const auto& range : cycles) {
+      if (eval[range.first].ramp.present()) {
+        shown = range;
+        break;
+      }
+    }
+    cycles = {shown};
+  }
+  for (const auto& [b, e] : cycles) {
     const int n = style.postures_per_cycle;
     for (int j = 0; j < n; ++j) {
       const size_t i = b + (e - b) * j / n;
@@ -168,6 +182,19 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
   }
   panel.Finish();
 }
+
+}  // namespace
+
+namespace detail {
+
+double TimeAxisStart(double t0, double t_end) {
+  // A log whose first row is at t = one control step starts the axis at 0, where time began.
+  return t0 > 0 && t0 < kSnapToZero * (t_end - t0) ? 0.0 : t0;
+}
+
+}  // namespace detail
+
+namespace {
 
 void RequireEval(const std::vector<EvalStep>& eval, const std::string& out) {
   if (eval.empty())
@@ -227,8 +254,8 @@ void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoi
   w.SetYLabel("y (mm)");
   DrawGeometricPanel(w, eval, gait, FrameView{false}, style);
   Panel g(fig, {width_w, top, width_g, height - top});
-  g.SetTitle("ground frame G (x_G = x_W + ground offset)");
-  g.SetXLabel("x_G (mm)");
+  g.SetTitle("ground frame G");
+  g.SetXLabel("x_G = x_W + ground offset (mm)");
   g.SetYLabel("y (mm)");
   DrawGeometricPanel(g, eval, gait, FrameView{true}, style);
   detail::EnsureParentFolder(out_png);
@@ -296,7 +323,8 @@ void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
   // can waste a fifth of the width.
   const auto spans = detail::PhaseSpans(eval);
   const double t_end = spans.back().first.second;
-  p.SetXLimits(eval.front().t_s, t_end > eval.front().t_s ? t_end : eval.front().t_s + 1);
+  p.SetXLimits(detail::TimeAxisStart(eval.front().t_s, t_end),
+               t_end > eval.front().t_s ? t_end : eval.front().t_s + 1);
   p.IncludeY(0.0);
   p.Layout();
   detail::DrawTorquePanel(p, eval, style);
