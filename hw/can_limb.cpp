@@ -4,10 +4,15 @@
 #include <cassert>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include "sim2d/kinematics.h"
 
@@ -125,6 +130,17 @@ void CanLimbConfig::Validate() const {
     const std::string prefix = "real.joints[" + std::to_string(i) + "]";
     const JointCanConfig& j = joints[i];
     j.Validate(prefix);
+    // The motor reports positions only within its range: past it the reading saturates, and the
+    // soft limits could no longer be watched.
+    for (const auto& [name, deg] : {std::pair{".soft_lower_deg", j.soft_lower_deg},
+                                    std::pair{".soft_upper_deg", j.soft_upper_deg}}) {
+      const double p = MotorPositionFromJoint(j, deg * kRadPerDeg);
+      Require(p >= j.motor.p_min_rad && p <= j.motor.p_max_rad, prefix + name, deg,
+              "a joint angle whose motor position (" + Fixed(p, 3) +
+                  " rad with this gear ratio and zero offset) is inside the motor's position "
+                  "range [" +
+                  Fixed(j.motor.p_min_rad, 3) + ", " + Fixed(j.motor.p_max_rad, 3) + "] rad");
+    }
     Require(ids.insert(j.can_id).second, prefix + ".can_id", j.can_id, "unique among the joints");
     Require(j.can_id != master_can_id, prefix + ".can_id", j.can_id,
             "different from real.master_can_id");
@@ -214,6 +230,25 @@ int StopSignal() {
 void ClearStopRequest() {
   g_stop_signal.store(0);
   g_stop_requested.store(false);
+}
+
+std::string RequestRealtimeScheduling(int priority, bool lock_memory) {
+  const int lo = sched_get_priority_min(SCHED_FIFO);
+  const int hi = sched_get_priority_max(SCHED_FIFO);
+  if (priority < lo || priority > hi) {
+    return "SCHED_FIFO priority " + std::to_string(priority) + " is outside [" +
+           std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); err != 0) {
+    return std::string("pthread_setschedparam(SCHED_FIFO): ") + std::strerror(err);
+  }
+  // Page faults in the loop cost milliseconds: keep the process resident.
+  if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    return std::string("SCHED_FIFO set, but mlockall failed: ") + std::strerror(errno);
+  }
+  return "";
 }
 
 Percentiles ComputePercentiles(std::vector<double> samples) {
@@ -573,6 +608,20 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
 
 void CanLimb::Command(const sim2d::JointVector& omega_cmd_rad_s) {
   omega_cmd_ = omega_cmd_rad_s;
+}
+
+std::string CanLimb::TimingSummary() const {
+  const Percentiles j = jitter_s();
+  const Percentiles l = latency_s();
+  constexpr double kUsPerS = 1e6;
+  auto us = [&](double s) { return Fixed(s * kUsPerS, 0); };
+  return "loop jitter p50/p95/p99/max " + us(j.p50) + "/" + us(j.p95) + "/" + us(j.p99) + "/" +
+         us(j.max) + " us over " + std::to_string(j.count) +
+         " steps; command-to-reply latency p50/p95/p99/max " + us(l.p50) + "/" + us(l.p95) + "/" +
+         us(l.p99) + "/" + us(l.max) + " us over " + std::to_string(l.count) + " replies; " +
+         std::to_string(counters_.replies_missed) + " replies missed, " +
+         std::to_string(counters_.replies_rejected) + " rejected, " +
+         std::to_string(counters_.overruns) + " overruns";
 }
 
 void CanLimb::Advance() {

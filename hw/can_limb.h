@@ -160,6 +160,12 @@ int StopSignal();
 /// Clears the flag and the recorded signal (tests, or a program that handles a stop and goes on).
 void ClearStopRequest();
 
+/// Puts the calling thread under SCHED_FIFO at `priority` (1–99) and, with lock_memory, locks the
+/// process's memory (mlockall), as a control loop on the robot's computer should run: on a loaded
+/// machine the default scheduler delays 100 Hz wake-ups by milliseconds. Returns "" on success,
+/// else what failed (the thread is then unchanged, or FIFO without locked memory).
+std::string RequestRealtimeScheduling(int priority, bool lock_memory = true);
+
 /// Percentiles of a set of samples, in the samples' unit.
 struct Percentiles {
   size_t count = 0;
@@ -233,6 +239,8 @@ class CanLimb final : public sim2d::Limb {
   Percentiles jitter_s() const { return ComputePercentiles(jitter_samples_s_); }
   /// Command-to-reply latency, s: the first reply of each motor after each command.
   Percentiles latency_s() const { return ComputePercentiles(latency_samples_s_); }
+  /// One line for the log: jitter and latency percentiles, missed and rejected replies.
+  std::string TimingSummary() const;
   const std::vector<double>& jitter_samples_s() const { return jitter_samples_s_; }
   const std::vector<double>& latency_samples_s() const { return latency_samples_s_; }
 

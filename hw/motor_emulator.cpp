@@ -263,8 +263,9 @@ void MotorEmulator::SendNow(CanBus& bus, const CanFrame& frame) {
   ++counters_.replies_sent;
 }
 
-EmulatorThread::EmulatorThread(MotorEmulator& emulator, CanBus& bus)
-    : thread_([this, &emulator, &bus] {
+EmulatorThread::EmulatorThread(MotorEmulator& emulator, CanBus& bus, int realtime_priority)
+    : thread_([this, &emulator, &bus, realtime_priority] {
+        if (realtime_priority > 0) RequestRealtimeScheduling(realtime_priority, false);
         try {
           emulator.Run(bus, stop_);
         } catch (...) {

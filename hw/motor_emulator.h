@@ -140,7 +140,9 @@ class MotorEmulator {
 /// Runs a MotorEmulator on its own thread until destroyed (or Stop). For tests and dry runs.
 class EmulatorThread {
  public:
-  EmulatorThread(MotorEmulator& emulator, CanBus& bus);
+  /// With realtime_priority in 1–99 the thread asks for SCHED_FIFO (RequestRealtimeScheduling,
+  /// memory not locked) and runs on under the default scheduler if refused.
+  EmulatorThread(MotorEmulator& emulator, CanBus& bus, int realtime_priority = 0);
   ~EmulatorThread();
   EmulatorThread(const EmulatorThread&) = delete;
   EmulatorThread& operator=(const EmulatorThread&) = delete;

@@ -107,6 +107,64 @@ TEST(CanLimbConfigTest, DefaultsAreValidAndBadFieldsAreNamed) {
   EXPECT_THROW(e.Validate(), std::invalid_argument);
 }
 
+TEST(CanLimbConfigTest, SoftLimitsMustMapInsideTheMotorsPositionRange) {
+  CanLimbConfig c;
+  c.joints[0].gear_ratio = 9.0;
+  c.joints[0].soft_lower_deg = -60.0;  // −9.4 rad at the motor: inside the AK80-9's ±12.5 rad
+  ExpectInvalid(c, "real.joints[0].soft_upper_deg");  // 115° · 9 = 18.1 rad: outside
+  c.joints[0].soft_upper_deg = 75.0;                  // 11.8 rad: inside
+  EXPECT_NO_THROW(c.Validate());
+}
+
+// A sleeping 100 Hz loop under SCHED_FIFO (on its own thread, memory not locked), when the
+// container allows it. Prints the wake-up lateness for the report.
+TEST(RealtimeTest, FifoSchedulingWhereAllowed) {
+  EXPECT_NE(RequestRealtimeScheduling(0, false), "");  // priorities are 1-99
+  std::string error;
+  std::vector<double> late_s;
+  std::thread loop([&] {
+    error = RequestRealtimeScheduling(10, /*lock_memory=*/false);
+    if (!error.empty()) return;
+    constexpr auto kPeriod = std::chrono::milliseconds(10);
+    Clock::time_point deadline = Clock::now();
+    for (int k = 0; k < 50; ++k) {
+      deadline += kPeriod;
+      std::this_thread::sleep_until(deadline);
+      late_s.push_back(std::chrono::duration<double>(Clock::now() - deadline).count());
+    }
+  });
+  loop.join();
+  if (!error.empty()) GTEST_SKIP() << error;
+  const Percentiles p = ComputePercentiles(late_s);
+  std::printf(
+      "[realtime] SCHED_FIFO 10: wake-up lateness p50/p95/p99/max = %.0f/%.0f/%.0f/%.0f us\n",
+      p.p50 * 1e6, p.p95 * 1e6, p.p99 * 1e6, p.max * 1e6);
+  EXPECT_EQ(p.count, 50u);
+}
+
+// The control loop's timing with both ends under SCHED_FIFO (where the container allows it), for
+// the report; compare the default-scheduler figures the other tests print.
+TEST(RealtimeTest, ControlLoopTimingUnderFifo) {
+  std::string error;
+  std::thread probe([&] { error = RequestRealtimeScheduling(10, false); });
+  probe.join();
+  if (!error.empty()) GTEST_SKIP() << error;
+  Rig rig(EmulatorConfig{}, Rig::Transport::kUdp, ClearPose(), /*realtime_priority=*/10);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  std::thread loop([&] {
+    RequestRealtimeScheduling(10, false);
+    limb.Reset(ClearPose());
+    for (int k = 0; k < 100; ++k) {
+      limb.Command(JointVector(0.2, -0.2, 0.2));
+      limb.Advance();
+    }
+  });
+  loop.join();
+  std::printf("[realtime] udp, SCHED_FIFO both ends: %s\n", limb.TimingSummary().c_str());
+  EXPECT_GE(limb.jitter_s().count, 100u);
+}
+
 TEST(PercentilesTest, NearestRank) {
   std::vector<double> samples;
   for (int i = 100; i >= 1; --i) samples.push_back(i);

@@ -28,7 +28,7 @@ struct Rig {
   enum class Transport { kUdp, kMemory };
 
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
-               const sim2d::JointVector& start = ClearPose())
+               const sim2d::JointVector& start = ClearPose(), int realtime_priority = 0)
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{}) {
     sim.Reset(start);
     config.record_wire = true;
@@ -42,7 +42,7 @@ struct Rig {
       limb_bus = std::move(a);
       motor_bus = std::move(b);
     }
-    thread = std::make_unique<EmulatorThread>(*emulator, *motor_bus);
+    thread = std::make_unique<EmulatorThread>(*emulator, *motor_bus, realtime_priority);
   }
 
   /// Stops the emulator (then the simulated limb may be read), after a pause that lets it handle
