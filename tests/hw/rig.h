@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <numbers>
 #include <thread>
@@ -24,11 +25,34 @@ inline sim2d::JointVector ClearPose() {
   return sim2d::JointVector(45, -90, 45) * kDeg;
 }
 
+/// SCHED_FIFO priority of the test's control loops and emulator threads where the container allows
+/// it: on this shared 2-core machine the default scheduler wakes a 100 Hz loop up to 10 ms late,
+/// which the fault tests would read as lost replies. Each thread sleeps ~99 % of the time.
+inline constexpr int kTestRealtimePriority = 10;
+
+/// Runs `body` on a thread under SCHED_FIFO (or the default scheduler where refused) and waits
+/// for it; an exception thrown by `body` is rethrown here.
+template <typename Body>
+void RunRealtime(Body&& body) {
+  std::exception_ptr error;
+  std::thread loop([&] {
+    RequestRealtimeScheduling(kTestRealtimePriority, /*lock_memory=*/false);
+    try {
+      body();
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  loop.join();
+  if (error) std::rethrow_exception(error);
+}
+
 struct Rig {
   enum class Transport { kUdp, kMemory };
 
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
-               const sim2d::JointVector& start = ClearPose(), int realtime_priority = 0)
+               const sim2d::JointVector& start = ClearPose(),
+               int realtime_priority = kTestRealtimePriority)
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{}) {
     sim.Reset(start);
     config.record_wire = true;
