@@ -38,6 +38,7 @@ constexpr double kSmallMarkerFactor = 0.6;    // gait and attempt dots, in marke
 constexpr double kGaitWidthFactor = 2.5;      // target gait line width, in data line widths: a
                                               // light band the endpoint's path runs inside
 constexpr double kSnapToZero = 0.05;  // a time axis starting this close to 0 (share) starts at 0
+constexpr double kBelowGround = 0.5;  // view below the ground line, share of the margin
 constexpr double kHeadroom = 0.05;  // space above the highest point (the hip), share of its height
 
 // Postures: the foreground faded; thin and darker than the wide, light gait band.
@@ -114,7 +115,7 @@ Limits GeometricLimits(const std::vector<EvalStep>& eval, const std::vector<Gait
   m.x_lo -= margin;
   m.x_hi += margin;
   m.y_hi += margin;
-  if (m.y_lo < 0) m.y_lo -= margin;
+  m.y_lo -= margin * kBelowGround;  // the ground line clear of the frame
   return m;
 }
 

@@ -25,7 +25,9 @@ constexpr double kLimbWidthFactor = 2.5;     // limb link width, in data line wi
 constexpr double kJointRadiusFactor = 1.6;   // joint circle radius, in marker radii
 constexpr double kTargetRadiusFactor = 2.2;  // target ring radius, in marker radii
 constexpr double kBarHalfWidth = 0.3;        // torque bar half width, in category spacings
-constexpr double kHeadroom = 0.05;           // space above the hip, share of its height
+constexpr double kHeadroom = 0.05;           // margin around the limb, share of the view's size
+constexpr double kBelowGround = 0.5;         // view below the ground line, share of the margin
+constexpr double kMinTorqueScaleNm = 1e-3;   // torque bar scale when every torque is 0
 constexpr double kGaitWidthFactor = 2.5;     // gait band width, in data line widths
 constexpr double kCategoryRoom = 1.5;        // category label needs this share of its slot
 
@@ -69,12 +71,12 @@ View ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>
     x_lo = -1;
     x_hi = 1;
   }
-  const auto xt = detail::NiceTicks(x_lo * kMmPerM, x_hi * kMmPerM, target_ticks);
-  const auto yt =
-      detail::NiceTicks(0.0, std::max(y_hi * (1 + kHeadroom) * kMmPerM, 1.0), target_ticks);
-  const auto tt = detail::NiceTicks(0.0, std::max(tau, 1e-3), target_ticks);
-  return {xt.values.front(), xt.values.back(), yt.values.front(), yt.values.back(),
-          tt.values.back()};
+  // Exact limits with a small margin, as in the trajectory figure: a 1-2-5 rounding of the y range
+  // can leave a fifth of the frame empty.
+  const double margin = kHeadroom * std::max(x_hi - x_lo, y_hi);
+  const auto tt = detail::NiceTicks(0.0, std::max(tau, kMinTorqueScaleNm), target_ticks);
+  return {(x_lo - margin) * kMmPerM, (x_hi + margin) * kMmPerM, -margin * kBelowGround * kMmPerM,
+          (y_hi + margin) * kMmPerM, tt.values.back()};
 }
 
 void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,

@@ -224,6 +224,37 @@ TEST(Text, NeverLeavesTheImage) {
   EXPECT_GT(v.height, v.width);  // vertical text is taller than wide
 }
 
+TEST(Text, TickLabelsOfANarrowPanelDoNotOverlap) {
+  const PlotStyle style = Exact();
+  Figure fig(220, 400, style);
+  Panel p(fig, {0, 0, 220, 400});
+  p.Include({-123456.0, 987654.0}, {0.001, 0.0042});
+  p.Layout();
+  p.Finish();
+  const Ticks& xt = p.x_ticks();
+  ASSERT_GE(xt.values.size(), 2u);
+  for (size_t i = 1; i < xt.values.size(); ++i) {
+    const double gap = p.ToPixel(xt.values[i], 0).x - p.ToPixel(xt.values[i - 1], 0).x;
+    const double half_widths =
+        (fig.TextSize(FormatTick(xt.values[i - 1], xt.decimals), TextRole::kBody).width +
+         fig.TextSize(FormatTick(xt.values[i], xt.decimals), TextRole::kBody).width) /
+        2.0;
+    EXPECT_GT(gap, half_widths) << i;
+  }
+  const Ticks& yt = p.y_ticks();
+  const double row_h = fig.TextSize("0", TextRole::kBody).height;
+  for (size_t i = 1; i < yt.values.size(); ++i) {
+    EXPECT_GT(p.ToPixel(0, yt.values[i - 1]).y - p.ToPixel(0, yt.values[i]).y, row_h);
+  }
+  // The widest y tick label fits left of the plot.
+  double widest = 0;
+  for (double v : yt.values) {
+    widest =
+        std::max<double>(widest, fig.TextSize(FormatTick(v, yt.decimals), TextRole::kBody).width);
+  }
+  EXPECT_LT(widest, p.plot_rect().x);
+}
+
 TEST(Text, NonAsciiSymbolsBecomeAscii) {
   EXPECT_EQ(AsciiText("torque (N\u00B7m)"), "torque (N m)");
   EXPECT_EQ(AsciiText("\u03B5"), "eps");

@@ -217,6 +217,23 @@ TEST(RunFigures, MalformedNumberNamesColumn) {
   EXPECT_NE(msg.find("'attempt'"), std::string::npos) << msg;
 }
 
+TEST(RunFigures, ScaleMultipliesTheFigureSize) {
+  const std::string dir = TempDir("scale");
+  render_test::FixtureOptions o;
+  o.cycles = 1;
+  render_test::WriteFixtureRun(dir, o);
+  const auto eval = ReadEvalCsv((fs::path(dir) / "eval.csv").string());
+  PlotStyle style;
+  style.scale = 2.0;
+  const std::string out = (fs::path(dir) / "torque_x2.png").string();
+  DrawTorque(eval, out, "Motor torques at scale 2", style);
+  KeepForLook(out, "torque_x2.png");
+  const cv::Mat img = cv::imread(out);
+  EXPECT_EQ(img.cols, 2 * style.panel_width_px);
+  EXPECT_EQ(img.rows, 2 * style.panel_height_px);
+  for (int j = 0; j < 3; ++j) EXPECT_GT(ColourFraction(img, style.palette[j]), 1e-3) << j;
+}
+
 TEST(RunFigures, OptionsAreValidated) {
   RunFigureOptions o;
   o.video_every_n_steps = 0;
