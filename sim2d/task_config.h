@@ -57,8 +57,8 @@ struct GaitConfig {
 /// over the cycle's targets 1..N): when that point becomes the target the ramp is placed at a
 /// random x and the points still to come are re-planned. Its centre is drawn uniformly over [stride
 /// start + x_margin_m, stride end − x_margin_m]; a draw that would put the ramp within the stance
-/// clearance of the endpoint (it would appear under the foot) is drawn again, and after
-/// kMaxRampDraws failed draws the appearance moves to the next target. The ramp stays until Reset.
+/// clearance of any link (it would appear under the foot) is drawn again, and after 32 failed
+/// draws the appearance moves to the next target. The ramp stays until Reset.
 struct RampConfig {
   /// Whether a ramp can appear at all.
   bool enabled = false;

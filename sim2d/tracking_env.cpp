@@ -23,6 +23,8 @@ constexpr double kHomeNullGain = 0.5;
 constexpr double kHomeTolerance_m = 1e-6;
 constexpr double kHomeConverged_m = 1e-12;
 constexpr double kHomeMaxStep_rad = 0.2;
+// det(JJᵀ) below this (m⁴) is a stretched or folded limb: no Newton step.
+constexpr double kSingularDet_m4 = 1e-12;
 // A ramp draw that puts the ramp within the stance clearance of the limb is drawn again.
 constexpr int kMaxRampDraws = 32;
 // Points sampled along each link when checking that a new ramp does not appear through the limb.
@@ -99,7 +101,7 @@ std::optional<JointVector> SolveHomePosture(const LimbConfig& limb, const Eigen:
     const Eigen::Vector2d e = p - ForwardKinematics(limb, q)[kNumJoints];
     const EndpointJacobianMatrix J = EndpointJacobian(limb, q);
     const Eigen::Matrix2d JJt = J * J.transpose();
-    if (std::abs(JJt.determinant()) < kHomeConverged_m) return std::nullopt;  // singular: no solve
+    if (std::abs(JJt.determinant()) < kSingularDet_m4) return std::nullopt;
     const Eigen::Matrix<double, kNumJoints, 2> J_pinv = J.transpose() * JJt.inverse();
     const Eigen::Matrix3d N = Eigen::Matrix3d::Identity() - J_pinv * J;
     JointVector dq = J_pinv * e + kHomeNullGain * N * (q_hint - q);

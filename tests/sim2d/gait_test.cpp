@@ -246,6 +246,9 @@ TEST(RampTest, SurfaceAndClearanceEnvelope) {
     EXPECT_NEAR(r.DistanceToSurface(Eigen::Vector2d(xi, y)), c, 1e-12) << xi;
     EXPECT_GE(y, r.SurfaceHeight(xi) + c - 1e-15);
   }
+  EXPECT_DOUBLE_EQ(r.DistanceToSurface(Eigen::Vector2d(0.05, 0.02)), 0.0);  // inside the ramp
+  EXPECT_DOUBLE_EQ(r.DistanceToSurface(Eigen::Vector2d(0.2, -0.01)), 0.0);  // under the ground
+  EXPECT_NEAR(r.DistanceToSurface(Eigen::Vector2d(0.05, 0.035)), 0.005, 1e-15);
   EXPECT_DOUBLE_EQ(r.DistanceToRamp(Eigen::Vector2d(0.05, 0.01)), 0.0);
   EXPECT_NEAR(r.DistanceToRamp(Eigen::Vector2d(0.05, 0.04)), 0.01, 1e-15);
   EXPECT_NEAR(r.DistanceToRamp(Eigen::Vector2d(-0.02, 0.0)), 0.02, 1e-15);
