@@ -312,8 +312,10 @@ void CanLimb::Stop(StopCause cause, int joint, const std::string& detail) {
   if (joint >= 0) message += ": " + JointName(joint);
   message += ": " + detail + " [bus " + bus_.name() + "]";
   if (in_motor_mode_) {
-    SendZeroVelocityAndExit();
-    message += "; sent zero velocity and exit motor mode";
+    message += SendZeroVelocityAndExit()
+                   ? "; sent zero velocity and exit motor mode"
+                   : "; tried to send zero velocity and exit motor mode, but the bus refused (" +
+                         bus_.last_error() + ")";
   }
   started_ = false;
   stopped_.emplace(cause, joint, message);
@@ -335,7 +337,7 @@ bool CanLimb::SendSpecialToAll(MitSpecial special) {
   return bus_.SendBatch(frames);
 }
 
-void CanLimb::SendZeroVelocityAndExit() {
+bool CanLimb::SendZeroVelocityAndExit() {
   // Zero velocity under the normal law (damping, feed-forward) holds the limb briefly; then motor
   // mode is left and the motors go limp. Frames received meanwhile are drained, not acted on: the
   // limb is already stopping.
@@ -359,15 +361,16 @@ void CanLimb::SendZeroVelocityAndExit() {
     std::copy(bytes.begin(), bytes.end(), frames[j].data.begin());
   }
   safe_omega_.setZero();
-  bus_.SendBatch(frames);
+  const bool zero_sent = bus_.SendBatch(frames);
   const Clock::time_point hold_end =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(config_.stop_hold_s));
   for (Clock::time_point now = Clock::now(); now < hold_end; now = Clock::now()) {
     bus_.Receive(hold_end - now);
   }
-  SendSpecialToAll(MitSpecial::kExitMotorMode);
+  const bool exit_sent = SendSpecialToAll(MitSpecial::kExitMotorMode);
   in_motor_mode_ = false;
+  return zero_sent && exit_sent;
 }
 
 void CanLimb::CheckStopFlag() {
@@ -608,6 +611,15 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
 
 void CanLimb::Command(const sim2d::JointVector& omega_cmd_rad_s) {
   omega_cmd_ = omega_cmd_rad_s;
+}
+
+void CanLimb::HoldUntil(const std::atomic<bool>& release) {
+  const sim2d::JointVector command = omega_cmd_;
+  const double t_s = state_.t_s;
+  omega_cmd_.setZero();
+  while (!release.load(std::memory_order_acquire)) Advance();
+  omega_cmd_ = command;
+  state_.t_s = t_s;
 }
 
 std::string CanLimb::TimingSummary() const {

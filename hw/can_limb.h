@@ -221,6 +221,11 @@ class CanLimb final : public sim2d::Limb {
   void PlaceRamp(std::optional<sim2d::RampPlacement> ramp) override { ramp_ = ramp; }
   const std::optional<sim2d::RampPlacement>& ramp() const { return ramp_; }
 
+  /// Holds the limb where it is (zero speed, every control period, all safety checks on) until
+  /// `release` is set, e.g. while `--step` waits for Enter: the motors are commanded throughout, so
+  /// firmware that goes limp without commands does not drop the limb. The state's time and the
+  /// speed command are left as they were. @throws LimbStopped as Advance.
+  void HoldUntil(const std::atomic<bool>& release);
   /// Stops the limb on the caller's behalf (zero velocity, exit motor mode); no throw.
   void Shutdown();
 
@@ -254,7 +259,8 @@ class CanLimb final : public sim2d::Limb {
   };
 
   [[noreturn]] void Stop(StopCause cause, int joint, const std::string& detail);
-  void SendZeroVelocityAndExit();
+  // Returns false if the bus refused a frame.
+  bool SendZeroVelocityAndExit();
   CanFrame SpecialFrame(int joint, MitSpecial special) const;
   bool SendSpecialToAll(MitSpecial special);
   void CheckStopFlag();

@@ -262,6 +262,32 @@ TEST(CanLimbTest, HomingSpeedIsCapped) {
   EXPECT_GT(fastest, 0.8 - 2 * kSpeedStep);  // the 15° move saturates at the cap
 }
 
+// Holding (as --step does while it waits) keeps the motors commanded: the emulated firmware never
+// goes limp and the limb stays put; time and the speed command are untouched.
+TEST(CanLimbTest, HoldKeepsTheLimbUpWhileWaiting) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, *rig.limb_bus, &stop);
+  testing::RunRealtime([&] {
+    limb.Reset(ClearPose());
+    limb.Command(JointVector(0.1, 0.1, 0.1));
+    limb.Advance();
+    const JointVector held_at = limb.state().q_rad;
+    const double t_s = limb.state().t_s;
+    std::atomic<bool> release{false};
+    std::thread enter([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(150));  // someone presses Enter
+      release.store(true);
+    });
+    limb.HoldUntil(release);
+    enter.join();
+    EXPECT_LE((limb.state().q_rad - held_at).cwiseAbs().maxCoeff(), 1.0 * kDeg);
+    EXPECT_EQ(limb.state().t_s, t_s);
+    EXPECT_GE(limb.counters().steps, 10u);
+    EXPECT_EQ(rig.emulator->counters().limp_events, 0u);
+  });
+}
+
 TEST(CanLimbTest, SilentMotorAtStartupIsNamed) {
   EmulatorConfig emulated;
   emulated.joints[1].can_id = 9;  // nothing answers as CAN id 2
