@@ -235,9 +235,8 @@ Eigen::VectorXd TrackingEnv::ContinueNextCycle() {
 double TrackingEnv::GroundOffsetAt(const Eigen::Vector2d& p) const {
   // Interpolate between the previous point and the target along their segment, so the offset
   // follows the stance foot smoothly (it stays still in G) rather than jumping at each point.
-  const int i = std::clamp(target_, 1, gait_.points_per_cycle());
-  const GaitPoint& a = plan_[i - 1];
-  const GaitPoint& b = plan_[i];
+  const GaitPoint& a = plan_[target_ - 1];
+  const GaitPoint& b = plan_[target_];
   const Eigen::Vector2d ab = b.p_W_m - a.p_W_m;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a.p_W_m).dot(ab) / len2, 0.0, 1.0) : 1.0;
@@ -245,9 +244,8 @@ double TrackingEnv::GroundOffsetAt(const Eigen::Vector2d& p) const {
 }
 
 Eigen::VectorXd TrackingEnv::State() const {
-  if (target_ <= gait_.points_per_cycle()) return StateFor(plan_[target_].p_W_m);
   // After a completed cycle the next target is point 1 of the next cycle.
-  return StateFor(FullPlan()[1].p_W_m);
+  return completed_ ? StateFor(FullPlan()[1].p_W_m) : StateFor(plan_[target_].p_W_m);
 }
 
 Eigen::VectorXd TrackingEnv::StateFor(const Eigen::Vector2d& target) const {
@@ -368,9 +366,8 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
     r.terminal = !r.truncated;
     ++fail_counts_[static_cast<int>(cause)];
   } else if (reached) {
-    ++target_;
     steps_on_point_ = 0;
-    if (target_ > n_points) {
+    if (target_ == n_points) {
       completed_ = true;
       done_ = true;
       info.cycle_completed = true;
@@ -378,6 +375,7 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
       r.truncated = !r.terminal;
       ++fail_counts_[static_cast<int>(FailCause::kNone)];
     } else {
+      ++target_;
       info.ramp_appeared = MaybePlaceRamp();
     }
   }

@@ -134,7 +134,7 @@ class TrackingEnv {
   const GaitPath& path() const { return path_; }
   /// The ramp in place, if any.
   const std::optional<RampGeometry>& ramp() const { return ramp_; }
-  /// Index (1..N) of the current target in plan().
+  /// Index (1..N) of the current target in plan() (N after a completed cycle).
   int target_index() const { return target_; }
   const GaitPoint& target() const { return plan_[target_]; }
   /// 0-based cycle since Reset.

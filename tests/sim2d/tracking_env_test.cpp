@@ -315,6 +315,7 @@ TEST(TrackingEnvTest, CompletedCycleAndTheNextOne) {
   EXPECT_FALSE(r.terminal);
   EXPECT_NEAR(r.info.ground_offset_m, 0.16, 1e-3);
   EXPECT_TRUE(f.env.cycle_completed());
+  EXPECT_EQ(f.env.target_index(), 40);  // still a valid point for logging
   s = f.env.ContinueNextCycle();
   EXPECT_EQ(f.env.cycle(), 1);
   EXPECT_EQ(f.env.target_index(), 1);
