@@ -530,7 +530,14 @@ void Panel::Layout() {
     double top = pad + (title_.empty() ? 0 : title_h + pad);
     if (!legend_.empty()) top += fig_.LegendHeight(legend_, plot_w) + pad / 2;
     const double plot_h = outer_.height - top - bottom;
-    assert(plot_w > 0 && plot_h > 0 && "panel too small for its text");
+    if (plot_w < 1 || plot_h < 1) {
+      // Reachable from the config (a small panel, a large font): the user's to fix, not a bug.
+      throw std::runtime_error(
+          "render: a panel of " + std::to_string(int(outer_.width / fig_.k())) + " x " +
+          std::to_string(int(outer_.height / fig_.k())) +
+          " px is too small for its text; raise render.panel_width_px / render.panel_height_px "
+          "or lower render.font_scale");
+    }
     plot_ = cv::Rect(static_cast<int>(std::lround(outer_.x + left)),
                      static_cast<int>(std::lround(outer_.y + top)),
                      static_cast<int>(std::lround(plot_w)), static_cast<int>(std::lround(plot_h)));

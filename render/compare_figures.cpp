@@ -28,6 +28,8 @@ using detail::VAlign;
 namespace {
 
 constexpr double kComparisonPanelFactor = 0.8;  // height of each stacked panel, in panel heights
+constexpr double kHeaderLines = 2;              // figure title and one legend row, in title heights
+constexpr double kHeaderPads = 3;               // paddings around them
 constexpr double kGroupWidth = 0.8;             // share of a group's slot the bars fill
 constexpr double kSeedSpread = 0.6;             // share of a bar's width the seed dots spread over
 constexpr double kSeedDotDarken = 0.55;         // seed dot colour: the bar colour toward black
@@ -88,7 +90,8 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
   const double panel_h = style.panel_height_px * kComparisonPanelFactor;
   Figure measure(1, 1, style);
   const double header_guess =
-      (measure.TextSize("Ag", TextRole::kTitle).height * 2) / measure.k() + style.padding_px * 3;
+      (measure.TextSize("Ag", TextRole::kTitle).height * kHeaderLines) / measure.k() +
+      style.padding_px * kHeaderPads;
   const double height = header_guess + panel_h * runs.size();
   Figure fig(style.panel_width_px, static_cast<int>(height), style);
   const double top = detail::DrawHeader(fig, "Motor torques compared", detail::TorqueLegend(style));

@@ -37,8 +37,11 @@ struct RunFigureOptions {
 void DrawRunFigures(const std::string& run_dir, const RunFigureOptions& options = {},
                     const PlotStyle& style = {});
 
-/// Figures 3 and 4: left, the gait, the endpoint's path and faded limb postures in the rig frame W
-/// with the ground and the ramp; right, the same cycles walked out in the ground frame G. mm axes.
+/// Figures 3 and 4: left, the target gait (a light band), the endpoint's path and faded limb
+/// postures (`postures_per_cycle` of one cycle: the first with a ramp, else the first) in the rig
+/// frame W with the ground and the ramp; right, every cycle walked out in the ground frame G
+/// (x_G = x_W + ground_offset_m) with its postures. Equal aspect, mm axes. Its height is 1.6 panel
+/// heights, its width follows the data's aspect.
 /// @throws std::runtime_error when eval is empty or the file cannot be written.
 void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                     const std::string& out_png, const PlotStyle& style = {});

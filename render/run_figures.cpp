@@ -53,7 +53,8 @@ struct FrameView {
 };
 
 // The ramps to draw in a frame, each with its x shift. In W each distinct ramp once; in G a ramp
-// sits where the stance foot meets it: shifted by the cycle's first stance point's ground offset.
+// sits where the stance foot meets it: shifted by the ground offset of the cycle's stance point
+// nearest the ramp's middle.
 std::vector<std::pair<RampShape, double>> RampsInView(const std::vector<EvalStep>& eval,
                                                       const std::vector<GaitPoint>& gait,
                                                       FrameView view) {
@@ -66,15 +67,19 @@ std::vector<std::pair<RampShape, double>> RampsInView(const std::vector<EvalStep
     return ramps;
   }
   for (const auto& [b, e] : detail::CycleRanges(gait)) {
-    if (!gait[b].ramp.present()) continue;
-    double shift = view.Shift(gait[b].ground_offset_m);
+    const RampShape& ramp = gait[b].ramp;
+    if (!ramp.present()) continue;
+    // The stance point nearest the ramp's middle: its offset is where the ramp lies under the
+    // foot in G.
+    const double middle = ramp.x0_m + ramp.base_m / 2;
+    double shift = view.Shift(gait[b].ground_offset_m), best = 1e300;
     for (size_t i = b; i < e; ++i) {
-      if (gait[i].stance) {
+      if (gait[i].stance && std::abs(gait[i].p_W.x - middle) < best) {
+        best = std::abs(gait[i].p_W.x - middle);
         shift = view.Shift(gait[i].ground_offset_m);
-        break;
       }
     }
-    ramps.emplace_back(gait[b].ramp, shift);
+    ramps.emplace_back(ramp, shift);
   }
   return ramps;
 }

@@ -34,10 +34,13 @@ constexpr double kCategoryRoom = 1.5;        // category label needs this share 
 struct Codec {
   const char* fourcc;
   const char* extension;
+  int api;  // videoio backend
 };
 // H.264 plays everywhere (browsers included); MPEG-4 part 2 is the fallback for builds without
 // libx264; MJPG in AVI always works with OpenCV's built-in writer.
-constexpr Codec kCodecs[] = {{"avc1", ".mp4"}, {"mp4v", ".mp4"}, {"MJPG", ".avi"}};
+constexpr Codec kCodecs[] = {{"avc1", ".mp4", cv::CAP_FFMPEG},
+                             {"mp4v", ".mp4", cv::CAP_FFMPEG},
+                             {"MJPG", ".avi", cv::CAP_ANY}};
 
 int Even(double v) {
   return 2 * static_cast<int>(std::lround(v / 2));
@@ -175,7 +178,7 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
     const int fourcc =
         cv::VideoWriter::fourcc(codec.fourcc[0], codec.fourcc[1], codec.fourcc[2], codec.fourcc[3]);
     try {
-      if (writer.open(tmp, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) break;
+      if (writer.open(tmp, codec.api, fourcc, fps, cv::Size(width, height))) break;
     } catch (const cv::Exception&) {
       // An encoder missing from this OpenCV build: try the next one.
     }

@@ -78,7 +78,9 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
   o.cycles = 3;
   render_test::WriteFixtureRun(dir, o);
   const PlotStyle style = SmallVideoStyle();
-  DrawRunFigures(dir, {}, style);
+  RunFigureOptions options;
+  options.video_every_n_steps = 3;  // fewer frames keep the test quick; 33.3 fps real time
+  DrawRunFigures(dir, options, style);
 
   const fs::path figures = fs::path(dir) / "figures";
   for (const char* name : {"trajectory.png", "torque.png", "learning_curve.png", "rollout.mp4"}) {
@@ -115,7 +117,7 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
   EXPECT_GT(ColourFraction(learning, style.palette[2]), 1e-4);  // epsilon
   EXPECT_GT(ColourFraction(learning, style.palette[3]), 1e-4);  // loss
 
-  // Video: every 2nd of the eval rows, at the frame size asked for.
+  // Video: every 3rd of the eval rows, at the frame size asked for, at real time.
   cv::VideoCapture video((figures / "rollout.mp4").string());
   ASSERT_TRUE(video.isOpened());
   const int rows = render_test::FixtureEvalRows(o);
@@ -128,8 +130,8 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
     }
     ++frames;
   }
-  EXPECT_EQ(frames, (rows + 1) / 2);
-  EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 50.0, 0.5);
+  EXPECT_EQ(frames, (rows + 2) / 3);
+  EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 1.0 / (3 * render_test::kDt), 0.1);
 }
 
 TEST(RunFigures, EvaluationOnlyRunSkipsTheLearningCurve) {
