@@ -319,8 +319,8 @@ double Figure::DrawLegend(const std::vector<LegendEntry>& entries, cv::Point2d t
       const cv::Scalar c = ToBgr(e.color);
       switch (e.kind) {
         case LegendKind::kLine:
-          cv::line(image_, {fx(x), fx(cy)}, {fx(x + sample_w), fx(cy)}, c, line_w, cv::LINE_AA,
-                   kShift);
+          cv::line(image_, {fx(x), fx(cy)}, {fx(x + sample_w), fx(cy)}, c,
+                   Thickness(line_w * e.width_factor), cv::LINE_AA, kShift);
           break;
         case LegendKind::kDashed: {
           const double on = kDashOn * line_w, off = kDashOff * line_w;

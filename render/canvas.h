@@ -58,6 +58,7 @@ struct LegendEntry {
   std::string label;
   Rgb color;
   LegendKind kind = LegendKind::kLine;
+  double width_factor = 1.0;  ///< line sample width, in data line widths (a wide band: > 1)
 };
 
 class Figure {

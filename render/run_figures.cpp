@@ -232,7 +232,7 @@ void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoi
   style.Validate();
   const double height = style.panel_height_px * kTrajectoryHeightFactor;
 
-  std::vector<LegendEntry> legend{{"target gait", style.gait, LegendKind::kLine},
+  std::vector<LegendEntry> legend{{"target gait", style.gait, LegendKind::kLine, kGaitWidthFactor},
                                   {"endpoint path", style.palette[0], LegendKind::kLine},
                                   {"limb postures", PostureColour(style), LegendKind::kLine},
                                   {"ground", style.terrain, LegendKind::kLine}};

@@ -77,7 +77,8 @@ View ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>
   // Exact limits with a small margin, as in the trajectory figure: a 1-2-5 rounding of the y range
   // can leave a fifth of the frame empty.
   const double margin = kHeadroom * std::max(x_hi - x_lo, y_hi);
-  const auto tt = detail::NiceTicks(0.0, std::max(tau, kMinTorqueScaleNm), target_ticks);
+  const auto tt =
+      detail::NiceTicks(0.0, std::max(tau * (1 + kHeadroom), kMinTorqueScaleNm), target_ticks);
   return {(x_lo - margin) * kMmPerM, (x_hi + margin) * kMmPerM, -margin * kBelowGround * kMmPerM,
           (y_hi + margin) * kMmPerM, tt.values.back()};
 }
@@ -99,7 +100,7 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   limb.SetXLimits(view.x_lo, view.x_hi);
   limb.SetYLimits(view.y_lo, view.y_hi);
   limb.SetEqualAspect(true);
-  limb.AddLegend({"gait", st.gait, detail::LegendKind::kLine});
+  limb.AddLegend({"gait", st.gait, detail::LegendKind::kLine, kGaitWidthFactor});
   limb.AddLegend({"endpoint path", st.palette[0], detail::LegendKind::kLine});
   limb.AddLegend({"target", st.palette[1], detail::LegendKind::kMarker});
   limb.Layout();
