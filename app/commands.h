@@ -41,7 +41,7 @@ int EvalCommand(const EvalOptions& options);
 struct CompareOptions {
   std::vector<std::string> run_dirs;
   std::string out_dir;
-  std::string metric;
+  std::vector<std::string> metrics;
   std::vector<std::string> by;
   std::string against;
   bool no_figures = false;

@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
                     "Print every experiment key with its default, unit and range, then exit");
   run_cmd->add_flag("--list-keys-markdown", run.list_keys_markdown,
                     "Print the key table as Markdown (docs/experiment-files.md), then exit");
+  run_cmd->add_option("--variant", run.variant,
+                      "Run only this variant of the sweep (names from --print-runs)");
   run_cmd->add_flag(
       "--print-runs", run.print_runs,
       "Print one `gaitlab run` command per sweep variant (for GNU parallel or Slurm), then exit");
@@ -84,7 +86,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   compare_cmd->add_option("--out", compare.out_dir,
                           "Where to write table.* and plots (default: .)");
-  compare_cmd->add_option("--metric", compare.metric, "Metric of summary.json to tabulate");
+  compare_cmd->add_option(
+      "--metric", compare.metrics,
+      "Metrics of summary.json to tabulate (repeatable; default: the main ones)");
   compare_cmd->add_option("--by", compare.by, "Config keys to group by (repeatable)");
   compare_cmd->add_option("--against", compare.against,
                           "Config key whose two values give the relative change column");
