@@ -1,11 +1,12 @@
 #pragma once
-/// The limb as the tracking task sees it: three velocity-controlled joints (J1 hip, J2 knee, J3 ankle).
-/// Both the Box2D limb (`SimLimb`) and the real limb on the CAN bus (`hw::CanLimb`) implement it.
+/// The limb as the tracking task sees it: three velocity-controlled joints (J1 hip, J2 knee, J3
+/// ankle). Both the Box2D limb (`SimLimb`) and the real limb on the CAN bus (`hw::CanLimb`)
+/// implement it.
 ///
-/// Frames and signs (DESIGN §2): W is the rig frame, origin on the ground line below the hip, x forward,
-/// y up. q1 is link 1's angle from straight down, q2 and q3 each link's angle relative to the link
-/// above, all counter-clockwise positive; torques are counter-clockwise positive, the torque the motor
-/// applies to the link below it.
+/// Frames and signs (DESIGN §2): W is the rig frame, origin on the ground line below the hip, x
+/// forward, y up. q1 is link 1's angle from straight down, q2 and q3 each link's angle relative to
+/// the link above, all counter-clockwise positive; torques are counter-clockwise positive, the
+/// torque the motor applies to the link below it.
 
 #include <array>
 #include <optional>
@@ -18,7 +19,8 @@ namespace sim2d {
 inline constexpr int kNumJoints = 3;
 using JointVector = Eigen::Vector3d;
 
-/// What each link touches this control step (index 0 = link 1 thigh, 1 = link 2 shank, 2 = link 3 foot).
+/// What each link touches this control step (index 0 = link 1 thigh, 1 = link 2 shank, 2 = link 3
+/// foot).
 struct Contacts {
   std::array<bool, kNumJoints> ground{};  ///< link i touches the ground edge
   std::array<bool, kNumJoints> ramp{};    ///< link i touches the ramp
@@ -38,12 +40,15 @@ const char* ToString(Interference interference);
 
 /// The limb's state after a control step. All quantities in SI units, W frame.
 struct LimbState {
-  double t_s = 0.0;          ///< time since the last Reset, s
-  JointVector q_rad = JointVector::Zero();          ///< joint (encoder) angles, rad
-  JointVector omega_rad_s = JointVector::Zero();    ///< joint speeds, rad/s
+  double t_s = 0.0;                               ///< time since the last Reset, s
+  JointVector q_rad = JointVector::Zero();        ///< joint (encoder) angles, rad
+  JointVector omega_rad_s = JointVector::Zero();  ///< joint speeds, rad/s
   JointVector tau_nm = JointVector::Zero();  ///< motor torques averaged over the last step, N·m
   /// Hip, knee, ankle and endpoint positions in W, m (by forward kinematics from q).
-  std::array<Eigen::Vector2d, kNumJoints + 1> p_W_m{};
+  /// (Eigen's vectors are not zeroed by `{}`: spelled out so a default state holds no garbage.)
+  std::array<Eigen::Vector2d, kNumJoints + 1> p_W_m{
+      Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+      Eigen::Vector2d::Zero()};
   Contacts contacts;
   std::array<bool, kNumJoints> at_limit{};  ///< joint i is at (within tolerance of) its limit
   Interference interference = Interference::kNone;
@@ -61,7 +66,8 @@ class Limb {
  public:
   virtual ~Limb() = default;
 
-  /// Re-poses the limb at q_home (rad), zero speed, and lets it settle; the state's time restarts at 0.
+  /// Re-poses the limb at q_home (rad), zero speed, and lets it settle; the state's time restarts
+  /// at 0.
   /// @throws std::runtime_error if the limb cannot get there (a real limb out of range, say).
   virtual void Reset(const JointVector& q_home_rad) = 0;
   /// Sets the joint speed command (rad/s) held through the next Advance.
