@@ -4,10 +4,12 @@
 ///
 /// Joint ↔ motor: θ_joint = direction·p_motor/gear_ratio + zero_offset, so ω_joint =
 /// direction·v/gear_ratio and τ_joint = direction·gear_ratio·τ_motor. The velocity law is the one
-/// SimLimb's servo uses (sim2d/actuator.h): the position reference integrates the speed command,
-/// p_ref += ω_cmd·dt, and each control step sends the MIT command (p_ref, ω_cmd, kp, kd, τ_ff) with
-/// τ_ff the reference mechanics' bias torque when bias_feedforward is on. kp = 0 (the default) is
-/// pure velocity mode, τ = kd·(ω_cmd − ω) + τ_ff.
+/// SimLimb's servo uses (sim2d/actuator.h, sim_limb.cpp): the position reference integrates the
+/// speed command, p_ref += ω_cmd·dt (kept within the soft limits and, as in SimLimb, within
+/// windup_limit_factor·torque_limit/kp of the joint), and each control step sends the MIT command
+/// (p_ref, ω_cmd, kp, kd, τ_ff) with τ_ff the reference mechanics' bias torque when
+/// bias_feedforward is on. kp = 0 (the default) is pure velocity mode, τ = kd·(ω_cmd − ω) + τ_ff;
+/// p_ref then just follows the measured angle.
 ///
 /// Safety: every speed is clamped to velocity_limit_rad_s; a joint is never commanded further into
 /// a soft limit (at or over one it may only move away); stale feedback (a motor that left
