@@ -31,15 +31,20 @@ constexpr double kComparisonPanelFactor = 0.8;  // height of each stacked panel,
 constexpr double kHeaderLines = 2;              // figure title and one legend row, in title heights
 constexpr double kHeaderPads = 3;               // paddings around them
 constexpr double kGroupWidth = 0.8;             // share of a group's slot the bars fill
-constexpr double kSeedSpread = 0.6;             // share of a bar's width the seed dots spread over
-constexpr double kSeedDotDarken = 0.55;         // seed dot colour: the bar colour toward black
-constexpr double kCapFactor = 2.0;              // error bar half cap, in marker radii
+constexpr double kMaxBarWidth = 0.4;     // one bar alone would fill its slot: at most this share
+constexpr double kSeedSpread = 0.6;      // share of a bar's width the seed dots spread over
+constexpr double kSeedDotDarken = 0.55;  // seed dot colour: the bar colour toward black
+constexpr double kCapFactor = 2.0;       // error bar half cap, in marker radii
 constexpr double kBarsWidthPerGroupPx = 150.0;  // bar chart width per group, style px
 constexpr double kRowShadeAlpha = 0.35;         // alternating table row shade: grid colour share
 constexpr double kCellPadFactor = 1.5;          // table cell padding, in paddings
 constexpr double kGaitsHeightFactor = 1.4;      // gait figure height, in panel heights
 constexpr double kOverlapWiden = 1.5;           // extra line width per later gait, in line widths
 constexpr Rgb kBlack{0, 0, 0};
+
+bool IsMissing(const std::string& s) {
+  return s == "n/a" || s == "-" || s == "\u2014" || s == "nan" || s == "null";
+}
 
 bool IsNumber(const std::string& s) {
   if (s.empty()) return false;
@@ -175,7 +180,7 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
     }
   }
   p.Layout();
-  const double bar_w = kGroupWidth / bars.series.size();
+  const double bar_w = std::min(kMaxBarWidth, kGroupWidth / bars.series.size());
   for (size_t g = 0; g < bars.groups.size(); ++g) {
     for (size_t s = 0; s < bars.series.size(); ++s) {
       const Stat& st = stats[g][s];
@@ -254,11 +259,23 @@ void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& 
                     cv::FILLED);
     }
   }
+  // A column of numbers (missing values such as "n/a" allowed) is right-aligned, its header too,
+  // so that digits line up; any other column is left-aligned.
+  std::vector<bool> numeric(cols, false);
+  for (size_t c = 0; c < cols; ++c) {
+    bool any = false, all = true;
+    for (const auto& row : table.rows) {
+      if (c >= row.size() || row[c].empty() || IsMissing(row[c])) continue;
+      any = true;
+      all = all && IsNumber(row[c]);
+    }
+    numeric[c] = any && all;
+  }
   auto draw_row = [&](const std::vector<std::string>& cells, double y, double h, TextRole role) {
     double x = x0;
     for (size_t c = 0; c < cols; ++c) {
       const std::string text = c < cells.size() ? cells[c] : "";
-      const bool right = role == TextRole::kBody && IsNumber(text);
+      const bool right = numeric[c];
       const double tx = right ? x + col_w[c] - cell_pad : x + cell_pad;
       fig.DrawText(text, {fig.ToDraw(tx), fig.ToDraw(y + h / 2)},
                    right ? HAlign::kRight : HAlign::kLeft, VAlign::kCenter, role, style.foreground);

@@ -92,8 +92,9 @@ struct GroupedBars {
 void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png,
                      const PlotStyle& style = {});
 
-/// A table rendered as an image: a header row and rows of text; cells that parse as numbers are
-/// right-aligned, others left-aligned.
+/// A table rendered as an image: a header row and rows of text. A column whose cells all parse as
+/// numbers (a trailing unit or "± sd" allowed; "n/a", "-", "nan" count as missing) is right-aligned
+/// with its header; other columns are left-aligned.
 struct Table {
   std::string title;
   std::vector<std::string> header;
