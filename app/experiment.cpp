@@ -70,6 +70,8 @@ void AddSim(Schema<E>& s) {
         "Coulomb friction between links and terrain");
   s.Add("sim.limit_tolerance_deg", &E::sim, &SimConfig::limit_tolerance_deg, "deg",
         Range::Closed(0, 10), "a joint this close to a limit counts as at the limit");
+  s.Add("sim.reset_rebuilds_world", &E::sim, &SimConfig::reset_rebuilds_world, "", Range{},
+        "rebuild the Box2D world at every reset (attempts independent of the limb's history)");
   s.Add("sim.actuator.kp_nm_per_rad",
         Path(&E::sim, &SimConfig::actuator, &ActuatorConfig::kp_nm_per_rad), "N·m/rad",
         Range::Closed(0, 1e5), "position gains of the velocity servo, per joint");
@@ -187,8 +189,15 @@ void AddIk(Schema<E>& s) {
         "reference speed along the gait in track mode");
   s.Add("ik.max_lead_m", &E::ik, &IkConfig::max_lead_m, "m", Range::LeftOpen(0, 1),
         "how far the track reference may run ahead of the endpoint");
-  s.Add("ik.null_space_gain", &E::ik, &IkConfig::null_space_gain, "rad/s", Range::Closed(0, 100),
-        "null-space torque-balancing gain α (0 = off)");
+  s.Add("ik.null_space_gain", &E::ik, &IkConfig::null_space_gain, "rad/s per N·m/rad",
+        Range::Closed(0, 100), "null-space torque-balancing gain α (0 = off)");
+  s.Add("ik.posture_weight_nm_per_rad2", &E::ik, &IkConfig::posture_weight_nm_per_rad2, "N·m/rad²",
+        Range::Closed(0, 1000),
+        "weight of the pull towards the home posture in the null-space cost");
+  s.Add("ik.min_joint_height_m", &E::ik, &IkConfig::min_joint_height_m, "m", Range::Closed(0, 1),
+        "joints below this height are pushed up by the null-space cost's barrier");
+  s.Add("ik.barrier_weight_nm_per_m2", &E::ik, &IkConfig::barrier_weight_nm_per_m2, "N·m/m²",
+        Range::Closed(0, 1e8), "weight of the ground barrier in the null-space cost");
   s.Add("ik.quantize", &E::ik, &IkConfig::quantize, "", Range{},
         "quantise the commands to actions.levels_rad_s");
 }

@@ -127,7 +127,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
                  DeriveSeed(config.seed, kAgentStream));
   LoopState s;
   if (resume) {
-    dqn = agent::Dqn::Load(last_ckpt.string());
+    dqn.Restore(last_ckpt.string());  // checks the file's network shape against this experiment's
     s = NullToNan(nlohmann::json::parse(dqn.extra())).get<LoopState>();
     task = make_task(s.attempt);
     spdlog::info("resumed from {} at attempt {} ({} steps)", last_ckpt.string(), s.attempt,

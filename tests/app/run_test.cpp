@@ -1,0 +1,169 @@
+// gaitlab run / eval / compare end to end, on tiny budgets.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/app/gaitlab_process.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gaitlab_test::Gaitlab;
+using gaitlab_test::Slurp;
+using gaitlab_test::TempDir;
+using gaitlab_test::WriteText;
+
+nlohmann::json Summary(const fs::path& run) {
+  return nlohmann::json::parse(Slurp(run / "summary.json"));
+}
+
+/// The numbers of a summary that do not depend on the wall clock.
+nlohmann::json Deterministic(nlohmann::json j) {
+  for (const char* k : {"train_wall_s", "train_steps_per_s"}) j.erase(k);
+  return j;
+}
+
+/// train.csv without the wall_s column.
+std::string TrainRowsWithoutWall(const fs::path& run) {
+  std::istringstream in(Slurp(run / "train.csv"));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cells.push_back(c);
+    cells.erase(cells.begin() + 10);  // wall_s
+    for (const auto& cell : cells) out += cell + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
+  const auto dir = TempDir("smoke");
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  const auto r = Gaitlab(
+      "run tiny.yaml --out runs --set output.figures=true --set render.video_every_n_steps=10",
+      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path run = dir / "runs/tiny";
+  for (const char* f : {"config.yaml", "log.txt", "train.csv", "eval.csv", "gait.csv",
+                        "summary.json", "policy.ckpt", "last.ckpt", "figures/trajectory.png",
+                        "figures/torque.png", "figures/learning_curve.png"}) {
+    EXPECT_TRUE(fs::exists(run / f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(run / "figures/rollout.mp4") || fs::exists(run / "figures/rollout.avi"));
+  const auto s = Summary(run);
+  for (const char* k : {"tracking_rms_mm", "tracking_max_mm", "completion_rate", "torque_diff_nm",
+                        "torque_diff_pairs_nm", "cycles_to_converge", "train_cycles", "train_steps",
+                        "train_wall_s", "train_steps_per_s", "steps_per_cycle", "cycle_time_s"}) {
+    EXPECT_TRUE(s.contains(k)) << k;
+  }
+  EXPECT_EQ(s["train_cycles"].get<int>(), 12);
+  EXPECT_EQ(s["torque_diff_pairs_nm"].size(), 3u);
+  EXPECT_GE(s["completion_rate"].get<double>(), 0.0);
+  EXPECT_LE(s["completion_rate"].get<double>(), 1.0);
+  EXPECT_GT(s["train_steps"].get<long long>(), 12);
+  // train.csv holds one row per attempt; the config written is the resolved one.
+  const std::string train = Slurp(run / "train.csv");
+  EXPECT_EQ(std::count(train.begin(), train.end(), '\n'), 13);
+  EXPECT_NE(Slurp(run / "config.yaml").find("mass_kg: 3"), std::string::npos);
+  // No temporary file is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(run)) {
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Run, SameSeedSameNumbersAndEvalReproducesThem) {
+  const auto dir = TempDir("determinism");
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  ASSERT_EQ(Gaitlab("run tiny.yaml --out a", dir).exit_code, 0);
+  ASSERT_EQ(Gaitlab("run tiny.yaml --out b", dir).exit_code, 0);
+  EXPECT_EQ(Deterministic(Summary(dir / "a/tiny")), Deterministic(Summary(dir / "b/tiny")));
+  EXPECT_EQ(Slurp(dir / "a/tiny/eval.csv"), Slurp(dir / "b/tiny/eval.csv"));
+  // Another seed trains differently.
+  ASSERT_EQ(Gaitlab("run tiny.yaml --out c --seed 7", dir).exit_code, 0);
+  EXPECT_NE(TrainRowsWithoutWall(dir / "a/tiny"), TrainRowsWithoutWall(dir / "c/tiny"));
+
+  // gaitlab eval on the run folder gives the evaluation numbers of summary.json again.
+  const auto before = Summary(dir / "a/tiny");
+  const auto eval = Gaitlab("eval a/tiny", dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_EQ(Deterministic(Summary(dir / "a/tiny")), Deterministic(before));
+  fs::remove_all(dir);
+}
+
+TEST(Run, ResumeContinuesExactly) {
+  const auto dir = TempDir("resume");
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  ASSERT_EQ(Gaitlab("run tiny.yaml --out whole", dir).exit_code, 0);
+  // Stopped at the checkpoint after 6 attempts, then resumed to 12.
+  ASSERT_EQ(Gaitlab("run tiny.yaml --out parts --set train.max_attempts=6", dir).exit_code, 0);
+  const auto resumed = Gaitlab("run tiny.yaml --out parts --resume", dir);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(TrainRowsWithoutWall(dir / "whole/tiny"), TrainRowsWithoutWall(dir / "parts/tiny"));
+  EXPECT_EQ(Slurp(dir / "whole/tiny/eval.csv"), Slurp(dir / "parts/tiny/eval.csv"));
+  // Nothing to resume is a usage error.
+  EXPECT_EQ(Gaitlab("run tiny.yaml --out nothing --resume", dir).exit_code, 2);
+  fs::remove_all(dir);
+}
+
+TEST(Run, SweepRunsTheGridAndPrintRunsReproducesIt) {
+  const auto dir = TempDir("sweep");
+  WriteText(dir / "grid.yaml", R"(name: tiny
+load: {mass_kg: 3}
+train: {max_attempts: 4, eval_every_attempts: 0, eval_cycles: 1}
+dqn: {learning_starts: 200, replay_capacity: 5000}
+eval: {cycles: 1}
+output: {figures: false}
+sweep:
+  load.mass_kg: [3, 7]
+  seed: [1, 2]
+compare:
+  metrics: [torque_diff_nm, completion_rate]
+  by: [load.mass_kg]
+  against: seed
+)");
+  const auto r = Gaitlab("run grid.yaml --out runs --jobs 2", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path sweep = dir / "runs/tiny";
+  for (const char* v : {"load.mass_kg=3,seed=1", "load.mass_kg=3,seed=2", "load.mass_kg=7,seed=1",
+                        "load.mass_kg=7,seed=2"}) {
+    EXPECT_TRUE(fs::exists(sweep / v / "summary.json")) << v;
+  }
+  for (const char* f : {"table.csv", "table.md", "table.png"})
+    EXPECT_TRUE(fs::exists(sweep / f)) << f;
+  // table.csv: 2 groups × 2 seeds × 2 metrics rows, one run each.
+  const std::string table = Slurp(sweep / "table.csv");
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 2 * 2 * 2);
+  EXPECT_NE(table.find("load.mass_kg=3,1,torque_diff_nm"), std::string::npos) << table;
+  EXPECT_NE(table.find("load.mass_kg=7,2,completion_rate"), std::string::npos) << table;
+
+  // --print-runs: one command per variant; run one by one they give the same folders.
+  const auto printed = Gaitlab("run grid.yaml --out again --print-runs", dir);
+  ASSERT_EQ(printed.exit_code, 0);
+  std::istringstream lines(printed.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    ASSERT_EQ(line.rfind("gaitlab run ", 0), 0u) << line;
+    ASSERT_EQ(Gaitlab(line.substr(std::string("gaitlab ").size()), dir).exit_code, 0) << line;
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  for (const char* v : {"load.mass_kg=3,seed=1", "load.mass_kg=7,seed=2"}) {
+    EXPECT_EQ(Deterministic(Summary(sweep / v)), Deterministic(Summary(dir / "again/tiny" / v)))
+        << v;
+  }
+  // gaitlab compare over the sweep folder gives the same table.
+  ASSERT_EQ(Gaitlab("compare runs/tiny --out cmp --metric torque_diff_nm --metric completion_rate "
+                    "--by load.mass_kg --against seed --no-figures",
+                    dir)
+                .exit_code,
+            0);
+  EXPECT_EQ(Slurp(dir / "cmp/table.csv"), table);
+  fs::remove_all(dir);
+}
+
+}  // namespace
