@@ -159,6 +159,51 @@ TEST(Compare, TableGrowsByOneRowHeightPerRow) {
   EXPECT_THROW(DrawTable(t, out5), std::invalid_argument);
 }
 
+// [left, right] ink (dark pixel) columns of each text line of an image, top to bottom.
+std::vector<std::pair<int, int>> InkLines(const cv::Mat& bgr) {
+  std::vector<std::pair<int, int>> lines;
+  bool in_line = false;
+  for (int r = 0; r < bgr.rows; ++r) {
+    int left = bgr.cols, right = -1, dark = 0;
+    for (int col = 0; col < bgr.cols; ++col) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, col);
+      if (p[0] + p[1] + p[2] < 3 * 170) {
+        left = std::min(left, col);
+        right = std::max(right, col);
+        ++dark;
+      }
+    }
+    // A rule across the table (a solid dark row) is not text.
+    const bool ink = right >= 0 && dark < bgr.cols / 2;
+    if (ink && !in_line) lines.push_back({left, right});
+    if (ink)
+      lines.back() = {std::min(lines.back().first, left), std::max(lines.back().second, right)};
+    in_line = ink;
+  }
+  return lines;
+}
+
+TEST(Compare, TableRightAlignsANumberColumn) {
+  Table numbers;
+  numbers.header = {"value"};
+  numbers.rows = {{"1"}, {"22.5"}, {"333.25"}, {"n/a"}};
+  const std::string dir = TempDir("align");
+  DrawTable(numbers, (fs::path(dir) / "n.png").string());
+  const auto n = InkLines(cv::imread((fs::path(dir) / "n.png").string()));
+  ASSERT_EQ(n.size(), 5u);  // header and four rows
+  // Right edges agree within a glyph's side bearing ("1" has a wide one); left edges do not.
+  for (const auto& line : n) EXPECT_NEAR(line.second, n[0].second, 4);
+  EXPECT_GT(n[1].first, n[3].first + 10);  // "1" starts well right of "333.25"
+
+  Table words = numbers;
+  words.rows = {{"a"}, {"bb"}, {"cccccc"}, {"dd"}};
+  DrawTable(words, (fs::path(dir) / "w.png").string());
+  const auto w = InkLines(cv::imread((fs::path(dir) / "w.png").string()));
+  ASSERT_EQ(w.size(), 5u);
+  for (const auto& line : w) EXPECT_NEAR(line.first, w[0].first, 4);
+  EXPECT_GT(w[3].second, w[1].second + 10);  // "cccccc" ends well right of "a"
+}
+
 TEST(Compare, GaitFigureDrawsEachGaitInItsColour) {
   const std::string flat = TempDir("gait_flat"), ramp = TempDir("gait_ramp");
   render_test::FixtureOptions o;
