@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include "render/figures.h"
 
@@ -20,10 +22,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Folders made by TempDir, removed when the test program exits.
+struct TempDirs {
+  std::vector<fs::path> paths;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& p : paths) fs::remove_all(p, ec);
+  }
+};
+TempDirs& Created() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+// A fresh folder per test and process under the system temp dir.
 std::string TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("gaitlab_render_cmp_" + name);
+  const fs::path p =
+      fs::temp_directory_path() / ("gaitlab_render_cmp_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
+  Created().paths.push_back(p);
   return p.string();
 }
 

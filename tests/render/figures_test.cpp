@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <unistd.h>
 
 #include "tests/render/fixture.h"
 
@@ -22,11 +24,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh folder per test under the system temp dir.
+// Folders made by TempDir, removed when the test program exits.
+struct TempDirs {
+  std::vector<fs::path> paths;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& p : paths) fs::remove_all(p, ec);
+  }
+};
+TempDirs& Created() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+// A fresh folder per test and process under the system temp dir.
 std::string TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("gaitlab_render_" + name);
+  const fs::path p =
+      fs::temp_directory_path() / ("gaitlab_render_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
+  Created().paths.push_back(p);
   return p.string();
 }
 
