@@ -179,7 +179,16 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
       }
     }
   }
+  bool any_value = false;
+  for (const auto& group : stats) {
+    for (const Stat& st : group) any_value = any_value || !st.seeds.empty();
+  }
+  if (!any_value) p.SetYLimits(0.0, 1.0);
   p.Layout();
+  if (!any_value) {
+    p.Annotate((p.x_lo() + p.x_hi()) / 2, 0.5, "no values (every run missing or NaN)",
+               HAlign::kCenter, VAlign::kCenter, style.foreground);
+  }
   const double bar_w = std::min(kMaxBarWidth, kGroupWidth / bars.series.size());
   for (size_t g = 0; g < bars.groups.size(); ++g) {
     for (size_t s = 0; s < bars.series.size(); ++s) {
