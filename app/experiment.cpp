@@ -283,6 +283,87 @@ void AddRun(Schema<E>& s) {
         Range::Closed(1, 100000), "evaluation cycles written to eval.csv");
 }
 
+void AddReal(Schema<E>& s) {
+  s.Add("real.can_id", &E::real_joints, &RealJointsConfig::can_id, "", Range::Closed(1, 255),
+        "CAN id of each joint's motor, J1 J2 J3");
+  s.Add("real.direction", &E::real_joints, &RealJointsConfig::direction, "", Range::Closed(-1, 1),
+        "+1: the motor turns its joint counter-clockwise; −1: clockwise");
+  s.Add("real.gear_ratio", &E::real_joints, &RealJointsConfig::gear_ratio, "1",
+        Range::Closed(0.01, 1000), "motor angle per joint angle");
+  s.Add("real.zero_offset_rad", &E::real_joints, &RealJointsConfig::zero_offset_rad, "rad",
+        Range::Closed(-6.2832, 6.2832), "joint angle at which each motor reads zero");
+  s.Add("real.soft_lower_deg", &E::real_joints, &RealJointsConfig::soft_lower_deg, "deg",
+        Range::Closed(-180, 180), "soft lower joint limits: never commanded past");
+  s.Add("real.soft_upper_deg", &E::real_joints, &RealJointsConfig::soft_upper_deg, "deg",
+        Range::Closed(-180, 180), "soft upper joint limits: never commanded past");
+  s.Add("real.master_can_id", &E::real_joints, &RealJointsConfig::master_can_id, "",
+        Range::Closed(0, 2047), "CAN id the motors reply to");
+  const auto motor = [](auto member) {
+    return Path(&E::real_joints, &RealJointsConfig::motor, member);
+  };
+  using hw::MotorModel;
+  s.Add("real.motor.name", motor(&MotorModel::name), "", Range{}, "motor model (for logs)");
+  s.Add("real.motor.p_min_rad", motor(&MotorModel::p_min_rad), "rad", Range::Closed(-1000, 1000),
+        "position range of the protocol, low end");
+  s.Add("real.motor.p_max_rad", motor(&MotorModel::p_max_rad), "rad", Range::Closed(-1000, 1000),
+        "position range, high end");
+  s.Add("real.motor.v_min_rad_s", motor(&MotorModel::v_min_rad_s), "rad/s",
+        Range::Closed(-1000, 1000), "velocity range, low end");
+  s.Add("real.motor.v_max_rad_s", motor(&MotorModel::v_max_rad_s), "rad/s",
+        Range::Closed(-1000, 1000), "velocity range, high end");
+  s.Add("real.motor.kp_min", motor(&MotorModel::kp_min), "N·m/rad", Range::Closed(0, 1e4),
+        "kp range, low end");
+  s.Add("real.motor.kp_max", motor(&MotorModel::kp_max), "N·m/rad", Range::Closed(0, 1e4),
+        "kp range, high end");
+  s.Add("real.motor.kd_min", motor(&MotorModel::kd_min), "N·m·s/rad", Range::Closed(0, 1000),
+        "kd range, low end");
+  s.Add("real.motor.kd_max", motor(&MotorModel::kd_max), "N·m·s/rad", Range::Closed(0, 1000),
+        "kd range, high end");
+  s.Add("real.motor.t_min_nm", motor(&MotorModel::t_min_nm), "N·m", Range::Closed(-1000, 1000),
+        "torque range, low end");
+  s.Add("real.motor.t_max_nm", motor(&MotorModel::t_max_nm), "N·m", Range::Closed(-1000, 1000),
+        "torque range, high end");
+
+  using hw::CanLimbConfig;
+  s.Add("real.velocity_limit_rad_s", &E::real, &CanLimbConfig::velocity_limit_rad_s, "rad/s",
+        Range::LeftOpen(0, 100), "speed clamp on every command to the real limb");
+  s.Add("real.kp_nm_per_rad", &E::real, &CanLimbConfig::kp_nm_per_rad, "N·m/rad",
+        Range::Closed(0, 1e4),
+        "joint-side position gain of the velocity law (0: pure velocity mode)");
+  s.Add("real.kd_nm_s_per_rad", &E::real, &CanLimbConfig::kd_nm_s_per_rad, "N·m·s/rad",
+        Range::LeftOpen(0, 1e4), "joint-side velocity gain (within the motor's kd range × gear²)");
+  s.Add("real.bias_feedforward", &E::real, &CanLimbConfig::bias_feedforward, "", Range{},
+        "send the model's gravity, Coriolis and load torque as τ_ff");
+  s.Add("real.windup_limit_factor", &E::real, &CanLimbConfig::windup_limit_factor, "1",
+        Range::Closed(1, 100), "largest position-reference lead, in units of torque_limit / kp");
+  s.Add("real.stale_periods", &E::real, &CanLimbConfig::stale_periods, "1", Range::Closed(1, 100),
+        "commands a motor may leave unanswered before the limb stops");
+  s.Add("real.startup_timeout_s", &E::real, &CanLimbConfig::startup_timeout_s, "s",
+        Range::LeftOpen(0, 10), "how long startup waits for every motor");
+  s.Add("real.homing_speed_rad_s", &E::real, &CanLimbConfig::homing_speed_rad_s, "rad/s",
+        Range::LeftOpen(0, 100), "speed cap of the homing move");
+  s.Add("real.homing_gain_1_s", &E::real, &CanLimbConfig::homing_gain_1_s, "1/s",
+        Range::LeftOpen(0, 100), "homing speed per radian of error");
+  s.Add("real.homing_tolerance_deg", &E::real, &CanLimbConfig::homing_tolerance_deg, "deg",
+        Range::LeftOpen(0, 10), "homing ends within this of the home posture");
+  s.Add("real.homing_timeout_s", &E::real, &CanLimbConfig::homing_timeout_s, "s",
+        Range::LeftOpen(0, 600), "homing that takes longer stops the limb");
+  s.Add("real.stop_hold_s", &E::real, &CanLimbConfig::stop_hold_s, "s", Range::Closed(0, 1),
+        "zero velocity is held this long before motor mode is exited on a stop");
+  s.Add("real.reply_jump_margin_rad", &E::real, &CanLimbConfig::reply_jump_margin_rad, "rad",
+        Range::Closed(0, 10),
+        "a reply that jumps further than the speed range allows (+ this) is dropped");
+
+  using hw::EmulatorConfig;
+  s.Add("emulator.limp_timeout_s", &E::emulator, &EmulatorConfig::limp_timeout_s, "s",
+        Range::Closed(0.001, 10),
+        "a motor goes limp this long after its last command (firmware: 25 ms)");
+  s.Add("emulator.long_replies", &E::emulator, &EmulatorConfig::long_replies, "", Range{},
+        "8-byte replies with temperature and error code");
+  s.Add("emulator.temperature_c", &E::emulator, &EmulatorConfig::temperature_c, "°C",
+        Range::Closed(-20, 127), "temperature the emulated motors report");
+}
+
 Schema<E> BuildSchema() {
   Schema<E> s;
   AddRun(s);
@@ -291,6 +372,7 @@ Schema<E> BuildSchema() {
   AddTask(s);
   AddIk(s);
   AddDqn(s);
+  AddReal(s);
   s.SetValidator([](const E& e) {
     e.limb.Validate();
     e.load.Validate();
@@ -300,6 +382,8 @@ Schema<E> BuildSchema() {
     e.ik.Validate();
     e.dqn.Validate();
     e.render.Validate();
+    MakeCanLimbConfig(e).Validate();
+    MakeEmulatorConfig(e).Validate();
   });
   return s;
 }
@@ -319,6 +403,51 @@ Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
 std::string EmitExperiment(const ExperimentConfig& config, const std::string& name,
                            const std::string& description) {
   return ExperimentSchema().Emit(config, name, description);
+}
+
+namespace {
+
+std::array<hw::JointCanConfig, sim2d::kNumJoints> JointsOf(const RealJointsConfig& r) {
+  if (r.can_id.size() != 3)
+    throw std::invalid_argument("real.can_id: expected 3 CAN ids (J1 J2 J3)");
+  if (r.direction.size() != 3)
+    throw std::invalid_argument("real.direction: expected 3 values (J1 J2 J3)");
+  std::array<hw::JointCanConfig, sim2d::kNumJoints> joints;
+  for (int i = 0; i < sim2d::kNumJoints; ++i) {
+    if (r.direction[i] != 1 && r.direction[i] != -1) {
+      throw std::invalid_argument("real.direction: expected +1 or -1 for J" +
+                                  std::to_string(i + 1));
+    }
+    joints[i].can_id = static_cast<std::uint32_t>(r.can_id[i]);
+    joints[i].direction = r.direction[i];
+    joints[i].gear_ratio = r.gear_ratio[i];
+    joints[i].zero_offset_rad = r.zero_offset_rad[i];
+    joints[i].soft_lower_deg = r.soft_lower_deg[i];
+    joints[i].soft_upper_deg = r.soft_upper_deg[i];
+    joints[i].motor = r.motor;
+  }
+  return joints;
+}
+
+}  // namespace
+
+hw::CanLimbConfig MakeCanLimbConfig(const ExperimentConfig& config) {
+  hw::CanLimbConfig c = config.real;
+  c.joints = JointsOf(config.real_joints);
+  c.master_can_id = static_cast<std::uint32_t>(config.real_joints.master_can_id);
+  c.control_period_s = config.sim.control_period_s;
+  c.limb = config.limb;
+  c.load = config.load;
+  c.gravity_m_s2 = config.terrain.gravity_m_s2;
+  return c;
+}
+
+hw::EmulatorConfig MakeEmulatorConfig(const ExperimentConfig& config) {
+  hw::EmulatorConfig c = config.emulator;
+  c.joints = JointsOf(config.real_joints);
+  c.master_can_id = static_cast<std::uint32_t>(config.real_joints.master_can_id);
+  c.seed = DeriveSeed(config.seed, 7);
+  return c;
 }
 
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {

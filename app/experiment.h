@@ -9,6 +9,8 @@
 
 #include "agent/dqn_config.h"
 #include "app/config_schema.h"
+#include "hw/can_limb.h"
+#include "hw/motor_emulator.h"
 #include "render/figures.h"
 #include "sim2d/limb_config.h"
 #include "sim2d/sim_limb.h"
@@ -57,6 +59,26 @@ struct OutputConfig {
   int eval_log_cycles = 10;
 };
 
+/// The real limb's motors as the experiment file lists them (`real` section): one entry per joint
+/// J1, J2, J3. The rest of the `real` section binds straight to hw::CanLimbConfig.
+struct RealJointsConfig {
+  /// CAN id of each joint's motor. Each in [1, 255], distinct.
+  std::vector<int> can_id{1, 2, 3};
+  /// +1 when the motor turns the joint counter-clockwise, −1 when clockwise.
+  std::vector<int> direction{1, 1, 1};
+  /// Motor angle per joint angle (a reduction after the motor's own gearbox). Each in [0.01, 1000].
+  std::array<double, 3> gear_ratio{1.0, 1.0, 1.0};
+  /// Joint angle at which each motor reads zero, rad. Each in [-2π, 2π].
+  std::array<double, 3> zero_offset_rad{0.0, 0.0, 0.0};
+  /// Soft joint limits, degrees: never commanded past. Each in [-180, 180].
+  std::array<double, 3> soft_lower_deg{-85.0, -160.0, -115.0};
+  std::array<double, 3> soft_upper_deg{115.0, 0.0, 115.0};
+  /// CAN id the motors reply to. Range [0, 2047].
+  int master_can_id = 0;
+  /// The motors' fixed-point ranges (every joint the same model; AK80-9 by default).
+  hw::MotorModel motor;
+};
+
 struct ExperimentConfig {
   /// Seed of every generator of the run (each component derives its own). Range any.
   std::uint64_t seed = 1;
@@ -74,7 +96,19 @@ struct ExperimentConfig {
   OutputConfig output;
   /// The figures' options (render.control_period_s is not a key: it is sim.control_period_s).
   render::RunFigureOptions render;
+  /// The real limb on the CAN bus (joints, limb, load and period are filled from the sections
+  /// above).
+  hw::CanLimbConfig real;
+  RealJointsConfig real_joints;
+  /// The motor emulator of `gaitlab emulate` (faults come from its command line).
+  hw::EmulatorConfig emulator;
 };
+
+/// The CanLimb configuration of `config`: the real section with this experiment's limb, load,
+/// gravity and control period. @throws std::invalid_argument naming the `real.*` key.
+hw::CanLimbConfig MakeCanLimbConfig(const ExperimentConfig& config);
+/// The emulator configuration of `config` (its motors are those of the real section).
+hw::EmulatorConfig MakeEmulatorConfig(const ExperimentConfig& config);
 
 /// The one schema of every key (the loader, --list-keys and docs/experiment-files.md all read it).
 const Schema<ExperimentConfig>& ExperimentSchema();

@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "app/sweep.h"
+#include "app/run.h"
 #include "sim2d/ik_controller.h"
 
 namespace app {

@@ -11,8 +11,8 @@
 #include "app/commands.h"
 #include "app/evaluate.h"
 #include "app/experiment.h"
+#include "app/run.h"
 #include "app/run_folder.h"
-#include "app/sweep.h"
 #include "app/trainer.h"
 #include "render/figures.h"
 
@@ -34,7 +34,8 @@ constexpr const char* kKeysMarkdownIntro =
     "with\n"
     "`--set KEY=VALUE`. Units are SI; angles in keys ending in `_deg` are degrees.\n\n";
 
-/// Logs to the console and to RUN_DIR/log.txt (appending, so --resume and eval keep the history).
+}  // namespace
+
 void LogToRunFolder(const fs::path& run_dir) {
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string());
@@ -43,6 +44,8 @@ void LogToRunFolder(const fs::path& run_dir) {
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
 }
+
+namespace {
 
 nlohmann::json OrNull(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
@@ -69,7 +72,9 @@ nlohmann::json Summary(const std::string& name, const ExperimentConfig& config,
   return j;
 }
 
-nlohmann::json TrainPart(const std::optional<TrainResult>& r) {
+}  // namespace
+
+nlohmann::json TrainingSummary(const std::optional<TrainResult>& r) {
   nlohmann::json j;
   j["cycles_to_converge"] =
       r && r->cycles_to_converge ? nlohmann::json(*r->cycles_to_converge) : nlohmann::json(nullptr);
@@ -87,13 +92,6 @@ nlohmann::json TrainPart(const std::optional<TrainResult>& r) {
   return j;
 }
 
-/// The controller of `config` for a run folder: the greedy policy of policy.ckpt, or the IK
-/// baseline.
-struct LoadedController {
-  std::optional<agent::Dqn> dqn;
-  ControllerStep step;
-};
-
 LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir) {
   LoadedController c;
   if (config.controller == "dqn") {
@@ -105,18 +103,16 @@ LoadedController LoadController(const ExperimentConfig& config, const fs::path& 
   return c;
 }
 
-/// The final evaluation: eval.csv, gait.csv, summary.json, then the figures.
-void EvaluateIntoRunFolder(const std::string& name, const ExperimentConfig& config, int cycles,
-                           const fs::path& run_dir, const nlohmann::json& train_part,
-                           bool figures) {
-  LoadedController controller = LoadController(config, run_dir);
+EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
+                            const std::string& name, const ExperimentConfig& config,
+                            const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
   CsvTable eval_csv(EvalCsvHeader());
   CsvTable gait_csv(GaitCsvHeader());
-  const EvalMetrics m = EvaluateFresh(config, controller.step, cycles,
-                                      EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
-  eval_csv.Write(run_dir / "eval.csv");
-  gait_csv.Write(run_dir / "gait.csv");
-  WriteFileAtomic(run_dir / "summary.json", Summary(name, config, m, train_part).dump(2) + "\n");
+  const EvalMetrics m = Evaluate(env, controller, cycles,
+                                 EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
+  eval_csv.Write(out_dir / "eval.csv");
+  gait_csv.Write(out_dir / "gait.csv");
+  WriteFileAtomic(out_dir / "summary.json", Summary(name, config, m, extra).dump(2) + "\n");
   spdlog::info(
       "evaluation over {} cycles: completion {:.3f}, tracking rms {:.3f} mm, max {:.3f} mm, "
       "torque difference {:.3f} N·m",
@@ -124,9 +120,21 @@ void EvaluateIntoRunFolder(const std::string& name, const ExperimentConfig& conf
   if (figures) {
     render::RunFigureOptions options = config.render;
     options.control_period_s = config.sim.control_period_s;
-    render::DrawRunFigures(run_dir.string(), options);
-    spdlog::info("figures in {}", (run_dir / "figures").string());
+    render::DrawRunFigures(out_dir.string(), options);
+    spdlog::info("figures in {}", (out_dir / "figures").string());
   }
+  return m;
+}
+
+namespace {
+
+/// The final evaluation of a simulated run: a fresh limb at the evaluation seed.
+void EvaluateIntoRunFolder(const std::string& name, const ExperimentConfig& config, int cycles,
+                           const fs::path& run_dir, const nlohmann::json& train_part,
+                           bool figures) {
+  LoadedController controller = LoadController(config, run_dir);
+  SimTask task(config, EvalSeed(config));
+  WriteEvaluation(task.env, controller.step, cycles, name, config, run_dir, train_part, figures);
 }
 
 }  // namespace
@@ -153,7 +161,7 @@ int RunSingle(const std::string& name, const std::string& description,
         trained->wall_s > 0 ? trained->steps / trained->wall_s : 0.0,
         trained->cycles_to_converge ? std::to_string(*trained->cycles_to_converge) : "never");
   }
-  EvaluateIntoRunFolder(name, config, config.eval.cycles, run_dir, TrainPart(trained),
+  EvaluateIntoRunFolder(name, config, config.eval.cycles, run_dir, TrainingSummary(trained),
                         config.output.figures && !no_figures);
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
@@ -186,7 +194,7 @@ int EvalCommand(const EvalOptions& options) {
   const fs::path config_file = run_dir / "config.yaml";
   const Experiment<ExperimentConfig> experiment =
       LoadExperiment(config_file.string(), options.sets);
-  nlohmann::json train_part = TrainPart(std::nullopt);
+  nlohmann::json train_part = TrainingSummary(std::nullopt);
   if (fs::exists(run_dir / "summary.json")) {
     const nlohmann::json old = nlohmann::json::parse(ReadFile(run_dir / "summary.json"));
     for (const char* key : {"cycles_to_converge", "train_cycles", "train_steps", "train_wall_s",

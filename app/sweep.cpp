@@ -1,7 +1,5 @@
 // Sweeps: one experiment file, a grid of runs, in parallel processes, then their comparison.
 
-#include "app/sweep.h"
-
 #include <iostream>
 #include <map>
 #include <thread>
@@ -14,6 +12,7 @@
 
 #include "app/compare.h"
 #include "app/progress.h"
+#include "app/run.h"
 
 namespace app {
 namespace {

@@ -104,9 +104,13 @@ ControllerStep GreedyController(const agent::Dqn& dqn) {
   };
 }
 
+std::uint64_t EvalSeed(const ExperimentConfig& config) {
+  return DeriveSeed(config.seed + config.eval.seed_offset, kEvalStream);
+}
+
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
                           int cycles, const EvalLog& log) {
-  SimTask task(config, DeriveSeed(config.seed + config.eval.seed_offset, kEvalStream));
+  SimTask task(config, EvalSeed(config));
   return Evaluate(task.env, controller, cycles, log);
 }
 

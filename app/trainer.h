@@ -37,6 +37,9 @@ struct SimTask {
   sim2d::TrackingEnv env;
 };
 
+/// The seed of the final evaluation's env (ramp draws) for `config`.
+std::uint64_t EvalSeed(const ExperimentConfig& config);
+
 /// Evaluates `controller` on a fresh simulated limb (the evaluation seed of `config`).
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
                           int cycles, const EvalLog& log = {});
