@@ -249,6 +249,8 @@ void AddRun(Schema<E>& s) {
   s.Add("seed", &E::seed, "", Range{}, "seed of every generator of the run");
   s.AddChoice("controller", &E::controller, {"dqn", "ik"},
               "dqn: learn a policy; ik: the damped-least-squares IK baseline (no training)");
+  s.Add("policy_from", &E::policy_from, "", Range{},
+        "run folder whose policy.ckpt is evaluated instead of training ({seed} = the seed)");
   s.Add("train.max_attempts", &E::train, &TrainConfig::max_attempts, "1", Range::Closed(0, 1e7),
         "attempts (gait cycles tried) at most");
   s.Add("train.max_steps", &E::train, &TrainConfig::max_steps, "1", Range::Closed(1, 1e10),

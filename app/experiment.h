@@ -84,6 +84,10 @@ struct ExperimentConfig {
   std::uint64_t seed = 1;
   /// `dqn`: learn a policy; `ik`: the damped-least-squares IK baseline (no training).
   std::string controller = "dqn";
+  /// For controller dqn: a run folder whose policy.ckpt is evaluated instead of training (the
+  /// policy trained on one gait applied to another); `{seed}` in it is replaced by the seed. Empty:
+  /// train.
+  std::string policy_from;
   sim2d::LimbConfig limb;
   sim2d::LoadConfig load;
   sim2d::TerrainConfig terrain;

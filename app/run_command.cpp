@@ -153,7 +153,21 @@ int RunSingle(const std::string& name, const std::string& description,
                config.controller);
 
   std::optional<TrainResult> trained;
-  if (config.controller == "dqn") trained = Train(config, run_dir, resume);
+  if (config.controller == "dqn" && !config.policy_from.empty()) {
+    std::string from = config.policy_from;
+    if (const auto at = from.find("{seed}"); at != std::string::npos) {
+      from.replace(at, 6, std::to_string(config.seed));
+    }
+    const fs::path policy = fs::path(from) / "policy.ckpt";
+    if (!fs::exists(policy)) {
+      throw UsageError("policy_from: " + policy.string() +
+                       " does not exist (train that run first)");
+    }
+    fs::copy_file(policy, run_dir / "policy.ckpt", fs::copy_options::overwrite_existing);
+    spdlog::info("no training: evaluating the policy of {}", from);
+  } else if (config.controller == "dqn") {
+    trained = Train(config, run_dir, resume);
+  }
   if (trained) {
     spdlog::info(
         "trained {} attempts, {} steps in {:.1f} s ({:.0f} steps/s); converged after {}",

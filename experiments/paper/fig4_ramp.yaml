@@ -1,0 +1,15 @@
+# Figure 4: the cycloid with the random ramp (10 cm base, 3 cm high, DESIGN §3), trained and evaluated with
+# ramps appearing at random cycles and places; 3 seeds.
+# gaitlab run experiments/paper/fig4_ramp.yaml
+extends: base.yaml
+name: fig4_ramp
+description: cycloid with the random 10 cm × 3 cm ramp, 3 kg, 3 seeds
+ramp:
+  enabled: true
+  appear_probability: 0.5
+eval:
+  cycles: 20
+sweep:
+  seed: [1, 2, 3]
+compare:
+  metrics: [cycles_to_converge, completion_rate, tracking_rms_mm, tracking_max_mm, torque_diff_nm, train_wall_s]
