@@ -68,6 +68,23 @@ std::vector<std::string> Values(const std::vector<RunRecord>& runs, const std::s
   return values;
 }
 
+/// A metric's name for an axis, with its unit.
+std::string MetricLabel(const std::string& metric) {
+  static const std::map<std::string, std::string> kLabels = {
+      {"tracking_rms_mm", "tracking error, rms (mm)"},
+      {"tracking_max_mm", "tracking error, max (mm)"},
+      {"completion_rate", "completion rate"},
+      {"torque_diff_nm", "torque difference (N m)"},
+      {"cycles_to_converge", "attempts to converge"},
+      {"train_wall_s", "training wall time (s)"},
+      {"train_steps_per_s", "training speed (steps/s)"},
+      {"steps_per_cycle", "control steps per cycle"},
+      {"cycle_time_s", "cycle time (s)"},
+  };
+  const auto it = kLabels.find(metric);
+  return it == kLabels.end() ? metric : it->second;
+}
+
 std::string GroupName(const RunRecord& r, const std::vector<std::string>& by) {
   std::string name;
   for (const std::string& k : by) name += (name.empty() ? "" : ", ") + k + "=" + r.keys.at(k);
@@ -257,9 +274,9 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
   // Bars of the first metric that is not completion (the torque difference in the paper's table).
   for (const std::string& m : spec.metrics) {
     render::GroupedBars bars;
-    bars.title = m + " by " + (spec.by.empty() ? std::string("run") : spec.by.front());
+    bars.title = MetricLabel(m) + " by " + (spec.by.empty() ? std::string("run") : spec.by.front());
     bars.x_label = spec.by.empty() ? "" : spec.by.front();
-    bars.y_label = m;
+    bars.y_label = MetricLabel(m);
     bars.groups = groups;
     for (const std::string& c : columns)
       bars.series.push_back(c.empty() ? m : spec.against + "=" + c);

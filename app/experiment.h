@@ -54,9 +54,9 @@ struct EvalConfig {
 struct OutputConfig {
   /// Draw the figures of figures/ (and the video, unless render.video is false).
   bool figures = true;
-  /// Write eval.csv rows for at most this many evaluation cycles (all metrics use every cycle).
-  /// Range [1, 100000].
-  int eval_log_cycles = 10;
+  /// Write eval.csv rows (and so the figures) for the first this many evaluation cycles; the
+  /// metrics use every cycle. Range [1, 100000].
+  int eval_log_cycles = 3;
 };
 
 /// The real limb's motors as the experiment file lists them (`real` section): one entry per joint
