@@ -277,7 +277,10 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
     bars.title = MetricLabel(m) + " by " + (spec.by.empty() ? std::string("run") : spec.by.front());
     bars.x_label = spec.by.empty() ? "" : spec.by.front();
     bars.y_label = MetricLabel(m);
-    bars.groups = groups;
+    // One grouping key: its name is the axis title, its values label the groups.
+    for (const std::string& g : groups) {
+      bars.groups.push_back(spec.by.size() == 1 ? g.substr(spec.by.front().size() + 1) : g);
+    }
     for (const std::string& c : columns)
       bars.series.push_back(c.empty() ? m : spec.against + "=" + c);
     for (const std::string& g : groups) {
