@@ -10,6 +10,8 @@
 
 #include <arpa/inet.h>
 
+#include "hw/bus_base.h"
+
 namespace hw {
 namespace {
 
@@ -42,10 +44,10 @@ struct MemoryWire {
   std::deque<CanFrame> queue[2];  // queue[i]: frames waiting for endpoint i
 };
 
-class MemoryBus final : public CanBus {
+class MemoryBus final : public internal::CanBusBase {
  public:
   MemoryBus(std::shared_ptr<MemoryWire> wire, int side)
-      : wire_(std::move(wire)), side_(side), name_("memory:" + std::to_string(side)) {}
+      : CanBusBase("memory:" + std::to_string(side)), wire_(std::move(wire)), side_(side) {}
 
   bool Send(const CanFrame& frame) override {
     {
@@ -65,26 +67,12 @@ class MemoryBus final : public CanBus {
     }
     const CanFrame frame = queue.front();
     queue.pop_front();
-    ++counters_.frames_received;
-    if (frame.error()) {
-      ++counters_.error_frames;
-      state_ = NextBusState(state_, frame);
-    }
-    return frame;
+    return Deliver(frame);
   }
-
-  BusState state() const override { return state_; }
-  const BusCounters& counters() const override { return counters_; }
-  const std::string& last_error() const override { return no_error_; }
-  const std::string& name() const override { return name_; }
 
  private:
   std::shared_ptr<MemoryWire> wire_;
   int side_;
-  std::string name_;
-  BusState state_ = BusState::kErrorActive;
-  BusCounters counters_;
-  std::string no_error_;
 };
 
 }  // namespace

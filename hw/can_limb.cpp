@@ -14,10 +14,13 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include "hw/require.h"
 #include "sim2d/kinematics.h"
 
 namespace hw {
 namespace {
+
+using internal::Require;
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
@@ -37,14 +40,6 @@ static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_alw
 extern "C" void OnStopSignal(int signal) {
   g_stop_signal.store(signal, std::memory_order_relaxed);
   g_stop_requested.store(true, std::memory_order_release);
-}
-
-template <typename T>
-void Require(bool ok, const std::string& field, T value, const std::string& allowed) {
-  if (ok) return;
-  std::ostringstream msg;
-  msg << field << " = " << value << " is out of range: expected " << allowed;
-  throw std::invalid_argument(msg.str());
 }
 
 double Seconds(std::chrono::steady_clock::duration d) {
@@ -663,6 +658,10 @@ void CanLimb::Advance() {
     const JointCanConfig& joint = config_.joints[j];
     const double kp = config_.kp_nm_per_rad[j];
     const double q = feedback_[j].q_rad;
+    // sim2d::VelocityServoStep's rule with the soft limits woven in, so it is not called here: the
+    // integrated reference is clamped to the soft limits before the windup band (a joint pushed
+    // past a limit by more than the band gets a reference within the band, not at the limit), and
+    // with kp = 0 the reference follows the joint only as far as the soft limits.
     p_ref_[j] = std::clamp(p_ref_[j] + dt * safe_omega_[j], lower_rad_[j], upper_rad_[j]);
     if (kp > 0) {
       const double torque_limit = joint.gear_ratio * std::max(std::abs(joint.motor.t_min_nm),

@@ -4,7 +4,7 @@
 ///
 /// Joint ↔ motor: θ_joint = direction·p_motor/gear_ratio + zero_offset, so ω_joint =
 /// direction·v/gear_ratio and τ_joint = direction·gear_ratio·τ_motor. The velocity law is the one
-/// SimLimb's servo uses (sim2d/actuator.h, sim_limb.cpp): the position reference integrates the
+/// SimLimb's servo uses (sim2d::VelocityServoStep): the position reference integrates the
 /// speed command, p_ref += ω_cmd·dt (kept within the soft limits and, as in SimLimb, within
 /// windup_limit_factor·torque_limit/kp of the joint), and each control step sends the MIT command
 /// (p_ref, ω_cmd, kp, kd, τ_ff) with τ_ff the reference mechanics' bias torque when

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cassert>
 #include <set>
-#include <sstream>
-#include <stdexcept>
+
+#include "hw/require.h"
 
 namespace hw {
 namespace {
+
+using internal::Require;
 
 constexpr uint32_t kMaxStandardId = 0x7FF;
 constexpr int kMinTemperatureC = -20;  // the AK firmware's reporting range
@@ -17,14 +19,6 @@ constexpr double kMsPerS = 1000.0;
 constexpr int kGarbleModes = 3;
 constexpr uint8_t kWrongIdBit = 0x80;  // motor ids are < 128 in practice, so this names no motor
 constexpr int kBitsPerByte = 8;
-
-template <typename T>
-void Require(bool ok, const std::string& field, T value, const std::string& allowed) {
-  if (ok) return;
-  std::ostringstream msg;
-  msg << field << " = " << value << " is out of range: expected " << allowed;
-  throw std::invalid_argument(msg.str());
-}
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 
+#include "hw/bus_base.h"
 #include "hw/can_bus.h"
 #include "hw/posix_fd.h"
 
@@ -30,9 +31,10 @@ static_assert(kCanErrCrtlRxPassive == CAN_ERR_CRTL_RX_PASSIVE &&
               kCanErrCrtlTxPassive == CAN_ERR_CRTL_TX_PASSIVE);
 static_assert(kCanMaxLen == CAN_MAX_DLEN);
 
-class SocketCanBus final : public CanBus {
+class SocketCanBus final : public internal::CanBusBase {
  public:
-  explicit SocketCanBus(const std::string& interface_name) : name_("socketcan:" + interface_name) {
+  explicit SocketCanBus(const std::string& interface_name)
+      : CanBusBase("socketcan:" + interface_name) {
     using internal::ErrnoText;
     const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0) {
@@ -103,25 +105,11 @@ class SocketCanBus final : public CanBus {
     frame.id = raw.can_id;
     frame.len = std::min<uint8_t>(raw.len, CAN_MAX_DLEN);
     std::copy(raw.data, raw.data + frame.len, frame.data.begin());
-    ++counters_.frames_received;
-    if (frame.error()) {
-      ++counters_.error_frames;
-      state_ = NextBusState(state_, frame);
-    }
-    return frame;
+    return Deliver(frame);
   }
 
-  BusState state() const override { return state_; }
-  const BusCounters& counters() const override { return counters_; }
-  const std::string& last_error() const override { return last_error_; }
-  const std::string& name() const override { return name_; }
-
  private:
-  std::string name_;
   std::unique_ptr<internal::Fd> fd_;
-  BusState state_ = BusState::kErrorActive;
-  BusCounters counters_;
-  std::string last_error_;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include "hw/bus_base.h"
 #include "hw/can_bus.h"
 #include "hw/cannelloni.h"
 #include "hw/posix_fd.h"
@@ -23,7 +24,7 @@ constexpr size_t kMaxDatagram = 65507;
 constexpr size_t kMaxFramesPerDatagram = 100;
 constexpr uint32_t kLoopbackNet = 127;  // 127.0.0.0/8
 
-class UdpBus final : public CanBus {
+class UdpBus final : public internal::CanBusBase {
  public:
   UdpBus(uint16_t local_port, const std::string& host, uint16_t remote_port)
       : rx_buffer_(kMaxDatagram) {
@@ -98,18 +99,8 @@ class UdpBus final : public CanBus {
     }
     const CanFrame frame = pending_.front();
     pending_.pop_front();
-    ++counters_.frames_received;
-    if (frame.error()) {
-      ++counters_.error_frames;
-      state_ = NextBusState(state_, frame);
-    }
-    return frame;
+    return Deliver(frame);
   }
-
-  BusState state() const override { return state_; }
-  const BusCounters& counters() const override { return counters_; }
-  const std::string& last_error() const override { return last_error_; }
-  const std::string& name() const override { return name_; }
 
  private:
   // Drains the socket: every datagram waiting is checked, decoded and queued, or counted and
@@ -146,15 +137,11 @@ class UdpBus final : public CanBus {
 
   std::unique_ptr<internal::Fd> fd_;
   sockaddr_in peer_{};
-  std::string name_;
   uint8_t seq_ = 0;
   std::vector<uint8_t> rx_buffer_;
   CannelloniPacket packet_;
   std::string decode_error_;
   std::deque<CanFrame> pending_;
-  BusState state_ = BusState::kErrorActive;
-  BusCounters counters_;
-  std::string last_error_;
 };
 
 }  // namespace

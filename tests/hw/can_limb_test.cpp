@@ -13,14 +13,8 @@
 
 #include "tests/hw/rig.h"
 
-namespace hw {
+namespace hw::testing {
 namespace {
-
-using sim2d::JointVector;
-using testing::ClearPose;
-using testing::kDeg;
-using testing::Rig;
-using Clock = std::chrono::steady_clock;
 
 double Ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
@@ -723,4 +717,4 @@ TEST(CanLimbTest, DryRunPrintsTheFramesCanLimbSends) {
 }
 
 }  // namespace
-}  // namespace hw
+}  // namespace hw::testing

@@ -7,14 +7,9 @@
 
 #include "tests/hw/rig.h"
 
-namespace hw {
+namespace hw::testing {
 namespace {
 
-using sim2d::JointVector;
-using testing::ClearPose;
-using testing::kDeg;
-using testing::Rig;
-using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
 const MotorModel kAk;
@@ -196,4 +191,4 @@ TEST(MotorEmulatorTest, FaultsAreDeterministicForASeed) {
 }
 
 }  // namespace
-}  // namespace hw
+}  // namespace hw::testing

@@ -18,6 +18,10 @@
 
 namespace hw::testing {
 
+// Names every limb and emulator test uses (the tests live in hw::testing too).
+using sim2d::JointVector;
+using Clock = std::chrono::steady_clock;
+
 inline constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// A pose with the foot well clear of the ground (endpoint 37 mm up), inside every soft limit.

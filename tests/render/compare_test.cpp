@@ -11,7 +11,6 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include "render/figures.h"
 
@@ -22,35 +21,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Folders made by TempDir, removed when the test program exits.
-struct TempDirs {
-  std::vector<fs::path> paths;
-  ~TempDirs() {
-    std::error_code ec;
-    for (const auto& p : paths) fs::remove_all(p, ec);
-  }
-};
-TempDirs& Created() {
-  static TempDirs dirs;
-  return dirs;
-}
+using render_test::KeepForLook;
 
-// A fresh folder per test and process under the system temp dir.
+// A fresh folder per test and process, apart from figures_test's (same program, same pid).
 std::string TempDir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("gaitlab_render_cmp_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  Created().paths.push_back(p);
-  return p.string();
-}
-
-void KeepForLook(const std::string& path) {
-  const char* dir = std::getenv("GAITLAB_RENDER_LOOK_DIR");
-  if (dir == nullptr) return;
-  fs::create_directories(dir);
-  fs::copy_file(path, fs::path(dir) / fs::path(path).filename(),
-                fs::copy_options::overwrite_existing);
+  return render_test::TempDir("cmp_" + name);
 }
 
 // Pixels within tol of colour c in each row band [y0, y1).

@@ -15,7 +15,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
-#include <unistd.h>
 
 #include "tests/render/fixture.h"
 
@@ -24,36 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Folders made by TempDir, removed when the test program exits.
-struct TempDirs {
-  std::vector<fs::path> paths;
-  ~TempDirs() {
-    std::error_code ec;
-    for (const auto& p : paths) fs::remove_all(p, ec);
-  }
-};
-TempDirs& Created() {
-  static TempDirs dirs;
-  return dirs;
-}
-
-// A fresh folder per test and process under the system temp dir.
-std::string TempDir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("gaitlab_render_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  Created().paths.push_back(p);
-  return p.string();
-}
-
-// Copies a figure to the look folder when one is asked for.
-void KeepForLook(const std::string& path, const std::string& as) {
-  const char* dir = std::getenv("GAITLAB_RENDER_LOOK_DIR");
-  if (dir == nullptr) return;
-  fs::create_directories(dir);
-  fs::copy_file(path, fs::path(dir) / as, fs::copy_options::overwrite_existing);
-}
+using render_test::KeepForLook;
+using render_test::TempDir;
 
 // Fraction of pixels within tol (per channel) of an RGB colour.
 double ColourFraction(const cv::Mat& bgr, Rgb c, int tol = 40) {

@@ -5,13 +5,52 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <system_error>
 #include <vector>
 
+#include <unistd.h>
+
 namespace render_test {
+
+// Folders made by TempDir, removed when the test program exits.
+struct TempDirs {
+  std::vector<std::filesystem::path> paths;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& p : paths) std::filesystem::remove_all(p, ec);
+  }
+};
+inline TempDirs& CreatedTempDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+// A fresh folder `gaitlab_render_<name>_<pid>` under the system temp dir. Every test file of one
+// program gives its names a prefix of its own, so that no two tests share a folder.
+inline std::string TempDir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path p =
+      fs::temp_directory_path() / ("gaitlab_render_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  CreatedTempDirs().paths.push_back(p);
+  return p.string();
+}
+
+// Copies a figure to GAITLAB_RENDER_LOOK_DIR, when set, as `as` (default: its own file name).
+inline void KeepForLook(const std::string& path, const std::string& as = {}) {
+  namespace fs = std::filesystem;
+  const char* dir = std::getenv("GAITLAB_RENDER_LOOK_DIR");
+  if (dir == nullptr) return;
+  fs::create_directories(dir);
+  fs::copy_file(path, fs::path(dir) / (as.empty() ? fs::path(path).filename() : fs::path(as)),
+                fs::copy_options::overwrite_existing);
+}
 
 struct FixtureOptions {
   int cycles = 2;             // evaluation cycles
