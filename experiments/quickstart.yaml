@@ -1,14 +1,24 @@
-# Quick start: the flat cycloid, 3 kg at the endpoint, a budget that trains in about a minute on 2 cores.
+# Quick start: the flat cycloid, 3 kg at the endpoint, a budget that trains in under a minute on 2 cores.
+# Accuracy settings from experiments/study_accuracy.yaml: ±0.3 rad/s levels, a per-step path cost,
+# a 2 mm reach threshold and the joint speeds in the state.
 name: quickstart
-description: flat cycloid, 3 kg load, short training budget
+description: flat cycloid, 3 kg load, short training budget, tuned for tracking accuracy
 seed: 1
 load:
   mass_kg: 3
 train:
-  max_attempts: 400
+  max_attempts: 300
   eval_every_attempts: 25
-  stop_when_solved: true
+  stop_when_solved: false
 dqn:
   epsilon_decay_steps: 20000
+actions:
+  levels_rad_s: [-0.3, 0, 0.3]
+reward:
+  path: 0.3
+task:
+  reach_threshold_m: 0.002
+state:
+  include_velocities: true
 eval:
   cycles: 10
