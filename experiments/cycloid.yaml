@@ -8,6 +8,7 @@ load:
 train:
   max_attempts: 3600
   eval_every_attempts: 50
+  eval_cycles: 10   # keep the best policy by 10 greedy cycles, not 3: the 3-cycle winner often fails to hold
 dqn:
   epsilon_decay_steps: 20000
 actions:

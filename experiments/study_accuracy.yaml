@@ -4,6 +4,10 @@
 extends: quickstart.yaml
 name: study_accuracy
 description: action levels x path cost on the flat cycloid, 3 seeds
+# Pinned to the 3-cycle selection these numbers were measured with; quickstart.yaml itself uses 10
+# (same training, recommended cell: 0.77 -> 0.75 mm rms, 3.5 -> 2.85 mm max over seeds 1-3).
+train:
+  eval_cycles: 3
 sweep:
   actions.levels_rad_s: [[-0.5, 0, 0.5], [-0.3, 0, 0.3]]
   reward.path: [0, 0.3]
