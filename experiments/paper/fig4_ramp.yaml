@@ -1,9 +1,15 @@
 # Figure 4: the cycloid with the random ramp (10 cm base, 3 cm high, DESIGN §3), trained and evaluated with
-# ramps appearing at random cycles and places; 3 seeds.
+# ramps appearing at random cycles and places; 3 seeds. Measured: with the flat gait's 10 mm stance clearance
+# and 300 attempts 0.77 ± 0.12 of the cycles completed (training failed on timeouts and ramp hits); 15 mm and
+# 600 attempts complete every cycle.
 # gaitlab run experiments/paper/fig4_ramp.yaml
 extends: base.yaml
 name: fig4_ramp
 description: cycloid with the random 10 cm × 3 cm ramp, 3 kg, 3 seeds
+gait:
+  stance_clearance_m: 0.015
+train:
+  max_attempts: 600
 ramp:
   enabled: true
   appear_probability: 0.5
