@@ -35,7 +35,7 @@ struct TrainConfig {
   /// (the last policy is the best). Range [0, 1e6].
   int eval_every_attempts = 50;
   /// Cycles of each greedy evaluation during training. Range [1, 1000].
-  int eval_cycles = 3;
+  int eval_cycles = 10;
   /// last.ckpt (for --resume) every this many attempts. Range [1, 1e6].
   int checkpoint_every_attempts = 100;
   /// Keep the replay memory in last.ckpt, so --resume continues exactly (larger file).

@@ -1,9 +1,10 @@
 # The set-up shared by the experiments of experiments/paper/ (each extends this file): the flat cycloid of
 # DESIGN §3 with a 3 kg load, the paper's five reward terms plus the optional path term, and a fixed budget of
 # 300 attempts (gait cycles) with a greedy evaluation every 25 keeping the best policy.
-# Beyond the paper (measured over 3 seeds, see docs/RESULTS.md): ±0.3 rad/s action levels, a 3 mm reach
-# threshold, the joint speeds in the state, and a per-step cost on the distance to the gait path; with the
-# paper's ±0.5 rad/s, 5 mm and 5-value state the policy tracks at 2.8 mm rms.
+# Beyond the paper (measured over 3 seeds, see docs/RESULTS.md and experiments/study_accuracy.yaml): ±0.3 rad/s
+# action levels, a 2 mm reach threshold, the joint speeds in the state, a per-step cost on the distance to the
+# gait path, and the best policy chosen on 10-cycle evaluations; with the paper's ±0.5 rad/s, 5 mm and 5-value
+# state the policy tracks at 2.8 mm rms. These are the settings of experiments/quickstart.yaml.
 description: the paper's set-up
 load:
   mass_kg: 3
@@ -14,12 +15,13 @@ state:
 reward:
   path: 0.3
 task:
-  reach_threshold_m: 0.003
+  reach_threshold_m: 0.002
 dqn:
   epsilon_decay_steps: 20000
 train:
   max_attempts: 300
   eval_every_attempts: 25
+  eval_cycles: 10
 eval:
   cycles: 10
 render:
