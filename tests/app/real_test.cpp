@@ -34,15 +34,26 @@ void StartEmulator(int emu_port, int real_port, const std::string& extra, double
   ASSERT_EQ(std::system(cmd.c_str()), 0);
 }
 
-TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
-  const auto dir = TempDir("real");
-  fs::copy(kReference, dir / "run", fs::copy_options::recursive);
+/// Copies the reference run to a fresh folder, starts an emulator (with `emulator_flags`) and runs
+/// `gaitlab real` on it for `cycles` cycles.
+struct RealRun {
+  fs::path dir;
+  gaitlab_test::Result result;
+};
+RealRun RunThroughEmulator(const std::string& name, const std::string& emulator_flags, int cycles) {
+  RealRun run{TempDir(name), {}};
+  fs::copy(kReference, run.dir / "run", fs::copy_options::recursive);
   const auto [emu, real] = Ports();
-  StartEmulator(emu, real, "", 30.0, dir / "emulator.log");
-  const auto r =
+  StartEmulator(emu, real, emulator_flags, 30.0, run.dir / "emulator.log");
+  run.result =
       Gaitlab("real run --bus udp:" + std::to_string(real) + "@127.0.0.1:" + std::to_string(emu) +
-                  " --cycles 1 --set output.figures=false",
-              dir);
+                  " --cycles " + std::to_string(cycles) + " --set output.figures=false",
+              run.dir);
+  return run;
+}
+
+TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
+  const auto [dir, r] = RunThroughEmulator("real", "", 1);
   ASSERT_EQ(r.exit_code, 0) << r.err << Slurp(dir / "emulator.log");
   const auto real_summary = nlohmann::json::parse(Slurp(dir / "run/real/summary.json"));
   EXPECT_EQ(real_summary["completion_rate"].get<double>(), 1.0);
@@ -61,14 +72,7 @@ TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
 }
 
 TEST(Real, SilentMotorStopsTheLimbAndNamesIt) {
-  const auto dir = TempDir("real_silent");
-  fs::copy(kReference, dir / "run", fs::copy_options::recursive);
-  const auto [emu, real] = Ports();
-  StartEmulator(emu, real, "--silent-after 1.5", 20.0, dir / "emulator.log");
-  const auto r =
-      Gaitlab("real run --bus udp:" + std::to_string(real) + "@127.0.0.1:" + std::to_string(emu) +
-                  " --cycles 5 --set output.figures=false",
-              dir);
+  const auto [dir, r] = RunThroughEmulator("real_silent", "--silent-after 1.5", 5);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("stale feedback"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("CAN id"), std::string::npos) << r.err;
