@@ -29,7 +29,7 @@ if(GAITLAB_SANITIZE)
 endif()
 
 # Debian 12 packages only (see README). OpenCV comes as per-module -dev packages without
-# OpenCVConfig.cmake, and the full libopencv-dev would pull highgui and Qt5; cmake/FindOpenCV.cmake
+# OpenCVConfig.cmake, and the full libopencv-dev would pull the GUI module and Qt; cmake/FindOpenCV.cmake
 # finds just the modules gaitlab uses.
 find_package(box2d 2.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,12 +1,14 @@
 # Finds the OpenCV modules gaitlab links (core, imgproc, imgcodecs, videoio) from Debian's
-# per-module -dev packages, which ship no OpenCVConfig.cmake. highgui is deliberately not offered:
-# Debian builds it against Qt5 and gaitlab must stay Qt-free.
+# per-module -dev packages, which ship no OpenCVConfig.cmake. Only these four modules are offered: Debian
+# builds OpenCV's GUI module against Qt, and gaitlab must stay Qt-free.
 # Provides OpenCV::<module> imported targets and OpenCV_FOUND.
 find_path(OpenCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
 set(OpenCV_LIBS "")
+set(_gaitlab_opencv_modules core imgproc imgcodecs videoio)
 foreach(module IN LISTS OpenCV_FIND_COMPONENTS)
-  if(module STREQUAL "highgui")
-    message(FATAL_ERROR "opencv_highgui links Qt5 on Debian: gaitlab never uses it")
+  if(NOT module IN_LIST _gaitlab_opencv_modules)
+    message(FATAL_ERROR "OpenCV module '${module}' is not offered: gaitlab uses ${_gaitlab_opencv_modules} only "
+                        "(the GUI module links Qt on Debian)")
   endif()
   find_library(OpenCV_${module}_LIBRARY NAMES opencv_${module})
   if(OpenCV_${module}_LIBRARY AND OpenCV_INCLUDE_DIR)

@@ -102,7 +102,7 @@ TEST(Cli, DocsAreGeneratedFromTheKeyTable) {
 
 TEST(Cli, NoQtInTheBinary) {
   const int status = std::system("ldd '" GAITLAB_BIN "' | grep -qi qt");
-  EXPECT_NE(WEXITSTATUS(status), 0) << "gaitlab links a Qt library (opencv_highgui?)";
+  EXPECT_NE(WEXITSTATUS(status), 0) << "gaitlab links a Qt library (through OpenCV's GUI module?)";
 }
 
 }  // namespace
