@@ -57,17 +57,7 @@ nlohmann::json ToJson(const sim2d::JointVector& v) {
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
                                       const std::vector<std::string>& sets) {
   if (!experiment.empty()) return LoadExperiment(experiment, sets).config;
-  ExperimentConfig config;
-  std::vector<Assignment> assignments;
-  for (const std::string& set : sets) {
-    const auto eq = set.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      throw UsageError("--set '" + set + "': expected KEY=VALUE");
-    }
-    assignments.push_back({set.substr(0, eq), set.substr(eq + 1)});
-  }
-  ExperimentSchema().ApplyAssignments(config, assignments, "--set");
-  return config;
+  return ExperimentSchema().LoadDefaults(sets).config;
 }
 
 int PoseCommand(const PoseOptions& options) {
