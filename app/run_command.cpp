@@ -211,9 +211,9 @@ int EvalCommand(const EvalOptions& options) {
   nlohmann::json train_part = TrainingSummary(std::nullopt);
   if (fs::exists(run_dir / "summary.json")) {
     const nlohmann::json old = nlohmann::json::parse(ReadFile(run_dir / "summary.json"));
-    for (const char* key : {"cycles_to_converge", "train_cycles", "train_steps", "train_wall_s",
-                            "train_steps_per_s", "fail_causes"}) {
-      if (old.contains(key)) train_part[key] = old[key];
+    // Keep the training part as training wrote it: the keys are TrainingSummary's.
+    for (auto item : train_part.items()) {
+      if (old.contains(item.key())) item.value() = old[item.key()];
     }
   }
   LogToRunFolder(run_dir);
