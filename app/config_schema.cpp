@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -27,6 +28,8 @@ constexpr const char* kName = "name";
 constexpr const char* kDescription = "description";
 constexpr const char* kSweep = "sweep";
 constexpr const char* kCompare = "compare";
+// A dotted key that is not a field: the test suite's named conditions, each a mapping of overrides.
+constexpr const char* kSuite = "eval.suite";
 const std::vector<std::string> kReserved = {kExtends, kName, kDescription, kSweep, kCompare};
 
 constexpr const char* kOverrideFile = "--set";
@@ -754,6 +757,11 @@ struct SchemaCore::Impl {
   static void Flatten(const SchemaCore& core, const YAML::Node& node, const std::string& prefix,
                       const std::string& file, int line, LeafMap* out,
                       std::map<std::string, int>* seen, Issues* issues) {
+    if (prefix == kSuite) {
+      // Taken whole (a later file's suite replaces an earlier one's) and read by ReadSuite.
+      out->Put(prefix, Leaf{node, file, line});
+      return;
+    }
     const auto binding = core.index_.find(prefix);
     if (node.IsMap()) {
       if (binding != core.index_.end()) {
@@ -986,7 +994,8 @@ struct SchemaCore::Impl {
           const Leaf& leaf = added.leaves.at(k);
           Value parsed;
           std::string message;
-          if (!ParseValue(core.bindings_[core.index_.at(k)], leaf.value, &parsed, &message)) {
+          if (k != kSuite &&
+              !ParseValue(core.bindings_[core.index_.at(k)], leaf.value, &parsed, &message)) {
             issues->push_back({kOverrideFile, 0, k, message});
           }
           merged->values.Put(k, leaf);
@@ -1115,6 +1124,83 @@ struct SchemaCore::Impl {
     return grid;
   }
 
+  // The test suite: condition name → a mapping of key overrides (nested or dotted), each parsed
+  // like a key and applied to a copy of `root`, whose rules must then hold.
+  static std::vector<SweepVariant> ReadSuite(const SchemaCore& core, const void* root,
+                                             const Leaf& leaf, Issues* issues) {
+    std::vector<SweepVariant> suite;
+    if (leaf.value.IsNull()) return suite;
+    if (!leaf.value.IsMap()) {
+      issues->push_back({leaf.file, leaf.line, kSuite,
+                         "expected a mapping of condition name → key overrides, got " +
+                             Describe(leaf.value)});
+      return suite;
+    }
+    std::set<std::string> names;
+    for (const auto& entry : leaf.value) {
+      const int line = leaf.file == kOverrideFile ? 0 : LineOf(entry.first);
+      const std::string name = entry.first.IsScalar() ? entry.first.Scalar() : "";
+      if (!ValidName(name) || !names.insert(name).second) {
+        issues->push_back({leaf.file, line, kSuite,
+                           "expected a distinct condition name of letters, digits, '.', '_' and "
+                           "'-', got " +
+                               Describe(entry.first)});
+        continue;
+      }
+      SweepVariant condition{name, {}};
+      if (!entry.second.IsNull()) {
+        if (!entry.second.IsMap()) {
+          issues->push_back({leaf.file, line, std::string(kSuite) + "." + name,
+                             "expected a mapping of key overrides, got " + Describe(entry.second)});
+          continue;
+        }
+        LeafMap overrides;
+        std::map<std::string, int> seen;
+        for (const auto& o : entry.second) {
+          if (!o.first.IsScalar() || o.first.Scalar().empty()) continue;
+          Flatten(core, o.second, o.first.Scalar(), leaf.file,
+                  leaf.file == kOverrideFile ? 0 : LineOf(o.first), &overrides, &seen, issues);
+        }
+        for (const auto& key : overrides.order) {
+          const Leaf& o = overrides.leaves.at(key);
+          if (key == kSuite) continue;
+          Value value;
+          std::string message;
+          if (!ParseValue(core.bindings_[core.index_.at(key)], o.value, &value, &message)) {
+            issues->push_back({o.file, o.line, key, "suite condition '" + name + "': " + message});
+            continue;
+          }
+          condition.assignments.push_back({key, FormatValue(value)});
+        }
+      }
+      std::shared_ptr<void> copy = core.ops_.clone(root);
+      for (const Assignment& a : condition.assignments) {
+        core.bindings_[core.index_.at(a.key)].set(copy.get(),
+                                                  ParsedValue(core, a.key, a.value));
+      }
+      RunValidator(
+          core, copy.get(), "suite condition '" + name + "': ",
+          [&](const std::vector<std::string>& keys) {
+            return ConfigIssue{leaf.file, line, keys.empty() ? "" : keys.front(), ""};
+          },
+          issues);
+      suite.push_back(std::move(condition));
+    }
+    return suite;
+  }
+
+  // A value this schema formatted, parsed back (it is known to parse).
+  static Value ParsedValue(const SchemaCore& core, const std::string& key,
+                           const std::string& text) {
+    Value value;
+    std::string message;
+    const bool ok =
+        ParseValue(core.bindings_[core.index_.at(key)], YAML::Load(text), &value, &message);
+    assert(ok && "a formatted value parses back");
+    (void)ok;
+    return value;
+  }
+
   static std::string UniqueName(std::string name, std::set<std::string>* names) {
     if (name.size() > kMaxVariantNameChars) {
       std::uint64_t hash = kFnvOffset;
@@ -1220,6 +1306,11 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
   }
   const std::set<std::string> overridden = Impl::ApplyOverrides(*this, overrides, &merged, &issues);
   for (const auto& key : overridden) merged.sweep.Erase(key);  // the command line wins
+  std::optional<Leaf> suite;
+  if (const Leaf* leaf = merged.values.Find(kSuite)) {
+    suite = *leaf;
+    merged.values.Erase(kSuite);
+  }
 
   // Every field leaf, checked and applied.
   for (const auto& key : merged.values.order) {
@@ -1279,6 +1370,7 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
         &issues);
   }
   if (issues.empty()) info.sweep = Impl::ExpandSweep(*this, root, merged, &issues);
+  if (issues.empty() && suite) info.suite = Impl::ReadSuite(*this, root, *suite, &issues);
   if (!issues.empty()) throw ConfigError(std::move(issues));
   return info;
 }
@@ -1334,7 +1426,8 @@ std::vector<KeyInfo> SchemaCore::Keys(const void* defaults) const {
 }
 
 std::string SchemaCore::Emit(const void* root, const std::string& name,
-                             const std::string& description) const {
+                             const std::string& description,
+                             const std::vector<SweepVariant>& suite) const {
   // Group keys by section in order of first appearance, so `a.x, b.y, a.z` nests as a: {x, z}, b:
   // {y}.
   struct Node {
@@ -1368,6 +1461,14 @@ std::string SchemaCore::Emit(const void* root, const std::string& name,
     }
   };
   emit(tree, 0);
+  if (!suite.empty()) {
+    out += std::string(kSuite) + ":\n";
+    for (const SweepVariant& condition : suite) {
+      std::vector<std::string> parts;
+      for (const Assignment& a : condition.assignments) parts.push_back(a.key + ": " + a.value);
+      out += "  " + condition.name + ": {" + Join(parts, ", ") + "}\n";
+    }
+  }
   return out;
 }
 

@@ -15,7 +15,8 @@
 /// is `dqn.lr`, and so is a top-level `dqn.lr: 3e-4`). Reserved top-level keys: `extends` (a path
 /// or a list of paths relative to the file, merged depth-first, the extending file winning),
 /// `name`, `description`, `sweep` (dotted key → list of values; the Cartesian product is a grid of
-/// variants) and `compare` (a mapping of strings or lists of strings, returned as plain data).
+/// variants), `compare` (a mapping of strings or lists of strings, returned as plain data) and the
+/// dotted `eval.suite` (condition name → a mapping of key overrides).
 /// Every value is checked against its field's Describe spec as it is parsed; then every Validate()
 /// rule of the root and its sections runs, and a broken rule names the key of the field it is
 /// about. Every mistake in a file is collected and reported together in one ConfigError, one line
@@ -131,6 +132,9 @@ struct ExperimentInfo {
   std::vector<SweepVariant> sweep;
   std::map<std::string, CompareField> compare;  ///< `compare:` entries by sub-key
   std::vector<std::string> files;               ///< every file read, the main file first
+  /// `eval.suite:` the test suite's named conditions, each a set of key overrides (checked like a
+  /// sweep variant), in the file's order; empty when the file has none.
+  std::vector<SweepVariant> suite;
 };
 
 /// An experiment file loaded into a root config struct.
@@ -208,7 +212,8 @@ class SchemaCore {
   void Apply(void* root, const std::vector<Assignment>& assignments,
              const std::string& source) const;
   std::vector<KeyInfo> Keys(const void* defaults) const;
-  std::string Emit(const void* root, const std::string& name, const std::string& description) const;
+  std::string Emit(const void* root, const std::string& name, const std::string& description,
+                   const std::vector<SweepVariant>& suite) const;
 
  private:
   struct Impl;
@@ -422,10 +427,12 @@ class Schema {
   std::vector<KeyInfo> Keys(const Root& defaults = Root{}) const { return core_.Keys(&defaults); }
 
   /// The resolved config as a YAML document (every key, nested by section, numbers in shortest
-  /// round-trip form); loading it gives back `root`, `name` and `description`.
+  /// round-trip form, then the test suite); loading it gives back `root`, `name`, `description`
+  /// and `suite`.
   std::string Emit(const Root& root, const std::string& name = "",
-                   const std::string& description = "") const {
-    return core_.Emit(&root, name, description);
+                   const std::string& description = "",
+                   const std::vector<SweepVariant>& suite = {}) const {
+    return core_.Emit(&root, name, description, suite);
   }
 
  private:

@@ -1,5 +1,6 @@
 #include "app/evaluate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -9,6 +10,7 @@ namespace app {
 namespace {
 
 constexpr double kMm = 1000.0;
+constexpr double kRippleWindow_s = 0.05;
 
 int ContactBits(const sim2d::Contacts& c) {
   int bits = 0;
@@ -43,6 +45,23 @@ void LogPlan(render::CsvWriter& gait, const sim2d::TrackingEnv& env, int cycle) 
   }
 }
 
+// Σ over steps and motors of (τ − its moving mean over 2·half + 1 steps)², the window cut at the
+// episode's ends; the episode's torques are cleared.
+double RippleSquares(std::vector<sim2d::JointVector>& episode, int half) {
+  double sum = 0.0;
+  const int n = static_cast<int>(episode.size());
+  for (int i = 0; i < n; ++i) {
+    const int lo = std::max(0, i - half);
+    const int hi = std::min(n - 1, i + half);
+    sim2d::JointVector mean = sim2d::JointVector::Zero();
+    for (int k = lo; k <= hi; ++k) mean += episode[k];
+    mean /= hi - lo + 1;
+    sum += (episode[i] - mean).squaredNorm();
+  }
+  episode.clear();
+  return sum;
+}
+
 }  // namespace
 
 std::vector<std::string> EvalCsvHeader() {
@@ -68,6 +87,10 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
   std::array<double, 3> sum_pairs{};
   long long completed_steps = 0;
   double t_s = 0.0;
+  // The torque ripple's window: 50 ms, centred (5 steps at 100 Hz).
+  const int ripple_half = std::max(0, static_cast<int>(std::lround(kRippleWindow_s / dt)) / 2);
+  std::vector<sim2d::JointVector> episode_torques;
+  double ripple_squares = 0.0;
 
   Eigen::VectorXd state = env.Reset();
   for (int cycle = 0; cycle < cycles; ++cycle) {
@@ -85,6 +108,7 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
       m.tracking_max_mm = std::max(m.tracking_max_mm, info.path_err_m * kMm);
       sum_diff += info.torque_diff_nm;
       for (int k = 0; k < 3; ++k) sum_pairs[k] += info.torque_diff_pairs_nm[k];
+      episode_torques.push_back(info.tau_nm);
 
       if (logging && log.eval_csv != nullptr) {
         render::CsvWriter& t = *log.eval_csv;
@@ -110,6 +134,7 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
           completed_steps += steps;
           state = cycle + 1 < cycles ? env.ContinueNextCycle() : state;
         } else {
+          ripple_squares += RippleSquares(episode_torques, ripple_half);
           state = cycle + 1 < cycles ? env.Reset() : state;
         }
         break;
@@ -117,9 +142,11 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
       state = r.state;
     }
   }
+  ripple_squares += RippleSquares(episode_torques, ripple_half);
   m.cycles = cycles;
   m.completion_rate = cycles > 0 ? double(m.completed) / cycles : 0.0;
   const double n = std::max<long long>(m.steps, 1);
+  m.torque_ripple_nm = std::sqrt(ripple_squares / (sim2d::kNumJoints * n));
   m.tracking_rms_mm = std::sqrt(sum_sq_err / n) * kMm;
   m.torque_diff_nm = sum_diff / n;
   for (int k = 0; k < 3; ++k) m.torque_diff_pairs_nm[k] = sum_pairs[k] / n;
@@ -130,8 +157,8 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
 }
 
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
-                          int cycles, const EvalLog& log) {
-  SimTask task(config, EvalSeed(config));
+                          int cycles, std::uint64_t seed, const EvalLog& log) {
+  SimTask task(ForEvaluation(config), seed);
   return Evaluate(task.env, controller, cycles, log);
 }
 

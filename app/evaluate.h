@@ -24,6 +24,9 @@ struct EvalMetrics {
   double tracking_rms_mm = 0.0;  ///< endpoint to gait path, rms over every step, mm
   double tracking_max_mm = 0.0;  ///< its maximum, mm
   double torque_diff_nm = 0.0;   ///< mean over steps of the mean pair difference, N·m
+  /// RMS over steps and motors of each torque minus its 50 ms moving mean, N·m: the servo's
+  /// spikes, apart from the torque the gait needs.
+  double torque_ripple_nm = 0.0;
   std::array<double, 3> torque_diff_pairs_nm{};  ///< [J1J2, J2J3, J1J3], N·m
   double steps_per_cycle = 0.0;  ///< mean control steps of the completed cycles (NaN if none)
   double cycle_time_s = 0.0;     ///< steps_per_cycle × control period, s
@@ -46,8 +49,9 @@ std::vector<std::string> GaitCsvHeader();
 EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
                      const EvalLog& log = {});
 
-/// Evaluates `controller` on a fresh simulated limb of `config` (the evaluation seed).
+/// Evaluates `controller` on a fresh simulated limb of ForEvaluation(config) whose env and sensors
+/// draw from `seed` (EvalSeed, ValidationSeed or SuiteSeed).
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
-                          int cycles, const EvalLog& log = {});
+                          int cycles, std::uint64_t seed, const EvalLog& log = {});
 
 }  // namespace app

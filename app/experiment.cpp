@@ -1,5 +1,7 @@
 #include "app/experiment.h"
 
+#include <algorithm>
+
 #include "agent/replay_memory.h"
 
 namespace app {
@@ -7,6 +9,13 @@ namespace app {
 void ExperimentConfig::Validate() const {
   sim2d::CheckSimFitsLimb(sim, limb);
   sim2d::CheckTaskFitsLimb(task, limb);
+  for (int i = 0; i < sim2d::kNumJoints; ++i) {
+    const double v_max =
+        std::min(-motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s) / motor.gear_ratio[i];
+    base::Require(limb.velocity_limit_rad_s <= v_max, limb.velocity_limit_rad_s,
+                  "within the motors' speed range ({} and {} over the gear ratio)",
+                  motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s);
+  }
   const std::uint64_t per_transition = agent::ReplayMemory::BytesPerTransition(task.state.size());
   const std::uint64_t most = agent::kMaxReplayBytes / per_transition;
   base::Require(static_cast<std::uint64_t>(dqn.replay_capacity) <= most, dqn.replay_capacity,
@@ -15,7 +24,8 @@ void ExperimentConfig::Validate() const {
 }
 
 hw::LimbModel LimbModelOf(const ExperimentConfig& config) {
-  return {config.limb, config.load, config.terrain.gravity_m_s2, config.sim.control_period_s};
+  return {config.limb, config.load.Modelled(), config.terrain.gravity_m_s2,
+          config.sim.control_period_s};
 }
 
 const Schema<ExperimentConfig>& ExperimentSchema() {
@@ -34,9 +44,9 @@ ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
   return ExperimentSchema().LoadDefaults(sets).config;
 }
 
-std::string EmitExperiment(const ExperimentConfig& config, const std::string& name,
-                           const std::string& description) {
-  return ExperimentSchema().Emit(config, name, description);
+std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment) {
+  return ExperimentSchema().Emit(experiment.config, experiment.name, experiment.description,
+                                 experiment.suite);
 }
 
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {

@@ -56,18 +56,33 @@ struct TrainConfig {
   }
 };
 
-/// The final greedy evaluation (`eval` section).
+/// The greedy evaluations (`eval` section): the validation episodes that choose the best policy
+/// during training, the final evaluation, and the test suite (`eval.suite`, named sets of key
+/// overrides; docs/design.md §5). Each has a seed stream of its own, so no episode both picks and
+/// grades a policy.
 struct EvalConfig {
   /// Chained without a reset while they complete.
   int cycles{10};
   std::uint64_t seed_offset{1000};
+  /// Validation and test episodes start from postures drawn around the home posture (as
+  /// task.home_spread_deg), so that on a gait without randomness they still differ from each other.
+  double home_spread_deg{2.0};
+  /// Cycles of each test-suite condition.
+  int suite_cycles{10};
+  /// Run the test suite after training too (`gaitlab eval RUN --suite` runs it on demand).
+  bool run_suite{false};
 
   template <class V>
   void Describe(V& v) {
     v.Field("cycles", cycles, "1", base::Range::Closed(1, 100000),
             "final evaluation cycles, chained while they complete");
     v.Field("seed_offset", seed_offset, "", base::Range{},
-            "added to the seed for the evaluation's generator");
+            "added to the seed for the evaluations' generators");
+    v.Field("home_spread_deg", home_spread_deg, "deg", base::Range::Closed(0, 90),
+            "validation and test episodes start from home postures drawn within this spread");
+    v.Field("suite_cycles", suite_cycles, "1", base::Range::Closed(1, 100000),
+            "cycles of each test-suite condition");
+    v.Flag("run_suite", run_suite, "run the test suite (eval.suite) after training too");
   }
 };
 
@@ -99,6 +114,10 @@ struct ExperimentConfig {
   sim2d::LoadConfig load;
   sim2d::TerrainConfig terrain;
   sim2d::SimConfig sim;
+  sim2d::MotorConfig motor;
+  sim2d::SensorConfig sensor;
+  /// Training's domain randomisation.
+  sim2d::RandomizeConfig randomize;
   sim2d::TaskConfig task;
   sim2d::IkConfig ik;
   agent::DqnConfig dqn;
@@ -122,13 +141,23 @@ struct ExperimentConfig {
     v.Section("load", load);
     v.Section("terrain", terrain);
     v.Section("sim", sim);
+    v.Section("motor", motor);
+    v.Section("sensor", sensor);
+    v.Section("randomize", randomize);
     v.Inline(task);  // gait, ramp, reward, actions, state and task.*
     v.Section("ik", ik);
     v.Section("dqn", dqn);
     v.Section("real", real);
     v.Section("emulator", emulator);
+    // Keys that moved to the motor section (one motor model for sim, emulator and real limb).
+    v.Renamed("sim.actuator.kp_nm_per_rad", "motor.kp_nm_per_rad");
+    v.Renamed("sim.actuator.kd_nm_s_per_rad", "motor.kd_nm_s_per_rad");
+    v.Renamed("sim.actuator.bias_feedforward", "motor.bias_feedforward");
+    v.Renamed("sim.actuator.windup_limit_factor", "motor.windup_limit_factor");
+    v.Renamed("limb.torque_limit_nm", "motor.torque_limit_nm");
   }
-  /// Rules across sections: the sim's capsules and the task fit the limb. @throws RuleBroken.
+  /// Rules across sections: the sim's capsules and the task fit the limb, the commands fit the
+  /// motors. @throws RuleBroken.
   void Validate() const;
 };
 
@@ -147,9 +176,8 @@ Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
                                       const std::vector<std::string>& sets);
 
-/// The resolved config as YAML (config.yaml of a run).
-std::string EmitExperiment(const ExperimentConfig& config, const std::string& name,
-                           const std::string& description);
+/// The resolved experiment as YAML (config.yaml of a run): every key, and the test suite.
+std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment);
 
 /// Derives a component's seed from the experiment seed (SplitMix64 of seed and stream).
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);

@@ -78,7 +78,7 @@ int EmulateCommand(const EmulateOptions& options) {
   RequireRealControlPeriod(config, options.experiment.empty() ? "--set" : options.experiment);
   std::unique_ptr<hw::CanBus> bus = hw::OpenBus(options.bus);
 
-  sim2d::SimLimb sim(config.sim, config.limb, config.load, config.terrain);
+  sim2d::SimLimb sim(config.sim, config.limb, config.load, config.terrain, config.motor);
   sim.Reset(HomePosture(config));
   hw::MotorEmulator emulator(EmulatorOf(config), config.real.mount, sim);
   hw::InstallStopSignalHandlers();
@@ -120,7 +120,8 @@ int RealCommand(const RealOptions& options) {
   std::unique_ptr<hw::CanBus> bus;
   if (options.dry_run) {
     dry_sim =
-        std::make_unique<sim2d::SimLimb>(config.sim, config.limb, config.load, config.terrain);
+        std::make_unique<sim2d::SimLimb>(config.sim, config.limb, config.load, config.terrain,
+                                                 config.motor);
     dry_sim->Reset(HomePosture(config));
     bus =
         std::make_unique<hw::DryRunBus>(EmulatorOf(config), config.real.mount, *dry_sim, std::cout);
@@ -130,7 +131,7 @@ int RealCommand(const RealOptions& options) {
   fs::create_directories(out_dir);
   LogToRunFolder(out_dir);
   base::WriteFileAtomic(out_dir / "config.yaml",
-                        EmitExperiment(config, experiment.name, experiment.description));
+                        EmitExperiment(experiment));
   spdlog::info("real limb on {}{}: policy of {}, {} cycles", bus->name(),
                options.dry_run ? " (dry run)" : "", run_dir.string(), options.cycles);
 

@@ -99,6 +99,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   AddSet(eval_cmd, &eval.sets);
   eval_cmd->add_flag("--no-figures", eval.no_figures, "Skip the figures and the video");
+  eval_cmd->add_flag("--suite", eval.suite,
+                     "Run the test suite (eval.suite, or the default conditions) for the best and "
+                     "the last policy: suite.md, suite.csv and suite.* in summary.json");
 
   app::CompareOptions compare;
   CLI::App* compare_cmd =

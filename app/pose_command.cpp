@@ -70,7 +70,8 @@ int PoseCommand(const PoseOptions& options) {
     }
   }
 
-  sim2d::SimLimb limb(config.sim, config.limb, config.load, config.terrain);
+  sim2d::SimLimb limb(config.sim, config.limb, config.load, config.terrain, config.motor,
+                      config.sensor);
   limb.Reset(q);
   limb.Command(sim2d::JointVector::Zero());
   sim2d::JointVector previous = limb.state().tau_nm;

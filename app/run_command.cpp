@@ -8,6 +8,7 @@
 
 #include "app/run_folder.h"
 #include "app/sim_task.h"
+#include "app/suite.h"
 #include "app/sweep.h"
 #include "app/trainer.h"
 #include "app/usage_error.h"
@@ -36,7 +37,7 @@ constexpr const char* kKeysMarkdownIntro =
 void EvaluateIntoRunFolder(const std::string& name, const ExperimentConfig& config,
                            const LoadedController& controller, int cycles, const fs::path& run_dir,
                            const nlohmann::json& train_part, bool figures) {
-  SimTask task(config, EvalSeed(config));
+  SimTask task(ForEvaluation(config), EvalSeed(config));
   WriteEvaluation(task.env, controller.step, cycles, name, config, run_dir, train_part, figures);
 }
 
@@ -81,13 +82,14 @@ void CheckRunnable(const ExperimentConfig& config, const fs::path& run_dir, bool
 
 }  // namespace
 
-int RunSingle(const std::string& name, const std::string& description,
-              const ExperimentConfig& config, const fs::path& run_dir, bool resume, bool no_figures,
-              const std::string& resume_command) {
+int RunSingle(const Experiment<ExperimentConfig>& experiment, const fs::path& run_dir, bool resume,
+              bool no_figures, const std::string& resume_command) {
+  const ExperimentConfig& config = experiment.config;
+  const std::string& name = experiment.name;
   CheckRunnable(config, run_dir, resume);
   fs::create_directories(run_dir);
   LogToRunFolder(run_dir);
-  base::WriteFileAtomic(run_dir / "config.yaml", EmitExperiment(config, name, description));
+  base::WriteFileAtomic(run_dir / "config.yaml", EmitExperiment(experiment));
   spdlog::info("run {} → {} (seed {}, controller {})", name, run_dir.string(), config.seed,
                config.controller);
 
@@ -114,6 +116,7 @@ int RunSingle(const std::string& name, const std::string& description,
   }
   EvaluateIntoRunFolder(name, config, LoadController(config, run_dir), config.eval.cycles, run_dir,
                         TrainingSummary(trained), config.output.figures && !no_figures);
+  if (config.eval.run_suite) WriteSuite(RunSuite(experiment, run_dir), run_dir);
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
 }
@@ -170,8 +173,7 @@ int RunCommand(const RunOptions& options) {
   }
   RunOptions resume = options;
   resume.resume = true;
-  return RunSingle(experiment.name, experiment.description, experiment.config,
-                   out / experiment.name, options.resume, options.no_figures,
+  return RunSingle(experiment, out / experiment.name, options.resume, options.no_figures,
                    ShellCommand(RunArgs(resume)));
 }
 
@@ -192,6 +194,14 @@ int EvalCommand(const EvalOptions& options) {
   // The policy is loaded and checked against the experiment before the log is touched.
   const LoadedController controller = LoadController(experiment.config, run_dir);
   LogToRunFolder(run_dir);
+  if (options.suite) {
+    if (!fs::exists(run_dir / "summary.json")) {
+      throw UsageError(run_dir.string() + ": no summary.json (run gaitlab eval RUN_DIR first)");
+    }
+    WriteSuite(RunSuite(experiment, run_dir), run_dir);
+    std::cout << (run_dir / "suite.md").string() << "\n";
+    return 0;
+  }
   EvaluateIntoRunFolder(experiment.name, experiment.config, controller,
                         options.cycles.value_or(experiment.config.eval.cycles), run_dir, train_part,
                         experiment.config.output.figures && !options.no_figures);

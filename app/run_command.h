@@ -32,6 +32,7 @@ struct EvalOptions {
   std::optional<int> cycles;
   std::vector<std::string> sets;
   bool no_figures = false;
+  bool suite = false;  ///< run the test suite (eval.suite) instead of the final evaluation
 };
 int EvalCommand(const EvalOptions& options);
 
@@ -40,9 +41,8 @@ int EvalCommand(const EvalOptions& options);
 /// checked before anything is written. SIGINT or SIGTERM ends training after the current attempt
 /// with last.ckpt written; `resume_command` is the line the log then gives to continue.
 /// @throws UsageError, ConfigError for bad input (nothing written).
-int RunSingle(const std::string& name, const std::string& description,
-              const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-              bool no_figures, const std::string& resume_command);
+int RunSingle(const Experiment<ExperimentConfig>& experiment, const std::filesystem::path& run_dir,
+              bool resume, bool no_figures, const std::string& resume_command);
 
 /// The `gaitlab run` arguments that repeat `options` (experiment, --out, --set, --seed,
 /// --no-figures, --resume), for a child process or a line to copy.

@@ -38,6 +38,7 @@ nlohmann::json Summary(const std::string& name, const ExperimentConfig& config,
   j["tracking_max_mm"] = m.tracking_max_mm;
   j["torque_diff_nm"] = m.torque_diff_nm;
   j["torque_diff_pairs_nm"] = m.torque_diff_pairs_nm;
+  j["torque_ripple_nm"] = m.torque_ripple_nm;
   j["steps_per_cycle"] = OrNull(m.steps_per_cycle);
   j["cycle_time_s"] = OrNull(m.cycle_time_s);
   j["eval_steps"] = m.steps;
@@ -87,10 +88,11 @@ void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
                    "trained with");
 }
 
-LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir) {
+LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir,
+                                const std::string& checkpoint_name) {
   LoadedController c;
   if (config.controller == "dqn") {
-    const fs::path checkpoint = run_dir / "policy.ckpt";
+    const fs::path checkpoint = run_dir / checkpoint_name;
     auto dqn = std::make_shared<const agent::Dqn>(agent::Dqn::Load(checkpoint.string()));
     CheckPolicyFits(*dqn, config, checkpoint);
     c.step = [dqn, greedy = GreedyController(*dqn)](

@@ -25,7 +25,8 @@ void LogToRunFolder(const std::filesystem::path& dir);
 /// summary.json's training part (docs/design.md §5) of a training result, or its nulls and zeros.
 nlohmann::json TrainingSummary(const std::optional<TrainResult>& result);
 
-/// The controller of a run folder: the greedy policy of policy.ckpt, or the IK baseline. The step
+/// The controller of a run folder: the greedy policy of `checkpoint` (policy.ckpt, the best; or
+/// last.ckpt, the last), or the IK baseline. The step
 /// keeps what it needs alive, so the struct may be copied and moved freely.
 struct LoadedController {
   ControllerStep step;
@@ -33,7 +34,8 @@ struct LoadedController {
 /// @throws agent::CheckpointError for a missing or bad policy.ckpt, UsageError for one that does
 /// not fit the experiment (CheckPolicyFits).
 LoadedController LoadController(const ExperimentConfig& config,
-                                const std::filesystem::path& run_dir);
+                                const std::filesystem::path& run_dir,
+                                const std::string& checkpoint = "policy.ckpt");
 
 /// The policy `dqn` (read from `checkpoint`) fits `config`'s task: its network takes this state and
 /// gives one value per action. A policy trained with other state options or action levels would

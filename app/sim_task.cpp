@@ -1,19 +1,51 @@
 #include "app/sim_task.h"
 
+#include <random>
+
 namespace app {
 namespace {
 
-// The evaluation's seed stream (DeriveSeed); training's are in trainer.cpp.
+// Seed streams of one experiment seed (DeriveSeed); the learner's and the training env's are in
+// trainer.cpp, the emulator's in hw_commands.cpp.
 constexpr std::uint64_t kEvalStream = 2;
+constexpr std::uint64_t kValidationStream = 3;
+constexpr std::uint64_t kRandomizeStream = 4;
+constexpr std::uint64_t kSensorStream = 5;
+constexpr std::uint64_t kSuiteStream = 200;
 
 }  // namespace
 
 SimTask::SimTask(const ExperimentConfig& config, std::uint64_t seed)
-    : limb(config.sim, config.limb, config.load, config.terrain),
-      env(limb, config.limb, config.terrain, config.task, seed) {}
+    : limb(config.sim, config.limb, config.load, config.terrain, config.motor, config.sensor),
+      env(limb, config.limb, config.terrain, config.task, seed) {
+  sim2d::PlantVariation nominal;
+  nominal.noise_seed = DeriveSeed(seed, kSensorStream);
+  limb.SetVariation(nominal);
+}
+
+ExperimentConfig ForEvaluation(const ExperimentConfig& config) {
+  ExperimentConfig c = config;
+  c.task.home_spread_deg = config.eval.home_spread_deg;
+  return c;
+}
 
 std::uint64_t EvalSeed(const ExperimentConfig& config) {
   return DeriveSeed(config.seed + config.eval.seed_offset, kEvalStream);
+}
+
+std::uint64_t ValidationSeed(const ExperimentConfig& config) {
+  return DeriveSeed(config.seed + config.eval.seed_offset, kValidationStream);
+}
+
+std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition) {
+  return DeriveSeed(config.seed + config.eval.seed_offset,
+                    kSuiteStream + static_cast<std::uint64_t>(condition));
+}
+
+sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt) {
+  std::mt19937_64 rng(
+      DeriveSeed(DeriveSeed(config.seed, kRandomizeStream), static_cast<std::uint64_t>(attempt)));
+  return config.randomize.Draw(rng);
 }
 
 }  // namespace app

@@ -1,5 +1,6 @@
 #pragma once
-/// The simulated limb and tracking env of an experiment, and the seeds they draw from.
+/// The simulated limb and tracking env of an experiment, and the seed streams its training and
+/// evaluations draw from (docs/design.md §10).
 
 #include <cstdint>
 
@@ -9,14 +10,26 @@
 
 namespace app {
 
-/// Builds the simulated limb and the tracking env of `config` with the env's generator at `seed`.
+/// Builds the simulated limb and the tracking env of `config`; the env's generator and the sensors'
+/// noise are seeded from `seed`.
 struct SimTask {
   SimTask(const ExperimentConfig& config, std::uint64_t seed);
   sim2d::SimLimb limb;
   sim2d::TrackingEnv env;
 };
 
-/// The seed of the final evaluation's env (ramp draws) for `config`.
+/// The experiment as its evaluations run it: every episode starts from a home posture drawn within
+/// eval.home_spread_deg.
+ExperimentConfig ForEvaluation(const ExperimentConfig& config);
+
+/// The seed of the final evaluation's env (ramp and posture draws, sensor noise).
 std::uint64_t EvalSeed(const ExperimentConfig& config);
+/// The seed of the validation episodes that choose the best policy during training.
+std::uint64_t ValidationSeed(const ExperimentConfig& config);
+/// The seed of the test suite's condition number `condition`.
+std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition);
+/// The plant of training attempt `attempt` (1-based): randomize's draws, from a generator seeded
+/// by the run's seed and the attempt's number alone, so a resumed run draws the same.
+sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt);
 
 }  // namespace app

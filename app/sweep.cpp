@@ -107,12 +107,13 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
   if (options.variant) {
     for (const SweepVariant& v : variants) {
       if (v.name != *options.variant) continue;
-      ExperimentConfig config = experiment.config;
-      ExperimentSchema().ApplyAssignments(config, v.assignments, experiment.files.front());
+      Experiment<ExperimentConfig> variant = experiment;
+      ExperimentSchema().ApplyAssignments(variant.config, v.assignments, experiment.files.front());
+      variant.name = experiment.name + "/" + v.name;
+      variant.sweep.clear();
       RunOptions fresh = options;
       fresh.resume = false;
-      return RunSingle(experiment.name + "/" + v.name, experiment.description, config,
-                       sweep_dir / v.name, options.resume, options.no_figures,
+      return RunSingle(variant, sweep_dir / v.name, options.resume, options.no_figures,
                        ShellCommand(VariantArgs(fresh, v.name, sweep_dir / v.name)) + " --resume");
     }
     throw UsageError("--variant '" + *options.variant + "': no such variant of " +

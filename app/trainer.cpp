@@ -137,7 +137,8 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   };
   // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error.
   auto evaluate_and_keep_best = [&] {
-    const EvalMetrics m = EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles);
+    const EvalMetrics m =
+        EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles, ValidationSeed(config));
     s.last_eval_completion = m.completion_rate;
     const bool better =
         !s.have_best || m.completion_rate > s.best_completion ||
@@ -171,6 +172,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     double loss_sum = 0.0;
     int loss_count = 0;
 
+    task->limb.SetVariation(AttemptVariation(config, s.attempt));
     std::vector<float> state = ToFloat(env.Reset());
     for (;;) {
       // Act

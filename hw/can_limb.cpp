@@ -322,6 +322,8 @@ void CanLimb::UpdateState() {
     state_.at_limit[j] = state_.q_rad[j] <= lower_rad_[j] || state_.q_rad[j] >= upper_rad_[j];
   }
   state_.p_W_m = sim2d::ForwardKinematics(model_.limb, state_.q_rad);
+  // The replies are all the real limb knows: the policy's state and the metrics both read them.
+  state_.MeasureExactly();
   // A real limb senses no contacts; only limits and broken numbers are interference here.
   state_.contacts = sim2d::Contacts{};
   const bool finite =

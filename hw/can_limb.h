@@ -33,7 +33,7 @@
 #include "hw/mit_protocol.h"
 #include "hw/percentiles.h"
 #include "hw/stop_signal.h"
-#include "sim2d/actuator.h"
+#include "sim2d/motor.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/limb.h"
 #include "sim2d/limb_config.h"

@@ -11,7 +11,7 @@
 
 #include "base/fields.h"
 #include "hw/mit_protocol.h"
-#include "sim2d/actuator.h"
+#include "sim2d/motor.h"
 #include "sim2d/limb.h"
 
 namespace hw {

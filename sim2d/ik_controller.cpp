@@ -22,7 +22,7 @@ constexpr double kSearchWindowLeads = 4.0;
 
 IkController::IkController(const LimbConfig& limb, const LoadConfig& load, double gravity_m_s2,
                            const ActionConfig& actions, const IkConfig& ik)
-    : limb_(limb), load_(load), gravity_m_s2_(gravity_m_s2), actions_(actions), ik_(ik) {
+    : limb_(limb), load_(load.Modelled()), gravity_m_s2_(gravity_m_s2), actions_(actions), ik_(ik) {
   base::Check(ik_, "ik");
   base::Check(actions_, "actions");
   base::Check(limb_, "limb");

@@ -59,7 +59,7 @@ class IkController {
 
  private:
   LimbConfig limb_;
-  LoadConfig load_;
+  LoadConfig load_;  // as the controller models it (load.model_mass_kg)
   double gravity_m_s2_;
   ActionConfig actions_;
   IkConfig ik_;

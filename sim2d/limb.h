@@ -39,6 +39,15 @@ inline constexpr int kNumInterferences = static_cast<int>(Interference::kNotFini
 
 const char* ToString(Interference interference);
 
+/// What the limb's sensors report: the motors' replies, as quantised and noisy as they come. The
+/// policy and the controllers act on it; the metrics judge the true state. On the real limb the
+/// two are the same (the replies are all there is).
+struct Measurement {
+  JointVector q_rad = JointVector::Zero();        ///< joint angles, rad
+  JointVector omega_rad_s = JointVector::Zero();  ///< joint speeds, rad/s
+  Eigen::Vector2d endpoint_W_m = Eigen::Vector2d::Zero();  ///< forward kinematics of q_rad, m
+};
+
 /// The limb's state after a control step. All quantities in SI units, W frame.
 struct LimbState {
   double t_s = 0.0;                               ///< time since the last Reset, s
@@ -53,8 +62,12 @@ struct LimbState {
   Contacts contacts;
   std::array<bool, kNumJoints> at_limit{};  ///< joint i is at (within tolerance of) its limit
   Interference interference = Interference::kNone;
+  /// What the sensors report of q, ω and the endpoint.
+  Measurement measured;
 
   const Eigen::Vector2d& endpoint_W_m() const { return p_W_m[kNumJoints]; }
+  /// Sets `measured` to the state itself (a limb whose readings are the truth).
+  void MeasureExactly() { measured = {q_rad, omega_rad_s, endpoint_W_m()}; }
 };
 
 /// The ramp obstacle's placement: a trapezoid standing on the ground, its base starting at x0_m.

@@ -4,6 +4,8 @@
 /// are its Describe line (base/fields.h).
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "base/fields.h"
@@ -17,7 +19,6 @@ struct LimbConfig {
   double hip_height_m{0.40};
   std::array<double, 3> joint_lower_deg{-90.0, -165.0, -120.0};
   std::array<double, 3> joint_upper_deg{120.0, 5.0, 120.0};
-  double torque_limit_nm{40.0};
   double velocity_limit_rad_s{5.0};
 
   template <class V>
@@ -33,8 +34,6 @@ struct LimbConfig {
             "lower joint limits q1, q2, q3");
     v.Field("joint_upper_deg", joint_upper_deg, "deg", Range::Closed(-180, 180),
             "upper joint limits q1, q2, q3");
-    v.Field("torque_limit_nm", torque_limit_nm, "N·m", Range::LeftOpen(0, 1000),
-            "peak motor torque");
     v.Field("velocity_limit_rad_s", velocity_limit_rad_s, "rad/s", Range::LeftOpen(0, 100),
             "largest joint speed a command may ask for");
   }
@@ -46,6 +45,10 @@ struct LimbConfig {
 struct LoadConfig {
   double mass_kg{0.0};
   std::string mode{"fused"};
+  /// What the controllers' model assumes (the feed-forward, the IK baseline's statics): a payload
+  /// they misjudge can be simulated. On the real limb the model is all there is. NaN: the true
+  /// mass_kg.
+  double model_mass_kg{std::numeric_limits<double>::quiet_NaN()};
 
   template <class V>
   void Describe(V& v) {
@@ -54,6 +57,15 @@ struct LoadConfig {
         "mode", mode, {"fused", "force"},
         "fused: mass and inertia fused into link 3 (a point mass at the endpoint); force: only "
         "m·g at the endpoint, no inertia");
+    v.Field("model_mass_kg", model_mass_kg, "kg", base::Range{0, 50, false, false, true},
+            "the payload the controllers' model assumes (.nan: the true load.mass_kg)");
+  }
+
+  /// The load as the controllers' model has it.
+  LoadConfig Modelled() const {
+    LoadConfig model = *this;
+    if (!std::isnan(model_mass_kg)) model.mass_kg = model_mass_kg;
+    return model;
   }
 };
 

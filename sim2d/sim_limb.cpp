@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <deque>
+#include <limits>
+#include <random>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -46,26 +49,76 @@ enum class JointMode { kVelocity, kImpedance };
 
 }  // namespace
 
+void RandomizeConfig::Validate() const {
+  for (const auto* range : {&payload_scale, &model_payload_scale, &link_mass_scale,
+                            &friction_scale, &torque_scale, &latency_s, &angle_noise_rad,
+                            &velocity_noise_rad_s}) {
+    base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
+  }
+}
+
+PlantVariation RandomizeConfig::Draw(std::mt19937_64& rng) const {
+  auto draw = [&rng](const std::array<double, 2>& range) {
+    return std::uniform_real_distribution<double>(range[0], range[1])(rng);
+  };
+  PlantVariation v;
+  v.payload_scale = draw(payload_scale);
+  v.model_payload_scale = draw(model_payload_scale);
+  for (double& scale : v.link_mass_scale) scale = draw(link_mass_scale);
+  v.friction_scale = draw(friction_scale);
+  v.torque_scale = draw(torque_scale);
+  v.extra_latency_s = draw(latency_s);
+  v.extra_angle_noise_rad = draw(angle_noise_rad);
+  v.extra_velocity_noise_rad_s = draw(velocity_noise_rad_s);
+  v.noise_seed = rng();
+  return v;
+}
+
 void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {
   base::Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], sim.link_radius_m,
                 "below half of {}", limb.link_length_m[kNumJoints - 1]);
 }
 
 struct SimLimb::Impl {
-  Impl(const SimConfig& s, const LimbConfig& l, const LoadConfig& ld, const TerrainConfig& t)
-      : sim(s), limb(l), load(ld), terrain(t), dynamics(l, ld, t.gravity_m_s2) {}
+  Impl(const SimConfig& s, const LimbConfig& l, const LoadConfig& ld, const TerrainConfig& t,
+       const MotorConfig& mo, const SensorConfig& se)
+      : sim(s),
+        limb(l),
+        load(ld),
+        terrain(t),
+        motor(mo),
+        sensor(se),
+        dynamics(l, ld, t.gravity_m_s2),
+        model(l, ld.Modelled(), t.gravity_m_s2),
+        controller(mo, s.control_period_s) {}
 
+  void ApplyVariation();
   void BuildWorld();
   void Pose(const JointVector& q_rad);
-  void SubStep(JointVector& tau_sum, Contacts& contacts, std::array<bool, kNumJoints>& at_limit);
+  void SubStep(const ImpedanceCommands& commands, JointVector& tau_sum, Contacts& contacts,
+               std::array<bool, kNumJoints>& at_limit);
   void ControlStep();
   void ReadJoints(JointVector& q, JointVector& omega) const;
+  void Measure();
+  void QueueCommand(const JointVector& omega_cmd);
 
+  // As configured, and as they act this attempt (the variation applied).
   SimConfig sim;
   LimbConfig limb;
   LoadConfig load;
   TerrainConfig terrain;
-  LimbDynamics dynamics;
+  MotorConfig motor;
+  SensorConfig sensor;
+  PlantVariation variation;
+  bool variation_changed = false;
+  LimbConfig plant_limb = limb;
+  MotorConfig plant_motor = motor;
+  double angle_noise_rad = 0.0;
+  double velocity_noise_rad_s = 0.0;
+
+  LimbDynamics dynamics;  // the true plant
+  LimbDynamics model;     // the host controller's model (load.model_mass_kg)
+  MotorController controller;
   double h_s = 0.0;
   JointVector lower_rad, upper_rad;
   double limit_tolerance_rad = 0.0;
@@ -77,12 +130,40 @@ struct SimLimb::Impl {
   std::array<b2RevoluteJoint*, kNumJoints> joints{};
   std::optional<RampPlacement> ramp;
 
+  // Commands: the host's, queued until they act (latency), or the emulator's, at once.
+  struct Pending {
+    double t_act_s;
+    ImpedanceCommands commands;
+  };
+  std::deque<Pending> queue;
+  ImpedanceCommands active{};
   std::array<JointMode, kNumJoints> mode{};
+  JointVector omega_cmd = JointVector::Zero();  // the velocity command, held until replaced
   ImpedanceCommands impedance{};
-  JointVector omega_cmd = JointVector::Zero();
-  JointVector p_ref = JointVector::Zero();
+  std::mt19937_64 noise_rng;
   LimbState state;
 };
+
+void SimLimb::Impl::ApplyVariation() {
+  const PlantVariation& v = variation;
+  plant_limb = limb;
+  for (int i = 0; i < kNumJoints; ++i) plant_limb.link_mass_kg[i] *= v.link_mass_scale[i];
+  LoadConfig plant_load = load;
+  plant_load.mass_kg *= v.payload_scale;
+  LoadConfig model_load = load.Modelled();
+  model_load.mass_kg *= v.model_payload_scale;
+  dynamics = LimbDynamics(plant_limb, plant_load, terrain.gravity_m_s2);
+  model = LimbDynamics(limb, model_load, terrain.gravity_m_s2);
+  plant_motor = motor;
+  for (int i = 0; i < kNumJoints; ++i) {
+    plant_motor.coulomb_friction_nm[i] *= v.friction_scale;
+    plant_motor.viscous_friction_nm_s_per_rad[i] *= v.friction_scale;
+  }
+  plant_motor.torque_scale *= v.torque_scale;
+  plant_motor.latency_s += v.extra_latency_s;
+  angle_noise_rad = sensor.angle_noise_rad + v.extra_angle_noise_rad;
+  velocity_noise_rad_s = sensor.velocity_noise_rad_s + v.extra_velocity_noise_rad_s;
+}
 
 void SimLimb::Impl::BuildWorld() {
   world = std::make_unique<b2World>(b2Vec2(0.0f, static_cast<float>(-terrain.gravity_m_s2)));
@@ -197,25 +278,19 @@ void SimLimb::Impl::Pose(const JointVector& q_rad) {
   }
 }
 
-void SimLimb::Impl::SubStep(JointVector& tau_sum, Contacts& contacts,
-                            std::array<bool, kNumJoints>& at_limit) {
-  // Actuator: the MIT law of every joint, evaluated implicitly over this sub-step.
+void SimLimb::Impl::SubStep(const ImpedanceCommands& commands, JointVector& tau_sum,
+                            Contacts& contacts, std::array<bool, kNumJoints>& at_limit) {
+  // The motors' law over this sub-step, evaluated implicitly against the true mechanics.
   JointVector q, omega;
   ReadJoints(q, omega);
-  const MassMatrix3 mass = dynamics.MassMatrix(q);
-  const JointVector bias = dynamics.BiasTorques(q, omega);
-  ImpedanceCommands commands = impedance;
+  const MotorTorques tau = ImplicitMotorTorques(commands, plant_motor, q, omega,
+                                                dynamics.MassMatrix(q),
+                                                dynamics.BiasTorques(q, omega), h_s);
+  // Motor i turns link i (below) and reacts on link i−1 (the static rig for the hip). The links
+  // get what is left after the rotor's inertia and the friction.
   for (int i = 0; i < kNumJoints; ++i) {
-    if (mode[i] != JointMode::kVelocity) continue;
-    commands[i] = VelocityServoStep(sim.actuator, i, p_ref[i], omega_cmd[i], q[i], bias[i], h_s,
-                                    limb.torque_limit_nm);
-  }
-  const JointVector tau =
-      ImplicitMitTorques(commands, q, omega, mass, bias, h_s, limb.torque_limit_nm);
-  // Motor i turns link i (below) and reacts on link i−1 (the static rig for the hip).
-  for (int i = 0; i < kNumJoints; ++i) {
-    links[i]->ApplyTorque(static_cast<float>(tau[i]), true);
-    if (i > 0) links[i - 1]->ApplyTorque(static_cast<float>(-tau[i]), true);
+    links[i]->ApplyTorque(static_cast<float>(tau.link_nm[i]), true);
+    if (i > 0) links[i - 1]->ApplyTorque(static_cast<float>(-tau.link_nm[i]), true);
   }
   if (dynamics.endpoint_weight_n() > 0) {
     b2Body* foot = links[kNumJoints - 1];
@@ -225,7 +300,7 @@ void SimLimb::Impl::SubStep(JointVector& tau_sum, Contacts& contacts,
   }
 
   world->Step(static_cast<float>(h_s), sim.velocity_iterations, sim.position_iterations);
-  tau_sum += tau;
+  tau_sum += tau.motor_nm;
 
   // What touched during this sub-step.
   for (b2Contact* c = world->GetContactList(); c != nullptr; c = c->GetNext()) {
@@ -252,7 +327,19 @@ void SimLimb::Impl::ControlStep() {
   JointVector tau_sum = JointVector::Zero();
   Contacts contacts;
   std::array<bool, kNumJoints> at_limit{};
-  for (int k = 0; k < sim.substeps; ++k) SubStep(tau_sum, contacts, at_limit);
+  for (int k = 0; k < sim.substeps; ++k) {
+    // A queued command acts from the first sub-step that starts at or after its time.
+    const double t = state.t_s + k * h_s;
+    while (!queue.empty() && queue.front().t_act_s <= t + 0.5 * h_s) {
+      active = queue.front().commands;
+      queue.pop_front();
+    }
+    ImpedanceCommands commands = active;
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (mode[i] == JointMode::kImpedance) commands[i] = impedance[i];
+    }
+    SubStep(commands, tau_sum, contacts, at_limit);
+  }
 
   LimbState& s = state;
   s.t_s += sim.control_period_s;
@@ -273,17 +360,47 @@ void SimLimb::Impl::ControlStep() {
   } else if (std::any_of(at_limit.begin(), at_limit.end(), [](bool b) { return b; })) {
     s.interference = Interference::kJointLimit;
   }
+  Measure();
+}
+
+void SimLimb::Impl::Measure() {
+  Measurement& m = state.measured;
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < kNumJoints; ++i) {
+    // Both draws always happen, so the noise's sequence does not depend on its size.
+    const double n_q = unit(noise_rng);
+    const double n_w = unit(noise_rng);
+    const JointReading reading = ReadingOverTheWire(
+        motor, i,
+        {state.q_rad[i] + angle_noise_rad * n_q, state.omega_rad_s[i] + velocity_noise_rad_s * n_w,
+         state.tau_nm[i]});
+    m.q_rad[i] = reading.q_rad;
+    m.omega_rad_s[i] = reading.omega_rad_s;
+  }
+  m.endpoint_W_m = ForwardKinematics(limb, m.q_rad)[kNumJoints];
+}
+
+void SimLimb::Impl::QueueCommand(const JointVector& omega_cmd) {
+  const Measurement& m = state.measured;
+  const JointVector bias = model.BiasTorques(m.q_rad, m.omega_rad_s);
+  const JointVector unbounded = JointVector::Constant(std::numeric_limits<double>::infinity());
+  ImpedanceCommands commands = controller.Step(omega_cmd, m.q_rad, bias, -unbounded, unbounded);
+  for (int i = 0; i < kNumJoints; ++i) commands[i] = CommandOverTheWire(motor, i, commands[i]);
+  queue.push_back({state.t_s + plant_motor.latency_s, commands});
 }
 
 SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
-                 const TerrainConfig& terrain) {
+                 const TerrainConfig& terrain, const MotorConfig& motor,
+                 const SensorConfig& sensor) {
   base::Check(sim, "sim");
   base::Check(limb, "limb");
   base::Check(load, "load");
   base::Check(terrain, "terrain");
+  base::Check(motor, "motor");
+  base::Check(sensor, "sensor");
   base::CheckRule([&] { CheckSimFitsLimb(sim, limb); },
                   base::KeyMap().Add("sim", sim).Add("limb", limb));
-  impl_ = std::make_unique<Impl>(sim, limb, load, terrain);
+  impl_ = std::make_unique<Impl>(sim, limb, load, terrain, motor, sensor);
   Impl& m = *impl_;
   m.h_s = sim.control_period_s / sim.substeps;
   for (int i = 0; i < kNumJoints; ++i) {
@@ -291,13 +408,15 @@ SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig&
     m.upper_rad[i] = limb.joint_upper_deg[i] * kDegToRad;
   }
   m.limit_tolerance_rad = sim.limit_tolerance_deg * kDegToRad;
+  m.ApplyVariation();
   m.BuildWorld();
   // At rest in the middle of the joint ranges (clear of the ground for the paper rig; q = 0 would
   // put the foot 8 cm into it). No settling: an attempt starts with Reset.
   m.Pose(0.5 * (m.lower_rad + m.upper_rad));
   m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
   m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
-  m.p_ref = m.state.q_rad;
+  m.state.MeasureExactly();
+  m.controller.Reset(m.state.q_rad);
 }
 
 SimLimb::~SimLimb() = default;
@@ -316,19 +435,28 @@ void SimLimb::Reset(const JointVector& q_home_rad) {
   }
   // A fresh world makes the attempt independent of the limb's history (Box2D's warm-start impulses,
   // contact and broad-phase order), and costs ~6 µs next to the settling's ~30 µs per step. A NaN
-  // poisons those impulses, so it forces a rebuild either way.
-  if (m.sim.reset_rebuilds_world || !AllFinite(m.state)) m.BuildWorld();
+  // poisons those impulses, so it forces a rebuild either way; so does a new variation, which may
+  // change the links' masses.
+  if (m.sim.reset_rebuilds_world || !AllFinite(m.state) || m.variation_changed) {
+    m.ApplyVariation();
+    m.BuildWorld();
+    m.variation_changed = false;
+  }
   m.Pose(q_home_rad);
+  m.state = LimbState{};
+  m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
+  m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
+  m.state.MeasureExactly();
   m.mode.fill(JointMode::kVelocity);
   m.omega_cmd.setZero();
-  m.p_ref = q_home_rad;
+  // The motors start under a hold command at once: nothing was in flight before the reset.
+  m.controller.Reset(q_home_rad);
+  m.queue.clear();
+  m.QueueCommand(JointVector::Zero());
+  m.active = m.queue.front().commands;
+  m.queue.clear();
   // Settle under a hold command: joint impulses and contacts warm up, the pose stays put.
-  for (int k = 0; k < m.sim.settle_steps; ++k) m.ControlStep();
-  if (m.sim.settle_steps == 0) {
-    m.state = LimbState{};
-    m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
-    m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
-  }
+  for (int k = 0; k < m.sim.settle_steps; ++k) Advance();
   m.state.t_s = 0.0;
 }
 
@@ -337,14 +465,20 @@ void SimLimb::Command(const JointVector& omega_cmd_rad_s) {
   const double limit = m.limb.velocity_limit_rad_s;
   for (int i = 0; i < kNumJoints; ++i) {
     if (m.mode[i] != JointMode::kVelocity) {
-      // Entering velocity mode: the position reference starts where the joint is.
+      // Entering velocity mode: the position reference starts where the joint is measured.
       m.mode[i] = JointMode::kVelocity;
-      m.p_ref[i] = m.joints[i]->GetJointAngle();
+      m.controller.ResetJoint(i, m.state.measured.q_rad[i]);
     }
     // NaN commands become 0 (std::clamp would pass them through).
     const double w = std::isfinite(omega_cmd_rad_s[i]) ? omega_cmd_rad_s[i] : 0.0;
     m.omega_cmd[i] = std::clamp(w, -limit, limit);
   }
+}
+
+void SimLimb::SetVariation(const PlantVariation& variation) {
+  impl_->variation = variation;
+  impl_->variation_changed = true;
+  impl_->noise_rng.seed(variation.noise_seed);
 }
 
 void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
@@ -359,7 +493,13 @@ void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
 }
 
 void SimLimb::Advance() {
-  impl_->ControlStep();
+  Impl& m = *impl_;
+  // The host's law runs once per control step on the latest readings, for the command held.
+  if (std::any_of(m.mode.begin(), m.mode.end(),
+                  [](JointMode mode) { return mode == JointMode::kVelocity; })) {
+    m.QueueCommand(m.omega_cmd);
+  }
+  m.ControlStep();
 }
 
 const LimbState& SimLimb::state() const {
@@ -385,6 +525,9 @@ const std::optional<RampPlacement>& SimLimb::ramp() const {
 }
 const LimbDynamics& SimLimb::dynamics() const {
   return impl_->dynamics;
+}
+const MotorConfig& SimLimb::motor() const {
+  return impl_->plant_motor;
 }
 const SimConfig& SimLimb::sim_config() const {
   return impl_->sim;

@@ -1,18 +1,19 @@
 #pragma once
 /// The Box2D limb (docs/design.md §3): three capsule links on revolute joints, a ground edge and an
-/// optional ramp, driven by the MIT-law actuator of sim2d/actuator.h. No Box2D type appears here
-/// (pimpl).
+/// optional ramp, driven by the motors of sim2d/motor.h. No Box2D type appears here (pimpl).
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
+#include <random>
 
 #include <Eigen/Core>
 
-#include "sim2d/actuator.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/limb.h"
 #include "sim2d/limb_config.h"
+#include "sim2d/motor.h"
 
 namespace sim2d {
 
@@ -37,7 +38,6 @@ struct SimConfig {
   /// A re-posed world carries warm-start impulses and contact order over, and diverged from a fresh
   /// one after ~30 steps. Measured: building costs ~6 µs, a settle step ~30 µs.
   bool reset_rebuilds_world{true};
-  ActuatorConfig actuator;
 
   template <class V>
   void Describe(V& v) {
@@ -62,13 +62,83 @@ struct SimConfig {
             "a joint this close to a limit counts as at the limit");
     v.Flag("reset_rebuilds_world", reset_rebuilds_world,
            "rebuild the Box2D world at every reset (attempts independent of the limb's history)");
-    v.Section("actuator", actuator);
   }
+};
+
+/// The noise on what the simulated sensors report, before the reply's quantisation: the
+/// experiment file's `sensor` section. A real rotor encoder jitters by a count or two (1e-4 rad at
+/// the joint) and its speed, differentiated over 1 ms, by 0.02–0.06 rad/s.
+struct SensorConfig {
+  double angle_noise_rad{0.0};
+  double velocity_noise_rad_s{0.0};
+
+  template <class V>
+  void Describe(V& v) {
+    v.Field("angle_noise_rad", angle_noise_rad, "rad", base::Range::Closed(0, 0.1),
+            "standard deviation of the noise on each measured joint angle");
+    v.Field("velocity_noise_rad_s", velocity_noise_rad_s, "rad/s", base::Range::Closed(0, 10),
+            "standard deviation of the noise on each measured joint speed");
+  }
+};
+
+/// A change to the simulated plant for one attempt (domain randomisation); SetVariation applies it
+/// from the next Reset on. The default changes nothing.
+struct PlantVariation {
+  double payload_scale = 1.0;        ///< the true payload per load.mass_kg
+  double model_payload_scale = 1.0;  ///< the controller model's payload per its own nominal value
+  std::array<double, kNumJoints> link_mass_scale{1.0, 1.0, 1.0};
+  double friction_scale = 1.0;      ///< on the motors' Coulomb and viscous friction
+  double torque_scale = 1.0;        ///< on motor.torque_scale
+  double extra_latency_s = 0.0;     ///< added to motor.latency_s
+  double extra_angle_noise_rad = 0.0;      ///< added to sensor.angle_noise_rad
+  double extra_velocity_noise_rad_s = 0.0;  ///< added to sensor.velocity_noise_rad_s
+  std::uint64_t noise_seed = 0;     ///< seeds the sensors' noise
 };
 
 /// The foot's tip cap fits on the foot: sim.link_radius_m below half of the foot's length.
 /// @throws base::RuleBroken.
 void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb);
+
+/// Domain randomisation: each range [lo, hi] is drawn uniformly at every training attempt, from a
+/// seed stream of the run's seed and the attempt's number (so a resumed run draws the same). The
+/// experiment file's `randomize` section; [1, 1] and [0, 0], the defaults, change nothing.
+struct RandomizeConfig {
+  std::array<double, 2> payload_scale{1.0, 1.0};
+  std::array<double, 2> model_payload_scale{1.0, 1.0};
+  /// Drawn for each link apart.
+  std::array<double, 2> link_mass_scale{1.0, 1.0};
+  std::array<double, 2> friction_scale{1.0, 1.0};
+  std::array<double, 2> torque_scale{1.0, 1.0};
+  std::array<double, 2> latency_s{0.0, 0.0};
+  std::array<double, 2> angle_noise_rad{0.0, 0.0};
+  std::array<double, 2> velocity_noise_rad_s{0.0, 0.0};
+
+  template <class V>
+  void Describe(V& v) {
+    using base::Range;
+    v.Field("payload_scale", payload_scale, "1", Range::Closed(0, 10),
+            "true payload per load.mass_kg, [lo, hi]");
+    v.Field("model_payload_scale", model_payload_scale, "1", Range::Closed(0, 10),
+            "the controller model's payload per its nominal, [lo, hi]");
+    v.Field("link_mass_scale", link_mass_scale, "1", Range::LeftOpen(0, 10),
+            "each link's mass per limb.link_mass_kg, [lo, hi]");
+    v.Field("friction_scale", friction_scale, "1", Range::Closed(0, 100),
+            "the motors' friction per motor.*_friction_*, [lo, hi]");
+    v.Field("torque_scale", torque_scale, "1", Range::Closed(0.1, 10),
+            "true torque per commanded torque, times motor.torque_scale, [lo, hi]");
+    v.Field("latency_s", latency_s, "s", Range::Closed(0, 0.1),
+            "added to motor.latency_s, [lo, hi]");
+    v.Field("angle_noise_rad", angle_noise_rad, "rad", Range::Closed(0, 0.1),
+            "added to sensor.angle_noise_rad, [lo, hi]");
+    v.Field("velocity_noise_rad_s", velocity_noise_rad_s, "rad/s", Range::Closed(0, 10),
+            "added to sensor.velocity_noise_rad_s, [lo, hi]");
+  }
+  /// Each range's low end at most its high end. @throws base::RuleBroken.
+  void Validate() const;
+
+  /// One attempt's plant, and its sensor noise's seed.
+  PlantVariation Draw(std::mt19937_64& rng) const;
+};
 
 /// The simulated limb. Joints are in velocity mode after construction, Reset and Command;
 /// SetImpedance puts one joint under a raw MIT command until the next Command or Reset.
@@ -77,7 +147,7 @@ class SimLimb final : public Limb {
   /// Checks every config (base::Check) and poses the limb at rest mid-range; call Reset to start
   /// an attempt. @throws base::InvalidField naming the offending key.
   SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
-          const TerrainConfig& terrain);
+          const TerrainConfig& terrain, const MotorConfig& motor, const SensorConfig& sensor = {});
   ~SimLimb() override;
   SimLimb(const SimLimb&) = delete;
   SimLimb& operator=(const SimLimb&) = delete;
@@ -86,11 +156,17 @@ class SimLimb final : public Limb {
   /// settle_steps, restarts time at 0. The ramp stays where it was placed.
   /// @throws std::runtime_error if q_home is not finite or outside the joint limits.
   void Reset(const JointVector& q_home_rad) override;
-  /// Velocity mode for all joints; each speed clamped to ±velocity_limit_rad_s.
+  /// Velocity mode for all joints; each speed clamped to ±velocity_limit_rad_s and held until the
+  /// next Command. At every Advance the host's law (MotorController) turns it into a motor command
+  /// from the measured state, through the wire (motor.quantize); that command acts
+  /// motor.latency_s later.
   void Command(const JointVector& omega_cmd_rad_s) override;
-  /// Puts joint (0-based) under the MIT law with this command, as the motor emulator does; the
-  /// torque is clamped to the torque limit. Held until replaced, or until Command or Reset.
+  /// Puts joint (0-based) under the MIT law with this command at once (no latency, no quantising:
+  /// the motor emulator passes what came over its own wire). Held until replaced, or until Command
+  /// or Reset.
   void SetImpedance(int joint, const ImpedanceCommand& command);
+  /// Changes the plant from the next Reset on (domain randomisation).
+  void SetVariation(const PlantVariation& variation);
   void Advance() override;
   const LimbState& state() const override;
   double control_period_s() const override;
@@ -98,8 +174,10 @@ class SimLimb final : public Limb {
   /// The ramp in place, if any.
   const std::optional<RampPlacement>& ramp() const;
 
-  /// The reference mechanics of this limb and load (the actuator's model).
+  /// The true mechanics of this limb and load (what Box2D integrates, variation included).
   const LimbDynamics& dynamics() const;
+  /// The motors as they act now (variation included).
+  const MotorConfig& motor() const;
   const SimConfig& sim_config() const;
   const LimbConfig& limb_config() const;
   const LoadConfig& load_config() const;

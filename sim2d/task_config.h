@@ -268,6 +268,9 @@ struct TaskConfig {
   /// this one: thigh forward, knee bent backwards like a leg, foot down. Each within the limb's
   /// joint limits (CheckTaskFitsLimb).
   std::array<double, 3> home_hint_deg{30.0, -60.0, 30.0};
+  /// Each attempt starts from another of the limb's postures on point 0: the hint moved by up to
+  /// this much per joint, drawn by the env. 0: always the same posture.
+  double home_spread_deg{0.0};
   /// false (the default): the gait goes on, so a completed cycle is a truncation and the learner
   /// should bootstrap from the state returned (which already shows the next cycle's first target).
   bool completion_is_terminal{false};
@@ -288,6 +291,8 @@ struct TaskConfig {
             "the attempt fails (timeout) after this many steps on one point");
     v.Field("task.home_hint_deg", home_hint_deg, "deg", Range::Closed(-180, 180),
             "preferred posture for the home posture's IK solve");
+    v.Field("task.home_spread_deg", home_spread_deg, "deg", Range::Closed(0, 90),
+            "each attempt's home hint is moved by up to this per joint (0: one posture)");
     v.Flag("task.completion_is_terminal", completion_is_terminal,
            "a completed cycle is terminal for the learner (false: a truncation)");
   }

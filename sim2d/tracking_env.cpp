@@ -130,6 +130,17 @@ std::vector<GaitPoint> TrackingEnv::FullPlan() const {
   return plan;
 }
 
+JointVector TrackingEnv::DrawHomePosture() {
+  if (task_.home_spread_deg <= 0) return q_home_;
+  // Another posture with the endpoint on point 0: the hint moved within the spread, solved again.
+  std::uniform_real_distribution<double> offset(-task_.home_spread_deg, task_.home_spread_deg);
+  JointVector hint;
+  for (int i = 0; i < kNumJoints; ++i) hint[i] = (task_.home_hint_deg[i] + offset(rng_)) * kDegToRad;
+  const std::optional<JointVector> home =
+      SolveHomePosture(limb_config_, gait_.points().front().p_W_m, hint);
+  return home ? *home : q_home_;
+}
+
 Eigen::VectorXd TrackingEnv::Reset() {
   ramp_.reset();
   limb_.PlaceRamp(std::nullopt);
@@ -137,7 +148,7 @@ Eigen::VectorXd TrackingEnv::Reset() {
   path_ = GaitPath::FromPoints(plan_);
   cycle_ = 0;
   cycle_offset_m_ = 0.0;
-  limb_.Reset(q_home_);
+  limb_.Reset(DrawHomePosture());
   last_cmd_.setZero();
   last_torque_diff_nm_ = TorqueDifference(limb_.state().tau_nm);
   StartCycle();
@@ -222,9 +233,10 @@ Eigen::VectorXd TrackingEnv::State() const {
 }
 
 Eigen::VectorXd TrackingEnv::StateFor(const Eigen::Vector2d& target) const {
+  // The policy sees what the sensors report.
   const StateConfig& c = task_.state;
-  const LimbState& s = limb_.state();
-  const Eigen::Vector2d v = target - s.endpoint_W_m();
+  const Measurement& s = limb_.state().measured;
+  const Eigen::Vector2d v = target - s.endpoint_W_m;
   Eigen::VectorXd x(c.size());
   int k = 0;
   const double angle = std::atan2(v.y(), v.x());
@@ -263,26 +275,30 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   const RewardConfig& w = task_.reward;
   const int n_points = gait_.points_per_cycle();
   const GaitPoint target = plan_[target_];
-  const double d_before = (target.p_W_m - limb_.state().endpoint_W_m()).norm();
+  const double d_before = (target.p_W_m - limb_.state().measured.endpoint_W_m).norm();
 
   // Act
   limb_.Command(cmd);
   limb_.Advance();
+  // The task is judged and rewarded on what the sensors report, as on the real limb; the metrics
+  // (path_err_m, endpoint_W_m) record the truth.
   const LimbState& s = limb_.state();
   const Eigen::Vector2d p = s.endpoint_W_m();
-  const double d_after = (target.p_W_m - p).norm();
+  const Eigen::Vector2d measured = s.measured.endpoint_W_m;
+  const double d_after = (target.p_W_m - measured).norm();
   const double path_err = path_.Distance(p);
+  const double measured_path_err = path_.Distance(measured);
   const double torque_diff = TorqueDifference(s.tau_nm);
   ++steps_on_point_;
 
   // Judge: a failure outranks a reach in the same step.
   FailCause cause = FailCause::kNone;
-  const bool finite = p.allFinite() && s.q_rad.allFinite();
+  const bool finite = p.allFinite() && s.q_rad.allFinite() && measured.allFinite();
   if (s.contacts.ramp[kNumJoints - 1]) {
     cause = FailCause::kRamp;
   } else if (s.interference != Interference::kNone || !finite) {
     cause = FailCause::kInterference;
-  } else if (path_err > task_.fail_distance_m) {
+  } else if (measured_path_err > task_.fail_distance_m) {
     cause = FailCause::kTooFar;
   }
   const bool reached = cause == FailCause::kNone && d_after <= task_.reach_threshold_m;
@@ -307,7 +323,7 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   } else {
     t.torque_balance = -w.torque_balance * torque_diff / w.torque_scale_nm;
   }
-  t.path = -w.path * path_err / w.path_scale_m;
+  t.path = -w.path * measured_path_err / w.path_scale_m;
   r.reward = t.total();
 
   // Record

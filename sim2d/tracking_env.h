@@ -150,7 +150,8 @@ class TrackingEnv {
   double cycle_ground_offset_m() const { return cycle_offset_m_; }
   /// The last step completed a cycle (ContinueNextCycle is allowed).
   bool cycle_completed() const { return completed_; }
-  /// The home posture, rad: its endpoint is gait point 0.
+  /// The home posture, rad: its endpoint is gait point 0. With task.home_spread_deg each Reset
+  /// starts from another posture on point 0 instead (DrawHomePosture).
   const JointVector& q_home_rad() const { return q_home_; }
   const LimbState& limb_state() const { return limb_.state(); }
   const TaskConfig& config() const { return task_; }
@@ -164,6 +165,9 @@ class TrackingEnv {
   Eigen::VectorXd State() const;
 
  private:
+  // The posture an attempt starts from: q_home, or with task.home_spread_deg the posture on point
+  // 0 nearest a hint moved at random within the spread (q_home if that has no solution).
+  JointVector DrawHomePosture();
   void StartCycle();
   bool MaybePlaceRamp();
   std::vector<GaitPoint> FullPlan() const;

@@ -33,7 +33,7 @@ SimConfig Stepping(int substeps, int velocity_iterations) {
 // the worst chain stretch (|body − FK|, µm) and the worst RMS |τ − ID| (N·m) over a 1 s motion
 // at 7 kg.
 void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
-  SimLimb bare(cfg, LimbConfig{}, Load(0.0), TerrainConfig{});
+  SimLimb bare(cfg, LimbConfig{}, Load(0.0), TerrainConfig{}, MotorConfig{});
   double speed_err = 0;
   for (const JointVector& cmd :
        {JointVector(0.5, 0, 0), JointVector(0.25, -0.25, 0.25), JointVector(-0.5, 0.5, -0.5)}) {
@@ -46,7 +46,7 @@ void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
       }
     }
   }
-  SimLimb heavy(cfg, LimbConfig{}, Load(7.0), TerrainConfig{});
+  SimLimb heavy(cfg, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{});
   heavy.Reset(kHome);
   double stretch = 0, sq_err = 0;
   JointVector q_prev = heavy.state().q_rad, w_prev = heavy.state().omega_rad_s;
@@ -77,7 +77,7 @@ void BM_ControlStep(benchmark::State& state) {
   const double mass = static_cast<double>(state.range(0));
   const SimConfig cfg =
       Stepping(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
-  SimLimb sim(cfg, LimbConfig{}, Load(mass), TerrainConfig{});
+  SimLimb sim(cfg, LimbConfig{}, Load(mass), TerrainConfig{}, MotorConfig{});
   sim.Reset(kHome);
   int k = 0;
   for (auto _ : state) {
@@ -104,7 +104,7 @@ BENCHMARK(BM_ControlStep)
 void BM_Reset(benchmark::State& state) {
   SimConfig cfg;
   cfg.reset_rebuilds_world = state.range(1) != 0;
-  SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{});
+  SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{}, MotorConfig{});
   for (auto _ : state) {
     sim.Reset(kHome);
     benchmark::DoNotOptimize(sim.state().q_rad);
@@ -116,7 +116,7 @@ BENCHMARK(BM_Reset)->ArgNames({"load_kg", "rebuild"})->Args({0, 1})->Args({7, 1}
 // Building the world (no settling: the constructor only poses the limb).
 void BM_Construct(benchmark::State& state) {
   for (auto _ : state) {
-    SimLimb sim(SimConfig{}, LimbConfig{}, Load(7.0), TerrainConfig{});
+    SimLimb sim(SimConfig{}, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{});
     benchmark::DoNotOptimize(sim.state().q_rad);
   }
   state.SetItemsProcessed(state.iterations());

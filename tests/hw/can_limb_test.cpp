@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "hw/motor_emulator.h"
-#include "sim2d/actuator.h"
+#include "sim2d/motor.h"
 
 #include "tests/hw/rig.h"
 
@@ -49,7 +49,8 @@ TEST(JointMappingTest, MotorAndJointTermsAreInverse) {
   const double p_motor = MotorPositionFromJoint(j, q);
   const double v_motor = j.direction * j.gear_ratio * w;
   const double tau_motor = m.kp * (m.p_rad - p_motor) + m.kd * (m.v_rad_s - v_motor) + m.tau_ff_nm;
-  const double tau_joint = sim2d::MitTorque(c, q, w, 1e9);
+  const double tau_joint =
+      c.kp_nm_per_rad * (c.p_ref_rad - q) + c.kd_nm_s_per_rad * (c.omega_ref_rad_s - w) + c.tau_ff_nm;
   EXPECT_NEAR(j.direction * j.gear_ratio * tau_motor, tau_joint, 1e-9);
   const sim2d::ImpedanceCommand back = JointCommandFromMotor(j, m);
   EXPECT_NEAR(back.p_ref_rad, c.p_ref_rad, 1e-12);
@@ -699,7 +700,7 @@ TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
 // limb.
 TEST(CanLimbTest, DryRunPrintsTheFramesCanLimbSends) {
   sim2d::SimLimb sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                     sim2d::TerrainConfig{});
+                     sim2d::TerrainConfig{}, sim2d::MotorConfig{});
   sim.Reset(ClearPose());
   std::ostringstream out;
   std::atomic<bool> stop{false};

@@ -58,7 +58,8 @@ struct Rig {
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
                const sim2d::JointVector& start = ClearPose(),
                int realtime_priority = kTestRealtimePriority, const MountConfig& mount = {})
-      : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{}) {
+      : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
+          sim2d::MotorConfig{}) {
     sim.Reset(start);
     config.record_wire = true;
     emulator = std::make_unique<MotorEmulator>(config, mount, sim);

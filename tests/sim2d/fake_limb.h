@@ -82,6 +82,7 @@ class FakeLimb final : public Limb {
         state_.interference = Interference::kLinkOnTerrain;
       }
     }
+    state_.MeasureExactly();
   }
 
   LimbConfig limb_;

@@ -172,7 +172,7 @@ TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
   const TerrainConfig terrain;
   LoadConfig load;
   load.mass_kg = 3.0;
-  SimLimb sim(SimConfig{}, limb, load, terrain);
+  SimLimb sim(SimConfig{}, limb, load, terrain, MotorConfig{});
   const TaskConfig task;
   TrackingEnv env(sim, limb, terrain, task, 1);
   IkConfig c;
@@ -181,12 +181,14 @@ TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
   // The third cycle: the balancing needs a cycle or two to move the posture away from home.
   const Rollout a = RunCycle(env, plain, 3);
   ASSERT_TRUE(a.completed) << ToString(a.cause);
-  EXPECT_LT(a.rms_path_err_m, 0.0005);
+  // The bound is the quick start's accuracy target. Measured on the AK80-9 model: 0.73 mm plain,
+  // 0.68 mm balanced (the speed lags its command by friction/kd until the integral catches up).
+  EXPECT_LT(a.rms_path_err_m, 0.001);
   c.null_space_gain = 0.2;
   IkController balanced(limb, load, terrain.gravity_m_s2, task.actions, c);
   const Rollout b = RunCycle(env, balanced, 3);
   ASSERT_TRUE(b.completed) << ToString(b.cause);
-  EXPECT_LT(b.rms_path_err_m, 0.0005);
+  EXPECT_LT(b.rms_path_err_m, 0.001);
   // Measured: 2.5 → 2.0 N·m in the third cycle; the null space does not cost tracking.
   EXPECT_LT(b.mean_torque_diff_nm, 0.9 * a.mean_torque_diff_nm);
 }

@@ -30,8 +30,9 @@ LoadConfig Load(double mass_kg, const char* mode = "fused") {
   return load;
 }
 
-SimLimb MakeLimb(double mass_kg = 0.0, const char* mode = "fused", SimConfig sim = {}) {
-  return SimLimb(sim, LimbConfig{}, Load(mass_kg, mode), TerrainConfig{});
+SimLimb MakeLimb(double mass_kg = 0.0, const char* mode = "fused", SimConfig sim = {},
+                 MotorConfig motor = {}) {
+  return SimLimb(sim, LimbConfig{}, Load(mass_kg, mode), TerrainConfig{}, motor);
 }
 
 // Smallest distance from point p to segment ab.
@@ -40,6 +41,13 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   const Eigen::Vector2d ab = b - a;
   const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
   return (a + t * ab - p).norm();
+}
+
+JointVector limb_lower(const LimbConfig& limb) {
+  return Eigen::Map<const JointVector>(limb.joint_lower_deg.data()) * kDeg;
+}
+JointVector limb_upper(const LimbConfig& limb) {
+  return Eigen::Map<const JointVector>(limb.joint_upper_deg.data()) * kDeg;
 }
 
 // A pose well inside the joint limits, every point of the limb at least `clearance_m` above the
@@ -61,6 +69,28 @@ JointVector RandomFreePose(std::mt19937_64& rng, const LimbConfig& limb,
     ok = ok && SegmentDistance(p[1], p[2], p[3]) > 0.05;
     if (ok) return q;
   }
+}
+
+// Joint speeds that move the endpoint at v_W (m/s) with the foot's angle held.
+JointVector EndpointVelocityCommand(const LimbConfig& limb, const JointVector& q,
+                                    const Eigen::Vector2d& v_W) {
+  Eigen::Matrix3d jacobian;
+  jacobian.topRows<2>() = EndpointJacobian(limb, q);
+  jacobian.row(2) = Eigen::RowVector3d(1, 1, 1);  // θ3 = q1 + q2 + q3
+  return jacobian.lu().solve(Eigen::Vector3d(v_W.x(), v_W.y(), 0));
+}
+
+// Inverse kinematics for an endpoint at (x, y) with the foot vertical, knee forward.
+JointVector FootDownPose(const LimbConfig& limb, double x, double y) {
+  const Eigen::Vector2d ankle(x, y + limb.link_length_m[2]);
+  const Eigen::Vector2d d = ankle - Eigen::Vector2d(0, limb.hip_height_m);
+  const double l1 = limb.link_length_m[0], l2 = limb.link_length_m[1];
+  const double c2 = (d.squaredNorm() - l1 * l1 - l2 * l2) / (2 * l1 * l2);
+  const double q2 = -std::acos(c2);
+  // θ1 from straight down: atan2 of the ankle direction, plus the knee's offset.
+  const double phi = std::atan2(d.x(), -d.y());
+  const double q1 = phi - std::atan2(l2 * std::sin(q2), l1 + l2 * std::cos(q2));
+  return JointVector(q1, q2, -(q1 + q2));
 }
 
 TEST(SimLimb, BodiesAgreeWithForwardKinematics) {
@@ -86,37 +116,58 @@ TEST(SimLimb, BodiesAgreeWithForwardKinematics) {
   std::cout << "[ fk ] worst |Box2D body - FK(q)| = " << worst * 1e3 << " mm over 60 poses\n";
 }
 
-// Held poses: the motor torques equal the analytic statics. With the bias feed-forward off the
-// servo holds each pose by position error alone, so the torques come from Box2D's gravity on the
-// bodies.
+// The torques a joint needs for a measured motion: the limb's inverse dynamics at the step's
+// midpoint, plus what the motor spends on its rotor and loses to friction.
+JointVector MotorInverseDynamics(const LimbDynamics& dyn, const MotorConfig& motor,
+                                 const JointVector& q_mid, const JointVector& w_mid,
+                                 const JointVector& accel) {
+  return dyn.InverseDynamics(q_mid, w_mid, accel) +
+         Eigen::Map<const JointVector>(motor.armature_kg_m2.data()).cwiseProduct(accel) +
+         FrictionTorques(motor, w_mid);
+}
+
+// Held poses: the motor torques equal the analytic statics, plus the friction and inertia of
+// what creep is left. With the bias feed-forward off the joints sag until the position gain alone
+// holds them (on the slow pole kp/(kd + c/ε), ~0.5 s⁻¹ at the hip), and the torques still come from
+// Box2D's gravity on the bodies.
 TEST(SimLimb, HeldPoseTorquesEqualStatics) {
   const LimbConfig limb;
+  const MotorConfig motor;
   std::mt19937_64 rng(21);
   for (bool feedforward : {false, true}) {
     for (double mass : {0.0, 3.0, 7.0}) {
+      // Without the feed-forward kp = 10 N·m/rad would let a payload fold the hip.
+      if (!feedforward && mass > 0) continue;
       for (const char* mode : {"fused", "force"}) {
         if (mass == 0.0 && std::string(mode) == "force") continue;
-        SimConfig cfg;
-        cfg.actuator.bias_feedforward = feedforward;
-        SimLimb sim = MakeLimb(mass, mode, cfg);
-        double worst_rel = 0, worst_abs = 0;
+        MotorConfig m = motor;
+        m.bias_feedforward = feedforward;
+        SimLimb sim = MakeLimb(mass, mode, SimConfig{}, m);
+        const LimbDynamics& dyn = sim.dynamics();
+        double worst_rel = 0, worst_abs = 0, worst_creep = 0;
         int poses = 0;
         while (poses < 20) {
-          const JointVector q = RandomFreePose(rng, limb);
+          // With the sag, the clearance must cover ~0.2 rad of hip.
+          const JointVector q = RandomFreePose(rng, limb, feedforward ? 0.05 : 0.12);
           if (StaticTorques(limb, Load(mass), 9.81, q).cwiseAbs().maxCoeff() >
-              0.9 * limb.torque_limit_nm) {
+              0.9 * motor.torque_limit_nm) {
             continue;  // a pose the motors cannot hold is the saturation test's business
           }
           ++poses;
           sim.Reset(q);
-          // Without feed-forward the heavy chain rings down on its gains for a while first.
-          for (int k = 0; k < (feedforward ? 20 : 60); ++k) sim.Advance();
+          for (int k = 0; k < (feedforward ? 20 : 400); ++k) sim.Advance();
+          const JointVector q_prev = sim.state().q_rad, w_prev = sim.state().omega_rad_s;
+          sim.Advance();
           const LimbState& s = sim.state();
           ASSERT_EQ(s.interference, Interference::kNone);
           const JointVector statics = StaticTorques(limb, Load(mass, mode), 9.81, s.q_rad);
+          const JointVector expected = MotorInverseDynamics(
+              dyn, sim.motor(), 0.5 * (q_prev + s.q_rad), 0.5 * (w_prev + s.omega_rad_s),
+              (s.omega_rad_s - w_prev) / sim.control_period_s());
+          worst_creep = std::max(worst_creep, s.omega_rad_s.cwiseAbs().maxCoeff());
           for (int i = 0; i < kNumJoints; ++i) {
-            const double err = std::abs(s.tau_nm[i] - statics[i]);
-            EXPECT_LE(err, std::max(0.02 * std::abs(statics[i]), 0.05))
+            const double err = std::abs(s.tau_nm[i] - expected[i]);
+            EXPECT_LE(err, std::max(0.02 * std::abs(statics[i]), 0.02))
                 << "joint " << i << " load " << mass << " " << mode << " ff " << feedforward
                 << " tau " << s.tau_nm.transpose() << " statics " << statics.transpose();
             worst_abs = std::max(worst_abs, err);
@@ -124,59 +175,147 @@ TEST(SimLimb, HeldPoseTorquesEqualStatics) {
               worst_rel = std::max(worst_rel, err / std::abs(statics[i]));
           }
         }
-        std::cout << "[ statics ] load " << mass << " kg " << mode << " feedforward " << feedforward
-                  << ": worst |tau - statics| = " << worst_abs << " N·m, worst relative "
-                  << 100 * worst_rel << " % over 20 poses\n";
+        std::cout << "[ statics ] load " << mass << " kg " << mode << " feedforward "
+                  << feedforward << ": worst |tau - statics - friction| = " << worst_abs
+                  << " N·m (" << 100 * worst_rel << " %), creep up to " << worst_creep
+                  << " rad/s\n";
       }
     }
   }
 }
 
-// Unloaded, every joint reaches its commanded speed within 2 % in one control step.
-TEST(SimLimb, VelocityCommandReachedInOneStep) {
+// The feed-forward is the controller model's: a payload the model misjudges leaves each joint
+// displaced until its position gain makes up the difference, kp·(q_home − q) − kd·ω =
+// g_true − g_model + friction (at rest; exact readings, so only the model differs).
+TEST(SimLimb, FeedForwardComesFromTheModelNotThePlant) {
   const LimbConfig limb;
+  MotorConfig motor;
+  motor.quantize = false;
+  const JointVector q_home = FootDownPose(limb, 0.05, 0.12);
+  for (double model_mass : {3.0, 0.0, 4.5}) {
+    LoadConfig load = Load(3.0);
+    load.model_mass_kg = model_mass;
+    SimLimb sim(SimConfig{}, limb, load, TerrainConfig{}, motor);
+    sim.Reset(q_home);
+    for (int k = 0; k < 600; ++k) sim.Advance();
+    const LimbState& s = sim.state();
+    ASSERT_EQ(s.interference, Interference::kNone);
+    const JointVector mismatch = StaticTorques(limb, Load(3.0), 9.81, s.q_rad) -
+                                 StaticTorques(limb, Load(model_mass), 9.81, s.q_rad) +
+                                 FrictionTorques(motor, s.omega_rad_s);
+    for (int i = 0; i < kNumJoints; ++i) {
+      const double spring = motor.kp_nm_per_rad[i] * (q_home[i] - s.q_rad[i]) -
+                            motor.kd_nm_s_per_rad[i] * s.omega_rad_s[i];
+      EXPECT_NEAR(spring, mismatch[i], 0.02) << "model " << model_mass << " joint " << i;
+    }
+    const double sag = (s.q_rad - q_home).cwiseAbs().maxCoeff();
+    if (model_mass == 3.0) {
+      EXPECT_LT(sag, 1e-3);
+    } else {
+      EXPECT_GT(sag, 0.02) << "a misjudged payload must show";
+    }
+    std::cout << "[ model ] true 3 kg, modelled " << model_mass << " kg: held pose off by "
+              << sag / kDeg << " deg\n";
+  }
+}
+
+// Coulomb and viscous friction at steady speed (no gravity, one joint turning, the others held):
+// the motor torque is the inverse dynamics plus c·sign(ω) + β·ω, and it changes sign with ω.
+TEST(SimLimb, CoulombFrictionOpposesEveryMotion) {
+  LimbConfig limb;
+  limb.hip_height_m = 1.0;
+  TerrainConfig no_gravity;
+  no_gravity.gravity_m_s2 = 0.0;
+  const MotorConfig motor;
+  SimLimb sim(SimConfig{}, limb, LoadConfig{}, no_gravity, motor);
+  for (int joint = 0; joint < kNumJoints; ++joint) {
+    for (double speed : {0.4, -0.4}) {
+      sim.Reset(JointVector(0.4, -0.8, 0.2));
+      JointVector cmd = JointVector::Zero();
+      cmd[joint] = speed;
+      JointVector q_prev, w_prev;
+      for (int k = 0; k < 60; ++k) {  // the integral action removes the friction's speed lag
+        q_prev = sim.state().q_rad;
+        w_prev = sim.state().omega_rad_s;
+        sim.Command(cmd);
+        sim.Advance();
+      }
+      const LimbState& s = sim.state();
+      ASSERT_EQ(s.interference, Interference::kNone);
+      EXPECT_NEAR(s.omega_rad_s[joint], speed, 0.02);
+      const JointVector w_mid = 0.5 * (w_prev + s.omega_rad_s);
+      const JointVector expected = MotorInverseDynamics(
+          sim.dynamics(), motor, 0.5 * (q_prev + s.q_rad), w_mid,
+          (s.omega_rad_s - w_prev) / sim.control_period_s());
+      EXPECT_NEAR(s.tau_nm[joint], expected[joint], 0.01) << "joint " << joint;
+      // What the motor spends is mostly friction here: 0.27 + 0.02·0.4 N·m against the motion.
+      const double friction = motor.coulomb_friction_nm[joint] +
+                              motor.viscous_friction_nm_s_per_rad[joint] * std::abs(speed);
+      EXPECT_NEAR(std::copysign(1.0, speed) * FrictionTorques(motor, w_mid)[joint], friction,
+                  1e-3);
+      EXPECT_GT(std::copysign(1.0, speed) * s.tau_nm[joint], 0.8 * friction) << joint;
+    }
+  }
+}
+
+// The host's velocity law on the AK80-9 gains, unloaded: within a few steps each joint runs at
+// its command less the friction's share, (coulomb + viscous·ω)/kd (0.058 rad/s at 0.5 rad/s, kd
+// 5); the position term, integral action on the speed, then removes that lag at kp/kd (2–15 s⁻¹).
+TEST(SimLimb, VelocityCommandIsReachedLessFrictionThenExactly) {
+  const LimbConfig limb;
+  const MotorConfig motor;
   std::mt19937_64 rng(31);
   SimLimb sim = MakeLimb(0.0);
-  double worst = 0;
+  double worst_early = 0, worst_late = 0;
   const std::array<JointVector, 6> commands{
       JointVector(0.5, 0, 0),         JointVector(0, -0.5, 0),      JointVector(0, 0, 0.5),
       JointVector(0.25, -0.25, 0.25), JointVector(-0.5, 0.5, -0.5), JointVector(0.1, 0.3, -0.2)};
-  for (int n = 0; n < 10; ++n) {
-    const JointVector q = RandomFreePose(rng, limb, 0.08);
+  for (int n = 0; n < 5; ++n) {
+    // A second of motion at 0.5 rad/s: 30° from every limit, clear of the ground.
+    JointVector q;
+    do {
+      q = RandomFreePose(rng, limb, 0.15);
+    } while (((q - limb_lower(limb)).minCoeff() < 30 * kDeg) ||
+             ((limb_upper(limb) - q).minCoeff() < 30 * kDeg));
     for (const JointVector& cmd : commands) {
       sim.Reset(q);
-      sim.Command(cmd);
-      sim.Advance();
-      const LimbState& s = sim.state();
-      ASSERT_EQ(s.interference, Interference::kNone);
-      for (int i = 0; i < kNumJoints; ++i) {
-        const double err = std::abs(s.omega_rad_s[i] - cmd[i]);
-        const double allowed = 0.02 * (cmd[i] != 0 ? std::abs(cmd[i]) : cmd.cwiseAbs().maxCoeff());
-        EXPECT_LE(err, allowed) << "joint " << i << " cmd " << cmd.transpose() << " got "
-                                << s.omega_rad_s.transpose();
-        if (cmd[i] != 0) worst = std::max(worst, err / std::abs(cmd[i]));
-      }
-      // A reversal is reached in one step too.
-      sim.Command(-cmd);
-      sim.Advance();
-      for (int i = 0; i < kNumJoints; ++i) {
-        if (cmd[i] == 0) continue;
-        EXPECT_LE(std::abs(sim.state().omega_rad_s[i] + cmd[i]), 0.02 * std::abs(cmd[i]));
-        worst = std::max(worst, std::abs(sim.state().omega_rad_s[i] + cmd[i]) / std::abs(cmd[i]));
+      for (int k = 1; k <= 100; ++k) {
+        sim.Command(cmd);
+        sim.Advance();
+        ASSERT_EQ(sim.state().interference, Interference::kNone);
+        for (int i = 0; i < kNumJoints; ++i) {
+          const double err = std::abs(sim.state().omega_rad_s[i] - cmd[i]);
+          if (k == 5) {
+            const double lag = (motor.coulomb_friction_nm[i] +
+                                motor.viscous_friction_nm_s_per_rad[i] * std::abs(cmd[i])) /
+                               motor.kd_nm_s_per_rad[i];
+            // The ±0.012 rad/s of the wire's zero and the other joints' pull come on top.
+            EXPECT_LE(err, (cmd[i] != 0 ? lag : 0.0) + 0.1 * cmd.cwiseAbs().maxCoeff())
+                << "joint " << i << " cmd " << cmd.transpose();
+            worst_early = std::max(worst_early, err);
+          }
+          if (k == 100) {
+            EXPECT_LE(err, 0.02)
+                << "joint " << i << " cmd " << cmd.transpose();
+            worst_late = std::max(worst_late, err);
+          }
+        }
       }
     }
   }
-  std::cout << "[ velocity ] worst speed error after one 10 ms step (unloaded): " << 100 * worst
-            << " % of the command\n";
+  std::cout << "[ velocity ] unloaded, worst speed error after 5 steps " << worst_early
+            << " rad/s, after 100 steps " << worst_late << " rad/s\n";
 }
 
 TEST(SimLimb, CommandsAreClampedToTheVelocityLimit) {
   SimLimb sim = MakeLimb(0.0);
   sim.Reset(JointVector(0.9, -1.6, 0.4));
   const double limit = sim.limb_config().velocity_limit_rad_s;
-  sim.Command(JointVector(0, 0, 3 * limit));
-  sim.Advance();
-  EXPECT_NEAR(sim.state().omega_rad_s[2], limit, 0.02 * limit);
+  for (int k = 0; k < 30; ++k) {
+    sim.Command(JointVector(0, 0, 3 * limit));
+    sim.Advance();
+  }
+  EXPECT_NEAR(sim.state().omega_rad_s[2], limit, 0.03 * limit);
 }
 
 // A payload the hip cannot hold: the motor applies exactly its limit and the leg falls.
@@ -186,34 +325,53 @@ TEST(SimLimb, OverloadedMotorSaturatesAtItsTorqueLimit) {
   SimLimb sim = MakeLimb(15.0, "fused", cfg);
   const LimbConfig& limb = sim.limb_config();
   const JointVector q(kPi / 2, 0, 0);
-  ASSERT_GT(StaticTorques(limb, Load(15.0), 9.81, q)[0], limb.torque_limit_nm);
+  const double limit = sim.motor().torque_limit_nm;
+  ASSERT_GT(StaticTorques(limb, Load(15.0), 9.81, q)[0], limit);
   sim.Reset(q);
   for (int k = 0; k < 5; ++k) {
     sim.Advance();
-    EXPECT_DOUBLE_EQ(sim.state().tau_nm[0], limb.torque_limit_nm);
+    EXPECT_DOUBLE_EQ(sim.state().tau_nm[0], limit);
   }
   EXPECT_LT(sim.state().omega_rad_s[0], -0.1);
   EXPECT_LT(sim.state().q_rad[0], kPi / 2);
 }
 
-// Along smooth motions the motor torques are the inverse dynamics of the measured motion, and they
-// change from step to step only as much as the inverse dynamics does.
-struct MotionErrors {
-  double rms_err_max = 0;     // worst joint's RMS |τ − ID|, N·m
-  double rel_err_max = 0;     // worst joint's RMS |τ − ID| / RMS ID
-  double jump_excess = -1e9;  // worst |Δτ| − |ΔID|, N·m
+// Coulomb friction switches within ε = friction_smoothing_rad_s of zero speed: a step whose speed
+// runs through that band faster than the band is wide cannot be compared from its end states.
+bool FrictionSwitchesWithinStep(const MotorConfig& motor, double w_before, double w_after) {
+  const double eps = motor.friction_smoothing_rad_s;
+  return (w_before > 0) != (w_after > 0) ||
+         (std::min(std::abs(w_before), std::abs(w_after)) < 5 * eps &&
+          std::abs(w_after - w_before) > eps);
+}
+
+// Per joint: the motor torques against a reference over a motion, and their step-to-step jumps.
+struct TorqueComparison {
+  JointVector sq_err = JointVector::Zero();
+  JointVector sq_ref = JointVector::Zero();
+  Eigen::Vector3i n = Eigen::Vector3i::Zero();
+  double jump_excess = -1e9;  // worst |Δτ| − |Δreference|, N·m
+
+  void Add(int joint, double tau, double reference) {
+    sq_err[joint] += (tau - reference) * (tau - reference);
+    sq_ref[joint] += reference * reference;
+    ++n[joint];
+  }
+  double rms_err(int j) const { return std::sqrt(sq_err[j] / n[j]); }
+  double rms_ref(int j) const { return std::sqrt(sq_ref[j] / n[j]); }
 };
 
-MotionErrors RunSmoothMotion(SimLimb& sim, const JointVector& q0, const JointVector& freq_hz,
-                             const JointVector& phase, double speed_amp_rad_s, int steps) {
+// Along smooth motions the motor torques are the inverse dynamics of the measured motion, and they
+// change from step to step only as much as the inverse dynamics does.
+TorqueComparison RunSmoothMotion(SimLimb& sim, const JointVector& q0, const JointVector& freq_hz,
+                                 const JointVector& phase, double speed_amp_rad_s, int steps) {
   const LimbDynamics& dyn = sim.dynamics();
+  const MotorConfig& motor = sim.motor();
   const double dt = sim.control_period_s();
   sim.Reset(q0);
   JointVector q_prev = sim.state().q_rad, w_prev = sim.state().omega_rad_s;
   JointVector tau_prev, id_prev;
-  JointVector sq_err = JointVector::Zero(), sq_id = JointVector::Zero();
-  MotionErrors out;
-  int n = 0;
+  TorqueComparison out;
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
     JointVector cmd;
@@ -226,13 +384,13 @@ MotionErrors RunSmoothMotion(SimLimb& sim, const JointVector& q0, const JointVec
     EXPECT_EQ(s.interference, Interference::kNone) << "motion left the free space at step " << k;
     EXPECT_FALSE(s.contacts.ground[2] || s.contacts.ramp[2]);
     // The torque is the step's mean: compare with the dynamics at the step's midpoint.
-    const JointVector id = dyn.InverseDynamics(
-        0.5 * (q_prev + s.q_rad), 0.5 * (w_prev + s.omega_rad_s), (s.omega_rad_s - w_prev) / dt);
+    const JointVector id = MotorInverseDynamics(dyn, motor, 0.5 * (q_prev + s.q_rad),
+                                                0.5 * (w_prev + s.omega_rad_s),
+                                                (s.omega_rad_s - w_prev) / dt);
     if (k >= 2) {  // skip the start from rest, where the command jumps
-      sq_err += (s.tau_nm - id).cwiseAbs2();
-      sq_id += id.cwiseAbs2();
-      ++n;
       for (int i = 0; i < kNumJoints; ++i) {
+        if (FrictionSwitchesWithinStep(motor, w_prev[i], s.omega_rad_s[i])) continue;
+        out.Add(i, s.tau_nm[i], id[i]);
         const double excess = std::abs(s.tau_nm[i] - tau_prev[i]) - std::abs(id[i] - id_prev[i]);
         out.jump_excess = std::max(out.jump_excess, excess);
         EXPECT_LE(excess, 0.2) << "joint " << i << " step " << k;
@@ -242,12 +400,6 @@ MotionErrors RunSmoothMotion(SimLimb& sim, const JointVector& q0, const JointVec
     id_prev = id;
     q_prev = s.q_rad;
     w_prev = s.omega_rad_s;
-  }
-  for (int i = 0; i < kNumJoints; ++i) {
-    const double rms_err = std::sqrt(sq_err[i] / n), rms_id = std::sqrt(sq_id[i] / n);
-    EXPECT_LE(rms_err, std::max(0.05 * rms_id, 0.1)) << "joint " << i;
-    out.rms_err_max = std::max(out.rms_err_max, rms_err);
-    out.rel_err_max = std::max(out.rel_err_max, rms_err / rms_id);
   }
   return out;
 }
@@ -264,35 +416,288 @@ TEST(SimLimb, MotorTorquesEqualInverseDynamicsAlongSmoothMotions) {
   // Without the feed-forward the torques are pure feedback: the agreement is Box2D's, not the
   // model's.
   const Case cases[] = {{0.0, "fused", true}, {3.0, "fused", true}, {3.0, "force", true},
-                        {7.0, "fused", true}, {7.0, "force", true}, {7.0, "fused", false}};
+                        {7.0, "fused", true}, {7.0, "force", true}, {0.0, "fused", false}};
   for (const Case& c : cases) {
-    {
-      const double mass = c.mass_kg;
-      const char* mode = c.mode;
-      SimConfig cfg;
-      cfg.actuator.bias_feedforward = c.feedforward;
-      SimLimb sim = MakeLimb(mass, mode, cfg);
-      MotionErrors worst;
-      for (int trial = 0; trial < 3; ++trial) {
-        JointVector f, ph;
-        for (int i = 0; i < kNumJoints; ++i) {
-          f[i] = freq(rng);
-          ph[i] = phase(rng);
-        }
-        // 0.5 rad/s amplitudes move each joint by at most ±0.16 rad from a pose with 0.12 m
-        // clearance.
-        const JointVector q0 = RandomFreePose(rng, limb, 0.12);
-        const MotionErrors e = RunSmoothMotion(sim, q0, f, ph, 0.5, 200);
-        worst.rms_err_max = std::max(worst.rms_err_max, e.rms_err_max);
-        worst.rel_err_max = std::max(worst.rel_err_max, e.rel_err_max);
-        worst.jump_excess = std::max(worst.jump_excess, e.jump_excess);
+    MotorConfig motor;
+    motor.bias_feedforward = c.feedforward;
+    // On the soft AK80-9 gains a 7 kg payload strays from the commanded motion: a high hip keeps
+    // the foot off the ground, whose contacts are the other tests' business.
+    LimbConfig high_hip;
+    high_hip.hip_height_m = 1.0;
+    SimLimb sim(SimConfig{}, high_hip, Load(c.mass_kg, c.mode), TerrainConfig{}, motor);
+    double worst_err = 0, worst_rel = 0, worst_jump = -1e9;
+    for (int trial = 0; trial < 3; ++trial) {
+      JointVector f, ph;
+      for (int i = 0; i < kNumJoints; ++i) {
+        f[i] = freq(rng);
+        ph[i] = phase(rng);
       }
-      std::cout << "[ dynamics ] load " << mass << " kg " << mode << " feedforward "
-                << c.feedforward << ": worst RMS |tau - ID| = " << worst.rms_err_max << " N·m ("
-                << 100 * worst.rel_err_max
-                << " % of RMS ID), worst |dtau| - |dID| = " << worst.jump_excess << " N·m\n";
+      // 0.5 rad/s amplitudes move each joint by at most ±0.16 rad from a pose with 0.12 m
+      // clearance.
+      const JointVector q0 = RandomFreePose(rng, limb, 0.12);
+      const TorqueComparison e = RunSmoothMotion(sim, q0, f, ph, 0.5, 200);
+      for (int i = 0; i < kNumJoints; ++i) {
+        EXPECT_LE(e.rms_err(i), std::max(0.05 * e.rms_ref(i), 0.1)) << "joint " << i;
+        worst_err = std::max(worst_err, e.rms_err(i));
+        worst_rel = std::max(worst_rel, e.rms_err(i) / e.rms_ref(i));
+      }
+      worst_jump = std::max(worst_jump, e.jump_excess);
+    }
+    std::cout << "[ dynamics ] load " << c.mass_kg << " kg " << c.mode << " feedforward "
+              << c.feedforward << ": worst RMS |tau - ID| = " << worst_err << " N·m ("
+              << 100 * worst_rel << " % of RMS ID), worst |dtau| - |dID| = " << worst_jump
+              << " N·m\n";
+  }
+}
+
+// Fast, inertia-dominated motions (no gravity, unloaded, one joint at a time at 4–8 Hz) in a
+// stretched and a folded pose: the motor torques match the inverse dynamics with the armature and
+// the friction to 3 % of their RMS, and a reference whose link inertia (about its joint) or whose
+// armature is 25 % off fails that bound.
+TEST(SimLimb, FastMotionsHoldTheInverseDynamicsWithArmatureAndFriction) {
+  LimbConfig limb;
+  limb.hip_height_m = 1.0;  // clear of the ground in every pose
+  TerrainConfig no_gravity;
+  no_gravity.gravity_m_s2 = 0.0;
+  SimConfig sim_config;
+  // Control steps of 2 ms (the midpoint rule to 0.1 % at 8 Hz) of two sub-steps of the default
+  // 1 ms. Box2D's first-order step leaves 2.6 % at 8 Hz in the folded pose, 1.1 % at 0.25 ms.
+  sim_config.control_period_s = 0.002;
+  sim_config.substeps = 2;
+  sim_config.settle_steps = 0;
+  // Coulomb friction switches inside the band of ε = 0.02 rad/s around zero speed, where the
+  // held joints stay: their step-end states cannot resolve it (the smooth motions above and
+  // CoulombFrictionOpposesEveryMotion check it). The viscous part is linear and stays.
+  MotorConfig motor;
+  motor.coulomb_friction_nm = {0, 0, 0};
+  SimLimb sim(sim_config, limb, LoadConfig{}, no_gravity, motor);
+  const LimbDynamics& dyn = sim.dynamics();
+  const double dt = sim.control_period_s();
+
+  // The references: the true one, then one per perturbation (each link's inertia about its joint
+  // × 1.25, each joint's armature × 1.25). A link's rotational inertia turns with its absolute
+  // angle, the sum of the joint angles above it, so an error δI adds δI·Σ_{k≤i} q̈_k to the
+  // torque of every joint j ≤ i.
+  constexpr int kPerturbations = 2 * kNumJoints;
+  auto perturbation = [&](int p, const JointVector& accel) {
+    JointVector d = JointVector::Zero();
+    if (p < kNumJoints) {
+      const double delta = 0.25 * dyn.links()[p].inertia_joint_kg_m2;
+      const double absolute_accel = accel.head(p + 1).sum();
+      for (int j = 0; j <= p; ++j) d[j] = delta * absolute_accel;
+    } else {
+      const int j = p - kNumJoints;
+      d[j] = 0.25 * motor.armature_kg_m2[j] * accel[j];
+    }
+    return d;
+  };
+
+  const std::array<JointVector, 2> poses{JointVector(39.2, -78.4, 39.2) * kDeg,
+                                         JointVector(30, -155, -60) * kDeg};
+  TorqueComparison truth;
+  std::array<TorqueComparison, kPerturbations> perturbed;
+  std::array<double, kPerturbations> worst_ratio{};  // RMS error / the bound, worst case
+  for (const JointVector& q0 : poses) {
+    for (int joint = 0; joint < kNumJoints; ++joint) {
+      for (double freq_hz : {4.0, 8.0}) {
+        constexpr double kAmplitude = 0.1;  // rad
+        const double w = 2 * kPi * freq_hz;
+        sim.Reset(q0);
+        TorqueComparison run;
+        std::array<TorqueComparison, kPerturbations> run_perturbed;
+        JointVector q_prev = sim.state().q_rad, w_prev = sim.state().omega_rad_s;
+        const int steps = static_cast<int>(3.0 / freq_hz / dt);  // three periods
+        for (int k = 0; k < steps; ++k) {
+          const double t = k * dt;
+          for (int i = 0; i < kNumJoints; ++i) {
+            ImpedanceCommand c{q0[i], 0.0, 500.0, 5.0, 0.0};
+            if (i == joint) {
+              c.p_ref_rad += kAmplitude * std::sin(w * t);
+              c.omega_ref_rad_s = kAmplitude * w * std::cos(w * t);
+            }
+            sim.SetImpedance(i, c);
+          }
+          sim.Advance();
+          const LimbState& s = sim.state();
+          ASSERT_EQ(s.interference, Interference::kNone) << "pose " << q0.transpose() / kDeg;
+          const JointVector q_mid = 0.5 * (q_prev + s.q_rad);
+          const JointVector w_mid = 0.5 * (w_prev + s.omega_rad_s);
+          const JointVector accel = (s.omega_rad_s - w_prev) / dt;
+          const JointVector id = MotorInverseDynamics(dyn, motor, q_mid, w_mid, accel);
+          if (k >= 5) {  // past the start from rest
+            for (int i = 0; i < kNumJoints; ++i) {
+              if (FrictionSwitchesWithinStep(motor, w_prev[i], s.omega_rad_s[i])) continue;
+              run.Add(i, s.tau_nm[i], id[i]);
+              for (int p = 0; p < kPerturbations; ++p) {
+                run_perturbed[p].Add(i, s.tau_nm[i], id[i] + perturbation(p, accel)[i]);
+              }
+            }
+          }
+          q_prev = s.q_rad;
+          w_prev = s.omega_rad_s;
+        }
+        for (int i = 0; i < kNumJoints; ++i) {
+          const double bound = std::max(0.03 * run.rms_ref(i), 5e-4);
+          EXPECT_LE(run.rms_err(i), bound)
+              << "joint " << i << " excited " << joint << " at " << freq_hz << " Hz, pose "
+              << q0.transpose() / kDeg << ": RMS ID " << run.rms_ref(i);
+          truth.sq_err[i] = std::max(truth.sq_err[i], run.rms_err(i) / bound);
+          for (int p = 0; p < kPerturbations; ++p) {
+            worst_ratio[p] = std::max(worst_ratio[p], run_perturbed[p].rms_err(i) / bound);
+          }
+        }
+      }
     }
   }
+  std::cout << "[ fast dynamics ] worst RMS |tau - ID| per bound (3 % of RMS ID): "
+            << truth.sq_err.maxCoeff() << "\n";
+  for (int p = 0; p < kPerturbations; ++p) {
+    const std::string what = p < kNumJoints ? "link " + std::to_string(p + 1) + " inertia"
+                                            : "armature " + std::to_string(p - kNumJoints + 1);
+    EXPECT_GT(worst_ratio[p], 1.0) << what << " × 1.25 passes: the test cannot see it";
+    std::cout << "[ fast dynamics ] reference with " << what
+              << " × 1.25: worst RMS error per bound " << worst_ratio[p] << "\n";
+  }
+}
+
+// A command acts motor.latency_s after it was sent: with one-millisecond control steps a limb
+// with 3 ms of latency replays the undelayed limb's response three steps later.
+TEST(SimLimb, LatencyDelaysTheCommandByItsTime) {
+  TerrainConfig no_gravity;
+  no_gravity.gravity_m_s2 = 0.0;
+  SimConfig sim_config;
+  sim_config.control_period_s = 0.001;
+  sim_config.substeps = 1;
+  sim_config.settle_steps = 0;
+  auto response = [&](double latency_s) {
+    MotorConfig motor;
+    motor.latency_s = latency_s;
+    motor.quantize = false;
+    motor.bias_feedforward = false;  // commands that do not depend on the state they answer
+    LimbConfig limb;
+    limb.hip_height_m = 1.0;
+    SimLimb sim(sim_config, limb, LoadConfig{}, no_gravity, motor);
+    sim.Reset(JointVector(0.4, -0.8, 0.4));
+    sim.Command(JointVector(0.5, -0.5, 0.5));  // held from here on
+    std::vector<JointVector> omega;
+    for (int k = 0; k < 40; ++k) {
+      sim.Advance();
+      EXPECT_EQ(sim.state().interference, Interference::kNone);
+      omega.push_back(sim.state().omega_rad_s);
+    }
+    return omega;
+  };
+  const std::vector<JointVector> now = response(0.0), late = response(0.003);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(late[k].cwiseAbs().maxCoeff(), 1e-6) << k;
+  EXPECT_GT(now[0].cwiseAbs().maxCoeff(), 0.01);
+  for (int k = 0; k + 3 < 40; ++k) {
+    EXPECT_LT((late[k + 3] - now[k]).cwiseAbs().maxCoeff(), 1e-5) << k;
+  }
+}
+
+// What the policy observes: the replies' fixed-point grid (16-bit angle, 12-bit speed) and the
+// configured sensor noise, reproducible from its seed; the state itself stays the truth.
+TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
+  const MotorConfig motor;
+  const MotorRanges& r = motor.ranges;
+  const double p_step = (r.p_max_rad - r.p_min_rad) / 65535, v_step = (r.v_max_rad_s - r.v_min_rad_s) / 4095;
+  SimLimb sim = MakeLimb(3.0);
+  sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  int off_grid = 0;
+  for (int k = 0; k < 200; ++k) {
+    sim.Command(JointVector(u(rng), u(rng), u(rng)));
+    sim.Advance();
+    const LimbState& s = sim.state();
+    for (int i = 0; i < kNumJoints; ++i) {
+      const double p_units = (s.measured.q_rad[i] - r.p_min_rad) / p_step;
+      const double v_units = (s.measured.omega_rad_s[i] - r.v_min_rad_s) / v_step;
+      off_grid += std::abs(p_units - std::round(p_units)) > 1e-2;
+      off_grid += std::abs(v_units - std::round(v_units)) > 1e-3;
+      // Truncation: a reading lies within one step below the truth.
+      EXPECT_LE(s.measured.q_rad[i], s.q_rad[i] + 1e-6);
+      EXPECT_GT(s.measured.q_rad[i], s.q_rad[i] - p_step - 1e-6);
+      EXPECT_LE(s.measured.omega_rad_s[i], s.omega_rad_s[i] + 1e-5);
+      EXPECT_GT(s.measured.omega_rad_s[i], s.omega_rad_s[i] - v_step - 1e-5);
+    }
+  }
+  EXPECT_EQ(off_grid, 0);
+
+  // Noise without the quantisation: its standard deviations are the configured ones.
+  MotorConfig exact = motor;
+  exact.quantize = false;
+  SensorConfig sensor;
+  sensor.angle_noise_rad = 1e-3;
+  sensor.velocity_noise_rad_s = 0.05;
+  auto noise_trace = [&](std::uint64_t seed) {
+    SimLimb noisy(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, exact, sensor);
+    PlantVariation v;
+    v.noise_seed = seed;
+    noisy.SetVariation(v);
+    noisy.Reset(FootDownPose(noisy.limb_config(), 0.0, 0.1));
+    std::vector<JointVector> dq, dw;
+    for (int k = 0; k < 2000; ++k) {
+      noisy.Command(JointVector(0.2 * std::sin(0.01 * k), 0, 0));
+      noisy.Advance();
+      dq.push_back(noisy.state().measured.q_rad - noisy.state().q_rad);
+      dw.push_back(noisy.state().measured.omega_rad_s - noisy.state().omega_rad_s);
+    }
+    return std::make_pair(dq, dw);
+  };
+  const auto [dq, dw] = noise_trace(9);
+  JointVector var_q = JointVector::Zero(), var_w = JointVector::Zero();
+  for (size_t k = 0; k < dq.size(); ++k) {
+    var_q += dq[k].cwiseAbs2();
+    var_w += dw[k].cwiseAbs2();
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_NEAR(std::sqrt(var_q[i] / dq.size()), 1e-3, 1e-4) << i;
+    EXPECT_NEAR(std::sqrt(var_w[i] / dw.size()), 0.05, 0.005) << i;
+  }
+  // The same seed draws the same noise; another seed, other noise.
+  EXPECT_EQ(noise_trace(9).first.back(), dq.back());
+  EXPECT_NE(noise_trace(10).first.back(), dq.back());
+}
+
+// A variation changes the plant from the next Reset on, and only then.
+TEST(SimLimb, VariationChangesThePlantFromTheNextReset) {
+  SimLimb sim = MakeLimb(3.0);
+  const double foot_mass = sim.dynamics().links()[2].mass_kg;
+  PlantVariation v;
+  v.payload_scale = 1.5;
+  v.link_mass_scale = {1.0, 1.2, 1.0};
+  v.friction_scale = 2.0;
+  v.torque_scale = 0.9;
+  v.extra_latency_s = 0.004;
+  sim.SetVariation(v);
+  EXPECT_EQ(sim.dynamics().links()[2].mass_kg, foot_mass);
+  EXPECT_EQ(sim.motor().latency_s, MotorConfig{}.latency_s);
+  sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
+  EXPECT_NEAR(sim.dynamics().links()[2].mass_kg, foot_mass + 0.5 * 3.0, 1e-12);
+  EXPECT_NEAR(sim.dynamics().links()[1].mass_kg, 1.2 * LimbConfig{}.link_mass_kg[1], 1e-12);
+  EXPECT_NEAR(sim.motor().coulomb_friction_nm[0], 2 * MotorConfig{}.coulomb_friction_nm[0], 1e-12);
+  EXPECT_NEAR(sim.motor().torque_scale, 0.9, 1e-12);
+  EXPECT_NEAR(sim.motor().latency_s, MotorConfig{}.latency_s + 0.004, 1e-12);
+  // The held pose's torques are the heavier plant's statics, plus the doubled friction of what
+  // creep is left (the weaker motor sags until its position term makes up 10 %).
+  for (int k = 0; k < 100; ++k) sim.Advance();
+  const JointVector q_prev = sim.state().q_rad, w_prev = sim.state().omega_rad_s;
+  sim.Advance();
+  const LimbState& s = sim.state();
+  LimbConfig heavier_shank;
+  heavier_shank.link_mass_kg[1] *= 1.2;
+  const LimbDynamics heavier(heavier_shank, Load(4.5), 9.81);
+  const JointVector expected =
+      MotorInverseDynamics(heavier, sim.motor(), 0.5 * (q_prev + s.q_rad),
+                           0.5 * (w_prev + s.omega_rad_s), (s.omega_rad_s - w_prev) / 0.01);
+  EXPECT_LT((s.tau_nm - expected).cwiseAbs().maxCoeff(), 0.03);
+  const JointVector nominal = StaticTorques(LimbConfig{}, Load(3.0), 9.81, s.q_rad);
+  EXPECT_GT((s.tau_nm - nominal).cwiseAbs().maxCoeff(), 0.5);  // the variation shows
+  // A default variation restores the nominal plant.
+  sim.SetVariation(PlantVariation{});
+  sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
+  EXPECT_EQ(sim.dynamics().links()[2].mass_kg, foot_mass);
 }
 
 // Drives the limb with `command` until the interference flag rises or `max_steps` pass.
@@ -357,7 +762,7 @@ TEST(SimLimb, KneeOnTheGroundIsInterference) {
   // the lowest point, and turning the hip clockwise puts it down.
   LimbConfig low_hip;
   low_hip.hip_height_m = 0.15;
-  SimLimb sim(SimConfig{}, low_hip, LoadConfig{}, TerrainConfig{});
+  SimLimb sim(SimConfig{}, low_hip, LoadConfig{}, TerrainConfig{}, MotorConfig{});
   const JointVector q(70 * kDeg, -162 * kDeg, -45 * kDeg);
   const JointPositions p = ForwardKinematics(low_hip, q);
   ASSERT_LT(p[1].y(), std::min({p[0].y(), p[2].y(), p[3].y()}));
@@ -381,28 +786,6 @@ TEST(SimLimb, JointAtItsLimitIsInterference) {
               sim.sim_config().limit_tolerance_deg * kDeg);
 }
 
-// Joint speeds that move the endpoint at v_W (m/s) with the foot's angle held.
-JointVector EndpointVelocityCommand(const LimbConfig& limb, const JointVector& q,
-                                    const Eigen::Vector2d& v_W) {
-  Eigen::Matrix3d jacobian;
-  jacobian.topRows<2>() = EndpointJacobian(limb, q);
-  jacobian.row(2) = Eigen::RowVector3d(1, 1, 1);  // θ3 = q1 + q2 + q3
-  return jacobian.lu().solve(Eigen::Vector3d(v_W.x(), v_W.y(), 0));
-}
-
-// Inverse kinematics for an endpoint at (x, y) with the foot vertical, knee forward.
-JointVector FootDownPose(const LimbConfig& limb, double x, double y) {
-  const Eigen::Vector2d ankle(x, y + limb.link_length_m[2]);
-  const Eigen::Vector2d d = ankle - Eigen::Vector2d(0, limb.hip_height_m);
-  const double l1 = limb.link_length_m[0], l2 = limb.link_length_m[1];
-  const double c2 = (d.squaredNorm() - l1 * l1 - l2 * l2) / (2 * l1 * l2);
-  const double q2 = -std::acos(c2);
-  // θ1 from straight down: atan2 of the ankle direction, plus the knee's offset.
-  const double phi = std::atan2(d.x(), -d.y());
-  const double q1 = phi - std::atan2(l2 * std::sin(q2), l1 + l2 * std::cos(q2));
-  return JointVector(q1, q2, -(q1 + q2));
-}
-
 // Pushes the endpoint straight down for `steps` control steps.
 void PressDown(SimLimb& sim, int steps) {
   for (int k = 0; k < steps; ++k) {
@@ -416,7 +799,7 @@ TEST(SimLimb, FootOnTheGroundIsNotInterference) {
   SimLimb sim = MakeLimb(3.0);
   sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.03));
   ASSERT_FALSE(sim.state().contacts.ground[2]);
-  PressDown(sim, 60);  // 3 cm of travel asked for, 2.6 cm possible
+  PressDown(sim, 100);  // 5 cm of travel asked for, 2.6 cm possible
   const LimbState& s = sim.state();
   EXPECT_TRUE(s.contacts.ground[2]);
   EXPECT_FALSE(s.contacts.ground[0] || s.contacts.ground[1]);
@@ -509,7 +892,7 @@ TEST(SimLimb, DeterministicUnderRandomCommands) {
 
 void ExpectRejected(const LimbConfig& limb, const std::string& field) {
   try {
-    SimLimb sim(SimConfig{}, limb, LoadConfig{}, TerrainConfig{});
+    SimLimb sim(SimConfig{}, limb, LoadConfig{}, TerrainConfig{}, MotorConfig{});
     ADD_FAILURE() << field << " was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
@@ -530,15 +913,24 @@ TEST(SimLimb, InvalidConfigsAreRejectedNamingTheField) {
 
   SimConfig no_substeps;
   no_substeps.substeps = 0;
-  EXPECT_THROW(SimLimb(no_substeps, LimbConfig{}, LoadConfig{}, TerrainConfig{}),
+  EXPECT_THROW(SimLimb(no_substeps, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}),
                std::invalid_argument);
-  SimConfig bad_gain;
-  bad_gain.actuator.kd_nm_s_per_rad[2] = -1;
+  MotorConfig bad_gain;
+  bad_gain.kd_nm_s_per_rad[2] = -1;
   try {
-    SimLimb sim(bad_gain, LimbConfig{}, LoadConfig{}, TerrainConfig{});
+    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, bad_gain);
     ADD_FAILURE() << "negative kd accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("sim.actuator.kd_nm_s_per_rad[2]"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("motor.kd_nm_s_per_rad[2]"), std::string::npos);
+  }
+  SensorConfig bad_noise;
+  bad_noise.velocity_noise_rad_s = -0.1;
+  try {
+    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{},
+                bad_noise);
+    ADD_FAILURE() << "negative noise accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor.velocity_noise_rad_s"), std::string::npos);
   }
   SimLimb sim = MakeLimb();
   EXPECT_THROW(sim.Reset(JointVector(0, 10 * kDeg, 0)), std::runtime_error);  // q2 above 5°
@@ -554,7 +946,9 @@ TEST(SimLimb, ImpedanceCommandsFollowTheMitLaw) {
   for (int i = 0; i < kNumJoints; ++i) {
     sim.SetImpedance(i, ImpedanceCommand{q[i], 0.0, 50.0, 2.0, g[i]});
   }
-  for (int k = 0; k < 20; ++k) sim.Advance();
+  // The settled pose was held through the wire's grid (p to 3.8e-4 rad): the exact hold pulls it
+  // in on the slow pole (kd + c/ε)/kp ≈ 0.3 s.
+  for (int k = 0; k < 100; ++k) sim.Advance();
   EXPECT_LT((sim.state().q_rad - q).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_LT((sim.state().tau_nm - g).cwiseAbs().maxCoeff(), 0.01);
   // Limp (all gains and torque zero): the motors apply nothing and the leg falls.
@@ -562,7 +956,7 @@ TEST(SimLimb, ImpedanceCommandsFollowTheMitLaw) {
   sim.Advance();
   EXPECT_EQ(sim.state().tau_nm.norm(), 0.0);
   // A pure damper at the knee with a speed reference: the reported torque is the law's value at
-  // the end of each sub-step, which MitTorque reproduces at the end of the step.
+  // the end of each sub-step (no latency, no quantising on this path).
   sim.Reset(q);
   for (int i = 0; i < kNumJoints; ++i) {
     sim.SetImpedance(i, ImpedanceCommand{q[i], 0.0, 200.0, 5.0, g[i]});
@@ -570,8 +964,8 @@ TEST(SimLimb, ImpedanceCommandsFollowTheMitLaw) {
   const ImpedanceCommand knee{0.0, 0.3, 0.0, 5.0, g[1]};
   sim.SetImpedance(1, knee);
   for (int k = 0; k < 10; ++k) sim.Advance();
-  const double law = MitTorque(knee, sim.state().q_rad[1], sim.state().omega_rad_s[1],
-                               sim.limb_config().torque_limit_nm);
+  const double law = knee.kd_nm_s_per_rad * (knee.omega_ref_rad_s - sim.state().omega_rad_s[1]) +
+                     knee.tau_ff_nm;
   EXPECT_NEAR(sim.state().tau_nm[1], law, 0.05 * std::abs(law) + 0.05);
 }
 }  // namespace

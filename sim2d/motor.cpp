@@ -1,0 +1,232 @@
+#include "sim2d/motor.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "base/format.h"
+
+namespace sim2d {
+namespace {
+
+constexpr int kMaxFieldBits = 16;
+
+}  // namespace
+
+void MotorRanges::Validate() const {
+  auto below = [](const double& lo, const double& hi) {
+    base::Require(static_cast<float>(lo) < static_cast<float>(hi), lo,
+                  "below {} in single precision", hi);
+  };
+  below(p_min_rad, p_max_rad);
+  below(v_min_rad_s, v_max_rad_s);
+  below(kp_min, kp_max);
+  below(kd_min, kd_max);
+  below(t_min_nm, t_max_nm);
+}
+
+uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
+  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+         bits <= kMaxFieldBits);
+  // Single precision throughout, in the firmware's order of operations, so that host and motor
+  // agree on every boundary value. fmaxf/fminf send NaN to x_min.
+  const float lo = static_cast<float>(x_min);
+  const float hi = static_cast<float>(x_max);
+  const float xf = std::fmin(std::fmax(static_cast<float>(x), lo), hi);
+  const float span = hi - lo;
+  const float max_int = static_cast<float>((1 << bits) - 1);
+  const int x_int = static_cast<int>((xf - lo) * max_int / span);
+  return static_cast<uint32_t>(std::clamp(x_int, 0, (1 << bits) - 1));
+}
+
+double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits) {
+  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+         bits <= kMaxFieldBits);
+  const float lo = static_cast<float>(x_min);
+  const float span = static_cast<float>(x_max) - lo;
+  const float max_int = static_cast<float>((1 << bits) - 1);
+  return static_cast<double>(static_cast<float>(x_int) * span / max_int + lo);
+}
+
+double OverTheWire(double x, double x_min, double x_max, int bits) {
+  return UintToFloat(FloatToUint(x, x_min, x_max, bits), x_min, x_max, bits);
+}
+
+double JointAngleFromMotor(const JointMount& j, double p_motor_rad) {
+  return j.direction * p_motor_rad / j.gear_ratio + j.zero_offset_rad;
+}
+
+double MotorPositionFromJoint(const JointMount& j, double q_rad) {
+  return j.direction * j.gear_ratio * (q_rad - j.zero_offset_rad);
+}
+
+MitCommand MotorCommandFromJoint(const JointMount& j, const ImpedanceCommand& c) {
+  const double g2 = j.gear_ratio * j.gear_ratio;
+  MitCommand m;
+  m.p_rad = MotorPositionFromJoint(j, c.p_ref_rad);
+  m.v_rad_s = j.direction * j.gear_ratio * c.omega_ref_rad_s;
+  m.kp = c.kp_nm_per_rad / g2;
+  m.kd = c.kd_nm_s_per_rad / g2;
+  m.tau_ff_nm = j.direction * c.tau_ff_nm / j.gear_ratio;
+  return m;
+}
+
+ImpedanceCommand JointCommandFromMotor(const JointMount& j, const MitCommand& m) {
+  const double g2 = j.gear_ratio * j.gear_ratio;
+  ImpedanceCommand c;
+  c.p_ref_rad = JointAngleFromMotor(j, m.p_rad);
+  c.omega_ref_rad_s = j.direction * m.v_rad_s / j.gear_ratio;
+  c.kp_nm_per_rad = m.kp * g2;
+  c.kd_nm_s_per_rad = m.kd * g2;
+  c.tau_ff_nm = j.direction * j.gear_ratio * m.tau_ff_nm;
+  return c;
+}
+
+void MotorConfig::Validate() const {
+  for (int i = 0; i < kNumJoints; ++i) {
+    base::Require(direction[i] == 1 || direction[i] == -1, direction[i], "+1 or -1");
+    const double g2 = gear_ratio[i] * gear_ratio[i];
+    auto within = [&](const double& gain, const double& lo, const double& hi, const char* unit) {
+      base::Require(gain >= lo * g2 && gain <= hi * g2, gain,
+                    "within [" + base::FormatNumber(lo * g2) + ", " + base::FormatNumber(hi * g2) +
+                        "] " + unit + " (the protocol's range {}..{} × gear_ratio²)",
+                    lo, hi);
+    };
+    within(kp_nm_per_rad[i], ranges.kp_min, ranges.kp_max, "N·m/rad");
+    within(kd_nm_s_per_rad[i], ranges.kd_min, ranges.kd_max, "N·m·s/rad");
+  }
+}
+
+ImpedanceCommand CommandOverTheWire(const MotorConfig& config, int joint,
+                                    const ImpedanceCommand& command) {
+  if (!config.quantize) return command;
+  const JointMount mount = config.mount(joint);
+  const MotorRanges& r = config.ranges;
+  MitCommand m = MotorCommandFromJoint(mount, command);
+  m.p_rad = OverTheWire(m.p_rad, r.p_min_rad, r.p_max_rad, kMitPositionBits);
+  m.v_rad_s = OverTheWire(m.v_rad_s, r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
+  m.kp = OverTheWire(m.kp, r.kp_min, r.kp_max, kMitGainBits);
+  m.kd = OverTheWire(m.kd, r.kd_min, r.kd_max, kMitGainBits);
+  m.tau_ff_nm = OverTheWire(m.tau_ff_nm, r.t_min_nm, r.t_max_nm, kMitTorqueBits);
+  return JointCommandFromMotor(mount, m);
+}
+
+JointReading ReadingOverTheWire(const MotorConfig& config, int joint, const JointReading& truth) {
+  if (!config.quantize) return truth;
+  const JointMount mount = config.mount(joint);
+  const MotorRanges& r = config.ranges;
+  const double p = OverTheWire(MotorPositionFromJoint(mount, truth.q_rad), r.p_min_rad,
+                               r.p_max_rad, kMitPositionBits);
+  const double v = OverTheWire(mount.direction * mount.gear_ratio * truth.omega_rad_s,
+                               r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
+  const double t = OverTheWire(mount.direction * truth.tau_nm / mount.gear_ratio, r.t_min_nm,
+                               r.t_max_nm, kMitTorqueBits);
+  return {JointAngleFromMotor(mount, p), mount.direction * v / mount.gear_ratio,
+          mount.direction * mount.gear_ratio * t};
+}
+
+MotorController::MotorController(const MotorConfig& config, double control_period_s)
+    : config_(config), period_s_(control_period_s) {}
+
+void MotorController::Reset(const JointVector& q_rad) {
+  p_ref_ = q_rad;
+}
+
+ImpedanceCommands MotorController::Step(const JointVector& omega_cmd_rad_s,
+                                        const JointVector& q_measured_rad,
+                                        const JointVector& bias_nm, const JointVector& p_lower_rad,
+                                        const JointVector& p_upper_rad) {
+  ImpedanceCommands commands;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double kp = config_.kp_nm_per_rad[j];
+    const double q = q_measured_rad[j];
+    // The integrated reference is bounded before the windup band, so a joint pushed past a bound
+    // by more than the band gets a reference within the band, not at the bound.
+    p_ref_[j] =
+        std::clamp(p_ref_[j] + period_s_ * omega_cmd_rad_s[j], p_lower_rad[j], p_upper_rad[j]);
+    if (kp > 0) {
+      const double windup = config_.windup_limit_factor * config_.joint_torque_limit_nm(j) / kp;
+      p_ref_[j] = std::clamp(p_ref_[j], q - windup, q + windup);
+    } else {
+      // No position term: the reference just follows the joint (within the bounds).
+      p_ref_[j] = std::clamp(q, p_lower_rad[j], p_upper_rad[j]);
+    }
+    commands[j] = {p_ref_[j], omega_cmd_rad_s[j], kp, config_.kd_nm_s_per_rad[j],
+                   config_.bias_feedforward ? bias_nm[j] : 0.0};
+  }
+  return commands;
+}
+
+JointVector FrictionTorques(const MotorConfig& motor, const JointVector& omega_rad_s) {
+  JointVector f;
+  for (int j = 0; j < kNumJoints; ++j) {
+    f[j] = motor.coulomb_friction_nm[j] * std::tanh(omega_rad_s[j] / motor.friction_smoothing_rad_s) +
+           motor.viscous_friction_nm_s_per_rad[j] * omega_rad_s[j];
+  }
+  return f;
+}
+
+MotorTorques ImplicitMotorTorques(const ImpedanceCommands& commands, const MotorConfig& motor,
+                                  const JointVector& q_rad, const JointVector& omega_rad_s,
+                                  const Eigen::Matrix<double, kNumJoints, kNumJoints>& mass_kg_m2,
+                                  const JointVector& bias_nm, double h_s) {
+  const double s = motor.torque_scale;
+  const double eps = motor.friction_smoothing_rad_s;
+  JointVector tau0, damping, friction, friction_slope, limit;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const ImpedanceCommand& c = commands[j];
+    tau0[j] = c.kp_nm_per_rad * (c.p_ref_rad - q_rad[j]) + c.kd_nm_s_per_rad * c.omega_ref_rad_s +
+              c.tau_ff_nm;
+    damping[j] = c.kd_nm_s_per_rad + h_s * c.kp_nm_per_rad;
+    const double t = std::tanh(omega_rad_s[j] / eps);
+    const double coulomb = motor.coulomb_friction_nm[j];
+    const double viscous = motor.viscous_friction_nm_s_per_rad[j];
+    friction[j] = coulomb * t + viscous * omega_rad_s[j];
+    // d f / d ω, ≥ 0: the friction is linearised over the sub-step like the damper.
+    friction_slope[j] = viscous + coulomb / eps * (1.0 - t * t);
+    limit[j] = motor.joint_torque_limit_nm(j);
+  }
+  // Active set: 0 for a joint under its law, ±1 for one saturated at ±limit. Joints only join it,
+  // so the loop ends after at most kNumJoints + 1 solves.
+  std::array<int, kNumJoints> saturated{};
+  JointVector accel = JointVector::Zero();
+  for (int pass = 0; pass <= kNumJoints; ++pass) {
+    Eigen::Matrix<double, kNumJoints, kNumJoints> lhs = mass_kg_m2;
+    JointVector rhs = -friction - bias_nm;
+    for (int j = 0; j < kNumJoints; ++j) {
+      lhs(j, j) += motor.armature_kg_m2[j] + h_s * friction_slope[j];
+      if (saturated[j] == 0) {
+        lhs(j, j) += h_s * s * damping[j];
+        rhs[j] += s * (tau0[j] - damping[j] * omega_rad_s[j]);
+      } else {
+        rhs[j] += s * saturated[j] * limit[j];
+      }
+    }
+    accel = lhs.llt().solve(rhs);
+    bool changed = false;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (saturated[j] != 0) continue;
+      const double commanded = tau0[j] - damping[j] * (omega_rad_s[j] + h_s * accel[j]);
+      if (std::abs(commanded) > limit[j]) {
+        saturated[j] = commanded > 0 ? 1 : -1;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  MotorTorques out;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double commanded = saturated[j] != 0
+                                 ? saturated[j] * limit[j]
+                                 : tau0[j] - damping[j] * (omega_rad_s[j] + h_s * accel[j]);
+    out.motor_nm[j] = s * commanded;
+    out.link_nm[j] = out.motor_nm[j] - motor.armature_kg_m2[j] * accel[j] - friction[j] -
+                     h_s * friction_slope[j] * accel[j];
+  }
+  out.accel_rad_s2 = accel;
+  return out;
+}
+
+}  // namespace sim2d
