@@ -80,12 +80,13 @@ void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
   const auto levels = static_cast<int>(config.task.actions.levels_rad_s.size());
   const int actions = levels * levels * levels;
   if (dqn.state_dim() == state_size && dqn.num_actions() == actions) return;
-  throw UsageError(checkpoint.string() + ": the policy takes " + std::to_string(dqn.state_dim()) +
-                   " state values and gives " + std::to_string(dqn.num_actions()) +
-                   " actions, but this experiment's state has " + std::to_string(state_size) +
-                   " values (state.*) and its actions are " + std::to_string(actions) +
-                   " (actions.levels_rad_s): evaluate it with the state and action keys it was "
-                   "trained with");
+  throw UsageError(
+      checkpoint.string() + ": the policy's network takes " + std::to_string(dqn.state_dim()) +
+      " state values and chooses among " + std::to_string(dqn.num_actions()) +
+      " actions, but this experiment's state has " + std::to_string(state_size) +
+      " values (state.*) and its actions.levels_rad_s give " + std::to_string(actions) +
+      " actions: the policy was trained for another experiment (use the state and "
+      "action keys it was trained with)");
 }
 
 LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir,
@@ -108,10 +109,25 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
                             const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
   render::CsvWriter eval_csv(EvalCsvHeader());
   render::CsvWriter gait_csv(GaitCsvHeader());
-  const EvalMetrics m = Evaluate(env, controller, cycles,
-                                 EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
-  eval_csv.Write((out_dir / "eval.csv").string());
-  gait_csv.Write((out_dir / "gait.csv").string());
+  auto write_logs = [&] {
+    eval_csv.Write((out_dir / "eval.csv").string());
+    gait_csv.Write((out_dir / "gait.csv").string());
+  };
+  EvalMetrics m;
+  try {
+    m = Evaluate(env, controller, cycles,
+                 EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
+  } catch (...) {
+    // An evaluation that fails half-way (the real limb stopped) keeps the steps it ran where it
+    // can; the failure that goes on is the evaluation's.
+    try {
+      write_logs();
+    } catch (const std::exception& e) {
+      spdlog::warn("{}", e.what());
+    }
+    throw;
+  }
+  write_logs();
   base::WriteFileAtomic(out_dir / "summary.json", Summary(name, config, m, extra).dump(2) + "\n");
   spdlog::info(
       "evaluation over {} cycles: completion {:.3f}, tracking rms {:.3f} mm, max {:.3f} mm, "

@@ -4,8 +4,10 @@
 /// kd(v − ω) + τff within the torque limit (SimLimb::SetImpedance, the same law SimLimb's own
 /// servo uses); every frame addressed to a motor is answered with its position, speed and torque;
 /// a motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
-/// simulated limb advances in real time, one control period per tick. Faults on request: dropped,
-/// delayed and garbled frames, and motors that fall silent.
+/// simulated limb advances in real time, one control period per tick, from the first frame on (it
+/// rests where it was posed until then). Faults on request: dropped,
+/// delayed and garbled frames, motors that fall silent, and a motor that reports an error code, a
+/// changing temperature or a drifting angle.
 
 #include <array>
 #include <atomic>
@@ -14,7 +16,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
-#include <ostream>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -22,6 +24,7 @@
 
 #include "base/fields.h"
 #include "hw/can_bus.h"
+#include "hw/can_log.h"
 #include "hw/joint_mount.h"
 #include "hw/mit_protocol.h"
 #include "sim2d/sim_limb.h"
@@ -44,6 +47,12 @@ struct EmulatorConfig {
   double garble_probability{0.0};
   double silent_after_s{0.0};
   int silent_joint{0};
+  /// The motor faults below are off at their defaults (0).
+  double fault_after_s{0.0};
+  int fault_joint{0};
+  int fault_error_code{0};
+  double fault_heating_c_per_s{0.0};
+  double fault_drift_rad_s{0.0};
   /// Seed of the fault generator (not a key: derived from the experiment's seed).
   uint64_t seed{1};
   /// Keep a log of every frame received and sent, for tests and post-mortems (not a key).
@@ -67,6 +76,16 @@ struct EmulatorConfig {
             "the motors stop answering this long after the first frame they see (0 = never)");
     v.Field("silent_joint", silent_joint, "1", Range::Closed(0, 3),
             "which joint falls silent: 1–3, or 0 for all three");
+    v.Field("fault_after_s", fault_after_s, "s", Range::Closed(0, 1e6),
+            "the motor faults below begin this long after the first frame the motors see");
+    v.Field("fault_joint", fault_joint, "1", Range::Closed(0, 3),
+            "which motor the faults below hit: 1–3, or 0 for all three");
+    v.Field("fault_error_code", fault_error_code, "1", Range::Closed(0, 255),
+            "error code it then reports (AK: 1 over-temperature … 6 phase current unbalance)");
+    v.Field("fault_heating_c_per_s", fault_heating_c_per_s, "°C/s", Range::Closed(-1000, 1000),
+            "its temperature then changes at this rate from temperature_c (within −128…127 °C)");
+    v.Field("fault_drift_rad_s", fault_drift_rad_s, "rad/s", Range::Closed(-100, 100),
+            "its reported joint angle then drifts from the true one at this rate");
   }
 };
 
@@ -126,6 +145,10 @@ class MotorEmulator {
   void Tick(Clock::time_point now);
   void GoLimp(int joint);
   void Garble(CanFrame* frame);
+  // Seconds since `onset_s` after the first frame, if that time has come and `which` (1–3, or 0
+  // for every joint) names `joint`.
+  std::optional<double> SecondsInto(double onset_s, int which, int joint,
+                                    Clock::time_point now) const;
   bool Silent(int joint, Clock::time_point now) const;
 
   EmulatorConfig config_;
@@ -168,16 +191,18 @@ class EmulatorThread {
 };
 
 /// The bus of a dry run (`gaitlab real --dry-run`): a dry run cannot read a limb, so CanLimb talks
-/// to motors emulated on a simulated limb, in process, and every frame CanLimb sends is printed in
-/// candump's format. Owns the in-memory bus pair, the emulator and its thread.
+/// to motors emulated on a simulated limb, in process, and every frame CanLimb sends is written to
+/// `out` in candump's log format. Owns the in-memory bus pair, the emulator and its thread.
 ///
-///     DryRunBus bus(emulator_config, mount, sim_limb, std::cout);
+///     auto out = CanLog::OnDescriptor(STDOUT_FILENO, "can0");
+///     DryRunBus bus(emulator_config, mount, sim_limb, *out);
 ///     CanLimb limb(can_limb_config, model, bus);  // then Reset, Command, Advance as on the limb
 class DryRunBus final : public CanBus {
  public:
-  /// `sim` must outlive this bus; the caller poses it (Reset) first and leaves it alone after.
+  /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
+  /// alone after.
   DryRunBus(const EmulatorConfig& config, const MountConfig& mount, sim2d::SimLimb& sim,
-            std::ostream& out, const std::string& interface_name = "can0");
+            CanLog& out);
   ~DryRunBus() override;
 
   bool Send(const CanFrame& frame) override { return printed_->Send(frame); }
@@ -189,11 +214,14 @@ class DryRunBus final : public CanBus {
   const BusCounters& counters() const override { return printed_->counters(); }
   const std::string& last_error() const override { return printed_->last_error(); }
   const std::string& name() const override { return name_; }
+  std::vector<RawWrite> PrepareRawWrites(std::span<const CanFrame> frames) const override {
+    return printed_->PrepareRawWrites(frames);
+  }
   const MotorEmulator& emulator() const { return *emulator_; }
 
  private:
   std::unique_ptr<CanBus> motor_end_;
-  std::unique_ptr<PrintingBus> printed_;
+  std::unique_ptr<LoggingBus> printed_;
   std::unique_ptr<MotorEmulator> emulator_;
   std::unique_ptr<EmulatorThread> thread_;  // last: stops first
   std::string name_;
