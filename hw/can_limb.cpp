@@ -42,30 +42,29 @@ void CanLimbConfig::Validate() const {
   for (int i = 0; i < sim2d::kNumJoints; ++i) {
     base::Require(soft_lower_deg[i] < soft_upper_deg[i], soft_lower_deg[i], "below {}",
                   soft_upper_deg[i]);
-    // The motor reports positions only within its range: past it the reading saturates, and the
-    // soft limits could no longer be watched.
-    const JointMount joint = mount.joint(i);
-    const MotorModel& motor = mount.motor;
-    for (const double* deg : {&soft_lower_deg[i], &soft_upper_deg[i]}) {
-      const double p = MotorPositionFromJoint(joint, *deg * kRadPerDeg);
-      base::Require(p >= motor.p_min_rad && p <= motor.p_max_rad, *deg,
-                    "a joint angle whose motor position (" + Fixed(p, 3) +
-                        " rad with {} and {}) is inside the motor's position range [{}, {}]",
-                    mount.gear_ratio[i], mount.zero_offset_rad[i], motor.p_min_rad,
-                    motor.p_max_rad);
-    }
-    const double g2 = joint.gear_ratio * joint.gear_ratio;
-    base::Require(kp_nm_per_rad[i] <= motor.kp_max * g2, kp_nm_per_rad[i],
-                  "at most " + Fixed(motor.kp_max * g2, 3) + " N·m/rad ({} × gear ratio²)",
-                  motor.kp_max);
-    base::Require(kd_nm_s_per_rad[i] <= motor.kd_max * g2, kd_nm_s_per_rad[i],
-                  "at most " + Fixed(motor.kd_max * g2, 3) + " N·m·s/rad ({} × gear ratio²)",
-                  motor.kd_max);
   }
   base::Require(homing_speed_rad_s <= velocity_limit_rad_s, homing_speed_rad_s, "at most {}",
                 velocity_limit_rad_s);
   base::Require(temperature_warn_c <= temperature_limit_c, temperature_warn_c, "at most {}",
                 temperature_limit_c);
+}
+
+void CheckRealFitsMotor(const CanLimbConfig& real, const sim2d::MotorConfig& motor) {
+  const sim2d::MotorRanges& r = motor.ranges;
+  for (int i = 0; i < sim2d::kNumJoints; ++i) {
+    const sim2d::JointMount mount = motor.mount(i);
+    for (const double* deg : {&real.soft_lower_deg[i], &real.soft_upper_deg[i]}) {
+      const double p = sim2d::MotorPositionFromJoint(mount, *deg * kRadPerDeg);
+      base::Require(p >= r.p_min_rad && p <= r.p_max_rad, *deg,
+                    "a joint angle whose motor position (" + Fixed(p, 3) +
+                        " rad with {} and {}) is inside the motor's position range [{}, {}]",
+                    motor.gear_ratio[i], motor.zero_offset_rad[i], r.p_min_rad, r.p_max_rad);
+    }
+    const double v_max = std::min(-r.v_min_rad_s, r.v_max_rad_s) / motor.gear_ratio[i];
+    base::Require(real.velocity_limit_rad_s <= v_max, real.velocity_limit_rad_s,
+                  "within the motors' speed range ({} and {} over {})", r.v_min_rad_s,
+                  r.v_max_rad_s, motor.gear_ratio[i]);
+  }
 }
 
 const char* ToString(StopCause cause) {
@@ -85,10 +84,18 @@ const CanLimbConfig& Checked(const CanLimbConfig& config, const LimbModel& model
   base::Check(config, "real");
   base::Check(model.limb, "limb");
   base::Check(model.load, "load");
+  base::Check(model.motor, "motor");
+  base::CheckRule([&] { CheckRealFitsMotor(config, model.motor); },
+                  base::KeyMap().Add("real", config).Add("motor", model.motor));
   if (!(model.control_period_s >= kMinControlPeriod_s &&
         model.control_period_s <= kMaxControlPeriod_s)) {
     throw std::invalid_argument("control period " + Fixed(model.control_period_s * kMsPerS, 3) +
                                 " ms: a real limb runs at [1, 100] ms");
+  }
+  if (!(config.poll_lead_s < model.control_period_s)) {
+    throw std::invalid_argument("real.poll_lead_s = " + Fixed(config.poll_lead_s * kMsPerS, 3) +
+                                " ms: expected below the control period of " +
+                                Fixed(model.control_period_s * kMsPerS, 3) + " ms");
   }
   if (!(model.gravity_m_s2 >= 0 && model.gravity_m_s2 <= 50)) {
     throw std::invalid_argument("gravity " + Fixed(model.gravity_m_s2, 3) +
@@ -107,7 +114,8 @@ CanLimb::CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bu
       stop_flag_(stop_flag),
       dynamics_(model.limb, model.load, model.gravity_m_s2),
       period_(std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(model.control_period_s))) {
+          std::chrono::duration<double>(model.control_period_s))),
+      controller_(model.motor, model.control_period_s) {
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     lower_rad_[j] = config_.soft_lower_deg[j] * kRadPerDeg;
     upper_rad_[j] = config_.soft_upper_deg[j] * kRadPerDeg;
@@ -136,7 +144,7 @@ void CanLimb::Shutdown() {
 
 std::string CanLimb::JointName(int joint) const {
   return "joint J" + std::to_string(joint + 1) + " (CAN id " +
-         std::to_string(config_.mount.can_id[joint]) + ")";
+         std::to_string(config_.bus.can_id[joint]) + ")";
 }
 
 void CanLimb::Stop(StopCause cause, int joint, const std::string& detail) {
@@ -158,7 +166,7 @@ void CanLimb::Stop(StopCause cause, int joint, const std::string& detail) {
 CanFrame CanLimb::SpecialFrame(int joint, MitSpecial special) const {
   const auto bytes = SpecialFrameBytes(special);
   CanFrame frame;
-  frame.id = static_cast<uint32_t>(config_.mount.can_id[joint]);
+  frame.id = static_cast<uint32_t>(config_.bus.can_id[joint]);
   frame.len = kMitCommandLen;
   std::copy(bytes.begin(), bytes.end(), frame.data.begin());
   return frame;
@@ -174,19 +182,25 @@ bool CanLimb::SendSpecialToAll(MitSpecial special) {
   return bus_.SendBatch(SpecialFrames(special));
 }
 
+CanFrame CanLimb::CommandFrame(int joint, const sim2d::MitCommand& command, bool* nudged) const {
+  const auto bytes = PackCommand(command, model_.motor.ranges, nudged);
+  CanFrame frame;
+  frame.id = static_cast<uint32_t>(config_.bus.can_id[joint]);
+  frame.len = kMitCommandLen;
+  std::copy(bytes.begin(), bytes.end(), frame.data.begin());
+  return frame;
+}
+
 std::array<CanFrame, sim2d::kNumJoints> CanLimb::ZeroVelocityFrames(
     const sim2d::JointVector& q, const sim2d::JointVector& bias,
-    std::array<MitCommand, sim2d::kNumJoints>* commands) const {
+    std::array<sim2d::MitCommand, sim2d::kNumJoints>* commands) const {
   std::array<CanFrame, sim2d::kNumJoints> frames;
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    const sim2d::ImpedanceCommand hold{q[j], 0.0, 0.0, config_.kd_nm_s_per_rad[j], bias[j]};
-    const MitCommand command = MotorCommandFromJoint(config_.mount.joint(j), hold);
+    // Damping alone (kp = 0: the angle in the frame does not matter) and the feed-forward.
+    const sim2d::ImpedanceCommand hold{q[j], 0.0, 0.0, model_.motor.kd_nm_s_per_rad[j], bias[j]};
+    const sim2d::MitCommand command = sim2d::MotorCommandFromJoint(model_.motor.mount(j), hold);
     if (commands != nullptr) (*commands)[j] = command;
-    const auto bytes = PackCommand(command, config_.mount.motor);
-    frames[j] = CanFrame{};
-    frames[j].id = static_cast<uint32_t>(config_.mount.can_id[j]);
-    frames[j].len = kMitCommandLen;
-    std::copy(bytes.begin(), bytes.end(), frames[j].data.begin());
+    frames[j] = CommandFrame(j, command);
   }
   return frames;
 }
@@ -200,7 +214,7 @@ bool CanLimb::SendZeroVelocityAndExit() {
     q[j] = feedback_[j].q_rad;
     omega[j] = feedback_[j].omega_rad_s;
   }
-  const sim2d::JointVector bias = config_.bias_feedforward && q.allFinite() && omega.allFinite()
+  const sim2d::JointVector bias = model_.motor.bias_feedforward && q.allFinite() && omega.allFinite()
                                       ? dynamics_.BiasTorques(q, omega)
                                       : sim2d::JointVector::Zero();
   safe_omega_.setZero();
@@ -233,7 +247,7 @@ void CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point now) {
          "error frame: " + DescribeErrorFrame(frame));
   }
   if (frame.remote() || frame.extended() || frame.fd ||
-      frame.can_id() != static_cast<uint32_t>(config_.mount.master_can_id)) {
+      frame.can_id() != static_cast<uint32_t>(config_.bus.master_can_id)) {
     ++counters_.frames_ignored;
     return;
   }
@@ -242,16 +256,16 @@ void CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point now) {
     return;
   }
   int j = 0;
-  while (j < sim2d::kNumJoints && config_.mount.can_id[j] != frame.data[0]) ++j;
+  while (j < sim2d::kNumJoints && config_.bus.can_id[j] != frame.data[0]) ++j;
   if (j == sim2d::kNumJoints) {
     ++counters_.replies_rejected;
     return;
   }
-  const JointMount joint = config_.mount.joint(j);
-  const MotorModel& motor = config_.mount.motor;
-  const std::optional<MitReply> reply = UnpackReply(std::span(frame.data.data(), frame.len), motor);
+  const sim2d::JointMount joint = model_.motor.mount(j);
+  const std::optional<MitReply> reply =
+      UnpackReply(std::span(frame.data.data(), frame.len), model_.motor.ranges);
   assert(reply.has_value());
-  const double q = JointAngleFromMotor(joint, reply->p_rad);
+  const double q = sim2d::JointAngleFromMotor(joint, reply->p_rad);
   JointFeedback& fb = feedback_[j];
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
@@ -457,10 +471,10 @@ void CanLimb::Start() {
                Fixed(config_.soft_lower_deg[j], 1) + ", " + Fixed(config_.soft_upper_deg[j], 1) +
                "] deg; move it inside by hand and start again");
     }
-    p_ref_[j] = q;
   }
   started_ = true;
   omega_cmd_.setZero();
+  for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
   missed_in_a_row_.fill(0);
   deadline_ = Clock::now();
   UpdateState();
@@ -547,49 +561,34 @@ void CanLimb::Advance() {
     if (deadline_ <= now) ++counters_.overruns;
   }
 
-  // Command: the safety layer, then SimLimb's velocity law per joint, in motor terms.
+  // Command: the safety layer, then the host's law (SimLimb's) per joint, in motor terms, from
+  // the readings the poll brought in.
   const double dt = model_.control_period_s;
   safe_omega_ = SafeOmega(omega_cmd_);
-  const sim2d::JointVector bias = config_.bias_feedforward
-                                      ? dynamics_.BiasTorques(state_.q_rad, state_.omega_rad_s)
-                                      : sim2d::JointVector::Zero();
-  std::array<CanFrame, sim2d::kNumJoints> frames;
-  const MotorModel& motor = config_.mount.motor;
+  const sim2d::JointVector lower = Eigen::Map<const sim2d::JointVector>(lower_rad_.data());
+  const sim2d::JointVector upper = Eigen::Map<const sim2d::JointVector>(upper_rad_.data());
+  sim2d::JointVector q;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) q[j] = feedback_[j].q_rad;
+  const sim2d::ImpedanceCommands laws = controller_.Step(
+      safe_omega_, q, dynamics_.BiasTorques(state_.q_rad, state_.omega_rad_s), lower, upper);
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    const JointMount joint = config_.mount.joint(j);
-    const double kp = config_.kp_nm_per_rad[j];
-    const double q = feedback_[j].q_rad;
-    // sim2d::VelocityServoStep's rule with the soft limits woven in, so it is not called here: the
-    // integrated reference is clamped to the soft limits before the windup band (a joint pushed
-    // past a limit by more than the band gets a reference within the band, not at the limit), and
-    // with kp = 0 the reference follows the joint only as far as the soft limits.
-    p_ref_[j] = std::clamp(p_ref_[j] + dt * safe_omega_[j], lower_rad_[j], upper_rad_[j]);
-    if (kp > 0) {
-      const double torque_limit =
-          joint.gear_ratio * std::max(std::abs(motor.t_min_nm), std::abs(motor.t_max_nm));
-      const double windup = config_.windup_limit_factor * torque_limit / kp;
-      p_ref_[j] = std::clamp(p_ref_[j], q - windup, q + windup);
-    } else {
-      // Pure velocity mode: the position term is off, so the reference just follows the joint.
-      p_ref_[j] = std::clamp(q, lower_rad_[j], upper_rad_[j]);
-    }
-    const sim2d::ImpedanceCommand law{p_ref_[j], safe_omega_[j], kp, config_.kd_nm_s_per_rad[j],
-                                      bias[j]};
-    last_sent_[j] = MotorCommandFromJoint(joint, law);
+    last_sent_[j] = sim2d::MotorCommandFromJoint(model_.motor.mount(j), laws[j]);
     bool nudged = false;
-    const auto bytes = PackCommand(last_sent_[j], motor, &nudged);
+    last_frames_[j] = CommandFrame(j, last_sent_[j], &nudged);
     if (nudged) ++counters_.nudged_commands;
-    frames[j] = CanFrame{};
-    frames[j].id = static_cast<uint32_t>(config_.mount.can_id[j]);
-    frames[j].len = kMitCommandLen;
-    std::copy(bytes.begin(), bytes.end(), frames[j].data.begin());
   }
   step_send_time_ = Clock::now();
-  if (!bus_.SendBatch(frames)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
+  if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
   awaiting_reply_.fill(true);
   fresh_this_step_.fill(false);
 
-  // Wait for the deadline, collecting replies; then the step's feedback is judged.
+  // Collect the replies until the poll, poll (the same command again: its replies are the next
+  // command's readings), collect until the deadline; then the step's feedback is judged.
+  if (config_.poll_lead_s > 0) {
+    Pump(deadline_ - std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(config_.poll_lead_s)));
+    if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
+  }
   Pump(deadline_);
   jitter_samples_s_.push_back(Seconds(Clock::now() - deadline_));
   ++counters_.steps;

@@ -2,13 +2,12 @@
 /// The real limb (docs/design.md §8): three MIT-protocol motors on a CAN bus behind the
 /// `sim2d::Limb` interface, with the safety layer always on.
 ///
-/// The joints map to the motors as hw/joint_mount.h says. The velocity law is the one
-/// SimLimb's servo uses (sim2d::VelocityServoStep): the position reference integrates the
-/// speed command, p_ref += ω_cmd·dt (kept within the soft limits and, as in SimLimb, within
-/// windup_limit_factor·torque_limit/kp of the joint), and each control step sends the MIT command
-/// (p_ref, ω_cmd, kp, kd, τ_ff) with τ_ff the reference mechanics' bias torque when
-/// bias_feedforward is on. kp = 0 (the default) is pure velocity mode, τ = kd·(ω_cmd − ω) + τ_ff;
-/// p_ref then just follows the measured angle.
+/// The motors, their mounting on the joints and the velocity law are the motor section's
+/// (sim2d::MotorConfig), the very ones SimLimb simulates: each control step the host's law
+/// (sim2d::MotorController, the reference kept within the soft limits) turns the speed command into
+/// the MIT command (p_ref, ω_cmd, kp, kd, τ_ff), τ_ff the controller model's bias torque. The
+/// command answers fresh readings: poll_lead_s before each command the previous one is sent again,
+/// and its replies are the state the new command is computed from (what motor.latency_s models).
 ///
 /// Safety: every speed is clamped to velocity_limit_rad_s; a joint is never commanded further into
 /// a soft limit (at or over one it may only move away); a reply whose angle jumped further than the
@@ -34,8 +33,8 @@
 
 #include "base/fields.h"
 #include "hw/can_bus.h"
-#include "hw/joint_mount.h"
 #include "hw/mit_protocol.h"
+#include "hw/motor_bus.h"
 #include "hw/percentiles.h"
 #include "hw/stop_signal.h"
 #include "sim2d/motor.h"
@@ -45,12 +44,14 @@
 
 namespace hw {
 
-/// What CanLimb knows of the limb it drives besides the bus: its geometry and load (for forward
-/// kinematics and the feed-forward model), gravity and the control period. Not keys of their own:
-/// the experiment's limb, load, terrain and sim sections fill it.
+/// What CanLimb knows of the limb it drives besides the bus: its geometry and load as the
+/// controller models them (forward kinematics, the feed-forward), its motors, gravity and the
+/// control period. Not keys of their own: the experiment's limb, load, motor, terrain and sim
+/// sections fill it.
 struct LimbModel {
   sim2d::LimbConfig limb;
   sim2d::LoadConfig load;
+  sim2d::MotorConfig motor;
   double gravity_m_s2{9.81};
   double control_period_s{0.01};
 };
@@ -61,19 +62,14 @@ inline constexpr double kMaxControlPeriod_s = 0.1;
 
 /// Everything CanLimb needs besides the LimbModel: the experiment file's `real` section.
 struct CanLimbConfig {
-  MountConfig mount;
+  MotorBusConfig bus;
   /// Never commanded past. Defaults sit 5° inside LimbConfig's joint limits.
   std::array<double, sim2d::kNumJoints> soft_lower_deg{-85.0, -160.0, -115.0};
   std::array<double, sim2d::kNumJoints> soft_upper_deg{115.0, 0.0, 115.0};
   double velocity_limit_rad_s{5.0};
-  /// 0 = pure velocity mode. At most the motor model's kp_max × gear_ratio².
-  std::array<double, sim2d::kNumJoints> kp_nm_per_rad{0.0, 0.0, 0.0};
-  /// At most the motor model's kd_max × gear_ratio².
-  std::array<double, sim2d::kNumJoints> kd_nm_s_per_rad{4.0, 4.0, 4.0};
-  /// As SimLimb does.
-  bool bias_feedforward{true};
-  /// SimLimb's rule, with kp > 0.
-  double windup_limit_factor{1.0};
+  /// Each command is computed from replies this fresh: the three polls' round trip (~0.3 ms) and
+  /// the loop's jitter fit in it. motor.latency_s (2 ms) is this plus the frames' time.
+  double poll_lead_s{0.0015};
   /// A motor that leaves this many commands in a row unanswered (its feedback then older than this
   /// many control periods) stops the limb.
   int stale_periods{3};
@@ -100,21 +96,16 @@ struct CanLimbConfig {
   template <class V>
   void Describe(V& v) {
     using base::Range;
-    v.Inline(mount);
+    v.Inline(bus);
     v.Field("soft_lower_deg", soft_lower_deg, "deg", Range::Closed(-180, 180),
             "soft lower joint limits: never commanded past");
     v.Field("soft_upper_deg", soft_upper_deg, "deg", Range::Closed(-180, 180),
             "soft upper joint limits: never commanded past");
     v.Field("velocity_limit_rad_s", velocity_limit_rad_s, "rad/s", Range::LeftOpen(0, 100),
             "speed clamp on every command to the real limb");
-    v.Field("kp_nm_per_rad", kp_nm_per_rad, "N·m/rad", Range::Closed(0, 1e4),
-            "joint-side position gain of the velocity law (0: pure velocity mode)");
-    v.Field("kd_nm_s_per_rad", kd_nm_s_per_rad, "N·m·s/rad", Range::LeftOpen(0, 1e4),
-            "joint-side velocity gain (within the motor's kd range × gear²)");
-    v.Flag("bias_feedforward", bias_feedforward,
-           "send the model's gravity, Coriolis and load torque as τ_ff");
-    v.Field("windup_limit_factor", windup_limit_factor, "1", Range::Closed(1, 100),
-            "largest position-reference lead, in units of torque_limit / kp");
+    v.Field("poll_lead_s", poll_lead_s, "s", Range::Closed(0, 0.1),
+            "the motors are read this long before each command (0: commands answer the replies "
+            "to the previous one)");
     v.Field("stale_periods", stale_periods, "1", Range::Closed(1, 100),
             "commands a motor may leave unanswered before the limb stops");
     v.Field("startup_timeout_s", startup_timeout_s, "s", Range::LeftOpen(0, 10),
@@ -140,11 +131,15 @@ struct CanLimbConfig {
     v.Field("temperature_limit_c", temperature_limit_c, "°C", Range::Closed(-20, 127),
             "a motor reporting this temperature or more stops the limb");
   }
-  /// Soft limits ordered and inside the motors' position range, gains inside the motors' ranges,
-  /// homing no faster than the velocity limit, the warning temperature at most the limit.
-  /// @throws base::RuleBroken.
+  /// Soft limits ordered, homing no faster than the velocity limit, the warning temperature at
+  /// most the limit. @throws base::RuleBroken.
   void Validate() const;
 };
+
+/// The soft limits lie inside the motors' position range (past it a reading saturates and the
+/// limits could not be watched), and the speed clamp inside their speed range.
+/// @throws base::RuleBroken.
+void CheckRealFitsMotor(const CanLimbConfig& real, const sim2d::MotorConfig& motor);
 
 /// Why the limb stopped.
 enum class StopCause {
@@ -202,7 +197,7 @@ class CanLimb final : public sim2d::Limb {
   using WarningSink = std::function<void(const std::string&)>;
 
   /// Checks the config and the model (base::Check; a control period within [kMinControlPeriod_s,
-  /// kMaxControlPeriod_s]); does no I/O. `stop_flag` is checked at every step and while waiting
+  /// kMaxControlPeriod_s] and longer than the poll lead); does no I/O. `stop_flag` is checked at every step and while waiting
   /// (default: the signal-driven StopRequested()).
   /// @throws base::InvalidField or std::invalid_argument for a bad config.
   CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bus,
@@ -244,7 +239,9 @@ class CanLimb final : public sim2d::Limb {
   const CanLimbConfig& config() const { return config_; }
   const CanLimbCounters& counters() const { return counters_; }
   /// The last MIT command sent to each motor (motor side, before quantisation).
-  const std::array<MitCommand, sim2d::kNumJoints>& last_commands() const { return last_sent_; }
+  const std::array<sim2d::MitCommand, sim2d::kNumJoints>& last_commands() const {
+    return last_sent_;
+  }
   /// The speed command after the safety layer, as last sent, rad/s.
   const sim2d::JointVector& safe_omega_rad_s() const { return safe_omega_; }
   /// Latest temperature each motor reported (8-byte replies), °C.
@@ -280,7 +277,10 @@ class CanLimb final : public sim2d::Limb {
   // motor commands go to `*commands` when given.
   std::array<CanFrame, sim2d::kNumJoints> ZeroVelocityFrames(
       const sim2d::JointVector& q, const sim2d::JointVector& bias,
-      std::array<MitCommand, sim2d::kNumJoints>* commands = nullptr) const;
+      std::array<sim2d::MitCommand, sim2d::kNumJoints>* commands = nullptr) const;
+  // The frame of one MIT command to one joint's motor.
+  CanFrame CommandFrame(int joint, const sim2d::MitCommand& command,
+                        bool* nudged = nullptr) const;
   std::array<CanFrame, sim2d::kNumJoints> SpecialFrames(MitSpecial special) const;
   CanFrame SpecialFrame(int joint, MitSpecial special) const;
   bool SendSpecialToAll(MitSpecial special);
@@ -320,8 +320,9 @@ class CanLimb final : public sim2d::Limb {
   WarningSink warn_;
   sim2d::JointVector omega_cmd_ = sim2d::JointVector::Zero();
   sim2d::JointVector safe_omega_ = sim2d::JointVector::Zero();
-  sim2d::JointVector p_ref_ = sim2d::JointVector::Zero();
-  std::array<MitCommand, sim2d::kNumJoints> last_sent_{};
+  sim2d::MotorController controller_;
+  std::array<CanFrame, sim2d::kNumJoints> last_frames_{};
+  std::array<sim2d::MitCommand, sim2d::kNumJoints> last_sent_{};
   sim2d::LimbState state_;
   std::optional<sim2d::RampPlacement> ramp_;
   CanLimbCounters counters_;

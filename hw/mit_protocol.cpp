@@ -13,7 +13,6 @@ constexpr uint8_t kSpecialFill = 0xFF;
 constexpr uint8_t kEnterMarker = 0xFC;
 constexpr uint8_t kExitMarker = 0xFD;
 constexpr uint8_t kZeroMarker = 0xFE;
-constexpr int kMaxFieldBits = 16;
 // A reply's temperature byte is a signed °C value.
 constexpr int kTemperatureMin = -128;
 constexpr int kTemperatureMax = 127;
@@ -22,42 +21,6 @@ uint8_t Hi(uint32_t v, int shift) {
 }
 
 }  // namespace
-
-void MotorModel::Validate() const {
-  base::Require(!name.empty(), name, "a name");
-  auto below = [](const double& lo, const double& hi) {
-    base::Require(static_cast<float>(lo) < static_cast<float>(hi), lo,
-                  "below {} in single precision", hi);
-  };
-  below(p_min_rad, p_max_rad);
-  below(v_min_rad_s, v_max_rad_s);
-  below(kp_min, kp_max);
-  below(kd_min, kd_max);
-  below(t_min_nm, t_max_nm);
-}
-
-uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
-  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-         bits <= kMaxFieldBits);
-  // Single precision throughout, in the firmware's order of operations, so that host and motor
-  // agree on every boundary value. fmaxf/fminf send NaN to x_min.
-  const float lo = static_cast<float>(x_min);
-  const float hi = static_cast<float>(x_max);
-  const float xf = std::fmin(std::fmax(static_cast<float>(x), lo), hi);
-  const float span = hi - lo;
-  const float max_int = static_cast<float>((1 << bits) - 1);
-  const int x_int = static_cast<int>((xf - lo) * max_int / span);
-  return static_cast<uint32_t>(std::clamp(x_int, 0, (1 << bits) - 1));
-}
-
-double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits) {
-  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-         bits <= kMaxFieldBits);
-  const float lo = static_cast<float>(x_min);
-  const float span = static_cast<float>(x_max) - lo;
-  const float max_int = static_cast<float>((1 << bits) - 1);
-  return static_cast<double>(static_cast<float>(x_int) * span / max_int + lo);
-}
 
 const char* DescribeMotorError(uint8_t code) {
   static constexpr std::array<const char*, 7> kFaults{
@@ -111,13 +74,13 @@ std::optional<MitSpecial> ClassifySpecial(std::span<const uint8_t> data) {
   }
 }
 
-std::array<uint8_t, kMitCommandLen> PackCommand(const MitCommand& command, const MotorModel& m,
-                                                bool* nudged) {
-  const uint32_t p = FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, kMitPositionBits);
-  const uint32_t v = FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
-  const uint32_t kp = FloatToUint(command.kp, m.kp_min, m.kp_max, kMitGainBits);
-  uint32_t kd = FloatToUint(command.kd, m.kd_min, m.kd_max, kMitGainBits);
-  const uint32_t t = FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
+std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command,
+                                                const sim2d::MotorRanges& m, bool* nudged) {
+  const uint32_t p = sim2d::FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
+  const uint32_t v = sim2d::FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  const uint32_t kp = sim2d::FloatToUint(command.kp, m.kp_min, m.kp_max, sim2d::kMitGainBits);
+  uint32_t kd = sim2d::FloatToUint(command.kd, m.kd_min, m.kd_max, sim2d::kMitGainBits);
+  const uint32_t t = sim2d::FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   auto pack = [&] {
     return std::array<uint8_t, kMitCommandLen>{
         Hi(p, 8),
@@ -143,27 +106,27 @@ std::array<uint8_t, kMitCommandLen> PackCommand(const MitCommand& command, const
   return bytes;
 }
 
-MitCommand UnpackCommand(std::span<const uint8_t> d, const MotorModel& m) {
+sim2d::MitCommand UnpackCommand(std::span<const uint8_t> d, const sim2d::MotorRanges& m) {
   assert(d.size() == static_cast<size_t>(kMitCommandLen));
   const uint32_t p = (uint32_t{d[0]} << 8) | d[1];
   const uint32_t v = (uint32_t{d[2]} << 4) | (d[3] >> 4);
   const uint32_t kp = ((uint32_t{d[3]} & 0xF) << 8) | d[4];
   const uint32_t kd = (uint32_t{d[5]} << 4) | (d[6] >> 4);
   const uint32_t t = ((uint32_t{d[6]} & 0xF) << 8) | d[7];
-  MitCommand c;
-  c.p_rad = UintToFloat(p, m.p_min_rad, m.p_max_rad, kMitPositionBits);
-  c.v_rad_s = UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
-  c.kp = UintToFloat(kp, m.kp_min, m.kp_max, kMitGainBits);
-  c.kd = UintToFloat(kd, m.kd_min, m.kd_max, kMitGainBits);
-  c.tau_ff_nm = UintToFloat(t, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
+  sim2d::MitCommand c;
+  c.p_rad = sim2d::UintToFloat(p, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
+  c.v_rad_s = sim2d::UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  c.kp = sim2d::UintToFloat(kp, m.kp_min, m.kp_max, sim2d::kMitGainBits);
+  c.kd = sim2d::UintToFloat(kd, m.kd_min, m.kd_max, sim2d::kMitGainBits);
+  c.tau_ff_nm = sim2d::UintToFloat(t, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   return c;
 }
 
-int PackReply(const MitReply& r, const MotorModel& m, bool long_form,
+int PackReply(const MitReply& r, const sim2d::MotorRanges& m, bool long_form,
               std::span<uint8_t, kMitLongReplyLen> out) {
-  const uint32_t p = FloatToUint(r.p_rad, m.p_min_rad, m.p_max_rad, kMitPositionBits);
-  const uint32_t v = FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
-  const uint32_t t = FloatToUint(r.tau_nm, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
+  const uint32_t p = sim2d::FloatToUint(r.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
+  const uint32_t v = sim2d::FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  const uint32_t t = sim2d::FloatToUint(r.tau_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   out[0] = r.motor_id;
   out[1] = Hi(p, 8);
   out[2] = Hi(p, 0);
@@ -180,16 +143,16 @@ int PackReply(const MitReply& r, const MotorModel& m, bool long_form,
   return kMitLongReplyLen;
 }
 
-std::optional<MitReply> UnpackReply(std::span<const uint8_t> d, const MotorModel& m) {
+std::optional<MitReply> UnpackReply(std::span<const uint8_t> d, const sim2d::MotorRanges& m) {
   if (d.size() < static_cast<size_t>(kMitReplyLen)) return std::nullopt;
   const uint32_t p = (uint32_t{d[1]} << 8) | d[2];
   const uint32_t v = (uint32_t{d[3]} << 4) | (d[4] >> 4);
   const uint32_t t = ((uint32_t{d[4]} & 0xF) << 8) | d[5];
   MitReply r;
   r.motor_id = d[0];
-  r.p_rad = UintToFloat(p, m.p_min_rad, m.p_max_rad, kMitPositionBits);
-  r.v_rad_s = UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
-  r.tau_nm = UintToFloat(t, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
+  r.p_rad = sim2d::UintToFloat(p, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
+  r.v_rad_s = sim2d::UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  r.tau_nm = sim2d::UintToFloat(t, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   if (d.size() >= static_cast<size_t>(kMitLongReplyLen)) {
     r.temperature_c = static_cast<int8_t>(d[6]);
     r.error_code = d[7];

@@ -17,10 +17,10 @@ constexpr int kBitsPerByte = 8;
 
 }  // namespace
 
-MotorEmulator::MotorEmulator(const EmulatorConfig& config, const MountConfig& mount,
+MotorEmulator::MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus,
                              sim2d::SimLimb& limb)
     : config_((base::Check(config, "emulator"), config)),
-      mount_((base::Check(mount, "real"), mount)),
+      bus_((base::Check(bus, "real"), bus)),
       limb_(limb),
       rng_(config.seed) {}
 
@@ -130,7 +130,7 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
     return;
   }
   int j = 0;
-  while (j < sim2d::kNumJoints && static_cast<uint32_t>(mount_.can_id[j]) != frame.can_id()) ++j;
+  while (j < sim2d::kNumJoints && static_cast<uint32_t>(bus_.can_id[j]) != frame.can_id()) ++j;
   if (j == sim2d::kNumJoints) {
     ++counters_.frames_ignored;
     return;
@@ -151,7 +151,7 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
     ++counters_.frames_ignored;
     return;
   }
-  const JointMount joint = mount_.joint(j);
+  const sim2d::JointMount joint = limb_.motor().mount(j);
   const std::span<const uint8_t> data(frame.data.data(), kMitCommandLen);
   if (const std::optional<MitSpecial> special = ClassifySpecial(data)) {
     ++counters_.specials;
@@ -167,14 +167,14 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
         GoLimp(j);
         break;
       case MitSpecial::kSetZero:
-        encoder_zero_rad_[j] = MotorPositionFromJoint(joint, limb_.state().q_rad[j]);
+        encoder_zero_rad_[j] = sim2d::MotorPositionFromJoint(joint, limb_.state().q_rad[j]);
         break;
     }
   } else if (motor_mode_[j]) {
-    MitCommand command = UnpackCommand(data, mount_.motor);
+    sim2d::MitCommand command = UnpackCommand(data, limb_.motor().ranges);
     // The command's position is in the motor's (possibly re-zeroed) encoder frame.
     command.p_rad += encoder_zero_rad_[j];
-    commands_[j] = JointCommandFromMotor(joint, command);
+    commands_[j] = sim2d::JointCommandFromMotor(joint, command);
     limb_.SetImpedance(j, commands_[j]);
     limp_[j] = false;
     last_command_[j] = now;
@@ -184,7 +184,7 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
 }
 
 void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
-  const JointMount joint = mount_.joint(j);
+  const sim2d::JointMount joint = limb_.motor().mount(j);
   const sim2d::LimbState& s = limb_.state();
   // The limb's state is from the last tick; extrapolate the angle to now, as a motor reading its
   // encoder between the simulator's steps would see it.
@@ -199,17 +199,17 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     error_code = static_cast<uint8_t>(config_.fault_error_code);
   }
   MitReply reply;
-  reply.motor_id = static_cast<uint8_t>(mount_.can_id[j]);
-  reply.p_rad = MotorPositionFromJoint(joint, q) - encoder_zero_rad_[j];
+  reply.motor_id = static_cast<uint8_t>(bus_.can_id[j]);
+  reply.p_rad = sim2d::MotorPositionFromJoint(joint, q) - encoder_zero_rad_[j];
   reply.v_rad_s = joint.direction * joint.gear_ratio * s.omega_rad_s[j];
   reply.tau_nm = joint.direction * s.tau_nm[j] / joint.gear_ratio;
   // The reply's signed byte holds −128…127 °C.
   reply.temperature_c = static_cast<int>(std::lround(std::clamp(temperature_c, -128.0, 127.0)));
   reply.error_code = error_code;
   CanFrame frame;
-  frame.id = static_cast<uint32_t>(mount_.master_can_id);
+  frame.id = static_cast<uint32_t>(bus_.master_can_id);
   frame.len = static_cast<uint8_t>(
-      PackReply(reply, mount_.motor, config_.long_replies,
+      PackReply(reply, limb_.motor().ranges, config_.long_replies,
                 std::span<uint8_t, kMitLongReplyLen>(frame.data.data(), kMitLongReplyLen)));
   if (unit_(rng_) < config_.garble_probability) {
     Garble(&frame);
@@ -268,13 +268,21 @@ void EmulatorThread::Stop() {
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
-DryRunBus::DryRunBus(const EmulatorConfig& config, const MountConfig& mount, sim2d::SimLimb& sim,
+sim2d::SimConfig EmulatorSimConfig(const sim2d::SimConfig& sim) {
+  sim2d::SimConfig ticks = sim;
+  ticks.control_period_s = sim.control_period_s / sim.substeps;
+  ticks.settle_steps = sim.settle_steps * sim.substeps;
+  ticks.substeps = 1;
+  return ticks;
+}
+
+DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
                      CanLog& out)
     : name_("dry-run:" + out.interface_name()) {
   auto [limb_end, motor_end] = MakeMemoryBusPair();
   motor_end_ = std::move(motor_end);
   printed_ = std::make_unique<LoggingBus>(std::move(limb_end), out, /*log_received=*/false);
-  emulator_ = std::make_unique<MotorEmulator>(config, mount, sim);
+  emulator_ = std::make_unique<MotorEmulator>(config, bus, sim);
   thread_ = std::make_unique<EmulatorThread>(*emulator_, *motor_end_);
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 /// The motor emulator (docs/design.md §8): three MIT motors on a bus whose shafts are a simulated
-/// limb's joints. Each command frame puts its joint under the motor's torque law τ = kp(p − θ) +
-/// kd(v − ω) + τff within the torque limit (SimLimb::SetImpedance, the same law SimLimb's own
-/// servo uses); every frame addressed to a motor is answered with its position, speed and torque;
-/// a motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
-/// simulated limb advances in real time, one control period per tick, from the first frame on (it
-/// rests where it was posed until then). Faults on request: dropped,
+/// limb's joints. Each command frame, decoded over the limb's motor ranges, puts its joint under
+/// the motor's law τ = kp(p − θ) + kd(v − ω) + τff (SimLimb::SetImpedance: the motor section's
+/// model, saturation, rotor inertia and friction included, as in training); every frame addressed
+/// to a motor is answered at once with its position, speed and torque, quantised on the wire; a
+/// motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
+/// simulated limb advances in real time, one of its control periods per tick (EmulatorSimConfig:
+/// the simulation's sub-step), from the first frame on (it rests where it was posed until then). Faults on request: dropped,
 /// delayed and garbled frames, motors that fall silent, and a motor that reports an error code, a
 /// changing temperature or a drifting angle.
 
@@ -25,15 +26,15 @@
 #include "base/fields.h"
 #include "hw/can_bus.h"
 #include "hw/can_log.h"
-#include "hw/joint_mount.h"
+#include "hw/motor_bus.h"
 #include "hw/mit_protocol.h"
 #include "sim2d/sim_limb.h"
 
 namespace hw {
 
 /// The emulated motors' behaviour and the faults they inject: the experiment file's `emulator`
-/// section (`gaitlab emulate --drop …` sets the fault keys from its command line). The mounting and
-/// CAN ids are the real limb's (MountConfig).
+/// section (`gaitlab emulate --drop …` sets the fault keys from its command line). The CAN ids are
+/// the real limb's (MotorBusConfig), the motors and their mounting the limb's (SimLimb::motor).
 struct EmulatorConfig {
   /// The AK firmware's command timeout is 25 ms.
   double limp_timeout_s{0.025};
@@ -115,7 +116,7 @@ class MotorEmulator {
  public:
   /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
   /// Run runs. @throws base::InvalidField for a bad config.
-  MotorEmulator(const EmulatorConfig& config, const MountConfig& mount, sim2d::SimLimb& limb);
+  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& limb);
 
   /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
   /// least once per control period). The motors start outside motor mode, limp.
@@ -130,7 +131,7 @@ class MotorEmulator {
   std::array<bool, sim2d::kNumJoints> motor_mode() const;
 
   const EmulatorConfig& config() const { return config_; }
-  const MountConfig& mount() const { return mount_; }
+  const MotorBusConfig& bus() const { return bus_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -152,7 +153,7 @@ class MotorEmulator {
   bool Silent(int joint, Clock::time_point now) const;
 
   EmulatorConfig config_;
-  MountConfig mount_;
+  MotorBusConfig bus_;
   sim2d::SimLimb& limb_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
@@ -171,6 +172,10 @@ class MotorEmulator {
   Clock::time_point last_tick_{};
   std::vector<PendingReply> pending_;
 };
+
+/// The simulation an emulator's limb runs: one sub-step per control period, so that a tick is the
+/// simulation's own sub-step (1 ms by default) and a reply is at most that old.
+sim2d::SimConfig EmulatorSimConfig(const sim2d::SimConfig& sim);
 
 /// Runs a MotorEmulator on its own thread until destroyed (or Stop). For tests and dry runs.
 class EmulatorThread {
@@ -195,13 +200,13 @@ class EmulatorThread {
 /// `out` in candump's log format. Owns the in-memory bus pair, the emulator and its thread.
 ///
 ///     auto out = CanLog::OnDescriptor(STDOUT_FILENO, "can0");
-///     DryRunBus bus(emulator_config, mount, sim_limb, *out);
+///     DryRunBus bus(emulator_config, bus_ids, sim_limb, *out);
 ///     CanLimb limb(can_limb_config, model, bus);  // then Reset, Command, Advance as on the limb
 class DryRunBus final : public CanBus {
  public:
   /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
   /// alone after.
-  DryRunBus(const EmulatorConfig& config, const MountConfig& mount, sim2d::SimLimb& sim,
+  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
             CanLog& out);
   ~DryRunBus() override;
 

@@ -16,8 +16,8 @@ namespace hw {
 namespace {
 
 void BM_PackCommand(benchmark::State& state) {
-  const MotorModel model;
-  MitCommand c{0.3, -1.2, 0.0, 4.0, 1.1};
+  const sim2d::MotorRanges model;
+  sim2d::MitCommand c{0.3, -1.2, 0.0, 4.0, 1.1};
   for (auto _ : state) {
     c.v_rad_s += 1e-6;
     benchmark::DoNotOptimize(PackCommand(c, model));
@@ -26,7 +26,7 @@ void BM_PackCommand(benchmark::State& state) {
 BENCHMARK(BM_PackCommand);
 
 void BM_UnpackReply(benchmark::State& state) {
-  const MotorModel model;
+  const sim2d::MotorRanges model;
   const std::array<uint8_t, 8> wire{0x02, 0x8A, 0x3C, 0x66, 0x68, 0xE3, 0x28, 0x00};
   for (auto _ : state) benchmark::DoNotOptimize(UnpackReply(wire, model));
 }

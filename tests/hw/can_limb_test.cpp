@@ -25,40 +25,9 @@ double Ms(Clock::duration d) {
 // The speed a motor actually runs at for a commanded joint speed: the command's 12-bit velocity
 // field truncates (AK80-9, direct drive).
 double QuantisedSpeed(double omega) {
-  const MotorModel m;
-  return UintToFloat(FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits),
-                     m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
-}
-
-TEST(JointMappingTest, MotorAndJointTermsAreInverse) {
-  JointMount j;
-  j.direction = -1;
-  j.gear_ratio = 2.5;
-  j.zero_offset_rad = 0.3;
-  for (const double q : {-1.2, 0.0, 0.3, 2.0}) {
-    EXPECT_NEAR(JointAngleFromMotor(j, MotorPositionFromJoint(j, q)), q, 1e-12);
-  }
-  // The motor's zero is at the joint's zero offset; motor-positive turns the joint negative.
-  EXPECT_NEAR(JointAngleFromMotor(j, 0.0), 0.3, 1e-12);
-  EXPECT_LT(JointAngleFromMotor(j, 1.0), 0.3);
-
-  // The same MIT law, evaluated in motor or joint terms, gives the same joint torque:
-  // τ_joint = direction·gear·τ_motor at θ_motor, ω_motor of the same joint state.
-  const sim2d::ImpedanceCommand c{0.5, 0.2, 30.0, 2.0, 0.7};
-  const MitCommand m = MotorCommandFromJoint(j, c);
-  const double q = 0.45, w = -0.1;
-  const double p_motor = MotorPositionFromJoint(j, q);
-  const double v_motor = j.direction * j.gear_ratio * w;
-  const double tau_motor = m.kp * (m.p_rad - p_motor) + m.kd * (m.v_rad_s - v_motor) + m.tau_ff_nm;
-  const double tau_joint =
-      c.kp_nm_per_rad * (c.p_ref_rad - q) + c.kd_nm_s_per_rad * (c.omega_ref_rad_s - w) + c.tau_ff_nm;
-  EXPECT_NEAR(j.direction * j.gear_ratio * tau_motor, tau_joint, 1e-9);
-  const sim2d::ImpedanceCommand back = JointCommandFromMotor(j, m);
-  EXPECT_NEAR(back.p_ref_rad, c.p_ref_rad, 1e-12);
-  EXPECT_NEAR(back.omega_ref_rad_s, c.omega_ref_rad_s, 1e-12);
-  EXPECT_NEAR(back.kp_nm_per_rad, c.kp_nm_per_rad, 1e-12);
-  EXPECT_NEAR(back.kd_nm_s_per_rad, c.kd_nm_s_per_rad, 1e-12);
-  EXPECT_NEAR(back.tau_ff_nm, c.tau_ff_nm, 1e-12);
+  const sim2d::MotorRanges m;
+  return sim2d::UintToFloat(sim2d::FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits),
+                     m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
 }
 
 void ExpectInvalid(const CanLimbConfig& config, const std::string& key) {
@@ -73,16 +42,12 @@ void ExpectInvalid(const CanLimbConfig& config, const std::string& key) {
 TEST(CanLimbConfigTest, DefaultsAreValidAndBadFieldsAreNamed) {
   const CanLimbConfig ok;
   EXPECT_NO_THROW(base::Check(ok));
-  EXPECT_EQ(ok.kp_nm_per_rad[0], 0.0);  // pure velocity mode by default (docs/design.md §8)
   EXPECT_EQ(ok.stale_periods, 3);
   CanLimbConfig c = ok;
-  c.kd_nm_s_per_rad[1] = 6.0;  // over the AK80-9's kd range of 5
-  ExpectInvalid(c, "real.kd_nm_s_per_rad[1]");
-  c = ok;
-  c.mount.can_id[2] = 1;
+  c.bus.can_id[2] = 1;
   ExpectInvalid(c, "real.can_id[2]");
   c = ok;
-  c.mount.can_id[0] = 0;  // the master id
+  c.bus.can_id[0] = 0;  // the master id
   ExpectInvalid(c, "real.can_id[0]");
   c = ok;
   c.homing_speed_rad_s = 10.0;
@@ -91,30 +56,45 @@ TEST(CanLimbConfigTest, DefaultsAreValidAndBadFieldsAreNamed) {
   c.soft_lower_deg[1] = 10.0;
   ExpectInvalid(c, "real.soft_lower_deg[1]");
   c = ok;
-  c.mount.direction[0] = 0;
-  ExpectInvalid(c, "real.direction[0]");
-  c = ok;
   c.stale_periods = 0;
   ExpectInvalid(c, "real.stale_periods");
   c = ok;
   c.temperature_warn_c = 90.0;  // over the 80 °C limit: the warning would never come first
   ExpectInvalid(c, "real.temperature_warn_c");
-  c = ok;
-  c.mount.motor.t_max_nm = c.mount.motor.t_min_nm + 1e-9;  // equal in single precision
-  ExpectInvalid(c, "real.motor.t_min_nm");
   EmulatorConfig e;
   EXPECT_NO_THROW(base::Check(e));
   e.drop_probability = 1.5;
   EXPECT_THROW(base::Check(e), base::InvalidField);
 }
 
-TEST(CanLimbConfigTest, SoftLimitsMustMapInsideTheMotorsPositionRange) {
+// The motors are the model's (the motor section): the soft limits must map inside their position
+// range and the speed clamp inside their speed range; the limb names the key.
+TEST(CanLimbConfigTest, SoftLimitsAndSpeedsMustFitTheMotors) {
+  auto pair = MakeMemoryBusPair();
+  auto expect_rejected = [&](const CanLimbConfig& c, const LimbModel& model,
+                             const std::string& key) {
+    try {
+      CanLimb limb(c, model, *pair.first);
+      ADD_FAILURE() << "accepted a bad " << key;
+    } catch (const base::InvalidField& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+    }
+  };
   CanLimbConfig c;
-  c.mount.gear_ratio[0] = 9.0;
+  LimbModel model;
+  model.motor.gear_ratio[0] = 9.0;
+  model.motor.kd_nm_s_per_rad[0] = 5.0;
   c.soft_lower_deg[0] = -60.0;  // −9.4 rad at the motor: inside the AK80-9's ±12.5 rad
-  ExpectInvalid(c, "real.soft_upper_deg[0]");  // 115° · 9 = 18.1 rad: outside
-  c.soft_upper_deg[0] = 75.0;                  // 11.8 rad: inside
-  EXPECT_NO_THROW(base::Check(c));
+  expect_rejected(c, model, "real.soft_upper_deg[0]");  // 115° · 9 = 18.1 rad: outside
+  c.soft_upper_deg[0] = 75.0;                           // 11.8 rad: inside
+  EXPECT_NO_THROW(CanLimb(c, model, *pair.first));
+  model.motor.gear_ratio[0] = 12.0;
+  c.soft_lower_deg[0] = -50.0;
+  c.soft_upper_deg[0] = 50.0;
+  expect_rejected(c, model, "real.velocity_limit_rad_s");  // 5 rad/s · 12 > 50 rad/s
+  LimbModel bad_motor;
+  bad_motor.motor.kd_nm_s_per_rad[1] = 6.0;  // over the AK80-9's kd range of 5
+  expect_rejected(CanLimbConfig{}, bad_motor, "motor.kd_nm_s_per_rad[1]");
 }
 
 TEST(CanLimbConfigTest, TheModelsControlPeriodIsThatOfARealLimb) {
@@ -202,7 +182,9 @@ TEST(CanLimbTest, FollowsCommandedSpeedsThroughTheEmulator) {
     EXPECT_TRUE(limb.in_motor_mode());
 
     const JointVector omega(0.4, -0.4, 0.3);
-    constexpr int kSpinUp = 15, kMeasured = 40;
+    // The AK80-9's soft gains (motor section) and the hip's inertia settle the speed in about a
+    // second (ζ ≈ 0.95, ω_n ≈ 3.8 rad/s at the hip): measure after that.
+    constexpr int kSpinUp = 120, kMeasured = 40;
     for (int k = 0; k < kSpinUp; ++k) {
       limb.Command(omega);
       limb.Advance();
@@ -262,7 +244,7 @@ TEST(CanLimbTest, HomingSpeedIsCapped) {
     if (e.sent || e.frame.len != kMitCommandLen ||
         ClassifySpecial(std::span(e.frame.data.data(), 8)))
       continue;
-    const MitCommand c = UnpackCommand(std::span(e.frame.data.data(), 8), MotorModel{});
+    const sim2d::MitCommand c = UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{});
     fastest = std::max(fastest, std::abs(c.v_rad_s));
     ++commands;
   }
@@ -299,7 +281,7 @@ TEST(CanLimbTest, HoldKeepsTheLimbUpWhileWaiting) {
 }
 
 TEST(CanLimbTest, SilentMotorAtStartupIsNamed) {
-  MountConfig emulated;
+  MotorBusConfig emulated;
   emulated.can_id[1] = 9;  // nothing answers as CAN id 2
   Rig rig(EmulatorConfig{}, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority, emulated);
   std::atomic<bool> stop{false};
@@ -336,7 +318,7 @@ TEST(CanLimbTest, StartupRefusesAJointOutsideItsSoftLimits) {
   // Nothing moved: the only commands on the wire are the stop's zero-velocity frames.
   for (const WireEvent& e : rig.emulator->wire()) {
     if (e.sent || ClassifySpecial(std::span(e.frame.data.data(), 8))) continue;
-    EXPECT_NEAR(UnpackCommand(std::span(e.frame.data.data(), 8), MotorModel{}).v_rad_s, 0.0,
+    EXPECT_NEAR(UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{}).v_rad_s, 0.0,
                 kSpeedStep);
   }
   // A home posture outside the soft limits is refused before any I/O.
@@ -388,19 +370,21 @@ TEST(CanLimbFaultTest, SilentEmulatorStopsTheLimbWithinThreePeriods) {
     }
     ASSERT_NE(first_unanswered, Clock::time_point{});
     // Commands to motor 2 (J2 was told −0.1 rad/s) that went unanswered before the stop's own
-    // zero-velocity and exit frames: three, or four when the last reply came in late, during the
-    // next step, and so counted for it.
+    // zero-velocity and exit frames: three steps, or four when the last reply came in late, during
+    // the next step, and so counted for it; each step sends its command twice (the command, then
+    // the poll poll_lead_s before the deadline).
+    const int frames_per_step = CanLimbConfig{}.poll_lead_s > 0 ? 2 : 1;
     int unanswered = 0;
     for (const WireEvent& e : wire) {
       if (e.sent || e.frame.can_id() != 2 || e.time <= last_reply) continue;
       const std::span<const uint8_t> data(e.frame.data.data(), 8);
-      if (!ClassifySpecial(data) && UnpackCommand(data, MotorModel{}).v_rad_s < -kSpeedStep) {
+      if (!ClassifySpecial(data) && UnpackCommand(data, sim2d::MotorRanges{}).v_rad_s < -kSpeedStep) {
         ++unanswered;
       }
     }
     std::printf("[silent] %d commands to J2 unanswered before the stop\n", unanswered);
-    EXPECT_GE(unanswered, 3);
-    EXPECT_LE(unanswered, 4);
+    EXPECT_GE(unanswered, 3 * frames_per_step);
+    EXPECT_LE(unanswered, 4 * frames_per_step);
     const double stop_ms = Ms(caught - first_unanswered);
     const double detect_ms = stop_ms - CanLimbConfig{}.stop_hold_s * 1000.0;
     std::printf(
@@ -450,7 +434,9 @@ TEST(CanLimbFaultTest, DroppedAndGarbledFramesAreCountedAndSurvived) {
     EXPECT_GT(e.garbled, 0u);
     EXPECT_GT(c.replies_rejected, 0u);
     EXPECT_LE(c.replies_rejected, e.garbled);  // only garbled replies can be rejected
-    EXPECT_GE(c.replies_missed, e.dropped);    // every dropped command leaves a step unanswered
+    // A step goes unanswered only when a frame was lost (the poll answers for a dropped command).
+    EXPECT_LE(c.replies_missed, e.dropped + e.garbled);
+    EXPECT_LE(c.replies + c.replies_rejected, e.replies_sent);
     // And the limb still moved as told.
     for (int j = 0; j < 3; ++j) {
       EXPECT_NEAR(moved[j], QuantisedSpeed(omega[j]) * kSteps * 0.01, 0.3 * kSteps * 0.01 * 0.2)
@@ -468,7 +454,11 @@ TEST(CanLimbFaultTest, DelayedRepliesShowInTheMeasuredLatency) {
     emulated.delay_ms = 4.0;
     Rig rig(emulated);
     std::atomic<bool> stop{false};
-    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop);
+    // Without the poll: its replies (4 ms after a poll 1.5 ms before the deadline) would land in
+    // the next step and be timed from that step's command.
+    CanLimbConfig config;
+    config.poll_lead_s = 0.0;
+    CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop);
     limb.Reset(ClearPose());
     for (int k = 0; k < 50; ++k) {
       limb.Command(JointVector(0.1, 0.1, -0.1));
@@ -819,7 +809,7 @@ TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
   const JointVector home = ClearPose() + JointVector(5, -5, 5) * kDeg;
   {
     auto out = CanLog::Create(path, std::uint64_t{1} << 24, "can0");
-    DryRunBus bus(EmulatorConfig{}, MountConfig{}, sim, *out);
+    DryRunBus bus(EmulatorConfig{}, MotorBusConfig{}, sim, *out);
     CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop);
     limb.Reset(home);
     limb.Command(JointVector::Zero());

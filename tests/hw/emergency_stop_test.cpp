@@ -178,11 +178,11 @@ TEST(EmergencyStopTest, ACrashInMotorModeStillSendsZeroVelocityThenExit) {
     if (pid == 0) CrashInMotorMode(std::move(pair.a), dir, c.crash);
     pair.a.reset();
     sim2d::SimLimb sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                       sim2d::TerrainConfig{});
+                       sim2d::TerrainConfig{}, sim2d::MotorConfig{});
     sim.Reset(ClearPose());
     EmulatorConfig emulated;
     emulated.record_wire = true;
-    MotorEmulator emulator(emulated, MountConfig{}, sim);
+    MotorEmulator emulator(emulated, MotorBusConfig{}, sim);
     auto thread = std::make_unique<EmulatorThread>(emulator, *pair.b);
     const int status = WaitForChild(pid);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the last datagrams in flight

@@ -10,7 +10,7 @@ namespace {
 
 using Bytes = std::array<uint8_t, kMitCommandLen>;
 
-const MotorModel kAk = MotorModel::Ak80_9();
+const sim2d::MotorRanges kAk = sim2d::MotorRanges{};
 
 // Quantisation steps of the AK80-9 fields: span / (2^bits - 1).
 constexpr double kStepP = 25.0 / 65535.0;
@@ -34,7 +34,7 @@ TEST(MitProtocolTest, DefaultModelIsAk80_9) {
 }
 
 TEST(MitProtocolTest, CheckNamesTheField) {
-  MotorModel m;
+  sim2d::MotorRanges m;
   m.kd_max = -1.0;
   try {
     base::Check(m, "hw.motor");
@@ -42,10 +42,10 @@ TEST(MitProtocolTest, CheckNamesTheField) {
   } catch (const base::InvalidField& e) {
     EXPECT_EQ(e.key(), "hw.motor.kd_max") << e.what();
   }
-  m = MotorModel{};
+  m = sim2d::MotorRanges{};
   m.p_min_rad = 13.0;  // above p_max
   EXPECT_THROW(base::Check(m), base::InvalidField);
-  m = MotorModel{};
+  m = sim2d::MotorRanges{};
   m.t_min_nm = 18.0 - 1e-7;  // below t_max in double precision, equal in single
   EXPECT_THROW(base::Check(m), base::InvalidField);
 }
@@ -54,17 +54,17 @@ TEST(MitProtocolTest, CheckNamesTheField) {
 // trunc(50·4095/100) = 0x7FF; kp = kd = 0; t_int = trunc(18·4095/36) = 0x7FF.
 TEST(MitProtocolTest, ZeroCommandPacksToTheMidScaleVector) {
   const Bytes expected{0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF};
-  EXPECT_EQ(PackCommand(MitCommand{}, kAk), expected);
+  EXPECT_EQ(PackCommand(sim2d::MitCommand{}, kAk), expected);
 }
 
 // Hand computation: p = 1 → trunc(13.5·65535/25) = trunc(35388.9) = 35388 = 0x8A3C;
 // v = −10 → 40·4095/100 = 1638 = 0x666; kp = 100 → 100·4095/500 = 819 = 0x333;
 // kd = 1.5 → trunc(1228.5) = 1228 = 0x4CC; τ = 2 → 20·4095/36 = 2275 = 0x8E3.
 TEST(MitProtocolTest, MixedCommandPacksToTheHandComputedVector) {
-  const MitCommand c{1.0, -10.0, 100.0, 1.5, 2.0};
+  const sim2d::MitCommand c{1.0, -10.0, 100.0, 1.5, 2.0};
   const Bytes expected{0x8A, 0x3C, 0x66, 0x63, 0x33, 0x4C, 0xC8, 0xE3};
   EXPECT_EQ(PackCommand(c, kAk), expected);
-  const MitCommand back = UnpackCommand(expected, kAk);
+  const sim2d::MitCommand back = UnpackCommand(expected, kAk);
   EXPECT_NEAR(back.p_rad, 35388 * 25.0 / 65535 - 12.5, 1e-5);
   EXPECT_NEAR(back.v_rad_s, -10.0, 1e-5);
   EXPECT_NEAR(back.kp, 100.0, 1e-4);
@@ -80,11 +80,11 @@ TEST(MitProtocolTest, EveryFieldClampsAtBothEdges) {
   EXPECT_EQ(PackCommand({12.5, 50, 500, 5, 18}, kAk), all_max);
   EXPECT_EQ(PackCommand({1e6, 1e6, 1e6, 1e6, 1e6}, kAk), all_max);
   // One field at a time past its edge equals that field at its edge.
-  const MitCommand mid{0.3, 2.0, 10.0, 0.5, 1.0};
+  const sim2d::MitCommand mid{0.3, 2.0, 10.0, 0.5, 1.0};
   for (int field = 0; field < 5; ++field) {
     for (const double sign : {-1.0, 1.0}) {
-      MitCommand past = mid;
-      MitCommand edge = mid;
+      sim2d::MitCommand past = mid;
+      sim2d::MitCommand edge = mid;
       double* past_f[] = {&past.p_rad, &past.v_rad_s, &past.kp, &past.kd, &past.tau_ff_nm};
       double* edge_f[] = {&edge.p_rad, &edge.v_rad_s, &edge.kp, &edge.kd, &edge.tau_ff_nm};
       const double lo[] = {-12.5, -50, 0, 0, -18};
@@ -94,28 +94,28 @@ TEST(MitProtocolTest, EveryFieldClampsAtBothEdges) {
       EXPECT_EQ(PackCommand(past, kAk), PackCommand(edge, kAk)) << "field " << field;
     }
   }
-  EXPECT_EQ(FloatToUint(-100.0, -12.5, 12.5, 16), 0u);
-  EXPECT_EQ(FloatToUint(100.0, -12.5, 12.5, 16), 65535u);
-  EXPECT_EQ(FloatToUint(12.5, -12.5, 12.5, 16), 65535u);
-  EXPECT_EQ(FloatToUint(0.0, 0.0, 5.0, 12), 0u);
-  EXPECT_EQ(FloatToUint(5.0, 0.0, 5.0, 12), 4095u);
+  EXPECT_EQ(sim2d::FloatToUint(-100.0, -12.5, 12.5, 16), 0u);
+  EXPECT_EQ(sim2d::FloatToUint(100.0, -12.5, 12.5, 16), 65535u);
+  EXPECT_EQ(sim2d::FloatToUint(12.5, -12.5, 12.5, 16), 65535u);
+  EXPECT_EQ(sim2d::FloatToUint(0.0, 0.0, 5.0, 12), 0u);
+  EXPECT_EQ(sim2d::FloatToUint(5.0, 0.0, 5.0, 12), 4095u);
 }
 
 // Truncation, not rounding: just below a code boundary stays on the lower code.
 TEST(MitProtocolTest, FloatToUintTruncates) {
   // kd: code 1 begins at 5/4095 = 0.00122100…
-  EXPECT_EQ(FloatToUint(0.00122, 0.0, 5.0, 12), 0u);
-  EXPECT_EQ(FloatToUint(0.001222, 0.0, 5.0, 12), 1u);
-  EXPECT_EQ(FloatToUint(2.0 * kStepKd * 0.999, 0.0, 5.0, 12), 1u);
+  EXPECT_EQ(sim2d::FloatToUint(0.00122, 0.0, 5.0, 12), 0u);
+  EXPECT_EQ(sim2d::FloatToUint(0.001222, 0.0, 5.0, 12), 1u);
+  EXPECT_EQ(sim2d::FloatToUint(2.0 * kStepKd * 0.999, 0.0, 5.0, 12), 1u);
 }
 
 TEST(MitProtocolTest, RoundTripsWithinOneQuantisationStep) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int i = 0; i < 2000; ++i) {
-    const MitCommand c{-12.5 + 25 * u(rng), -50 + 100 * u(rng), 500 * u(rng), 5 * u(rng),
+    const sim2d::MitCommand c{-12.5 + 25 * u(rng), -50 + 100 * u(rng), 500 * u(rng), 5 * u(rng),
                        -18 + 36 * u(rng)};
-    const MitCommand b = UnpackCommand(PackCommand(c, kAk), kAk);
+    const sim2d::MitCommand b = UnpackCommand(PackCommand(c, kAk), kAk);
     // Truncation puts the decoded value at or below the original, by less than one step (plus
     // single-precision rounding).
     EXPECT_NEAR(b.p_rad, c.p_rad - kStepP / 2, kStepP / 2 + 1e-5);
@@ -194,7 +194,7 @@ TEST(MitProtocolTest, SpecialFramesAreTheDocumentedBytes) {
 TEST(MitProtocolTest, CommandsThatWouldFormASpecialFrameAreNudged) {
   for (const uint32_t code : {0xFFCu, 0xFFDu, 0xFFEu}) {
     const double tau = -18.0 + (code + 0.5) * kStepT;
-    ASSERT_EQ(FloatToUint(tau, -18, 18, 12), code);
+    ASSERT_EQ(sim2d::FloatToUint(tau, -18, 18, 12), code);
     bool nudged = false;
     const Bytes bytes = PackCommand({12.5, 50, 500, 5, tau}, kAk, &nudged);
     EXPECT_TRUE(nudged);
@@ -203,7 +203,7 @@ TEST(MitProtocolTest, CommandsThatWouldFormASpecialFrameAreNudged) {
                          0xFF, 0xFF, 0xEF, static_cast<uint8_t>(code & 0xFF)};
     EXPECT_EQ(bytes, expected);
     // Only kd moved, by one step.
-    const MitCommand back = UnpackCommand(bytes, kAk);
+    const sim2d::MitCommand back = UnpackCommand(bytes, kAk);
     EXPECT_NEAR(back.kd, 5.0 - kStepKd, 1e-6);
     EXPECT_NEAR(back.tau_ff_nm, -18.0 + code * kStepT, 1e-5);
   }

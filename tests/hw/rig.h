@@ -57,7 +57,7 @@ struct Rig {
 
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
                const sim2d::JointVector& start = ClearPose(),
-               int realtime_priority = kTestRealtimePriority, const MountConfig& mount = {})
+               int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {})
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
           sim2d::MotorConfig{}) {
     sim.Reset(start);

@@ -27,7 +27,7 @@ inline void ExpectZeroVelocityThenExit(const std::vector<CanFrame>& received) {
       if (ClassifySpecial(data) == MitSpecial::kExitMotorMode) {
         exit = zero;  // counts only after a zero-velocity command
       } else if (!ClassifySpecial(data)) {
-        zero = std::abs(UnpackCommand(data, MotorModel{}).v_rad_s) <= kSpeedStep;
+        zero = std::abs(UnpackCommand(data, sim2d::MotorRanges{}).v_rad_s) <= kSpeedStep;
       }
     }
     EXPECT_TRUE(zero) << "motor " << id << ": no zero-velocity command";
