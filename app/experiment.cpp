@@ -13,9 +13,10 @@ void ExperimentConfig::Validate() const {
     const double v_max =
         std::min(-motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s) / motor.gear_ratio[i];
     base::Require(limb.velocity_limit_rad_s <= v_max, limb.velocity_limit_rad_s,
-                  "within the motors' speed range ({} and {} over the gear ratio)",
-                  motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s);
+                  "within the motors' speed range ({} and {} over {})", motor.ranges.v_min_rad_s,
+                  motor.ranges.v_max_rad_s, motor.gear_ratio[i]);
   }
+  hw::CheckRealFitsMotor(real, motor);
   const std::uint64_t per_transition = agent::ReplayMemory::BytesPerTransition(task.state.size());
   const std::uint64_t most = agent::kMaxReplayBytes / per_transition;
   base::Require(static_cast<std::uint64_t>(dqn.replay_capacity) <= most, dqn.replay_capacity,
@@ -24,7 +25,7 @@ void ExperimentConfig::Validate() const {
 }
 
 hw::LimbModel LimbModelOf(const ExperimentConfig& config) {
-  return {config.limb, config.load.Modelled(), config.terrain.gravity_m_s2,
+  return {config.limb, config.load.Modelled(), config.motor, config.terrain.gravity_m_s2,
           config.sim.control_period_s};
 }
 

@@ -155,6 +155,14 @@ struct ExperimentConfig {
     v.Renamed("sim.actuator.bias_feedforward", "motor.bias_feedforward");
     v.Renamed("sim.actuator.windup_limit_factor", "motor.windup_limit_factor");
     v.Renamed("limb.torque_limit_nm", "motor.torque_limit_nm");
+    for (const char* key : {"direction", "gear_ratio", "zero_offset_rad", "kp_nm_per_rad",
+                            "kd_nm_s_per_rad", "bias_feedforward", "windup_limit_factor"}) {
+      v.Renamed(std::string("real.") + key, std::string("motor.") + key);
+    }
+    for (const char* key : {"name", "p_min_rad", "p_max_rad", "v_min_rad_s", "v_max_rad_s",
+                            "kp_min", "kp_max", "kd_min", "kd_max", "t_min_nm", "t_max_nm"}) {
+      v.Renamed(std::string("real.motor.") + key, std::string("motor.") + key);
+    }
   }
   /// Rules across sections: the sim's capsules and the task fit the limb, the commands fit the
   /// motors. @throws RuleBroken.

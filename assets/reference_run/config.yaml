@@ -1,39 +1,60 @@
 # Resolved experiment: every key with the value this run used.
 name: "quickstart"
-description: "flat cycloid, 3 kg load, short training budget"
+description: "flat cycloid, 3 kg load, short training budget, tuned for tracking accuracy"
 seed: 1
 controller: dqn
+policy_from: ""
 train:
-  max_attempts: 400
+  max_attempts: 300
   max_steps: 2000000
   max_wall_s: 0
   converge_window: 20
-  stop_when_solved: true
+  stop_when_solved: false
   eval_every_attempts: 25
-  eval_cycles: 3
+  eval_cycles: 10
   checkpoint_every_attempts: 100
   checkpoint_replay: true
 eval:
   cycles: 10
   seed_offset: 1000
+  home_spread_deg: 2
+  suite_cycles: 10
+  run_suite: false
 output:
   figures: true
-  eval_log_cycles: 10
+  eval_log_cycles: 3
 render:
   video: true
   video_every_n_steps: 2
   learning_window: 20
+  scale: 1
+  supersample: 2
+  line_width_px: 2
+  thin_line_px: 1
+  marker_radius_px: 3
+  font_scale: 0.5
+  label_font_factor: 1.1
+  title_font_factor: 1.3
+  padding_px: 8
+  tick_length_px: 5
+  target_ticks: 6
+  posture_alpha: 0.5
+  postures_per_cycle: 8
+  panel_width_px: 900
+  panel_height_px: 380
+  video_width_px: 1280
+  video_height_px: 720
 limb:
   link_length_m: [0.2, 0.2, 0.08]
   link_mass_kg: [0.6, 0.4, 0.2]
   hip_height_m: 0.4
   joint_lower_deg: [-90, -165, -120]
   joint_upper_deg: [120, 5, 120]
-  torque_limit_nm: 40
   velocity_limit_rad_s: 5
 load:
   mass_kg: 3
   mode: fused
+  model_mass_kg: .nan
 terrain:
   gravity_m_s2: 9.81
   ramp_base_m: 0.1
@@ -50,11 +71,45 @@ sim:
   friction: 0.6
   limit_tolerance_deg: 0.5
   reset_rebuilds_world: true
-  actuator:
-    kp_nm_per_rad: [600, 300, 60]
-    kd_nm_s_per_rad: [60, 30, 6]
-    bias_feedforward: true
-    windup_limit_factor: 1
+motor:
+  name: AK80-9
+  direction: [1, 1, 1]
+  gear_ratio: [1, 1, 1]
+  zero_offset_rad: [0, 0, 0]
+  kp_nm_per_rad: [10, 20, 60]
+  kd_nm_s_per_rad: [5, 5, 4]
+  bias_feedforward: true
+  windup_limit_factor: 1
+  torque_limit_nm: 18
+  torque_scale: 1
+  latency_s: 0.002
+  armature_kg_m2: [0.00492, 0.00492, 0.00492]
+  coulomb_friction_nm: [0.27, 0.27, 0.27]
+  viscous_friction_nm_s_per_rad: [0.02, 0.02, 0.02]
+  friction_smoothing_rad_s: 0.02
+  quantize: true
+  p_min_rad: -12.5
+  p_max_rad: 12.5
+  v_min_rad_s: -50
+  v_max_rad_s: 50
+  kp_min: 0
+  kp_max: 500
+  kd_min: 0
+  kd_max: 5
+  t_min_nm: -18
+  t_max_nm: 18
+sensor:
+  angle_noise_rad: 0
+  velocity_noise_rad_s: 0
+randomize:
+  payload_scale: [1, 1]
+  model_payload_scale: [1, 1]
+  link_mass_scale: [1, 1]
+  friction_scale: [1, 1]
+  torque_scale: [1, 1]
+  latency_s: [0, 0]
+  angle_noise_rad: [0, 0]
+  velocity_noise_rad_s: [0, 0]
 gait:
   type: cycloid
   stride_m: 0.16
@@ -80,21 +135,22 @@ reward:
   torque_balance: 0
   torque_mode: penalty
   torque_scale_nm: 1
-  path: 0
+  path: 0.3
   path_scale_m: 0.001
 actions:
-  levels_rad_s: [-0.5, 0, 0.5]
+  levels_rad_s: [-0.3, 0, 0.3]
 state:
-  include_velocities: false
+  include_velocities: true
   include_previous_action: false
   angle_encoding: angle
   distance_scale_m: 0.02
   velocity_scale_rad_s: 0.5
 task:
-  reach_threshold_m: 0.005
+  reach_threshold_m: 0.002
   fail_distance_m: 0.03
   max_steps_per_point: 100
   home_hint_deg: [30, -60, 30]
+  home_spread_deg: 0
   completion_is_terminal: false
 ik:
   kp_per_s: 20
@@ -132,29 +188,11 @@ dqn:
   epsilon_decay: linear
 real:
   can_id: [1, 2, 3]
-  direction: [1, 1, 1]
-  gear_ratio: [1, 1, 1]
-  zero_offset_rad: [0, 0, 0]
+  master_can_id: 0
   soft_lower_deg: [-85, -160, -115]
   soft_upper_deg: [115, 0, 115]
-  master_can_id: 0
-  motor:
-    name: AK80-9
-    p_min_rad: -12.5
-    p_max_rad: 12.5
-    v_min_rad_s: -50
-    v_max_rad_s: 50
-    kp_min: 0
-    kp_max: 500
-    kd_min: 0
-    kd_max: 5
-    t_min_nm: -18
-    t_max_nm: 18
   velocity_limit_rad_s: 5
-  kp_nm_per_rad: [0, 0, 0]
-  kd_nm_s_per_rad: [4, 4, 4]
-  bias_feedforward: true
-  windup_limit_factor: 1
+  poll_lead_s: 0.0015
   stale_periods: 3
   startup_timeout_s: 0.5
   homing_speed_rad_s: 0.5
@@ -162,8 +200,22 @@ real:
   homing_tolerance_deg: 0.5
   homing_timeout_s: 20
   stop_hold_s: 0.01
+  reply_speed_margin_rad_s: 5
   reply_jump_margin_rad: 0.02
+  soft_limit_tolerance_deg: 3
+  temperature_warn_c: 65
+  temperature_limit_c: 80
 emulator:
   limp_timeout_s: 0.025
   long_replies: true
   temperature_c: 30
+  drop_probability: 0
+  delay_ms: 0
+  garble_probability: 0
+  silent_after_s: 0
+  silent_joint: 0
+  fault_after_s: 0
+  fault_joint: 0
+  fault_error_code: 0
+  fault_heating_c_per_s: 0
+  fault_drift_rad_s: 0

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "sim2d/motor.h"
 #include "tests/app/gaitlab_process.h"
 
 namespace {
@@ -47,13 +48,22 @@ TEST(Cli, PoseTorquesMatchStatics) {
     }
     EXPECT_DOUBLE_EQ(j["load_kg"].get<double>(), std::stod(load));
     EXPECT_EQ(j["links"].size(), 3u);
-    EXPECT_NEAR(j["q_rad"][1].get<double>(), -90.0 * M_PI / 180.0, 1e-3);
-    // The endpoint by forward kinematics: hip + Σ L_i (sin θ_i, −cos θ_i).
-    const double t1 = 50 * M_PI / 180, t2 = t1 - M_PI / 2, t3 = t2 + 30 * M_PI / 180;
+    // The motors hold the pose up to their friction: a joint stops where the position gain's pull
+    // no longer beats Coulomb friction, |Δq| ≤ coulomb / kp (the motor section's defaults).
+    const sim2d::MotorConfig motor;
+    const double asked[3] = {50.0, -90.0, 30.0};
+    for (int i = 0; i < 3; ++i) {
+      const double deadband = motor.coulomb_friction_nm[i] / motor.kp_nm_per_rad[i];
+      EXPECT_NEAR(j["q_rad"][i].get<double>(), asked[i] * M_PI / 180.0, deadband + 1e-6)
+          << "joint " << i << " load " << load;
+    }
+    // The endpoint by forward kinematics of the reported angles: hip + Σ L_i (sin θ_i, −cos θ_i).
+    const double t1 = j["q_rad"][0].get<double>(), t2 = t1 + j["q_rad"][1].get<double>(),
+                 t3 = t2 + j["q_rad"][2].get<double>();
     EXPECT_NEAR(j["endpoint_m"][0].get<double>(), 0.2 * sin(t1) + 0.2 * sin(t2) + 0.08 * sin(t3),
-                2e-4);
+                1e-5);
     EXPECT_NEAR(j["endpoint_m"][1].get<double>(),
-                0.4 - 0.2 * cos(t1) - 0.2 * cos(t2) - 0.08 * cos(t3), 2e-4);
+                0.4 - 0.2 * cos(t1) - 0.2 * cos(t2) - 0.08 * cos(t3), 1e-5);
   }
 }
 

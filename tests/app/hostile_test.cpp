@@ -132,17 +132,18 @@ TEST(Hostile, NumbersAndPoliciesThatDoNotFitAreRefused) {
                 "key 'dqn.replay_capacity': expected at most");
   ExpectRefused(dir, "run tiny.yaml --set policy_from=/nonexistent", 2,
                 "/nonexistent/policy.ckpt does not exist");
-  // The reference policy takes the paper's 5 state values and 27 actions.
+  // The reference policy (the quick start's) takes 8 state values (velocities included) and 27
+  // actions.
   const std::string reference = "'" + kReference.string() + "'";
   ExpectRefused(dir,
-                "run tiny.yaml --set state.include_velocities=true --set policy_from=" + reference,
-                2, "the policy's network takes 5 state");
+                "run tiny.yaml --set state.include_velocities=false --set policy_from=" + reference,
+                2, "the policy's network takes 8 state");
   ExpectRefused(dir,
-                "run tiny.yaml --set state.include_velocities=false --set policy_from=" +
+                "run tiny.yaml --set state.include_velocities=true --set policy_from=" +
                     reference + " --set 'actions.levels_rad_s=[-0.5, -0.2, 0, 0.2, 0.5]'",
                 2, "chooses among 27 actions");
   fs::copy(kReference, dir / "ref", fs::copy_options::recursive);
-  const auto r = Gaitlab("eval ref --set state.include_velocities=true --no-figures", dir);
+  const auto r = Gaitlab("eval ref --set state.include_velocities=false --no-figures", dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("state.*"), std::string::npos) << r.err;
   fs::remove_all(dir);

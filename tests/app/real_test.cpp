@@ -173,7 +173,7 @@ TEST(Real, ASecondSigintDuringTheStopHoldLetsTheStopFinish) {
     return frames.size() >= before_stop + 3 &&
            std::count_if(frames.end() - 3, frames.end(), [](const hw::CanFrame& f) {
              return std::abs(
-                        hw::UnpackCommand(std::span(f.data.data(), 8), hw::MotorModel{}).v_rad_s) <=
+                        hw::UnpackCommand(std::span(f.data.data(), 8), sim2d::MotorRanges{}).v_rad_s) <=
                     hw::testing::kSpeedStep;
            }) == 3;
   })) << Slurp(rig.dir / "real.err");
@@ -207,14 +207,14 @@ TEST(Real, ASecondSigintDuringTheStopHoldLetsTheStopFinish) {
 }
 
 // A policy whose network does not fit the experiment is refused before motor mode: exit 2, nothing
-// sent, nothing written. The reference policy was trained on the paper's 5 state values and 27
-// actions.
+// sent, nothing written. The reference policy (the quick start's) was trained on 8 state values
+// (velocities included) and 27 actions.
 TEST(Real, MismatchedPolicyIsRefusedBeforeMotorMode) {
   Rig rig("real_mismatch");
-  const auto more_state = rig.Real("--cycles 1 --set state.include_velocities=true");
+  const auto more_state = rig.Real("--cycles 1 --set state.include_velocities=false");
   EXPECT_EQ(more_state.exit_code, 2) << more_state.err;
-  EXPECT_NE(more_state.err.find("the policy's network takes 5 state values and chooses among 27 "
-                                "actions, but this experiment's state has 8 values"),
+  EXPECT_NE(more_state.err.find("the policy's network takes 8 state values and chooses among 27 "
+                                "actions, but this experiment's state has 5 values"),
             std::string::npos)
       << more_state.err;
   EXPECT_NE(more_state.err.find("nothing was sent to the limb"), std::string::npos);

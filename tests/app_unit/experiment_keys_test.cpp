@@ -34,9 +34,10 @@ struct Bounds {
   bool lo_open = true, hi_open = true;
 };
 
-// Parses KeyInfo::allowed, `(0, 1]` or `[1, 1e+07]`; unbounded when empty.
-Bounds ParseBounds(const std::string& allowed) {
+// Parses KeyInfo::allowed, `(0, 1]`, `[1, 1e+07]` or `[0, 50] or .nan`; unbounded when empty.
+Bounds ParseBounds(std::string allowed) {
   Bounds b;
+  if (const auto nan = allowed.find(" or .nan"); nan != std::string::npos) allowed.resize(nan);
   if (allowed.size() < 5 || (allowed[0] != '[' && allowed[0] != '(')) return b;
   const auto comma = allowed.find(',');
   b.lo_open = allowed[0] == '(';
@@ -77,7 +78,8 @@ bool IsInteger(const std::string& type) {
 // Numbers other than `current` inside the key's range, most natural first.
 std::vector<std::string> OtherNumbers(const KeyInfo& k, const std::string& current) {
   const Bounds b = ParseBounds(k.allowed);
-  const double x = current.empty() ? 0.0 : std::stod(current);
+  // An unset number (.nan: "follow another key") starts from 0.
+  const double x = current.empty() || current == ".nan" ? 0.0 : std::stod(current);
   std::vector<double> tries = {x * 1.5, x + 1, x * 0.5, x - 1, -x, x + 0.01, x - 0.01};
   if (b.lo > -1e300 && b.hi < 1e300) tries.insert(tries.begin(), 0.5 * (b.lo + b.hi));
   if (!b.lo_open) tries.push_back(b.lo);
@@ -235,12 +237,17 @@ TEST(ExperimentKeysTest, EveryRuleNamesTheKeyItIsAbout) {
       {{"sim.link_radius_m=0.045"}, "sim.link_radius_m"},
       {{"real.can_id=[1, 1, 3]"}, "real.can_id"},
       {{"real.can_id=[1, 2, 3]", "real.master_can_id=2"}, "real.can_id"},
-      {{"real.direction=[1, 0, 1]"}, "real.direction"},
+      {{"motor.direction=[1, 0, 1]"}, "motor.direction"},
       {{"real.soft_lower_deg=[-85, 10, -115]"}, "real.soft_lower_deg"},
-      {{"real.gear_ratio=[9, 1, 1]"}, "real.soft_lower_deg"},
-      {{"real.kd_nm_s_per_rad=[4, 6, 4]"}, "real.kd_nm_s_per_rad"},
+      {{"motor.gear_ratio=[9, 1, 1]"}, "real.soft_lower_deg"},
+      {{"motor.gear_ratio=[12, 1, 1]", "real.soft_lower_deg=[-50, -160, -115]",
+        "real.soft_upper_deg=[50, 0, 115]"},
+       "limb.velocity_limit_rad_s"},
+      {{"motor.kd_nm_s_per_rad=[4, 6, 4]"}, "motor.kd_nm_s_per_rad"},
+      {{"motor.kp_nm_per_rad=[10, 20, 600]"}, "motor.kp_nm_per_rad"},
       {{"real.homing_speed_rad_s=8"}, "real.homing_speed_rad_s"},
-      {{"real.motor.t_min_nm=17.99999999"}, "real.motor.t_min_nm"},  // 18 as a float
+      {{"motor.t_min_nm=17.99999999"}, "motor.t_min_nm"},  // 18 as a float
+      {{"randomize.payload_scale=[1.2, 0.8]"}, "randomize.payload_scale"},
   };
   for (const auto& [sets, key] : cases) {
     try {
@@ -252,6 +259,29 @@ TEST(ExperimentKeysTest, EveryRuleNamesTheKeyItIsAbout) {
   }
   // A sim-only control period the real limb could not run at is fine in simulation.
   EXPECT_NO_THROW(ExperimentSchema().LoadDefaults({"sim.control_period_s=0.0005"}));
+}
+
+// The actuator keys moved to the motor section (one motor model for the simulation, the emulator
+// and the real limb): the old keys name the new ones.
+TEST(ExperimentKeysTest, MovedMotorKeysNameTheirNewKey) {
+  const std::vector<std::pair<std::string, std::string>> moved{
+      {"sim.actuator.kp_nm_per_rad=[1, 1, 1]", "motor.kp_nm_per_rad"},
+      {"sim.actuator.bias_feedforward=false", "motor.bias_feedforward"},
+      {"limb.torque_limit_nm=40", "motor.torque_limit_nm"},
+      {"real.kd_nm_s_per_rad=[4, 4, 4]", "motor.kd_nm_s_per_rad"},
+      {"real.gear_ratio=[1, 1, 1]", "motor.gear_ratio"},
+      {"real.motor.t_max_nm=18", "motor.t_max_nm"},
+  };
+  for (const auto& [set, new_key] : moved) {
+    try {
+      ExperimentSchema().LoadDefaults({set});
+      ADD_FAILURE() << set << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key, set.substr(0, set.find('='))) << e.what();
+      EXPECT_NE(std::string(e.what()).find("did you mean '" + new_key + "'?"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(ExperimentKeysTest, EveryExperimentFileLoads) {
