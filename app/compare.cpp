@@ -152,11 +152,15 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
       throw std::runtime_error(summary_path.string() + ": not valid JSON: " + e.what());
     }
     for (const std::string& m : spec.metrics) {
-      if (!summary.contains(m)) {
+      // A dotted name reaches into summary.json's objects: suite.heavier.tracking_rms_mm.
+      std::string pointer = "/" + m;
+      std::replace(pointer.begin(), pointer.end(), '.', '/');
+      const nlohmann::json::json_pointer path(pointer);
+      if (!summary.contains(path)) {
         throw UsageError(summary_path.string() + ": no metric '" + m +
                          "' (see docs/design.md §5 for the metrics)");
       }
-      const nlohmann::json& v = summary[m];
+      const nlohmann::json& v = summary[path];
       if (!v.is_null() && !v.is_number()) {
         throw UsageError(summary_path.string() + ": metric '" + m + "' is not a number");
       }
