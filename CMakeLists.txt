@@ -20,6 +20,9 @@ option(GAITLAB_BENCHMARKS "Build the Google Benchmark executables under tests/be
 option(GAITLAB_WERROR "Treat warnings as errors" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Nothing in gaitlab reads errno after a math function; with errno GCC keeps a call to libm beside
+# every sqrt for a negative argument, and cannot vectorise one (agent/adam.cpp needs vsqrtps).
+add_compile_options(-fno-math-errno)
 if(GAITLAB_WERROR)
   add_compile_options(-Werror)
 endif()

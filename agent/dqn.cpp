@@ -163,15 +163,17 @@ Dqn::Dqn(int state_dim, int num_actions, const DqnConfig& config, std::uint64_t 
   const int batch = config_.batch_size;
   s_.resize(state_dim, batch);
   s_next_.resize(state_dim, batch);
-  grad_q_.resize(num_actions, batch);
   indices_.resize(batch);
   actions_.resize(batch);
+  next_actions_.resize(batch);
   rewards_.resize(batch);
   dones_.resize(batch);
+  next_values_.resize(batch);
   targets_.resize(batch);
+  grad_q_.resize(batch);
   gradient_.resize(online_.num_parameters());
   ws_online_ = online_.MakeWorkspace(batch);
-  ws_online_next_ = online_.MakeWorkspace(batch);
+  ws_next_ = online_.MakeWorkspace(batch);
   ws_target_next_ = target_.MakeWorkspace(batch);
   ws_act_ = online_.MakeWorkspace(1);
 }
@@ -230,22 +232,28 @@ float Dqn::Update() {
   replay_.Gather(indices_, s_, actions_, rewards_, s_next_, dones_);
 
   // TD target: r + γ(1 − done) · Q_target(s', a*), a* = argmax Q_online(s', ·) for Double DQN,
-  // argmax Q_target(s', ·) otherwise.
-  const auto& q_next_target = target_.Forward(s_next_, ws_target_next_);
-  const Network::Matrix* q_next_choice = &q_next_target;
-  if (config_.double_dqn) q_next_choice = &online_.Forward(s_next_, ws_online_next_);
+  // argmax Q_target(s', ·) otherwise. Double DQN needs only a*'s value of the target network.
   const auto gamma = static_cast<float>(config_.gamma);
+  const Network& chooser = config_.double_dqn ? online_ : target_;
+  const Network::Matrix& q_next = chooser.Forward(s_next_, ws_next_);
   for (Eigen::Index b = 0; b < batch; ++b) {
     Eigen::Index a_star = 0;
-    q_next_choice->col(b).maxCoeff(&a_star);
-    targets_[b] = rewards_[b] + gamma * (1.0f - dones_[b]) * q_next_target(a_star, b);
+    next_values_[b] = q_next.col(b).maxCoeff(&a_star);
+    next_actions_[b] = static_cast<int>(a_star);
+  }
+  if (config_.double_dqn) {
+    const Network::Vector& q_target = target_.ForwardRows(s_next_, next_actions_, ws_target_next_);
+    std::copy(q_target.begin(), q_target.end(), next_values_.begin());
+  }
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    targets_[b] = rewards_[b] + gamma * (1.0f - dones_[b]) * next_values_[b];
   }
 
   // Loss and gradient step
-  const auto& q = online_.Forward(s_, ws_online_);
-  const float loss =
-      HuberTdLoss<float>(q, actions_, targets_, static_cast<float>(config_.huber_delta), grad_q_);
-  online_.Backward(grad_q_, ws_online_, gradient_);
+  const Network::Vector& q = online_.ForwardRows(s_, actions_, ws_online_);
+  const float loss = HuberTdLoss<float>({q.data(), targets_.size()}, targets_,
+                                        static_cast<float>(config_.huber_delta), grad_q_);
+  online_.BackwardRows(grad_q_, ws_online_, gradient_);
   adam_.Step(online_.parameters(), gradient_);
   return loss;
 }

@@ -100,10 +100,11 @@ class Dqn {
   std::string extra_;
 
   // Preallocated batch buffers and workspaces: a learning step allocates nothing.
-  Network::Matrix s_, s_next_, grad_q_;
-  std::vector<int> indices_, actions_;
-  std::vector<float> rewards_, dones_, targets_, gradient_;
-  Network::Workspace ws_online_, ws_online_next_, ws_target_next_;
+  Network::Matrix s_, s_next_;
+  std::vector<int> indices_, actions_, next_actions_;
+  std::vector<float> rewards_, dones_, next_values_, targets_, grad_q_, gradient_;
+  // ws_next_: the network that picks a* on s' (online for Double DQN, else target).
+  Network::Workspace ws_online_, ws_next_, ws_target_next_;
   mutable Network::Workspace ws_act_;
 };
 

@@ -1,7 +1,13 @@
 #include "agent/mlp.h"
 
+#include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
+#include <utility>
+
+#include "agent/simd.h"
 
 namespace agent {
 namespace {
@@ -9,6 +15,110 @@ namespace {
 // He et al. (2015): Var(W) = 2 / fan_in keeps the activations' variance constant through ReLU
 // layers.
 constexpr double kHeGain = 2.0;
+
+// Register blocking of the product kernel: kBlockVectors vectors of C's rows by kBlockCols of its
+// columns accumulate in registers beside the kBlockVectors vectors of A they are made from and one
+// broadcast of B: 4 × 6 + 4 + 1 = 29 of AVX-512's 32 registers, 2 × 6 + 2 + 1 = 15 of 16 otherwise.
+constexpr int kBlockVectors = simd::kRegisters >= 32 ? 4 : 2;
+constexpr int kBlockCols = 6;
+
+template <typename Scalar>
+int RoundUpToLanes(int n) {
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  return (n + kLanes - 1) / kLanes * kLanes;
+}
+
+// C = epilogue(A · B): A is rows × depth, C rows × cols, both column-major; B(r, c) is read as a
+// scalar at b[r · b_row_stride + c · b_col_stride], so B can be a weight matrix read either way
+// round, or a single sample. `rows` is a multiple of the vector lanes: A's rows are read and C's
+// computed a vector at a time (rows past rows_stored are computed and dropped). Each C(i, c) is
+// Σ_r A(i, r) B(r, c) in increasing r, one fused multiply-add each, whatever the vector width.
+template <typename Scalar>
+struct Product {
+  int rows = 0;
+  int depth = 0;
+  int cols = 0;
+  const Scalar* a = nullptr;  // column r at a + r · lda
+  int lda = 0;
+  const Scalar* b = nullptr;
+  int b_row_stride = 0;
+  int b_col_stride = 0;
+  Scalar* c = nullptr;  // column c at c + c · ldc
+  int ldc = 0;
+  int rows_stored = 0;
+  // Epilogue, in this order: + column_bias[c] on column c, + row_bias[i] on row i, max(·, 0) if
+  // relu, × [relu_mask(i, c) > 0] with relu_mask laid out as C (ReLU's derivative).
+  const Scalar* column_bias = nullptr;
+  const Scalar* row_bias = nullptr;
+  bool relu = false;
+  const Scalar* relu_mask = nullptr;
+};
+
+// kVectors × kCols vectors of C from rows row0… and columns col0….
+template <typename Scalar, int kVectors, int kCols>
+void ProductBlock(const Product<Scalar>& p, int row0, int col0) {
+  using V = simd::Vector<Scalar>;
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  V acc[kVectors][kCols] = {};
+  const Scalar* a = p.a + row0;
+  const Scalar* b = p.b + static_cast<std::ptrdiff_t>(col0) * p.b_col_stride;
+  for (int r = 0; r < p.depth; ++r) {
+    V a_r[kVectors];
+#pragma GCC unroll 8
+    for (int v = 0; v < kVectors; ++v) a_r[v] = simd::Load<V>(a + v * kLanes);
+#pragma GCC unroll 8
+    for (int j = 0; j < kCols; ++j) {
+      const Scalar b_rj = b[j * p.b_col_stride];
+#pragma GCC unroll 8
+      for (int v = 0; v < kVectors; ++v) acc[v][j] += a_r[v] * b_rj;
+    }
+    a += p.lda;
+    b += p.b_row_stride;
+  }
+  for (int j = 0; j < kCols; ++j) {
+    const std::ptrdiff_t col = col0 + j;
+    for (int v = 0; v < kVectors; ++v) {
+      const int row = row0 + v * kLanes;
+      V x = acc[v][j];
+      if (p.column_bias != nullptr) x += p.column_bias[col];
+      if (p.row_bias != nullptr) x += simd::Load<V>(p.row_bias + row);
+      if (p.relu) x = x > V{} ? x : V{};
+      if (p.relu_mask != nullptr)
+        x = simd::Load<V>(p.relu_mask + col * p.ldc + row) > V{} ? x : V{};
+      Scalar* out = p.c + col * p.ldc + row;
+      const int n = p.rows_stored - row;
+      if (n >= kLanes) {
+        simd::Store(out, x);
+      } else {
+        for (int l = 0; l < n; ++l) out[l] = x[l];
+      }
+    }
+  }
+}
+
+template <typename Scalar>
+using Block = void (*)(const Product<Scalar>&, int, int);
+
+template <typename Scalar, std::size_t... kIndex>
+constexpr std::array<Block<Scalar>, sizeof...(kIndex)> BlockTable(std::index_sequence<kIndex...>) {
+  return {&ProductBlock<Scalar, static_cast<int>(kIndex) / kBlockCols + 1,
+                        static_cast<int>(kIndex) % kBlockCols + 1>...};
+}
+
+template <typename Scalar>
+void Multiply(const Product<Scalar>& p) {
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  static constexpr auto kBlocks =
+      BlockTable<Scalar>(std::make_index_sequence<kBlockVectors * kBlockCols>());
+  assert(p.rows % kLanes == 0 && p.rows_stored <= p.rows);
+  for (int row0 = 0; row0 < p.rows; row0 += kBlockVectors * kLanes) {
+    const int vectors = std::min(kBlockVectors, (p.rows - row0) / kLanes);
+    for (int col0 = 0; col0 < p.cols; col0 += kBlockCols) {
+      const int cols = std::min(kBlockCols, p.cols - col0);
+      kBlocks[(vectors - 1) * kBlockCols + cols - 1](p, row0, col0);
+    }
+  }
+}
 
 }  // namespace
 
@@ -29,7 +139,8 @@ Mlp<Scalar>::Mlp(int input_dim, std::vector<int> hidden, int output_dim)
     bias_offsets_.push_back(offset);
     offset += sizes_[l + 1];
   }
-  parameters_.assign(offset, Scalar(0));
+  num_parameters_ = offset;
+  parameters_.assign(num_parameters_ + simd::kLanes<Scalar>, Scalar(0));
 }
 
 template <typename Scalar>
@@ -48,67 +159,226 @@ template <typename Scalar>
 typename Mlp<Scalar>::Workspace Mlp<Scalar>::MakeWorkspace(int batch) const {
   assert(batch > 0);
   Workspace ws;
-  ws.input.resize(input_dim(), batch);
-  for (int l = 0; l < num_layers(); ++l) {
-    ws.outputs.emplace_back(sizes_[l + 1], batch);
-    ws.deltas.emplace_back(sizes_[l + 1], batch);
+  ws.batch = batch;
+  ws.padded_batch = RoundUpToLanes<Scalar>(batch);
+  int widest_hidden = 0;
+  for (int l = 0; l <= num_layers(); ++l) {
+    ws.activations.push_back(Matrix::Zero(ws.padded_batch, sizes_[l]));
+    if (l > 0 && l < num_layers()) {
+      ws.deltas.push_back(Matrix::Zero(ws.padded_batch, sizes_[l]));
+      widest_hidden = std::max(widest_hidden, sizes_[l]);
+    }
+  }
+  ws.delta_t = Matrix::Zero(RoundUpToLanes<Scalar>(widest_hidden), batch);
+  ws.output = Matrix::Zero(output_dim(), batch);
+  ws.selected = Vector::Zero(batch);
+  ws.per_sample = Vector::Zero(ws.padded_batch);
+  ws.rows.assign(batch, 0);
+  ws.row_weights = Matrix::Zero(ws.padded_batch, sizes_[num_layers() - 1]);
+  if (batch == 1) {
+    for (int l = 0; l < num_layers(); ++l) {
+      ws.sample.push_back(Vector::Zero(RoundUpToLanes<Scalar>(sizes_[l + 1])));
+    }
   }
   return ws;
 }
 
 template <typename Scalar>
-typename Mlp<Scalar>::ConstMatrixMap Mlp<Scalar>::Weights(int layer) const {
-  return ConstMatrixMap(parameters_.data() + weight_offsets_[layer], sizes_[layer + 1],
-                        sizes_[layer]);
+void Mlp<Scalar>::ForwardHidden(const Eigen::Ref<const Matrix>& input, Workspace& ws) const {
+  assert(input.rows() == input_dim() && input.cols() == ws.batch);
+  ws.activations[0].topRows(ws.batch) = input.transpose();
+  for (int l = 0; l + 1 < num_layers(); ++l) {
+    Multiply<Scalar>({.rows = ws.padded_batch,
+                      .depth = sizes_[l],
+                      .cols = sizes_[l + 1],
+                      .a = ws.activations[l].data(),
+                      .lda = ws.padded_batch,
+                      .b = Weights(l),
+                      .b_row_stride = sizes_[l + 1],
+                      .b_col_stride = 1,
+                      .c = ws.activations[l + 1].data(),
+                      .ldc = ws.padded_batch,
+                      .rows_stored = ws.padded_batch,
+                      .column_bias = Bias(l),
+                      .relu = true});
+  }
 }
 
 template <typename Scalar>
-typename Mlp<Scalar>::ConstVectorMap Mlp<Scalar>::Bias(int layer) const {
-  return ConstVectorMap(parameters_.data() + bias_offsets_[layer], sizes_[layer + 1]);
+void Mlp<Scalar>::ForwardOne(const Eigen::Ref<const Matrix>& input, Workspace& ws) const {
+  assert(input.rows() == input_dim() && input.cols() == 1 && ws.batch == 1);
+  // Rows of W as vectors (a column of W is contiguous), the sample's values broadcast: the kernel
+  // reads past a column into the next, into lanes it drops.
+  const Scalar* x = input.data();
+  for (int l = 0; l < num_layers(); ++l) {
+    const int rows = RoundUpToLanes<Scalar>(sizes_[l + 1]);
+    Multiply<Scalar>({.rows = rows,
+                      .depth = sizes_[l],
+                      .cols = 1,
+                      .a = Weights(l),
+                      .lda = sizes_[l + 1],
+                      .b = x,
+                      .b_row_stride = 1,
+                      .b_col_stride = 0,
+                      .c = ws.sample[l].data(),
+                      .ldc = rows,
+                      .rows_stored = rows,
+                      .row_bias = Bias(l),
+                      .relu = l + 1 < num_layers()});
+    x = ws.sample[l].data();
+  }
+  ws.output.col(0) = ws.sample.back().head(output_dim());
 }
 
 template <typename Scalar>
 const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::Forward(const Eigen::Ref<const Matrix>& input,
                                                          Workspace& ws) const {
-  assert(input.rows() == input_dim());
-  assert(static_cast<int>(ws.outputs.size()) == num_layers());
-  const Eigen::Index batch = input.cols();
-  // resize() is a no-op when the size is unchanged, so a fixed batch size allocates nothing.
-  ws.input.resize(input_dim(), batch);
-  ws.input = input;
-  for (int l = 0; l < num_layers(); ++l) {
-    const Matrix& prev = l == 0 ? ws.input : ws.outputs[l - 1];
-    Matrix& out = ws.outputs[l];
-    out.resize(sizes_[l + 1], batch);
-    out.noalias() = Weights(l) * prev;
-    out.colwise() += Bias(l);
-    if (l + 1 < num_layers()) out = out.cwiseMax(Scalar(0));
+  if (ws.batch == 1) {
+    ForwardOne(input, ws);
+    return ws.output;
   }
-  return ws.outputs.back();
+  ForwardHidden(input, ws);
+  const int last = num_layers() - 1;
+  Multiply<Scalar>({.rows = ws.padded_batch,
+                    .depth = sizes_[last],
+                    .cols = output_dim(),
+                    .a = ws.activations[last].data(),
+                    .lda = ws.padded_batch,
+                    .b = Weights(last),
+                    .b_row_stride = output_dim(),
+                    .b_col_stride = 1,
+                    .c = ws.activations[last + 1].data(),
+                    .ldc = ws.padded_batch,
+                    .rows_stored = ws.padded_batch,
+                    .column_bias = Bias(last)});
+  ws.output = ws.activations[last + 1].topRows(ws.batch).transpose();
+  return ws.output;
 }
 
 template <typename Scalar>
-void Mlp<Scalar>::Backward(const Eigen::Ref<const Matrix>& grad_output, Workspace& ws,
-                           std::span<Scalar> gradient) const {
-  assert(static_cast<int>(gradient.size()) == num_parameters());
-  assert(grad_output.rows() == output_dim() && grad_output.cols() == ws.input.cols());
-  const Eigen::Index batch = grad_output.cols();
-  ws.deltas.back().resize(output_dim(), batch);
-  ws.deltas.back() = grad_output;
-  for (int l = num_layers() - 1; l >= 0; --l) {
-    const Matrix& prev = l == 0 ? ws.input : ws.outputs[l - 1];
-    const Matrix& delta = ws.deltas[l];
-    MatrixMap grad_w(gradient.data() + weight_offsets_[l], sizes_[l + 1], sizes_[l]);
-    VectorMap grad_b(gradient.data() + bias_offsets_[l], sizes_[l + 1]);
-    grad_w.noalias() = delta * prev.transpose();
-    grad_b.noalias() = delta.rowwise().sum();
-    if (l > 0) {
-      Matrix& delta_prev = ws.deltas[l - 1];
-      delta_prev.resize(sizes_[l], batch);
-      delta_prev.noalias() = Weights(l).transpose() * delta;
-      // ReLU'(z) = [z > 0] = [relu(z) > 0]: the stored post-activation output decides it.
-      delta_prev = (prev.array() > Scalar(0)).select(delta_prev, Scalar(0));
+const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<const Matrix>& input,
+                                                             std::span<const int> rows,
+                                                             Workspace& ws) const {
+  assert(static_cast<int>(rows.size()) == ws.batch);
+  ForwardHidden(input, ws);
+  // One output per sample: its row of W gathered beside the sample (row_weights, kept for
+  // BackwardRows), then a dot product with the last activations, a vector of samples at a time, in
+  // the kernel's order (increasing input index, then the bias).
+  using V = simd::Vector<Scalar>;
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  const int last = num_layers() - 1;
+  const int in = sizes_[last];
+  const int out = output_dim();
+  const Scalar* w = Weights(last);
+  const Scalar* bias = Bias(last);
+  std::copy(rows.begin(), rows.end(), ws.rows.begin());
+  for (int k = 0; k < in; ++k) {
+    const Scalar* w_k = w + static_cast<std::ptrdiff_t>(k) * out;
+    Scalar* row_weights_k = ws.row_weights.col(k).data();
+    for (int b = 0; b < ws.batch; ++b) {
+      assert(rows[b] >= 0 && rows[b] < out);
+      row_weights_k[b] = w_k[rows[b]];
     }
+  }
+  const Matrix& h = ws.activations[last];
+  for (int b0 = 0; b0 < ws.padded_batch; b0 += kLanes) {
+    V sum{};
+    for (int k = 0; k < in; ++k) {
+      sum += simd::Load<V>(h.col(k).data() + b0) * simd::Load<V>(ws.row_weights.col(k).data() + b0);
+    }
+    simd::Store(ws.per_sample.data() + b0, sum);
+  }
+  for (int b = 0; b < ws.batch; ++b) ws.selected[b] = ws.per_sample[b] + bias[rows[b]];
+  return ws.selected;
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::BackwardRows(std::span<const Scalar> grad, Workspace& ws,
+                               std::span<Scalar> gradient) const {
+  assert(static_cast<int>(gradient.size()) == num_parameters());
+  assert(static_cast<int>(grad.size()) == ws.batch);
+  const int batch = ws.batch;
+  const int last = num_layers() - 1;
+  const int out = output_dim();
+
+  // Output layer, whose gradient is grad[b] at output rows[b] of sample b and zero elsewhere:
+  // dL/dW(rows[b], k) += grad[b] · h(b, k) and dL/db(rows[b]) += grad[b], samples in order.
+  {
+    const int in = sizes_[last];
+    const Matrix& h = ws.activations[last];
+    Scalar* grad_w = gradient.data() + weight_offsets_[last];
+    Scalar* grad_b = gradient.data() + bias_offsets_[last];
+    std::fill(grad_w, grad_w + static_cast<std::ptrdiff_t>(in) * out, Scalar(0));
+    std::fill(grad_b, grad_b + out, Scalar(0));
+    for (int k = 0; k < in; ++k) {
+      const Scalar* h_k = h.col(k).data();
+      Scalar* grad_w_k = grad_w + static_cast<std::ptrdiff_t>(k) * out;
+      for (int b = 0; b < batch; ++b) grad_w_k[ws.rows[b]] += grad[b] * h_k[b];
+    }
+    for (int b = 0; b < batch; ++b) grad_b[ws.rows[b]] += grad[b];
+    if (last == 0) return;
+    // δ of the last hidden layer: grad[b] · W(rows[b], k) where unit k was active (ReLU'(z) =
+    // [relu(z) > 0]: the stored output decides it).
+    using V = simd::Vector<Scalar>;
+    constexpr int kLanes = simd::kLanes<Scalar>;
+    std::copy(grad.begin(), grad.end(), ws.per_sample.data());
+    ws.per_sample.tail(ws.padded_batch - batch).setZero();
+    Matrix& delta = ws.deltas[last - 1];
+    for (int b0 = 0; b0 < ws.padded_batch; b0 += kLanes) {
+      const V g = simd::Load<V>(ws.per_sample.data() + b0);
+      for (int k = 0; k < in; ++k) {
+        const V h_k = simd::Load<V>(h.col(k).data() + b0);
+        const V delta_k = g * simd::Load<V>(ws.row_weights.col(k).data() + b0);
+        simd::Store(delta.col(k).data() + b0, h_k > V{} ? delta_k : V{});
+      }
+    }
+  }
+
+  // Hidden layers, top down.
+  static constexpr Scalar kOne = 1;
+  for (int l = last - 1; l >= 0; --l) {
+    const int n_out = sizes_[l + 1];
+    const int n_in = sizes_[l];
+    const int n_out_rows = RoundUpToLanes<Scalar>(n_out);
+    const Matrix& x = ws.activations[l];
+    const Matrix& delta = ws.deltas[l];
+    // dL/dW = Σ_b δ(b, ·)ᵀ x(b, ·) runs over the batch: the kernel takes δ with features as rows.
+    ws.delta_t.topLeftCorner(n_out, batch) = delta.topRows(batch).transpose();
+    Multiply<Scalar>({.rows = n_out_rows,
+                      .depth = batch,
+                      .cols = n_in,
+                      .a = ws.delta_t.data(),
+                      .lda = static_cast<int>(ws.delta_t.rows()),
+                      .b = x.data(),
+                      .b_row_stride = 1,
+                      .b_col_stride = ws.padded_batch,
+                      .c = gradient.data() + weight_offsets_[l],
+                      .ldc = n_out,
+                      .rows_stored = n_out});
+    // dL/db = Σ_b δ(b, ·): the same product with a column of ones.
+    Multiply<Scalar>({.rows = n_out_rows,
+                      .depth = batch,
+                      .cols = 1,
+                      .a = ws.delta_t.data(),
+                      .lda = static_cast<int>(ws.delta_t.rows()),
+                      .b = &kOne,
+                      .c = gradient.data() + bias_offsets_[l],
+                      .ldc = n_out,
+                      .rows_stored = n_out});
+    if (l == 0) break;
+    // δ of layer l − 1: δ · W where its unit was active.
+    Multiply<Scalar>({.rows = ws.padded_batch,
+                      .depth = n_out,
+                      .cols = n_in,
+                      .a = delta.data(),
+                      .lda = ws.padded_batch,
+                      .b = Weights(l),
+                      .b_row_stride = 1,
+                      .b_col_stride = n_out,
+                      .c = ws.deltas[l - 1].data(),
+                      .ldc = ws.padded_batch,
+                      .rows_stored = ws.padded_batch,
+                      .relu_mask = x.data()});
   }
 }
 

@@ -1,11 +1,19 @@
 #pragma once
-/// A multilayer perceptron: ReLU hidden layers and a linear output layer, batched on Eigen
-/// matrices.
+/// A multilayer perceptron: ReLU hidden layers and a linear output layer, batched.
 ///
-/// Samples are columns: an input batch is input_dim × batch, an output batch output_dim × batch.
-/// All weights and biases live in one contiguous buffer (layer by layer: W (out × in,
-/// column-major), then b (out)) so that the optimiser updates them with one vector operation and
-/// the checkpoint writes them with one copy; the layers are Eigen::Map views on that buffer.
+/// Samples are columns at the interface: an input batch is input_dim × batch, Forward's output
+/// output_dim × batch. All weights and biases live in one contiguous buffer (layer by layer: W
+/// (out × in, column-major), then b (out)) so that the optimiser updates them with one vector
+/// operation and the checkpoint writes them with one copy.
+///
+/// Inside, a batch is stored with samples as rows (a feature's values over the batch contiguous,
+/// one vector register per kLanes samples) and the kernels of mlp.cpp multiply it by the weights
+/// where they lie: a layer reads each weight once per kLanes samples, broadcast, and packs nothing.
+///
+/// The learning pass is specialised to a loss on one output per sample (the TD loss on the taken
+/// action): ForwardRows evaluates, of the output layer, only that output, and BackwardRows
+/// back-propagates its gradient. The output layer then costs a dot product per sample instead of a
+/// matrix product, forward and backward.
 
 #include <cstdint>
 #include <random>
@@ -22,12 +30,21 @@ class Mlp {
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
-  /// The activations and back-propagated errors of one batch. Make one per batch size and reuse it:
-  /// a forward or backward pass on a batch of the size it was made for allocates nothing.
+  /// The activations and back-propagated errors of one batch. Make one per batch size with
+  /// MakeWorkspace and reuse it: a pass on a batch of the size it was made for allocates nothing.
   struct Workspace {
-    Matrix input;                 ///< copy of the last input batch, input_dim × batch
-    std::vector<Matrix> outputs;  ///< per layer: post-activation output (the last is the Q-values)
-    std::vector<Matrix> deltas;   ///< per layer: dLoss/d(pre-activation)
+    int batch = 0;
+    int padded_batch = 0;  ///< batch rounded up to whole vectors: the rows of the buffers below
+    /// [0] the input, [l] the output of layer l (the last one only for Forward); samples as rows.
+    std::vector<Matrix> activations;
+    std::vector<Matrix> deltas;  ///< per hidden layer: dLoss/d(pre-activation), samples as rows
+    Matrix delta_t;              ///< one hidden layer's delta transposed (features as rows)
+    Matrix output;               ///< Forward's result, output_dim × batch
+    Vector selected;             ///< ForwardRows's result, one per sample
+    Vector per_sample;      ///< padded: ForwardRows's sums before the bias, BackwardRows's grad
+    std::vector<int> rows;  ///< ForwardRows's output index per sample
+    Matrix row_weights;     ///< ForwardRows: W(rows[b], ·) of the output layer in row b
+    std::vector<Vector> sample;  ///< batch 1: each layer's output, padded to whole vectors
   };
 
   /// A network input_dim → hidden[0] → … → hidden.back() → output_dim, parameters zero until
@@ -40,20 +57,26 @@ class Mlp {
   /// A workspace preallocated for batches of `batch` samples.
   Workspace MakeWorkspace(int batch) const;
 
-  /// Forward pass on `input` (input_dim × batch); keeps the activations in `ws` for Backward and
-  /// returns the output (output_dim × batch), a reference into `ws`.
+  /// Forward pass on `input` (input_dim × ws.batch); returns every output (output_dim × batch), a
+  /// reference into `ws`. A single sample runs as matrix-vector products on the weights.
   const Matrix& Forward(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
 
-  /// Back-propagates dLoss/dOutput (output_dim × batch) through the activations of the last
-  /// Forward on `ws` and writes dLoss/dParameters into `gradient` (size num_parameters(), same
-  /// layout as parameters()); it overwrites, it does not accumulate.
-  void Backward(const Eigen::Ref<const Matrix>& grad_output, Workspace& ws,
-                std::span<Scalar> gradient) const;
+  /// Forward pass on `input` (input_dim × ws.batch) that evaluates, of the output layer, only
+  /// output rows[b] of sample b, and keeps the activations in `ws` for BackwardRows. Returns those
+  /// outputs (size batch), a reference into `ws`.
+  const Vector& ForwardRows(const Eigen::Ref<const Matrix>& input, std::span<const int> rows,
+                            Workspace& ws) const;
+
+  /// Back-propagates `grad` (size batch: dLoss/d(output rows[b] of sample b); dLoss/d(any other
+  /// output) is zero) through the activations of the last ForwardRows on `ws` and writes
+  /// dLoss/dParameters into `gradient` (size num_parameters(), same layout as parameters()); it
+  /// overwrites, it does not accumulate.
+  void BackwardRows(std::span<const Scalar> grad, Workspace& ws, std::span<Scalar> gradient) const;
 
   /// The contiguous parameter buffer.
-  std::span<Scalar> parameters() { return parameters_; }
-  std::span<const Scalar> parameters() const { return parameters_; }
-  int num_parameters() const { return static_cast<int>(parameters_.size()); }
+  std::span<Scalar> parameters() { return {parameters_.data(), num_parameters_}; }
+  std::span<const Scalar> parameters() const { return {parameters_.data(), num_parameters_}; }
+  int num_parameters() const { return static_cast<int>(num_parameters_); }
 
   int input_dim() const { return sizes_.front(); }
   int output_dim() const { return sizes_.back(); }
@@ -64,18 +87,21 @@ class Mlp {
   std::int64_t MultiplyAddsPerSample() const;
 
  private:
-  using MatrixMap = Eigen::Map<Matrix>;
-  using ConstMatrixMap = Eigen::Map<const Matrix>;
-  using VectorMap = Eigen::Map<Vector>;
-  using ConstVectorMap = Eigen::Map<const Vector>;
+  // The hidden layers of a batch: input into ws.activations[0], then layers 0 … L−2.
+  void ForwardHidden(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
+  // One sample: layer after layer as matrix-vector products, the weights as the vectors.
+  void ForwardOne(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
 
-  ConstMatrixMap Weights(int layer) const;
-  ConstVectorMap Bias(int layer) const;
+  const Scalar* Weights(int layer) const { return parameters_.data() + weight_offsets_[layer]; }
+  const Scalar* Bias(int layer) const { return parameters_.data() + bias_offsets_[layer]; }
 
   std::vector<int> hidden_;
   std::vector<int> sizes_;           // input, hidden..., output
   std::vector<int> weight_offsets_;  // per layer, into parameters_
   std::vector<int> bias_offsets_;
+  std::size_t num_parameters_ = 0;
+  // num_parameters_ values, then one vector of zeros: a kernel that reads a weight column as whole
+  // vectors may read past the last one (the lanes past a column are never stored).
   std::vector<Scalar> parameters_;
 };
 

@@ -1,7 +1,9 @@
-// The MLP's backward pass against central finite differences of the real TD loss, in double.
+// The MLP's backward pass against central finite differences of the real TD loss, in double; the
+// forward passes against each other.
 
 #include "agent/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -42,22 +44,25 @@ Batch RandomBatch(const Net& net, int batch, double delta, double lo, double hi,
   return b;
 }
 
+// The TD loss through the full forward pass: Forward's every output, the taken ones picked.
 double Loss(const Net& net, const Batch& b, double delta) {
-  Net::Workspace ws = net.MakeWorkspace(static_cast<int>(b.actions.size()));
-  const Matrix& q = net.Forward(b.x, ws);
-  Matrix grad(q.rows(), q.cols());
-  return HuberTdLoss<double>(q, b.actions, b.targets, delta, grad);
-}
-
-// Returns ‖g − g_fd‖ / max(‖g‖, ‖g_fd‖) over all parameters.
-double GradientRelativeError(Net& net, const Batch& b, double delta) {
   const int batch = static_cast<int>(b.actions.size());
   Net::Workspace ws = net.MakeWorkspace(batch);
   const Matrix& q = net.Forward(b.x, ws);
-  Matrix grad_q(q.rows(), q.cols());
-  HuberTdLoss<double>(q, b.actions, b.targets, delta, grad_q);
+  std::vector<double> q_taken(batch), grad(batch);
+  for (int i = 0; i < batch; ++i) q_taken[i] = q(b.actions[i], i);
+  return HuberTdLoss<double>(q_taken, b.targets, delta, grad);
+}
+
+// Returns ‖g − g_fd‖ / max(‖g‖, ‖g_fd‖) over all parameters, g from ForwardRows and BackwardRows.
+double GradientRelativeError(Net& net, const Batch& b, double delta) {
+  const int batch = static_cast<int>(b.actions.size());
+  Net::Workspace ws = net.MakeWorkspace(batch);
+  const Net::Vector& q = net.ForwardRows(b.x, b.actions, ws);
+  std::vector<double> grad_q(batch);
+  HuberTdLoss<double>({q.data(), static_cast<std::size_t>(q.size())}, b.targets, delta, grad_q);
   std::vector<double> analytic(net.num_parameters());
-  net.Backward(grad_q, ws, analytic);
+  net.BackwardRows(grad_q, ws, analytic);
 
   // Central differences, O(h²) truncation; h = 1e-5 keeps the round-off (≈ ε·L/h ≈ 1e-11) and the
   // truncation error (≈ h²·L''' ≈ 1e-10) far below the 1e-4 bound.
@@ -87,8 +92,13 @@ struct Shape {
 };
 
 TEST(MlpTest, BackwardMatchesFiniteDifferencesInBothHuberRegions) {
-  const std::vector<Shape> shapes{
-      {5, {8, 8}, 4, 6}, {3, {}, 2, 5}, {4, {7}, 3, 1}, {2, {5, 6, 4}, 5, 9}};
+  // Small shapes, and one whose widths and batch leave every kind of remainder in the kernels'
+  // blocks (37 and 20 units, 27 outputs, 70 samples).
+  const std::vector<Shape> shapes{{5, {8, 8}, 4, 6},
+                                  {3, {}, 2, 5},
+                                  {4, {7}, 3, 1},
+                                  {2, {5, 6, 4}, 5, 9},
+                                  {5, {37, 20}, 27, 70}};
   std::mt19937_64 rng(2024);
   for (const Shape& shape : shapes) {
     for (const double delta : {1.0, 0.3}) {
@@ -111,17 +121,13 @@ TEST(MlpTest, HuberLossValueAndRegions) {
   EXPECT_DOUBLE_EQ(Huber(0.5, 1.0), 0.125);
   EXPECT_DOUBLE_EQ(Huber(-3.0, 1.0), 2.5);
   EXPECT_DOUBLE_EQ(Huber(2.0, 0.5), 0.875);
-  Matrix q(2, 2);
-  q << 1.0, 0.0, 5.0, 2.0;  // columns are samples
-  Matrix grad(2, 2);
-  const std::vector<int> actions{0, 1};
+  const std::vector<double> q{1.0, 2.0};         // Q(s_b, a_b) of two samples
   const std::vector<double> targets{1.5, -1.0};  // errors −0.5 (quadratic) and 3 (linear)
-  const double loss = HuberTdLoss<double>(q, actions, targets, 1.0, grad);
+  std::vector<double> grad(2);
+  const double loss = HuberTdLoss<double>(q, targets, 1.0, grad);
   EXPECT_DOUBLE_EQ(loss, (0.125 + 2.5) / 2);
-  EXPECT_DOUBLE_EQ(grad(0, 0), -0.25);
-  EXPECT_DOUBLE_EQ(grad(1, 1), 0.5);
-  EXPECT_DOUBLE_EQ(grad(1, 0), 0.0);
-  EXPECT_DOUBLE_EQ(grad(0, 1), 0.0);
+  EXPECT_DOUBLE_EQ(grad[0], -0.25);
+  EXPECT_DOUBLE_EQ(grad[1], 0.5);
 }
 
 TEST(MlpTest, BatchedForwardEqualsPerSampleForward) {
@@ -138,6 +144,69 @@ TEST(MlpTest, BatchedForwardEqualsPerSampleForward) {
     const Matrix qi = net.Forward(x.col(i), one_ws);
     EXPECT_LT((qi - q.col(i)).norm(), 1e-12 * (1 + q.col(i).norm()));
   }
+}
+
+TEST(MlpTest, ForwardRowsAreForwardsOutputsAtTheRows) {
+  std::mt19937_64 rng(7);
+  for (const Shape& shape : std::vector<Shape>{
+           {5, {64, 64}, 27, 64}, {5, {37, 20}, 125, 33}, {3, {}, 2, 5}, {4, {7}, 3, 1}}) {
+    Net net(shape.in, shape.hidden, shape.out);
+    net.InitializeHe(rng);
+    std::normal_distribution<double> normal(0.0, 0.1);
+    for (double& p : net.parameters()) p += normal(rng);
+    Matrix x(shape.in, shape.batch);
+    for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = normal(rng);
+    std::uniform_int_distribution<int> pick(0, shape.out - 1);
+    std::vector<int> rows(shape.batch);
+    for (int& r : rows) r = pick(rng);
+    Net::Workspace ws = net.MakeWorkspace(shape.batch);
+    const Matrix q = net.Forward(x, ws);
+    const Net::Vector q_rows = net.ForwardRows(x, rows, ws);
+    for (int b = 0; b < shape.batch; ++b) {
+      EXPECT_NEAR(q_rows[b], q(rows[b], b), 1e-12 * (1 + std::abs(q(rows[b], b))))
+          << "sample " << b << " of " << shape.batch << ", " << shape.out << " outputs";
+    }
+  }
+}
+
+// The float network, whose kernels run twice the lanes and other paddings, against the double one
+// on the same parameters (the finite differences above check the double one).
+TEST(MlpTest, FloatAgreesWithDouble) {
+  std::mt19937_64 rng(11);
+  const Shape shape{5, {40, 70}, 27, 50};
+  Net net(shape.in, shape.hidden, shape.out);
+  net.InitializeHe(rng);
+  std::normal_distribution<double> normal(0.0, 0.1);
+  for (double& p : net.parameters()) p += normal(rng);
+  Mlp<float> net_f(shape.in, shape.hidden, shape.out);
+  std::copy(net.parameters().begin(), net.parameters().end(), net_f.parameters().begin());
+
+  Matrix x(shape.in, shape.batch);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = normal(rng);
+  std::uniform_int_distribution<int> pick(0, shape.out - 1);
+  std::vector<int> rows(shape.batch);
+  for (int& r : rows) r = pick(rng);
+  std::vector<double> grad_q(shape.batch);
+  for (double& g : grad_q) g = normal(rng);
+
+  Net::Workspace ws = net.MakeWorkspace(shape.batch);
+  const Matrix q = net.Forward(x, ws);
+  net.ForwardRows(x, rows, ws);
+  std::vector<double> gradient(net.num_parameters());
+  net.BackwardRows(grad_q, ws, gradient);
+
+  Mlp<float>::Workspace ws_f = net_f.MakeWorkspace(shape.batch);
+  const Mlp<float>::Matrix x_f = x.cast<float>();
+  const Mlp<float>::Matrix q_f = net_f.Forward(x_f, ws_f);
+  net_f.ForwardRows(x_f, rows, ws_f);
+  const std::vector<float> grad_q_f(grad_q.begin(), grad_q.end());
+  std::vector<float> gradient_f(net.num_parameters());
+  net_f.BackwardRows(grad_q_f, ws_f, gradient_f);
+
+  EXPECT_LT((q_f.cast<double>() - q).norm(), 1e-5 * q.norm());
+  const Eigen::Map<const Eigen::VectorXd> g(gradient.data(), net.num_parameters());
+  const Eigen::Map<const Eigen::VectorXf> g_f(gradient_f.data(), net.num_parameters());
+  EXPECT_LT((g_f.cast<double>() - g).norm(), 1e-5 * g.norm());
 }
 
 TEST(MlpTest, ParameterLayoutAndHeInitialisation) {

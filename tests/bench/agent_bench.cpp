@@ -129,11 +129,14 @@ void BM_BackwardBatch(benchmark::State& state) {
   mlp.InitializeHe(rng);
   auto ws = mlp.MakeWorkspace(kBatch);
   const Eigen::MatrixXf x = Eigen::MatrixXf::Random(kStateDim, kBatch);
-  const Eigen::MatrixXf grad_out = Eigen::MatrixXf::Random(net.actions, kBatch);
+  std::uniform_int_distribution<int> action(0, net.actions - 1);
+  std::vector<int> actions(kBatch);
+  for (int& a : actions) a = action(rng);
+  const std::vector<float> grad_q(kBatch, 0.01f);
   std::vector<float> gradient(mlp.num_parameters());
-  mlp.Forward(x, ws);
+  mlp.ForwardRows(x, actions, ws);
   for (auto _ : state) {
-    mlp.Backward(grad_out, ws, gradient);
+    mlp.BackwardRows(grad_q, ws, gradient);
     benchmark::DoNotOptimize(gradient.data());
   }
   const double w = static_cast<double>(mlp.MultiplyAddsPerSample());
