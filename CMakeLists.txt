@@ -15,6 +15,30 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DEIGEN_NO_DEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DEIGEN_NO_DEBUG")
 
+# The build is for the machine it runs on (the README builds, then trains, on the user's machine):
+# -march=native lets Eigen and the agent's kernels use its vector units (AVX-512 and FMA on the
+# project's EPYC, where training spent 37 % of its time in Eigen's 4-lane SSE2 kernel without it).
+# GAITLAB_PORTABLE builds for the compiler's default target instead (x86-64: SSE2), for binaries
+# that must run on other machines. Numbers are bit-identical run to run on one machine either way;
+# across machines whose flags differ (FMA or not, vector width) the last bits differ, and training
+# trajectories diverge from there.
+option(GAITLAB_PORTABLE
+  "Build for the compiler's default target instead of this machine (-march=native)" OFF)
+if(NOT GAITLAB_PORTABLE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native GAITLAB_HAVE_MARCH_NATIVE)
+  if(NOT GAITLAB_HAVE_MARCH_NATIVE)
+    message(FATAL_ERROR "${CMAKE_CXX_COMPILER} does not take -march=native: configure with "
+      "-DGAITLAB_PORTABLE=ON")
+  endif()
+  add_compile_options(-march=native)
+  # GCC 12's own AVX-512 headers warn "'__Y' may be used uninitialized" wherever Eigen reduces a
+  # 512-bit packet: a false positive on their deliberately undefined operands (GCC bug 105593).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
+
 option(GAITLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GAITLAB_BENCHMARKS "Build the Google Benchmark executables under tests/bench" ON)
 option(GAITLAB_WERROR "Treat warnings as errors" OFF)
