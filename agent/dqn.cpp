@@ -235,12 +235,7 @@ float Dqn::Update() {
   // argmax Q_target(s', ·) otherwise. Double DQN needs only a*'s value of the target network.
   const auto gamma = static_cast<float>(config_.gamma);
   const Network& chooser = config_.double_dqn ? online_ : target_;
-  const Network::Matrix& q_next = chooser.Forward(s_next_, ws_next_);
-  for (Eigen::Index b = 0; b < batch; ++b) {
-    Eigen::Index a_star = 0;
-    next_values_[b] = q_next.col(b).maxCoeff(&a_star);
-    next_actions_[b] = static_cast<int>(a_star);
-  }
+  chooser.ForwardMax(s_next_, ws_next_, next_actions_, next_values_);
   if (config_.double_dqn) {
     const Network::Vector& q_target = target_.ForwardRows(s_next_, next_actions_, ws_target_next_);
     std::copy(q_target.begin(), q_target.end(), next_values_.begin());

@@ -5,6 +5,8 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <type_traits>
 #include <utility>
 
 #include "agent/simd.h"
@@ -54,12 +56,26 @@ struct Product {
   const Scalar* relu_mask = nullptr;
 };
 
-// kVectors × kCols vectors of C from rows row0… and columns col0….
+// The first n (< one vector's) lanes of x to out. Out of line: element access would keep x in
+// memory in the block kernel's every store.
+template <typename Scalar>
+[[gnu::noinline]] void StoreLanes(Scalar* out, simd::Vector<Scalar> x, int n) {
+  for (int l = 0; l < n; ++l) out[l] = x[l];
+}
+
+// kVectors × kCols vectors of C from rows row0… and columns col0…. `p` is a copy: C's stores
+// cannot alias it, so its fields stay in registers.
 template <typename Scalar, int kVectors, int kCols>
-void ProductBlock(const Product<Scalar>& p, int row0, int col0) {
+void ProductBlock(const Product<Scalar> p, int row0, int col0) {
   using V = simd::Vector<Scalar>;
   constexpr int kLanes = simd::kLanes<Scalar>;
-  V acc[kVectors][kCols] = {};
+  // Every loop over the block is unrolled, so that acc lives in registers from start to store.
+  V acc[kVectors][kCols];
+#pragma GCC unroll 8
+  for (int j = 0; j < kCols; ++j) {
+#pragma GCC unroll 8
+    for (int v = 0; v < kVectors; ++v) acc[v][j] = V{};
+  }
   const Scalar* a = p.a + row0;
   const Scalar* b = p.b + static_cast<std::ptrdiff_t>(col0) * p.b_col_stride;
   for (int r = 0; r < p.depth; ++r) {
@@ -75,8 +91,10 @@ void ProductBlock(const Product<Scalar>& p, int row0, int col0) {
     a += p.lda;
     b += p.b_row_stride;
   }
+#pragma GCC unroll 8
   for (int j = 0; j < kCols; ++j) {
     const std::ptrdiff_t col = col0 + j;
+#pragma GCC unroll 8
     for (int v = 0; v < kVectors; ++v) {
       const int row = row0 + v * kLanes;
       V x = acc[v][j];
@@ -89,15 +107,15 @@ void ProductBlock(const Product<Scalar>& p, int row0, int col0) {
       const int n = p.rows_stored - row;
       if (n >= kLanes) {
         simd::Store(out, x);
-      } else {
-        for (int l = 0; l < n; ++l) out[l] = x[l];
+      } else if (n > 0) {
+        StoreLanes(out, x, n);
       }
     }
   }
 }
 
 template <typename Scalar>
-using Block = void (*)(const Product<Scalar>&, int, int);
+using Block = void (*)(Product<Scalar>, int, int);
 
 template <typename Scalar, std::size_t... kIndex>
 constexpr std::array<Block<Scalar>, sizeof...(kIndex)> BlockTable(std::index_sequence<kIndex...>) {
@@ -231,12 +249,7 @@ void Mlp<Scalar>::ForwardOne(const Eigen::Ref<const Matrix>& input, Workspace& w
 }
 
 template <typename Scalar>
-const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::Forward(const Eigen::Ref<const Matrix>& input,
-                                                         Workspace& ws) const {
-  if (ws.batch == 1) {
-    ForwardOne(input, ws);
-    return ws.output;
-  }
+void Mlp<Scalar>::ForwardAll(const Eigen::Ref<const Matrix>& input, Workspace& ws) const {
   ForwardHidden(input, ws);
   const int last = num_layers() - 1;
   Multiply<Scalar>({.rows = ws.padded_batch,
@@ -251,8 +264,46 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::Forward(const Eigen::Ref<const 
                     .ldc = ws.padded_batch,
                     .rows_stored = ws.padded_batch,
                     .column_bias = Bias(last)});
-  ws.output = ws.activations[last + 1].topRows(ws.batch).transpose();
+}
+
+template <typename Scalar>
+const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::Forward(const Eigen::Ref<const Matrix>& input,
+                                                         Workspace& ws) const {
+  if (ws.batch == 1) {
+    ForwardOne(input, ws);
+  } else {
+    ForwardAll(input, ws);
+    ws.output = ws.activations.back().topRows(ws.batch).transpose();
+  }
   return ws.output;
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::ForwardMax(const Eigen::Ref<const Matrix>& input, Workspace& ws,
+                             std::span<int> argmax, std::span<Scalar> max) const {
+  assert(static_cast<int>(argmax.size()) == ws.batch && static_cast<int>(max.size()) == ws.batch);
+  ForwardAll(input, ws);
+  // A vector of samples at a time over the outputs, in increasing index: a later output replaces
+  // the best only when strictly larger, so ties keep the lowest index.
+  using V = simd::Vector<Scalar>;
+  using Index = std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t>;
+  using IndexV = simd::Vector<Index>;
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  const Matrix& y = ws.activations.back();
+  for (int b0 = 0; b0 < ws.padded_batch; b0 += kLanes) {
+    V best = simd::Load<V>(y.col(0).data() + b0);
+    IndexV best_index{};
+    for (int a = 1; a < output_dim(); ++a) {
+      const V q = simd::Load<V>(y.col(a).data() + b0);
+      const auto larger = q > best;
+      best = larger ? q : best;
+      best_index = larger ? IndexV{} + a : best_index;
+    }
+    for (int l = 0; l < kLanes && b0 + l < ws.batch; ++l) {
+      max[b0 + l] = best[l];
+      argmax[b0 + l] = static_cast<int>(best_index[l]);
+    }
+  }
 }
 
 template <typename Scalar>
@@ -271,14 +322,14 @@ const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<co
   const int out = output_dim();
   const Scalar* w = Weights(last);
   const Scalar* bias = Bias(last);
-  std::copy(rows.begin(), rows.end(), ws.rows.begin());
+  for (int b = 0; b < ws.batch; ++b) {
+    assert(rows[b] >= 0 && rows[b] < out);
+    ws.rows[b] = rows[b];
+  }
   for (int k = 0; k < in; ++k) {
     const Scalar* w_k = w + static_cast<std::ptrdiff_t>(k) * out;
     Scalar* row_weights_k = ws.row_weights.col(k).data();
-    for (int b = 0; b < ws.batch; ++b) {
-      assert(rows[b] >= 0 && rows[b] < out);
-      row_weights_k[b] = w_k[rows[b]];
-    }
+    for (int b = 0; b < ws.batch; ++b) row_weights_k[b] = w_k[ws.rows[b]];
   }
   const Matrix& h = ws.activations[last];
   for (int b0 = 0; b0 < ws.padded_batch; b0 += kLanes) {

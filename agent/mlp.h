@@ -35,7 +35,8 @@ class Mlp {
   struct Workspace {
     int batch = 0;
     int padded_batch = 0;  ///< batch rounded up to whole vectors: the rows of the buffers below
-    /// [0] the input, [l] the output of layer l (the last one only for Forward); samples as rows.
+    /// [0] the input, [l] the output of layer l − 1 (the last layer's only for Forward and
+    /// ForwardMax); samples as rows.
     std::vector<Matrix> activations;
     std::vector<Matrix> deltas;  ///< per hidden layer: dLoss/d(pre-activation), samples as rows
     Matrix delta_t;              ///< one hidden layer's delta transposed (features as rows)
@@ -60,6 +61,11 @@ class Mlp {
   /// Forward pass on `input` (input_dim × ws.batch); returns every output (output_dim × batch), a
   /// reference into `ws`. A single sample runs as matrix-vector products on the weights.
   const Matrix& Forward(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
+
+  /// Forward pass on `input` (input_dim × ws.batch) that keeps, of each sample b, its largest
+  /// output in max[b] and that output's index in argmax[b] (the lowest index among equal ones).
+  void ForwardMax(const Eigen::Ref<const Matrix>& input, Workspace& ws, std::span<int> argmax,
+                  std::span<Scalar> max) const;
 
   /// Forward pass on `input` (input_dim × ws.batch) that evaluates, of the output layer, only
   /// output rows[b] of sample b, and keeps the activations in `ws` for BackwardRows. Returns those
@@ -89,6 +95,8 @@ class Mlp {
  private:
   // The hidden layers of a batch: input into ws.activations[0], then layers 0 … L−2.
   void ForwardHidden(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
+  // ForwardHidden, then the output layer into ws.activations.back().
+  void ForwardAll(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
   // One sample: layer after layer as matrix-vector products, the weights as the vectors.
   void ForwardOne(const Eigen::Ref<const Matrix>& input, Workspace& ws) const;
 

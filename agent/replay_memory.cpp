@@ -1,5 +1,6 @@
 #include "agent/replay_memory.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace agent {
@@ -41,11 +42,20 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
   assert(s_next.rows() == state_dim_ && s_next.cols() == batch);
   assert(action.size() == indices.size() && reward.size() == indices.size() &&
          done.size() == indices.size());
+  // A full memory (10⁵ transitions, 5 MB) lies beyond the core's cache, and each sample touches
+  // five arrays: ask for all of those lines before reading any, so their misses overlap.
+  for (const int i : indices) {
+    assert(i >= 0 && i < size_);
+    __builtin_prefetch(states_.col(i).data());
+    __builtin_prefetch(next_states_.col(i).data());
+    __builtin_prefetch(&actions_[i]);
+    __builtin_prefetch(&rewards_[i]);
+    __builtin_prefetch(&dones_[i]);
+  }
   for (Eigen::Index b = 0; b < batch; ++b) {
     const int i = indices[b];
-    assert(i >= 0 && i < size_);
-    s.col(b) = states_.col(i);
-    s_next.col(b) = next_states_.col(i);
+    std::copy_n(states_.col(i).data(), state_dim_, s.col(b).data());
+    std::copy_n(next_states_.col(i).data(), state_dim_, s_next.col(b).data());
     action[b] = actions_[i];
     reward[b] = rewards_[i];
     done[b] = dones_[i] ? 1.0f : 0.0f;

@@ -169,6 +169,34 @@ TEST(MlpTest, ForwardRowsAreForwardsOutputsAtTheRows) {
   }
 }
 
+TEST(MlpTest, ForwardMaxIsTheLargestOutputAndItsLowestIndex) {
+  std::mt19937_64 rng(9);
+  Net net(3, {20}, 9);
+  net.InitializeHe(rng);
+  std::normal_distribution<double> normal;
+  for (double& p : net.parameters()) p += 0.1 * normal(rng);
+  // Output rows 2 and 6 equal, so that some samples have their largest output twice.
+  const int in = 20, out = 9;
+  const auto w = net.parameters().subspan(3 * in + in, in * out + out);
+  for (int k = 0; k <= in; ++k) w[6 + k * out] = w[2 + k * out];
+  const int batch = 37;
+  Matrix x(3, batch);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = normal(rng);
+  Net::Workspace ws = net.MakeWorkspace(batch);
+  const Matrix q = net.Forward(x, ws);
+  std::vector<int> argmax(batch);
+  std::vector<double> max(batch);
+  net.ForwardMax(x, ws, argmax, max);
+  int ties = 0;
+  for (int b = 0; b < batch; ++b) {
+    Eigen::Index best = 0;
+    EXPECT_EQ(max[b], q.col(b).maxCoeff(&best)) << "sample " << b;
+    EXPECT_EQ(argmax[b], best) << "sample " << b;
+    ties += best == 2 ? 1 : 0;
+  }
+  EXPECT_GT(ties, 0) << "no sample had the tied outputs as its largest: the tie is untested";
+}
+
 // The float network, whose kernels run twice the lanes and other paddings, against the double one
 // on the same parameters (the finite differences above check the double one).
 TEST(MlpTest, FloatAgreesWithDouble) {
