@@ -86,10 +86,10 @@ void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::p
   t.Write(path);
 }
 
-std::vector<float> ToFloat(const Eigen::VectorXd& v) {
-  std::vector<float> out(v.size());
+// The agent's float copy of a state, into a buffer the caller keeps (no allocation once sized).
+void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
+  out.resize(v.size());
   for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = static_cast<float>(v[i]);
-  return out;
 }
 
 }  // namespace
@@ -99,8 +99,10 @@ SimTask::SimTask(const ExperimentConfig& config, std::uint64_t seed)
       env(limb, config.limb, config.terrain, config.task, seed) {}
 
 ControllerStep GreedyController(const agent::Dqn& dqn) {
-  return [&dqn](sim2d::TrackingEnv& env, const Eigen::VectorXd& state) {
-    return env.Step(dqn.ActGreedy(ToFloat(state)));
+  return [&dqn, state_f = std::vector<float>()](sim2d::TrackingEnv& env,
+                                                const Eigen::VectorXd& state) mutable {
+    ToFloat(state, state_f);
+    return env.Step(dqn.ActGreedy(state_f));
   };
 }
 
@@ -169,6 +171,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
 
+  std::vector<float> state, next;  // the agent's copies of s and s', reused step after step
   while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
          (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
     if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) task = make_task(s.attempt);
@@ -179,13 +182,13 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     double loss_sum = 0.0;
     int loss_count = 0;
 
-    std::vector<float> state = ToFloat(env.Reset());
+    ToFloat(env.Reset(), state);
     for (;;) {
       // Act
       const int action = dqn.Act(state);
       // Step
       const sim2d::StepResult r = env.Step(action);
-      const std::vector<float> next = ToFloat(r.state);
+      ToFloat(r.state, next);
       // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
       dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal);
       // Learn (the target network's sync happens inside)
@@ -198,7 +201,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       ++s.total_steps;
       row.ret += r.reward;
       row.points_reached += r.info.reached ? 1 : 0;
-      state = next;
+      state.swap(next);
       if (r.done()) {
         row.completed = r.info.cycle_completed;
         row.fail_cause = sim2d::ToString(r.info.fail_cause);
