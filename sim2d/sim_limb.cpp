@@ -11,6 +11,17 @@
 
 #include "sim2d/kinematics.h"
 
+// Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase, into
+// a b2Profile that gaitlab never reads (b2World::GetProfile): 12 % of a training step's time under
+// the project's kvm-clock (measured with perf, 2026-12). libbox2d calls these through its PLT, so
+// the definitions here take the place of its own for the whole process and the profile reads 0.
+// Debian ships libbox2d as a shared library only; linking a static one would fail loudly here.
+b2Timer::b2Timer() = default;
+void b2Timer::Reset() {}
+float b2Timer::GetMilliseconds() const {
+  return 0.0f;
+}
+
 namespace sim2d {
 namespace {
 
