@@ -24,6 +24,10 @@ constexpr double kHeGain = 2.0;
 constexpr int kBlockVectors = simd::kRegisters >= 32 ? 4 : 2;
 constexpr int kBlockCols = 6;
 
+// The output layer's row gathers and scatters go sample by sample over this many of its columns
+// at a time, so that those columns (16 × 125 outputs: 8 kB) stay in the first-level cache.
+constexpr int kRowColumns = 16;
+
 template <typename Scalar>
 int RoundUpToLanes(int n) {
   constexpr int kLanes = simd::kLanes<Scalar>;
@@ -138,6 +142,62 @@ void Multiply(const Product<Scalar>& p) {
   }
 }
 
+// The lanes of a and b, in the order that swaps bit kBit of the lane index with bit kBit of the
+// row index, for the rows pair (i, i + kBit) of a block held as one row per vector: `low` is the
+// new row i, the other the new row i + kBit. After every bit's swap, the block is transposed.
+template <int kBit, bool kLow, typename V, std::size_t... kLane>
+V SwapLanes(V a, V b, std::index_sequence<kLane...>) {
+  constexpr std::size_t kN = sizeof...(kLane);
+  if constexpr (kLow) {
+    return __builtin_shufflevector(a, b, ((kLane & kBit) ? kN + kLane - kBit : kLane)...);
+  } else {
+    return __builtin_shufflevector(a, b, ((kLane & kBit) ? kN + kLane : kLane + kBit)...);
+  }
+}
+
+template <int kBit, typename V, int kLanes>
+void TransposeStage(V (&rows)[kLanes]) {
+  if constexpr (kBit > 0) {
+    const auto lanes = std::make_index_sequence<kLanes>();
+    for (int i = 0; i < kLanes; ++i) {
+      if ((i & kBit) != 0) continue;
+      const V low = SwapLanes<kBit, true>(rows[i], rows[i + kBit], lanes);
+      rows[i + kBit] = SwapLanes<kBit, false>(rows[i], rows[i + kBit], lanes);
+      rows[i] = low;
+    }
+    TransposeStage<kBit / 2>(rows);
+  }
+}
+
+// dst(c, r) = src(r, c) for r < rows, c < cols, both column-major: whole blocks of lanes × lanes in
+// registers (log2(lanes) rounds of shuffles), the edges element by element.
+template <typename Scalar>
+void Transpose(const Scalar* src, int ld_src, int rows, int cols, Scalar* dst, int ld_dst) {
+  using V = simd::Vector<Scalar>;
+  constexpr int kLanes = simd::kLanes<Scalar>;
+  auto at = [](auto* m, int ld, int r, int c) -> auto& {
+    return m[r + static_cast<std::ptrdiff_t>(c) * ld];
+  };
+  const int whole_rows = rows - rows % kLanes;
+  const int whole_cols = cols - cols % kLanes;
+  for (int r0 = 0; r0 < whole_rows; r0 += kLanes) {
+    for (int c0 = 0; c0 < whole_cols; c0 += kLanes) {
+      V block[kLanes];
+#pragma GCC unroll 16
+      for (int i = 0; i < kLanes; ++i) block[i] = simd::Load<V>(&at(src, ld_src, r0, c0 + i));
+      TransposeStage<kLanes / 2>(block);
+#pragma GCC unroll 16
+      for (int j = 0; j < kLanes; ++j) simd::Store(&at(dst, ld_dst, c0, r0 + j), block[j]);
+    }
+    for (int c = whole_cols; c < cols; ++c) {
+      for (int r = r0; r < r0 + kLanes; ++r) at(dst, ld_dst, c, r) = at(src, ld_src, r, c);
+    }
+  }
+  for (int c = 0; c < cols; ++c) {
+    for (int r = whole_rows; r < rows; ++r) at(dst, ld_dst, c, r) = at(src, ld_src, r, c);
+  }
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -187,7 +247,7 @@ typename Mlp<Scalar>::Workspace Mlp<Scalar>::MakeWorkspace(int batch) const {
       widest_hidden = std::max(widest_hidden, sizes_[l]);
     }
   }
-  ws.delta_t = Matrix::Zero(RoundUpToLanes<Scalar>(widest_hidden), batch);
+  ws.delta_t = Matrix::Zero(RoundUpToLanes<Scalar>(widest_hidden), ws.padded_batch);
   ws.output = Matrix::Zero(output_dim(), batch);
   ws.selected = Vector::Zero(batch);
   ws.per_sample = Vector::Zero(ws.padded_batch);
@@ -326,10 +386,14 @@ const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<co
     assert(rows[b] >= 0 && rows[b] < out);
     ws.rows[b] = rows[b];
   }
-  for (int k = 0; k < in; ++k) {
-    const Scalar* w_k = w + static_cast<std::ptrdiff_t>(k) * out;
-    Scalar* row_weights_k = ws.row_weights.col(k).data();
-    for (int b = 0; b < ws.batch; ++b) row_weights_k[b] = w_k[ws.rows[b]];
+  const int ld = ws.padded_batch;
+  for (int k0 = 0; k0 < in; k0 += kRowColumns) {
+    const int k_end = std::min(in, k0 + kRowColumns);
+    for (int b = 0; b < ws.batch; ++b) {
+      const Scalar* w_row = w + rows[b];
+      Scalar* row_weights_b = ws.row_weights.data() + b;
+      for (int k = k0; k < k_end; ++k) row_weights_b[k * ld] = w_row[k * out];
+    }
   }
   const Matrix& h = ws.activations[last];
   for (int b0 = 0; b0 < ws.padded_batch; b0 += kLanes) {
@@ -353,7 +417,8 @@ void Mlp<Scalar>::BackwardRows(std::span<const Scalar> grad, Workspace& ws,
   const int out = output_dim();
 
   // Output layer, whose gradient is grad[b] at output rows[b] of sample b and zero elsewhere:
-  // dL/dW(rows[b], k) += grad[b] · h(b, k) and dL/db(rows[b]) += grad[b], samples in order.
+  // dL/dW(rows[b], k) += grad[b] · h(b, k) and dL/db(rows[b]) += grad[b], samples in order (each
+  // element sums its samples in increasing b).
   {
     const int in = sizes_[last];
     const Matrix& h = ws.activations[last];
@@ -361,10 +426,15 @@ void Mlp<Scalar>::BackwardRows(std::span<const Scalar> grad, Workspace& ws,
     Scalar* grad_b = gradient.data() + bias_offsets_[last];
     std::fill(grad_w, grad_w + static_cast<std::ptrdiff_t>(in) * out, Scalar(0));
     std::fill(grad_b, grad_b + out, Scalar(0));
-    for (int k = 0; k < in; ++k) {
-      const Scalar* h_k = h.col(k).data();
-      Scalar* grad_w_k = grad_w + static_cast<std::ptrdiff_t>(k) * out;
-      for (int b = 0; b < batch; ++b) grad_w_k[ws.rows[b]] += grad[b] * h_k[b];
+    const int ld = ws.padded_batch;
+    for (int k0 = 0; k0 < in; k0 += kRowColumns) {
+      const int k_end = std::min(in, k0 + kRowColumns);
+      for (int b = 0; b < batch; ++b) {
+        const Scalar g = grad[b];
+        Scalar* grad_w_row = grad_w + ws.rows[b];
+        const Scalar* h_b = h.data() + b;
+        for (int k = k0; k < k_end; ++k) grad_w_row[k * out] += g * h_b[k * ld];
+      }
     }
     for (int b = 0; b < batch; ++b) grad_b[ws.rows[b]] += grad[b];
     if (last == 0) return;
@@ -394,7 +464,8 @@ void Mlp<Scalar>::BackwardRows(std::span<const Scalar> grad, Workspace& ws,
     const Matrix& x = ws.activations[l];
     const Matrix& delta = ws.deltas[l];
     // dL/dW = Σ_b δ(b, ·)ᵀ x(b, ·) runs over the batch: the kernel takes δ with features as rows.
-    ws.delta_t.topLeftCorner(n_out, batch) = delta.topRows(batch).transpose();
+    Transpose(delta.data(), ws.padded_batch, batch, n_out, ws.delta_t.data(),
+              static_cast<int>(ws.delta_t.rows()));
     Multiply<Scalar>({.rows = n_out_rows,
                       .depth = batch,
                       .cols = n_in,

@@ -1,6 +1,5 @@
 #include "agent/replay_memory.h"
 
-#include <algorithm>
 #include <cassert>
 
 namespace agent {
@@ -54,8 +53,10 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
   }
   for (Eigen::Index b = 0; b < batch; ++b) {
     const int i = indices[b];
-    std::copy_n(states_.col(i).data(), state_dim_, s.col(b).data());
-    std::copy_n(next_states_.col(i).data(), state_dim_, s_next.col(b).data());
+    for (int d = 0; d < state_dim_; ++d) {  // a few values: a loop, not a call to memmove
+      s(d, b) = states_(d, i);
+      s_next(d, b) = next_states_(d, i);
+    }
     action[b] = actions_[i];
     reward[b] = rewards_[i];
     done[b] = dones_[i] ? 1.0f : 0.0f;
