@@ -45,11 +45,22 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
   assert(s_next.rows() == state_dim_ && s_next.cols() == batch);
   assert(action.size() == indices.size() && reward.size() == indices.size() &&
          done.size() == indices.size());
+  // A full memory (10⁵ transitions, 5 MB) lies beyond the core's cache, and each sample touches
+  // five arrays: ask for all of those lines before reading any, so their misses overlap.
+  for (const int i : indices) {
+    assert(i >= 0 && i < size_);
+    __builtin_prefetch(states_.col(i).data());
+    __builtin_prefetch(next_states_.col(i).data());
+    __builtin_prefetch(&actions_[i]);
+    __builtin_prefetch(&rewards_[i]);
+    __builtin_prefetch(&dones_[i]);
+  }
   for (Eigen::Index b = 0; b < batch; ++b) {
     const int i = indices[b];
-    assert(i >= 0 && i < size_);
-    s.col(b) = states_.col(i);
-    s_next.col(b) = next_states_.col(i);
+    for (int d = 0; d < state_dim_; ++d) {  // a few values: a loop, not a call to memmove
+      s(d, b) = states_(d, i);
+      s_next(d, b) = next_states_(d, i);
+    }
     action[b] = actions_[i];
     reward[b] = rewards_[i];
     done[b] = dones_[i] ? 1.0f : 0.0f;
