@@ -1,6 +1,12 @@
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(gaitlab ${app_sources})
-target_include_directories(gaitlab PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(gaitlab PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+# revision.h: the source's `git describe`, refreshed at every build (cmake/revision.cmake).
+add_custom_target(gaitlab_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/revision.h
+    -P ${PROJECT_SOURCE_DIR}/cmake/revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/revision.h)
+add_dependencies(gaitlab gaitlab_revision)
 target_compile_definitions(gaitlab PRIVATE GAITLAB_VERSION="${PROJECT_VERSION}"
   GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gaitlab PRIVATE sim2d agent render hw yaml-cpp CLI11::CLI11 spdlog::spdlog

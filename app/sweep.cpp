@@ -1,6 +1,8 @@
 #include "app/sweep.h"
 
 #include <cerrno>
+#include <chrono>
+#include <ctime>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -8,6 +10,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,7 +18,9 @@
 #include "app/compare.h"
 #include "app/progress.h"
 #include "app/usage_error.h"
+#include "base/files.h"
 #include "hw/stop_signal.h"
+#include "revision.h"
 
 namespace app {
 namespace {
@@ -90,6 +95,27 @@ CompareSpec SpecFromExperiment(const Experiment<ExperimentConfig>& experiment) {
   return spec;
 }
 
+// sweep.json: what a quoted figure needs beside it — the command, the revision the binary was built
+// from, when the sweep started and how long it took, and how many runs ended well.
+void WriteSweepRecord(const fs::path& sweep_dir, const std::string& command, std::time_t started_utc,
+                      double wall_s, int jobs, std::size_t runs,
+                      const std::vector<std::string>& failed, bool interrupted) {
+  char started[32];
+  std::strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&started_utc));
+  nlohmann::json j;
+  j["command"] = command;
+  j["revision"] = GAITLAB_REVISION;
+  j["gaitlab_version"] = GAITLAB_VERSION;
+  j["started_utc"] = started;
+  j["wall_s"] = wall_s;
+  j["jobs"] = jobs;
+  j["hardware_threads"] = std::thread::hardware_concurrency();
+  j["runs"] = runs;
+  j["failed"] = failed;
+  j["interrupted"] = interrupted;
+  base::WriteFileAtomic(sweep_dir / "sweep.json", j.dump(2) + "\n");
+}
+
 }  // namespace
 
 int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& options) {
@@ -122,6 +148,8 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
 
   // Every variant is validated (by the loader) before anything starts or is written.
   fs::create_directories(sweep_dir);
+  const auto started = std::chrono::steady_clock::now();
+  const std::time_t started_utc = std::time(nullptr);
   const int jobs =
       options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
   spdlog::info("sweep {}: {} runs, {} at a time, into {}", experiment.name, variants.size(), jobs,
@@ -171,6 +199,9 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
     if (fs::exists(sweep_dir / v.name / "summary.json")) dirs.push_back(sweep_dir / v.name);
   }
   if (!dirs.empty()) WriteComparison(ReadRuns(dirs, spec), spec, sweep_dir, options.no_figures);
+  WriteSweepRecord(sweep_dir, ShellCommand(RunArgs(options)), started_utc,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
+                   jobs, variants.size(), failed, stopping);
   if (stopping) {
     RunOptions resume = options;
     resume.resume = true;

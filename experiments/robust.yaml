@@ -2,8 +2,8 @@
 # and the plant drawn per attempt from the spread a real rig shows, then graded on the test suite
 # (nominal, payload 30 % heavier and lighter than modelled, two periods more latency, sensor noise,
 # the ramp). experiments/robust_nominal.yaml is the same training without the spread, for the table
-# beside it. Seeds 101-103 are report seeds: nothing in this file was tuned on them.
-# gaitlab run experiments/robust.yaml            (3 seeds; each run ends with its suite)
+# beside it. Seeds 101-105 are report seeds: nothing in this file was tuned on them.
+# gaitlab run experiments/robust.yaml            (5 seeds; each run ends with its suite)
 # gaitlab eval runs/robust/seed=101 --suite      (the suite again, on demand)
 extends: quickstart.yaml
 name: robust
@@ -37,7 +37,7 @@ randomize:
   angle_noise_rad: [0, 0.0004]
   velocity_noise_rad_s: [0, 0.05]
 sweep:
-  seed: [101, 102, 103]
+  seed: [101, 102, 103, 104, 105]  # report seeds (docs/RESULTS.md): nothing was tuned on them
 compare:
   metrics: [completion_rate, tracking_rms_mm, suite.nominal.completion_rate, suite.heavier.completion_rate,
     suite.lighter.completion_rate, suite.latency.completion_rate, suite.noise.completion_rate,

@@ -18,7 +18,7 @@ eval:
   cycles: 20
 sweep:
   gait.type: [ellipse, cycloid, points]
-  seed: [1, 2, 3]
+  seed: [101, 102, 103, 104, 105]  # report seeds (docs/RESULTS.md): nothing was tuned on them
 compare:
   metrics: [completion_rate, tracking_rms_mm, tracking_max_mm]
   by: [gait.type]

@@ -139,6 +139,14 @@ compare:
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 2 * 2 * 2);
   EXPECT_NE(table.find("load.mass_kg=3,1,torque_diff_nm"), std::string::npos) << table;
   EXPECT_NE(table.find("load.mass_kg=7,2,completion_rate"), std::string::npos) << table;
+  // sweep.json: the command, the revision and the wall time a quoted figure needs beside it.
+  const auto record = nlohmann::json::parse(Slurp(sweep / "sweep.json"));
+  EXPECT_EQ(record["runs"], 4);
+  EXPECT_TRUE(record["failed"].empty());
+  EXPECT_FALSE(record["revision"].get<std::string>().empty());
+  EXPECT_NE(record["command"].get<std::string>().find("grid.yaml"), std::string::npos);
+  EXPECT_GT(record["wall_s"].get<double>(), 0.0);
+  EXPECT_EQ(record["jobs"], 2);
 
   // --print-runs: one command per variant; run one by one they give the same folders.
   const auto printed = Gaitlab("run grid.yaml --out again --print-runs", dir);
