@@ -6,9 +6,28 @@
 
 namespace app {
 
+void TrainConfig::Validate() const {
+  for (const auto* range : {&gait_stride_scale, &gait_step_height_scale}) {
+    base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
+  }
+}
+
 void ExperimentConfig::Validate() const {
   sim2d::CheckSimFitsLimb(sim, limb);
   sim2d::CheckTaskFitsLimb(task, limb);
+  // The gait spread's largest stride and step must fit the limb as the nominal gait does.
+  sim2d::TaskConfig widest = task;
+  widest.gait.stride_m *= train.gait_stride_scale[1];
+  widest.gait.step_height_m *= train.gait_step_height_scale[1];
+  try {
+    sim2d::CheckTaskFitsLimb(widest, limb);
+  } catch (const base::RuleBroken& e) {
+    base::Require(false, train.gait_stride_scale,
+                  "a spread whose widest gait (stride " + base::FormatNumber(widest.gait.stride_m) +
+                      " m, step " + base::FormatNumber(widest.gait.step_height_m) +
+                      " m) fits the limb, which needs " +
+                      e.Expected(base::KeyMap().Add("", widest).Add("limb", limb)));
+  }
   for (int i = 0; i < sim2d::kNumJoints; ++i) {
     const double v_max =
         std::min(-motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s) / motor.gear_ratio[i];

@@ -33,6 +33,12 @@ struct TrainConfig {
   int checkpoint_every_attempts{100};
   /// A larger file, but --resume continues exactly.
   bool checkpoint_replay{true};
+  /// A spread of gaits to train on: each attempt draws its stride and step height as these
+  /// multiples of gait.stride_m and gait.step_height_m, and (a cycloid gait) is a half ellipse with
+  /// this probability. Evaluations keep the nominal gait. [1, 1] and 0 change nothing.
+  std::array<double, 2> gait_stride_scale{1.0, 1.0};
+  std::array<double, 2> gait_step_height_scale{1.0, 1.0};
+  double gait_ellipse_probability{0.0};
 
   template <class V>
   void Describe(V& v) {
@@ -53,7 +59,15 @@ struct TrainConfig {
             "last.ckpt interval, attempts");
     v.Flag("checkpoint_replay", checkpoint_replay,
            "keep the replay memory in last.ckpt (exact --resume)");
+    v.Field("gait_stride_scale", gait_stride_scale, "1", Range::LeftOpen(0, 10),
+            "each attempt's stride per gait.stride_m, drawn in [lo, hi]");
+    v.Field("gait_step_height_scale", gait_step_height_scale, "1", Range::LeftOpen(0, 10),
+            "each attempt's step height per gait.step_height_m, drawn in [lo, hi]");
+    v.Field("gait_ellipse_probability", gait_ellipse_probability, "1", Range::Closed(0, 1),
+            "probability that an attempt of a cycloid gait tracks a half ellipse instead");
   }
+  /// The spread's ranges are ordered. @throws base::RuleBroken.
+  void Validate() const;
 };
 
 /// The greedy evaluations (`eval` section): the validation episodes that choose the best policy

@@ -11,6 +11,7 @@ constexpr std::uint64_t kEvalStream = 2;
 constexpr std::uint64_t kValidationStream = 3;
 constexpr std::uint64_t kRandomizeStream = 4;
 constexpr std::uint64_t kSensorStream = 5;
+constexpr std::uint64_t kGaitStream = 6;
 constexpr std::uint64_t kSuiteStream = 200;
 
 }  // namespace
@@ -46,6 +47,22 @@ sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attem
   std::mt19937_64 rng(
       DeriveSeed(DeriveSeed(config.seed, kRandomizeStream), static_cast<std::uint64_t>(attempt)));
   return config.randomize.Draw(rng);
+}
+
+sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt) {
+  std::mt19937_64 rng(
+      DeriveSeed(DeriveSeed(config.seed, kGaitStream), static_cast<std::uint64_t>(attempt)));
+  auto draw = [&rng](const std::array<double, 2>& range) {
+    return std::uniform_real_distribution<double>(range[0], range[1])(rng);
+  };
+  const TrainConfig& t = config.train;
+  sim2d::GaitConfig gait = config.task.gait;
+  gait.stride_m *= draw(t.gait_stride_scale);
+  gait.step_height_m *= draw(t.gait_step_height_scale);
+  if (gait.type == "cycloid" && std::bernoulli_distribution(t.gait_ellipse_probability)(rng)) {
+    gait.type = "ellipse";
+  }
+  return gait;
 }
 
 }  // namespace app

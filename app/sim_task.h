@@ -31,5 +31,8 @@ std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition);
 /// The plant of training attempt `attempt` (1-based): randomize's draws, from a generator seeded
 /// by the run's seed and the attempt's number alone, so a resumed run draws the same.
 sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt);
+/// The gait of training attempt `attempt` (1-based) within train.gait_*'s spread, drawn like
+/// AttemptVariation from the run's seed and the attempt's number alone.
+sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt);
 
 }  // namespace app

@@ -163,6 +163,9 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   };
 
   std::vector<float> state, next;  // the agent's copies of s and s', reused step after step
+  const bool gait_spread = tc.gait_stride_scale != std::array<double, 2>{1.0, 1.0} ||
+                           tc.gait_step_height_scale != std::array<double, 2>{1.0, 1.0} ||
+                           tc.gait_ellipse_probability > 0.0;
   while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
          (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
     if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) task = make_task(s.attempt);
@@ -174,6 +177,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     int loss_count = 0;
 
     task->limb.SetVariation(AttemptVariation(config, s.attempt));
+    if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
     ToFloat(env.Reset(), state);
     for (;;) {
       // Act

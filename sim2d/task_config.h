@@ -109,7 +109,8 @@ struct RewardConfig {
   /// The torque difference D of docs/design.md §5.
   double torque_balance{0.0};
   /// `delta` (the paper's form): feature 1 when D went down this step, else 0; `penalty`: feature
-  /// −D / torque_scale_nm every step (measured better, docs/RESULTS.md).
+  /// −D / torque_scale_nm every step (measured better, docs/RESULTS.md); `relative`: −D / (mean of
+  /// the motors' |τ| + torque_scale_nm), so the term keeps its weight as the load grows.
   std::string torque_mode{"penalty"};
   double torque_scale_nm{1.0};
   /// Feature −e / path_scale_m, e the endpoint's distance to the gait path.
@@ -131,9 +132,10 @@ struct RewardConfig {
     v.Field("fail", fail, "1", Range::Closed(-1e6, 0), "paid at a failure, which ends the attempt");
     v.Field("torque_balance", torque_balance, "1", Range::Closed(0, 1e6),
             "weight of the torque-balance term (0 = off)");
-    v.Choice("torque_mode", torque_mode, {"delta", "penalty"},
+    v.Choice("torque_mode", torque_mode, {"delta", "penalty", "relative"},
              "delta: 1 when the torque difference went down (the paper); penalty: "
-             "−D/torque_scale_nm");
+             "−D/torque_scale_nm; relative: −D/(mean |τ| + torque_scale_nm), a scale that "
+             "follows the load");
     v.Field("torque_scale_nm", torque_scale_nm, "N·m", Range::LeftOpen(0, 1e3),
             "torque difference that counts as one unit (penalty mode)");
     v.Field("path", path, "1", Range::Closed(0, 1e6),

@@ -98,9 +98,15 @@ TrackingEnv::TrackingEnv(Limb& limb, const LimbConfig& limb_config, const Terrai
       rng_(seed) {
   const int levels = static_cast<int>(task_.actions.levels_rad_s.size());
   num_actions_ = levels * levels * levels;
+  q_home_ = HomeFor(gait_);
+  plan_ = gait_.points();
+  path_ = GaitPath::FromPoints(plan_);
+}
+
+JointVector TrackingEnv::HomeFor(const Gait& gait) const {
   JointVector hint;
   for (int i = 0; i < kNumJoints; ++i) hint[i] = task_.home_hint_deg[i] * kDegToRad;
-  const Eigen::Vector2d p0 = gait_.points().front().p_W_m;
+  const Eigen::Vector2d p0 = gait.points().front().p_W_m;
   const std::optional<JointVector> home = SolveHomePosture(limb_config_, p0, hint);
   if (!home) {
     std::ostringstream msg;
@@ -109,9 +115,17 @@ TrackingEnv::TrackingEnv(Limb& limb, const LimbConfig& limb_config, const Terrai
         << task_.home_hint_deg[1] << ", " << task_.home_hint_deg[2] << ")";
     throw std::invalid_argument(msg.str());
   }
-  q_home_ = *home;
-  plan_ = gait_.points();
-  path_ = GaitPath::FromPoints(plan_);
+  return *home;
+}
+
+void TrackingEnv::SetGait(const GaitConfig& gait) {
+  TaskConfig task = task_;
+  task.gait = gait;
+  task = Checked(task, limb_config_, terrain_);
+  Gait next(task.gait);
+  q_home_ = HomeFor(next);
+  gait_ = std::move(next);
+  task_ = std::move(task);
 }
 
 JointVector TrackingEnv::DecodeAction(int action) const {
@@ -135,7 +149,8 @@ JointVector TrackingEnv::DrawHomePosture() {
   // Another posture with the endpoint on point 0: the hint moved within the spread, solved again.
   std::uniform_real_distribution<double> offset(-task_.home_spread_deg, task_.home_spread_deg);
   JointVector hint;
-  for (int i = 0; i < kNumJoints; ++i) hint[i] = (task_.home_hint_deg[i] + offset(rng_)) * kDegToRad;
+  for (int i = 0; i < kNumJoints; ++i)
+    hint[i] = (task_.home_hint_deg[i] + offset(rng_)) * kDegToRad;
   const std::optional<JointVector> home =
       SolveHomePosture(limb_config_, gait_.points().front().p_W_m, hint);
   return home ? *home : q_home_;
@@ -320,6 +335,10 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   if (cause != FailCause::kNone) t.fail = w.fail;
   if (w.torque_mode == "delta") {
     t.torque_balance = torque_diff < last_torque_diff_nm_ ? w.torque_balance : 0.0;
+  } else if (w.torque_mode == "relative") {
+    // The difference per the torque the motors carry: the same weight at 3 kg and at 7 kg.
+    const double carried_nm = s.tau_nm.cwiseAbs().mean();
+    t.torque_balance = -w.torque_balance * torque_diff / (carried_nm + w.torque_scale_nm);
   } else {
     t.torque_balance = -w.torque_balance * torque_diff / w.torque_scale_nm;
   }

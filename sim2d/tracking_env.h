@@ -110,6 +110,9 @@ class TrackingEnv {
   TrackingEnv(const TrackingEnv&) = delete;
   TrackingEnv& operator=(const TrackingEnv&) = delete;
 
+  /// The gait of the attempts from the next Reset on (a training spread of gaits), checked against
+  /// the limb as the constructor checks task.gait. @throws as the constructor.
+  void SetGait(const GaitConfig& gait);
   /// Starts an attempt: removes the ramp, restores the nominal gait, re-poses the limb at the home
   /// posture (the endpoint on gait point 0) and targets point 1. Returns the state.
   Eigen::VectorXd Reset();
@@ -168,6 +171,8 @@ class TrackingEnv {
   // The posture an attempt starts from: q_home, or with task.home_spread_deg the posture on point
   // 0 nearest a hint moved at random within the spread (q_home if that has no solution).
   JointVector DrawHomePosture();
+  // The home posture of `gait`: its point 0 solved from task.home_hint_deg.
+  JointVector HomeFor(const Gait& gait) const;
   void StartCycle();
   bool MaybePlaceRamp();
   std::vector<GaitPoint> FullPlan() const;

@@ -68,6 +68,39 @@ TEST(TrackingEnvTest, HomePostureReachesTheFirstPointLikeALeg) {
   EXPECT_NEAR(n.normalized().dot(q - hint), 0.0, 1e-6);
 }
 
+// SetGait: the next attempt tracks the new gait from its own home posture; a gait the limb cannot
+// track is refused naming its key, and the env keeps the gait it had.
+TEST(TrackingEnvTest, SetGaitChangesTheNextAttemptsGaitAndHome) {
+  Fixture f;
+  const double nominal_stride =
+      f.env.gait().points().back().p_W_m.x() - f.env.gait().points().front().p_W_m.x();
+  GaitConfig longer = f.task.gait;
+  longer.stride_m = 0.2;
+  longer.type = "ellipse";
+  f.env.SetGait(longer);
+  f.env.Reset();
+  const std::vector<GaitPoint>& plan = f.env.plan();
+  double min_x = 1e9, max_x = -1e9;
+  for (const GaitPoint& p : plan) {
+    min_x = std::min(min_x, p.p_W_m.x());
+    max_x = std::max(max_x, p.p_W_m.x());
+  }
+  EXPECT_NEAR(max_x - min_x, 0.2, 1e-9);
+  EXPECT_GT(max_x - min_x, nominal_stride + 0.03);
+  EXPECT_LT((f.fake.state().endpoint_W_m() - plan.front().p_W_m).norm(), 1e-9);
+  EXPECT_EQ(f.env.config().gait.type, "ellipse");
+
+  GaitConfig bad = longer;
+  bad.stride_m = -1.0;
+  try {
+    f.env.SetGait(bad);
+    FAIL() << "a negative stride was accepted";
+  } catch (const base::InvalidField& e) {
+    EXPECT_NE(std::string(e.what()).find("gait.stride_m"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(f.env.config().gait.stride_m, 0.2);
+}
+
 TEST(TrackingEnvTest, StateOfAKnownPoseAndTarget) {
   TaskConfig t;
   t.state.include_velocities = true;
