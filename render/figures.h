@@ -4,6 +4,8 @@
 /// name in the same folder, then rename). Figures are PNG; the rollout video is MP4 (H.264, or
 /// MPEG-4 part 2 where no H.264 encoder is available) with an MJPG AVI fallback.
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +75,36 @@ void DrawLearningCurve(const std::vector<TrainAttempt>& train,
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                               const std::string& out_mp4, int every_n_steps,
                               double control_period_s, const PlotStyle& style = {});
+
+/// The fixed limits of a rollout frame, so the picture does not jump from frame to frame: the limb
+/// view in W (mm) and the torque bars' scale (N·m).
+struct RolloutView {
+  double x_lo_mm = -1.0;
+  double x_hi_mm = 1.0;
+  double y_lo_mm = -1.0;
+  double y_hi_mm = 1.0;
+  double tau_max_nm = 1.0;
+
+  /// The smallest view that holds both (a live view grows, it never shrinks).
+  static RolloutView Union(const RolloutView& a, const RolloutView& b);
+};
+
+/// The view the rollout video uses for `eval` and `gait`: every joint, ramp corner and gait point
+/// with a small margin, and the largest torque on a 1-2-5 scale.
+RolloutView ComputeRolloutView(const std::vector<EvalStep>& eval,
+                               const std::vector<GaitPoint>& gait, const PlotStyle& style = {});
+
+/// One frame of the rollout video as JPEG bytes (`gaitlab … --live` serves it): eval[index] drawn
+/// as WriteRolloutVideo draws it, the endpoint's path from eval[trail_begin], the gait points of
+/// that step's cycle, in `view`, width_px × height_px at the style's scale.
+/// @throws std::invalid_argument for an index out of range, trail_begin past index, a size outside
+/// [16, 4000] px or a quality outside [1, 100]; std::runtime_error when encoding fails.
+std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& eval,
+                                                 const std::vector<GaitPoint>& gait,
+                                                 std::size_t index, std::size_t trail_begin,
+                                                 const RolloutView& view, int width_px,
+                                                 int height_px, int quality,
+                                                 const PlotStyle& style = {});
 
 /// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
 /// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).

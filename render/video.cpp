@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "base/files.h"
@@ -31,6 +32,8 @@ constexpr double kBelowGround = 0.5;         // view below the ground line, shar
 constexpr double kMinTorqueScaleNm = 1e-3;   // torque bar scale when every torque is 0
 constexpr double kGaitWidthFactor = 2.5;     // gait band width, in data line widths
 constexpr double kCategoryRoom = 1.5;        // category label needs this share of its slot
+constexpr int kMinFramePx = 16;              // EncodeRolloutFrameJpeg's size bounds
+constexpr int kMaxFramePx = 4000;
 
 struct Codec {
   const char* fourcc;
@@ -47,13 +50,8 @@ int Even(double v) {
   return 2 * static_cast<int>(std::lround(v / 2));
 }
 
-// Fixed view limits so the picture does not jump from frame to frame.
-struct View {
-  double x_lo, x_hi, y_lo, y_hi, tau_max;
-};
-
-View ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                 int target_ticks) {
+RolloutView ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                        int target_ticks) {
   double x_lo = 1e300, x_hi = -1e300, y_hi = 0, tau = 0;
   auto add = [&](double x, double y) {
     if (!std::isfinite(x) || !std::isfinite(y)) return;
@@ -85,7 +83,7 @@ View ComputeView(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>
 }
 
 void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-               size_t index, const View& view, size_t cycle_begin) {
+               size_t index, const RolloutView& view, size_t cycle_begin) {
   const PlotStyle& st = fig.style();
   const EvalStep& s = eval[index];
   char stamp[128];
@@ -98,8 +96,8 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   Panel limb(fig, {0, top, w * kLimbViewFraction, h - top});
   limb.SetXLabel("x_W (mm)");
   limb.SetYLabel("y (mm)");
-  limb.SetXLimits(view.x_lo, view.x_hi);
-  limb.SetYLimits(view.y_lo, view.y_hi);
+  limb.SetXLimits(view.x_lo_mm, view.x_hi_mm);
+  limb.SetYLimits(view.y_lo_mm, view.y_hi_mm);
   limb.SetEqualAspect(true);
   limb.AddLegend({"gait", st.gait, detail::LegendKind::kLine, kGaitWidthFactor});
   limb.AddLegend({"endpoint path", st.palette[0], detail::LegendKind::kLine});
@@ -140,7 +138,7 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   const bool room = fig.TextSize("J3 ankle", detail::TextRole::kBody).width * kCategoryRoom < slot;
   bars.SetCategories(room ? std::vector<std::string>{"J1 hip", "J2 knee", "J3 ankle"}
                           : std::vector<std::string>{"J1", "J2", "J3"});
-  bars.SetYLimits(-view.tau_max, view.tau_max);
+  bars.SetYLimits(-view.tau_max_nm, view.tau_max_nm);
   bars.Layout();
   for (int j = 0; j < 3; ++j) {
     if (!std::isfinite(s.tau_nm[j])) continue;
@@ -193,7 +191,7 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
   }
 
   const auto cycles = detail::CycleRanges(eval);
-  const View view = ComputeView(eval, gait, style.target_ticks);
+  const RolloutView view = ComputeView(eval, gait, style.target_ticks);
   size_t cycle = 0;
   for (size_t i = 0; i < eval.size(); i += every_n_steps) {
     while (cycle + 1 < cycles.size() && i >= cycles[cycle].second) ++cycle;
@@ -213,6 +211,47 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
   writer.release();
   base::CommitFile(tmp, path);
   return path;
+}
+
+RolloutView RolloutView::Union(const RolloutView& a, const RolloutView& b) {
+  return {std::min(a.x_lo_mm, b.x_lo_mm), std::max(a.x_hi_mm, b.x_hi_mm),
+          std::min(a.y_lo_mm, b.y_lo_mm), std::max(a.y_hi_mm, b.y_hi_mm),
+          std::max(a.tau_max_nm, b.tau_max_nm)};
+}
+
+RolloutView ComputeRolloutView(const std::vector<EvalStep>& eval,
+                               const std::vector<GaitPoint>& gait, const PlotStyle& style) {
+  return ComputeView(eval, gait, style.target_ticks);
+}
+
+std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& eval,
+                                                 const std::vector<GaitPoint>& gait,
+                                                 std::size_t index, std::size_t trail_begin,
+                                                 const RolloutView& view, int width_px,
+                                                 int height_px, int quality,
+                                                 const PlotStyle& style_in) {
+  if (index >= eval.size() || trail_begin > index) {
+    throw std::invalid_argument("rollout frame: step " + std::to_string(index) + " from " +
+                                std::to_string(trail_begin) + " of " + std::to_string(eval.size()) +
+                                " steps");
+  }
+  if (width_px < kMinFramePx || width_px > kMaxFramePx || height_px < kMinFramePx ||
+      height_px > kMaxFramePx || quality < 1 || quality > 100) {
+    throw std::invalid_argument("rollout frame: " + std::to_string(width_px) + " x " +
+                                std::to_string(height_px) + " px at quality " +
+                                std::to_string(quality) + ": expected 16-4000 px and 1-100");
+  }
+  // As the video: drawn at output resolution.
+  PlotStyle style = style_in;
+  style.supersample = 1;
+  base::Check(style, "render");
+  Figure fig(width_px, height_px, style);
+  DrawFrame(fig, eval, gait, index, view, trail_begin);
+  std::vector<std::uint8_t> jpeg;
+  if (!cv::imencode(".jpg", fig.Output(), jpeg, {cv::IMWRITE_JPEG_QUALITY, quality})) {
+    throw std::runtime_error("rollout frame: the JPEG encoder failed");
+  }
+  return jpeg;
 }
 
 }  // namespace render
