@@ -39,6 +39,9 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# cpp-httplib for --live; Debian builds it as a library with its flags in pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_subdirectory(base)
 add_subdirectory(sim2d)

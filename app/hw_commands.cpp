@@ -13,6 +13,8 @@
 #include <unistd.h>
 
 #include "app/experiment.h"
+#include "app/live_feeds.h"
+#include "app/live_server.h"
 #include "app/run_folder.h"
 #include "app/sim_task.h"
 #include "app/usage_error.h"
@@ -136,6 +138,8 @@ int EmulateCommand(const EmulateOptions& options) {
   set("emulator.silent_after_s", options.silent_after_s);
   const ExperimentConfig config = LoadConfigOrDefaults(options.experiment, sets);
   RequireRealControlPeriod(config, options.experiment.empty() ? "--set" : options.experiment);
+  const std::unique_ptr<LiveServer> live =
+      MaybeLiveServer(options.live, LiveMode::kEmulate, "emulator");
   // The console log goes to stderr, as every command's does (the run folder's console sink).
   spdlog::set_default_logger(std::make_shared<spdlog::logger>(
       "", std::make_shared<spdlog::sinks::stderr_color_sink_mt>()));
@@ -146,6 +150,7 @@ int EmulateCommand(const EmulateOptions& options) {
         hw::CanLog::Create(options.can_log, hw::kCanLogMaxBytes, LogInterfaceName(options.bus));
     bus = std::make_unique<hw::LoggingBus>(std::move(bus), *can_log);
   }
+  if (live) bus = std::make_unique<LiveBus>(std::move(bus), *live, config);
 
   sim2d::SimLimb sim(config.sim, config.limb, config.load, config.terrain);
   sim.Reset(HomePosture(config));
@@ -160,6 +165,10 @@ int EmulateCommand(const EmulateOptions& options) {
       }
       hw::StopRequested().store(true);
     });
+  }
+  if (live) {
+    live->EnableStop();
+    live->Serve("waiting for the limb");
   }
   // The bus is open (a peer's frames wait in its socket from now on): say so, for whoever waits
   // to start a limb on it.
@@ -196,6 +205,8 @@ int RealCommand(const RealOptions& options) {
   }();
   const std::string interface_name = LogInterfaceName(options.bus);
   const fs::path out_dir = options.out_dir.empty() ? run_dir / "real" : fs::path(options.out_dir);
+  const std::unique_ptr<LiveServer> live =
+      MaybeLiveServer(options.live, LiveMode::kReal, experiment.name);
 
   // A dry run drives motors emulated on the simulated limb in process and prints every frame sent
   // in candump's log format.
@@ -214,6 +225,10 @@ int RealCommand(const RealOptions& options) {
   }
   fs::create_directories(out_dir);
   LogToRunFolder(out_dir);
+  if (live) {
+    live->EnableStop();
+    live->Serve("starting");
+  }
   base::WriteFileAtomic(out_dir / "config.yaml",
                         EmitExperiment(config, experiment.name, experiment.description));
   // Every frame sent and received, for replay and audit (docs/design.md §8).
@@ -231,10 +246,11 @@ int RealCommand(const RealOptions& options) {
   sim2d::TrackingEnv env(limb, config.limb, config.terrain, config.task, EvalSeed(config));
 
   ControllerStep step = controller.step;
-  std::atomic<bool> enter{false};
+  // Static: the stdin thread and the live page's STEP may set it until the process ends.
+  static std::atomic<bool> enter{false};
   if (options.step) {
     // Enter releases one control step; meanwhile the limb holds its pose under live feedback.
-    std::thread([&enter] {
+    std::thread([] {
       std::string line;
       while (std::getline(std::cin, line)) enter.store(true);
     }).detach();
@@ -245,6 +261,10 @@ int RealCommand(const RealOptions& options) {
       enter.store(false);
       return inner(e, s);
     };
+  }
+  if (live) {
+    if (options.step) live->EnableStep(&enter);
+    step = WatchRealLimb(*live, limb, step, options.step);
   }
   // How far the run got, for the summary of a stop. The limb stops as soon as the last cycle
   // ends, not after the files are written: uncommanded meanwhile, the motors would go limp.
@@ -263,6 +283,7 @@ int RealCommand(const RealOptions& options) {
   extra["bus"] = logged.name();
   extra["dry_run"] = options.dry_run;
   try {
+    if (live) live->PublishStatus("homing", "motor mode, then the home posture");
     limb.Start();
     const EvalMetrics m = WriteEvaluation(env, counted, options.cycles, experiment.name, config,
                                           out_dir, extra, false);
@@ -273,6 +294,7 @@ int RealCommand(const RealOptions& options) {
     spdlog::info("{}", limb.TimingSummary());
     spdlog::info("real run: completion {:.3f}, tracking rms {:.3f} mm → {}", m.completion_rate,
                  m.tracking_rms_mm, (out_dir / "summary.json").string());
+    if (live) live->PublishStatus("done", limb.TimingSummary());
   } catch (const hw::LimbStopped& stop) {
     // The motors are out of motor mode already. The stop goes to the console and log.txt first;
     // then the run folder keeps what happened: eval.csv of the steps run (WriteEvaluation) and
@@ -283,6 +305,7 @@ int RealCommand(const RealOptions& options) {
                    hw::StopSignalCount() - 1);
     }
     spdlog::error("error: {}", stop.what());
+    if (live) live->PublishStatus("stopped", stop.what());
     nlohmann::json summary =
         StoppedSummary(experiment.name, config, extra, stop, steps, completed_cycles);
     summary.update(LimbSummary(limb));
@@ -294,6 +317,7 @@ int RealCommand(const RealOptions& options) {
   } catch (const std::exception& e) {
     // The limb's destructor stops the motors; main says what failed on the console.
     LogErrorToRunFolder(e.what());
+    if (live) live->PublishStatus("failed", e.what());
     throw;
   }
   if (!can_log->error().empty()) spdlog::warn("{}", can_log->error());

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "app/live_options.h"
+
 namespace app {
 
 struct EmulateOptions {
@@ -19,6 +21,7 @@ struct EmulateOptions {
   /// Where to log every frame received and sent, in candump's log format ("" = nowhere).
   std::string can_log;
   std::vector<std::string> sets;
+  LiveOptions live;
 };
 int EmulateCommand(const EmulateOptions& options);
 
@@ -30,6 +33,7 @@ struct RealOptions {
   int cycles = 1;
   std::string out_dir;
   std::vector<std::string> sets;
+  LiveOptions live;
 };
 int RealCommand(const RealOptions& options);
 

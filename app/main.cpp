@@ -12,6 +12,7 @@
 #include "app/compare.h"
 #include "app/config_schema.h"
 #include "app/hw_commands.h"
+#include "app/live_options.h"
 #include "app/pose_command.h"
 #include "app/run_command.h"
 #include "app/usage_error.h"
@@ -56,6 +57,18 @@ void AddBus(CLI::App* cmd, std::string* bus) {
       ->required();
 }
 
+void AddLive(CLI::App* cmd, app::LiveOptions* live) {
+  cmd->add_option("--live", live->port,
+                  "Serve a live page of the run on http://127.0.0.1:PORT/ (default port " +
+                      std::to_string(app::kDefaultLivePort) + " or the next free one; 0: any)")
+      ->expected(0, 1)
+      ->type_name("[PORT]");
+  cmd->add_option("--live-bind", live->bind,
+                  "Listen on this IPv4 address instead of 127.0.0.1 (with a warning: others may "
+                  "reach the page)")
+      ->type_name("ADDR");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -89,6 +102,7 @@ int main(int argc, char** argv) {
   run_cmd->add_flag(
       "--print-runs", run.print_runs,
       "Print one `gaitlab run` command per sweep variant (for GNU parallel or Slurm), then exit");
+  AddLive(run_cmd, &run.live);
 
   app::EvalOptions eval;
   CLI::App* eval_cmd =
@@ -99,6 +113,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   AddSet(eval_cmd, &eval.sets);
   eval_cmd->add_flag("--no-figures", eval.no_figures, "Skip the figures and the video");
+  AddLive(eval_cmd, &eval.live);
 
   app::CompareOptions compare;
   CLI::App* compare_cmd =
@@ -152,6 +167,7 @@ int main(int argc, char** argv) {
                    "Log every frame received and sent to FILE (candump's log format)")
       ->type_name("FILE");
   AddSet(emulate_cmd, &emulate.sets);
+  AddLive(emulate_cmd, &emulate.live);
 
   app::RealOptions real;
   CLI::App* real_cmd =
@@ -167,6 +183,7 @@ int main(int argc, char** argv) {
   real_cmd->add_option("--out", real.out_dir,
                        "Run folder for the real run's logs (default: RUN_DIR/real)");
   AddSet(real_cmd, &real.sets);
+  AddLive(real_cmd, &real.live);
 
   try {
     cli.parse(argc, argv);

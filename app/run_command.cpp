@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "app/live_feeds.h"
+#include "app/live_server.h"
 #include "app/run_folder.h"
 #include "app/sim_task.h"
 #include "app/sweep.h"
@@ -83,10 +85,15 @@ void CheckRunnable(const ExperimentConfig& config, const fs::path& run_dir, bool
 
 int RunSingle(const std::string& name, const std::string& description,
               const ExperimentConfig& config, const fs::path& run_dir, bool resume, bool no_figures,
-              const std::string& resume_command) {
+              const std::string& resume_command, LiveServer* live) {
   CheckRunnable(config, run_dir, resume);
   fs::create_directories(run_dir);
   LogToRunFolder(run_dir);
+  const bool trains = config.controller == "dqn" && config.policy_from.empty();
+  if (live) {
+    if (trains) live->EnableStop();
+    live->Serve(trains ? "training" : "evaluating");
+  }
   base::WriteFileAtomic(run_dir / "config.yaml", EmitExperiment(config, name, description));
   spdlog::info("run {} → {} (seed {}, controller {})", name, run_dir.string(), config.seed,
                config.controller);
@@ -98,10 +105,13 @@ int RunSingle(const std::string& name, const std::string& description,
     spdlog::info("no training: evaluating the policy of {}", PolicySource(config).string());
   } else if (config.controller == "dqn") {
     hw::InstallStopSignalHandlers();
-    trained = Train(config, run_dir, resume);
+    trained = Train(config, run_dir, resume, live);
     if (trained->interrupted) {
       spdlog::warn("interrupted after attempt {}: last.ckpt is written; continue with: {}",
                    trained->attempts, resume_command);
+      if (live)
+        live->PublishStatus("stopped",
+                            "interrupted after attempt " + std::to_string(trained->attempts));
       return 1;
     }
   }
@@ -112,8 +122,14 @@ int RunSingle(const std::string& name, const std::string& description,
         trained->wall_s > 0 ? trained->steps / trained->wall_s : 0.0,
         trained->cycles_to_converge ? std::to_string(*trained->cycles_to_converge) : "never");
   }
-  EvaluateIntoRunFolder(name, config, LoadController(config, run_dir), config.eval.cycles, run_dir,
+  LoadedController controller = LoadController(config, run_dir);
+  if (live) {
+    live->PublishStatus("evaluating", "the final evaluation of the best policy");
+    controller.step = WatchEvaluation(*live, controller.step);
+  }
+  EvaluateIntoRunFolder(name, config, controller, config.eval.cycles, run_dir,
                         TrainingSummary(trained), config.output.figures && !no_figures);
+  if (live) live->PublishStatus("done", (run_dir / "summary.json").string());
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
 }
@@ -166,13 +182,20 @@ int RunCommand(const RunOptions& options) {
   const Experiment<ExperimentConfig> experiment = LoadExperiment(options.experiment, sets);
   const fs::path out = options.out_dir;
   if (!experiment.sweep.empty() || options.print_runs || options.variant) {
+    if (options.live.enabled()) {
+      throw UsageError(
+          "--live watches one run, not a sweep: run one variant with --live "
+          "(gaitlab run ... --print-runs lists them)");
+    }
     return RunSweep(experiment, options);
   }
+  const std::unique_ptr<LiveServer> live =
+      MaybeLiveServer(options.live, LiveMode::kTrain, experiment.name);
   RunOptions resume = options;
   resume.resume = true;
   return RunSingle(experiment.name, experiment.description, experiment.config,
                    out / experiment.name, options.resume, options.no_figures,
-                   ShellCommand(RunArgs(resume)));
+                   ShellCommand(RunArgs(resume)), live.get());
 }
 
 int EvalCommand(const EvalOptions& options) {
@@ -190,11 +213,18 @@ int EvalCommand(const EvalOptions& options) {
     }
   }
   // The policy is loaded and checked against the experiment before the log is touched.
-  const LoadedController controller = LoadController(experiment.config, run_dir);
+  LoadedController controller = LoadController(experiment.config, run_dir);
+  const std::unique_ptr<LiveServer> live =
+      MaybeLiveServer(options.live, LiveMode::kEval, experiment.name);
   LogToRunFolder(run_dir);
+  if (live) {
+    live->Serve("evaluating");
+    controller.step = WatchEvaluation(*live, controller.step);
+  }
   EvaluateIntoRunFolder(experiment.name, experiment.config, controller,
                         options.cycles.value_or(experiment.config.eval.cycles), run_dir, train_part,
                         experiment.config.output.figures && !options.no_figures);
+  if (live) live->PublishStatus("done", (run_dir / "summary.json").string());
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
 }

@@ -9,8 +9,11 @@
 #include <vector>
 
 #include "app/experiment.h"
+#include "app/live_options.h"
 
 namespace app {
+
+class LiveServer;
 
 struct RunOptions {
   std::string experiment;
@@ -24,6 +27,7 @@ struct RunOptions {
   bool list_keys_markdown = false;
   bool print_runs = false;
   std::optional<std::string> variant;  ///< run only this variant of the sweep
+  LiveOptions live;                    ///< --live, --live-bind
 };
 int RunCommand(const RunOptions& options);
 
@@ -32,6 +36,7 @@ struct EvalOptions {
   std::optional<int> cycles;
   std::vector<std::string> sets;
   bool no_figures = false;
+  LiveOptions live;
 };
 int EvalCommand(const EvalOptions& options);
 
@@ -40,9 +45,10 @@ int EvalCommand(const EvalOptions& options);
 /// checked before anything is written. SIGINT or SIGTERM ends training after the current attempt
 /// with last.ckpt written; `resume_command` is the line the log then gives to continue.
 /// @throws UsageError, ConfigError for bad input (nothing written).
+/// With `live`, serves its page from the start (docs/design.md §13).
 int RunSingle(const std::string& name, const std::string& description,
               const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-              bool no_figures, const std::string& resume_command);
+              bool no_figures, const std::string& resume_command, LiveServer* live = nullptr);
 
 /// The `gaitlab run` arguments that repeat `options` (experiment, --out, --set, --seed,
 /// --no-figures, --resume), for a child process or a line to copy.

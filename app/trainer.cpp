@@ -12,6 +12,7 @@
 #include "agent/dqn.h"
 #include "app/controllers.h"
 #include "app/evaluate.h"
+#include "app/live_server.h"
 #include "app/progress.h"
 #include "app/sim_task.h"
 #include "hw/stop_signal.h"
@@ -102,8 +103,8 @@ std::vector<float> ToFloat(const Eigen::VectorXd& v) {
 
 }  // namespace
 
-TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir,
-                  bool resume) {
+TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
+                  LiveServer* live) {
   const TrainConfig& tc = config.train;
   const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
   const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
@@ -139,6 +140,8 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   auto evaluate_and_keep_best = [&] {
     const EvalMetrics m = EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles);
     s.last_eval_completion = m.completion_rate;
+    if (live)
+      live->PublishEval({s.attempt, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm});
     const bool better =
         !s.have_best || m.completion_rate > s.best_completion ||
         (m.completion_rate == s.best_completion && m.tracking_rms_mm < s.best_rms_mm);
@@ -177,6 +180,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       const int action = dqn.Act(state);
       // Step
       const sim2d::StepResult r = env.Step(action);
+      if (live) live->PublishEnvFrame(env, r, s.attempt);
       const std::vector<float> next = ToFloat(r.state);
       // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
       dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal);
@@ -219,6 +223,10 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     row.wall_s = wall_now();
     s.wall_s = row.wall_s;
     s.rows.push_back(row);
+    if (live) {
+      live->PublishAttempt({row.attempt, row.steps, row.total_steps, row.points_reached,
+                            row.completed, row.ret, row.epsilon, row.loss, row.wall_s});
+    }
 
     // Checkpoint
     if (s.attempt % tc.checkpoint_every_attempts == 0) save_last();

@@ -10,6 +10,8 @@
 
 namespace app {
 
+class LiveServer;
+
 /// What training leaves besides the files (summary.json's training part).
 struct TrainResult {
   int attempts = 0;                       ///< attempts run (gait cycles tried)
@@ -24,9 +26,10 @@ struct TrainResult {
 
 /// Trains a DQN for `config` and writes RUN_DIR/train.csv, last.ckpt and policy.ckpt (the best
 /// greedy policy seen). With `resume`, continues from RUN_DIR/last.ckpt exactly where it was
-/// written. A stop request (hw::StopRequested) ends it after the current attempt.
+/// written. A stop request (hw::StopRequested) ends it after the current attempt. With `live`,
+/// each attempt, greedy evaluation and (while a page watches) step goes to its page.
 /// @throws agent::CheckpointError for a bad last.ckpt, std::runtime_error for an unwritable folder.
-TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir,
-                  bool resume);
+TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
+                  LiveServer* live = nullptr);
 
 }  // namespace app

@@ -1,0 +1,765 @@
+#include "app/live_server.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include <arpa/inet.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "app/usage_error.h"
+#include "hw/stop_signal.h"
+#include "render/figures.h"
+
+namespace app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+// Frames go over at most this often (the page asks for about as many).
+constexpr auto kFramePeriod = std::chrono::milliseconds(100);
+// A page that asked for a frame within this long still wants them.
+constexpr auto kFramesWantedFor = std::chrono::seconds(3);
+// An idle event stream sends a comment this often (it finds a closed page so).
+constexpr auto kStreamKeepAlive = std::chrono::seconds(1);
+// Events that come faster are gathered into one write.
+constexpr auto kStreamBatch = std::chrono::milliseconds(50);
+// Bounds on what the server keeps: past kMaxAttempts every other stored attempt is dropped (the
+// curves keep their span); samples are the last minute at 100 Hz; a trail is 30 s at 100 Hz.
+constexpr std::size_t kMaxAttempts = std::size_t{1} << 17;
+constexpr std::size_t kMaxEvals = std::size_t{1} << 14;
+constexpr std::size_t kMaxCycles = std::size_t{1} << 16;
+constexpr std::size_t kMaxSamples = 6000;
+constexpr std::size_t kMaxTrail = 3000;
+// Event streams at once, and the HTTP threads (streams, frames and the JSON endpoints).
+constexpr int kMaxStreams = 4;
+constexpr int kServerThreads = 8;
+constexpr time_t kKeepAliveTimeout_s = 2;
+constexpr time_t kSocketTimeout_s = 5;
+// The frame: the rollout video's drawing at a size a browser shows beside the charts.
+constexpr int kFrameWidthPx = 800;
+constexpr int kFrameHeightPx = 450;
+constexpr int kFrameQuality = 80;
+constexpr int kTokenBytes = 16;
+constexpr const char* kTokenHeader = "X-Gaitlab-Token";
+constexpr const char* kTokenPlaceholder = "{{TOKEN}}";
+constexpr int kMaxPort = 65535;
+
+// The page loads nothing from anywhere else, and no other page may frame it (a framed page could
+// be clicked on blindly).
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'none'; img-src 'self'; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
+    "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'";
+
+json Number(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+json Triple(const std::array<double, 3>& v) {
+  return json::array({Number(v[0]), Number(v[1]), Number(v[2])});
+}
+json JointList(std::uint8_t bits) {
+  json j = json::array();
+  for (int i = 0; i < 3; ++i) {
+    if (bits & (1 << i)) j.push_back(i + 1);
+  }
+  return j;
+}
+
+json ToJson(const LiveAttempt& a) {
+  return {{"attempt", a.attempt},         {"steps", a.steps},
+          {"total_steps", a.total_steps}, {"points_reached", a.points_reached},
+          {"completed", a.completed},     {"return", Number(a.ret)},
+          {"epsilon", Number(a.epsilon)}, {"loss", Number(a.loss)},
+          {"wall_s", Number(a.wall_s)}};
+}
+json ToJson(const LiveEval& e) {
+  return {{"attempt", e.attempt},
+          {"completion_rate", Number(e.completion_rate)},
+          {"tracking_rms_mm", Number(e.tracking_rms_mm)},
+          {"tracking_max_mm", Number(e.tracking_max_mm)}};
+}
+json ToJson(const LiveCycle& c) {
+  return {{"cycle", c.cycle},
+          {"completed", c.completed},
+          {"steps", c.steps},
+          {"tracking_rms_mm", Number(c.tracking_rms_mm)},
+          {"tracking_max_mm", Number(c.tracking_max_mm)}};
+}
+json ToJson(std::uint64_t seq, const LiveSample& s) {
+  json motor_mode = json::array();
+  for (int i = 0; i < 3; ++i) motor_mode.push_back((s.motor_mode & (1 << i)) != 0);
+  return {{"seq", seq},
+          {"t_s", Number(s.t_s)},
+          {"omega_cmd_rad_s", Triple(s.omega_cmd_rad_s)},
+          {"omega_rad_s", Triple(s.omega_rad_s)},
+          {"q_cmd_rad", Triple(s.q_cmd_rad)},
+          {"q_rad", Triple(s.q_rad)},
+          {"tau_nm", Triple(s.tau_nm)},
+          {"jitter_ms", Number(s.jitter_ms)},
+          {"latency_ms", Number(s.latency_ms)},
+          {"safety", ToString(s.safety)},
+          {"joints", JointList(s.joints)},
+          {"motor_mode", motor_mode}};
+}
+
+std::string Event(const char* name, const json& data) {
+  return std::string("event: ") + name + "\ndata: " + data.dump() + "\n\n";
+}
+
+std::string RandomToken() {
+  // Not the experiment's generator: the token must not be predictable, and it draws nothing the
+  // run's results depend on.
+  std::random_device device;
+  std::string token;
+  for (int i = 0; i < kTokenBytes; ++i) {
+    char hex[3];
+    std::snprintf(hex, sizeof hex, "%02x", static_cast<unsigned>(device() & 0xFF));
+    token += hex;
+  }
+  return token;
+}
+
+bool SameToken(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;  // no early exit: the time taken says nothing of the token
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+// "" → nullopt (the default port); digits 0–65535 → the port.
+std::optional<int> ParsePort(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const bool digits = text.size() <= 5 && std::all_of(text.begin(), text.end(),
+                                                      [](char c) { return c >= '0' && c <= '9'; });
+  const int port = digits ? std::stoi(text) : -1;
+  if (port < 0 || port > kMaxPort) {
+    throw UsageError("--live: expected a port number 0-65535 (0: any free port), got '" + text +
+                     "'");
+  }
+  return port;
+}
+
+void SetJson(httplib::Response& res, const json& j) {
+  res.set_content(j.dump(), "application/json");
+}
+void SetError(httplib::Response& res, int status, const std::string& message) {
+  res.status = status;
+  res.set_content(message + "\n", "text/plain; charset=utf-8");
+}
+
+// The `since` parameter of a request (0 when absent or malformed: everything).
+long long SinceOf(const httplib::Request& req) {
+  if (!req.has_param("since")) return 0;
+  try {
+    return std::stoll(req.get_param_value("since"));
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+}  // namespace
+
+const char* ToString(LiveMode mode) {
+  switch (mode) {
+    case LiveMode::kTrain:
+      return "train";
+    case LiveMode::kEval:
+      return "eval";
+    case LiveMode::kReal:
+      return "real";
+    case LiveMode::kEmulate:
+      return "emulate";
+  }
+  return "?";
+}
+
+const char* ToString(LiveSafety safety) {
+  switch (safety) {
+    case LiveSafety::kRunning:
+      return "running";
+    case LiveSafety::kFeedbackLate:
+      return "feedback late";
+    case LiveSafety::kSoftLimit:
+      return "soft limit";
+  }
+  return "?";
+}
+
+struct LiveServer::Impl {
+  // What the server shows, under `mutex`; the server holds it only to copy.
+  struct Shared {
+    std::string state, detail;
+    std::uint64_t status_version = 1;
+    std::vector<LiveAttempt> attempts;  // attempt numbers rise
+    std::vector<LiveEval> evals;
+    std::vector<LiveCycle> cycles;
+    std::deque<std::pair<std::uint64_t, LiveSample>> samples;
+    std::uint64_t sample_seq = 0;
+    std::vector<render::EvalStep> trail;
+    std::vector<render::GaitPoint> plan;
+    std::uint64_t frame_version = 0;
+    std::uint64_t version = 1;  // any change
+    bool closing = false;
+  };
+  // The publishing thread's side: filled without a lock, moved over when the lock is free.
+  struct Outbox {
+    std::vector<LiveAttempt> attempts;
+    std::vector<LiveEval> evals;
+    std::vector<LiveCycle> cycles;
+    std::vector<LiveSample> samples;
+    std::optional<std::pair<std::string, std::string>> status;
+    std::vector<render::EvalStep> trail;
+    std::vector<render::GaitPoint> plan;
+    bool plan_changed = false;
+    int plan_label = -1;
+    bool frame_due = false;
+    Clock::time_point last_frame{};
+    bool dirty = false;
+  };
+  // Where one event stream is.
+  struct Cursor {
+    bool hello = false;
+    std::uint64_t version = 0;
+    std::uint64_t status_version = 0;
+    long long attempt = 0;
+    std::size_t evals = 0;
+    long long cycle = 0;
+    std::uint64_t sample_seq = 0;
+    Clock::time_point last_write{};
+  };
+
+  LiveMode mode;
+  std::string name;
+  std::string address;
+  int port = 0;
+  std::string url;
+  bool any_host = false;
+  std::string token = RandomToken();
+  std::atomic<bool> stop_enabled{false};
+  std::atomic<std::atomic<bool>*> step_release{nullptr};
+  std::atomic<int> streams{0};
+  std::atomic<Clock::rep> frames_wanted_until{0};
+
+  httplib::Server http;
+  std::thread thread;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  Shared shared;
+
+  Outbox out;  // the publishing thread's only
+
+  std::mutex render_mutex;  // one frame drawn at a time; guards the members below
+  std::uint64_t rendered_version = 0;
+  std::optional<render::RolloutView> view;
+  std::string jpeg;
+
+  // Moves the outbox over: with `wait`, for the lock; else only if it is free at once.
+  void Move(bool wait) {
+    if (!out.dirty) return;
+    std::unique_lock<std::mutex> lock(mutex, std::defer_lock);
+    if (wait) {
+      lock.lock();
+    } else if (!lock.try_lock()) {
+      return;
+    }
+    Shared& s = shared;
+    for (const LiveAttempt& a : out.attempts) {
+      if (s.attempts.size() >= kMaxAttempts) {
+        // Keep every other one: the curve keeps its span at half the resolution.
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < s.attempts.size(); i += 2) s.attempts[kept++] = s.attempts[i];
+        s.attempts.resize(kept);
+      }
+      s.attempts.push_back(a);
+    }
+    for (const LiveEval& e : out.evals) {
+      if (s.evals.size() < kMaxEvals) s.evals.push_back(e);
+    }
+    for (const LiveCycle& c : out.cycles) {
+      if (s.cycles.size() < kMaxCycles) s.cycles.push_back(c);
+    }
+    for (const LiveSample& sample : out.samples) {
+      s.samples.emplace_back(++s.sample_seq, sample);
+      if (s.samples.size() > kMaxSamples) s.samples.pop_front();
+    }
+    if (out.status) {
+      s.state = out.status->first;
+      s.detail = out.status->second;
+      ++s.status_version;
+    }
+    // The gait points go with the trail they belong to.
+    if (out.frame_due) {
+      s.trail = out.trail;
+      if (out.plan_changed) s.plan = out.plan;
+      out.plan_changed = false;
+      ++s.frame_version;
+    }
+    ++s.version;
+    lock.unlock();
+    changed.notify_all();
+    out.attempts.clear();
+    out.evals.clear();
+    out.cycles.clear();
+    out.samples.clear();
+    out.status.reset();
+    out.frame_due = false;
+    out.dirty = false;
+  }
+
+  void BumpStatus() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++shared.status_version;
+      ++shared.version;
+    }
+    changed.notify_all();
+  }
+
+  bool HostAllowed(const std::string& host) const {
+    if (any_host) return true;
+    const std::string p = ":" + std::to_string(port);
+    return host == address + p || host == "127.0.0.1" + p || host == "localhost" + p;
+  }
+
+  bool TokenOk(const httplib::Request& req) const {
+    return SameToken(req.get_header_value(kTokenHeader), token);
+  }
+
+  json Status() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return {{"mode", ToString(mode)},
+            {"name", name},
+            {"gaitlab_version", GAITLAB_VERSION},
+            {"state", shared.state},
+            {"detail", shared.detail},
+            {"stop", stop_enabled.load()},
+            {"step", step_release.load() != nullptr},
+            {"attempts", shared.attempts.empty() ? 0 : shared.attempts.back().attempt},
+            {"evals", shared.evals.size()},
+            {"cycles", shared.cycles.size()},
+            {"samples", shared.sample_seq},
+            {"frames", shared.frame_version}};
+  }
+
+  void ServeFrame(httplib::Response& res) {
+    frames_wanted_until.store((Clock::now() + kFramesWantedFor).time_since_epoch().count(),
+                              std::memory_order_relaxed);
+    std::lock_guard<std::mutex> render_lock(render_mutex);
+    std::vector<render::EvalStep> trail;
+    std::vector<render::GaitPoint> plan;
+    std::uint64_t version = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      version = shared.frame_version;
+      if (version != rendered_version) {
+        trail = shared.trail;
+        plan = shared.plan;
+      }
+    }
+    if (version != rendered_version && !trail.empty()) {
+      try {
+        const render::RolloutView v = render::ComputeRolloutView(trail, plan);
+        view = view ? render::RolloutView::Union(*view, v) : v;
+        const std::vector<std::uint8_t> bytes = render::EncodeRolloutFrameJpeg(
+            trail, plan, trail.size() - 1, 0, *view, kFrameWidthPx, kFrameHeightPx, kFrameQuality);
+        jpeg.assign(bytes.begin(), bytes.end());
+        rendered_version = version;
+      } catch (const std::exception& e) {
+        SetError(res, 500, std::string("cannot draw the frame: ") + e.what());
+        return;
+      }
+    }
+    if (jpeg.empty()) {
+      res.set_header("Retry-After", "1");
+      SetError(res, 503, "no frame yet");
+      return;
+    }
+    res.set_header("X-Frame-Version", std::to_string(rendered_version));
+    res.set_content(jpeg, "image/jpeg");
+  }
+
+  // One write of an event stream: what changed since `cursor`, or a keep-alive comment.
+  bool StreamEvents(Cursor& cursor, httplib::DataSink& sink) {
+    std::vector<LiveAttempt> attempts;
+    std::vector<LiveEval> evals;
+    std::vector<LiveCycle> cycles;
+    std::vector<std::pair<std::uint64_t, LiveSample>> samples;
+    std::optional<json> status;
+    bool closing = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      // Gather what comes within kStreamBatch of the last write into the next one.
+      changed.wait_until(lock, cursor.last_write + kStreamBatch, [&] { return shared.closing; });
+      changed.wait_for(lock, kStreamKeepAlive,
+                       [&] { return shared.closing || shared.version != cursor.version; });
+      const Shared& s = shared;
+      cursor.version = s.version;
+      closing = s.closing;
+      if (s.status_version != cursor.status_version) {
+        cursor.status_version = s.status_version;
+        status = json{{"state", s.state},
+                      {"detail", s.detail},
+                      {"stop", stop_enabled.load()},
+                      {"step", step_release.load() != nullptr}};
+      }
+      const auto first_attempt =
+          std::upper_bound(s.attempts.begin(), s.attempts.end(), cursor.attempt,
+                           [](long long n, const LiveAttempt& a) { return n < a.attempt; });
+      attempts.assign(first_attempt, s.attempts.end());
+      if (!attempts.empty()) cursor.attempt = attempts.back().attempt;
+      if (cursor.evals < s.evals.size()) {
+        evals.assign(s.evals.begin() + static_cast<long>(cursor.evals), s.evals.end());
+        cursor.evals = s.evals.size();
+      }
+      for (const LiveCycle& c : s.cycles) {
+        if (c.cycle > cursor.cycle) cycles.push_back(c);
+      }
+      if (!cycles.empty()) cursor.cycle = cycles.back().cycle;
+      for (const auto& [seq, sample] : s.samples) {
+        if (seq > cursor.sample_seq) samples.emplace_back(seq, sample);
+      }
+      if (!samples.empty()) cursor.sample_seq = samples.back().first;
+    }
+    std::string text;
+    if (!cursor.hello) {
+      cursor.hello = true;
+      text += Event("hello", {{"mode", ToString(mode)}, {"name", name}});
+    }
+    if (status) text += Event("status", *status);
+    for (const LiveAttempt& a : attempts) text += Event("attempt", ToJson(a));
+    for (const LiveEval& e : evals) text += Event("eval", ToJson(e));
+    for (const LiveCycle& c : cycles) text += Event("cycle", ToJson(c));
+    if (!samples.empty()) {
+      json batch = json::array();
+      for (const auto& [seq, sample] : samples) batch.push_back(ToJson(seq, sample));
+      text += Event("samples", batch);
+    }
+    if (closing) text += Event("end", json::object());
+    if (text.empty()) text = ": keep-alive\n\n";
+    cursor.last_write = Clock::now();
+    if (!sink.write(text.data(), text.size())) return false;
+    if (closing) sink.done();
+    return true;
+  }
+
+  void Routes() {
+    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      // A page of another site whose name resolves to this machine (DNS rebinding) would be
+      // same-origin with this one: only the names this server answers to are served.
+      if (!HostAllowed(req.get_header_value("Host"))) {
+        SetError(res, 403, "forbidden: this server answers to " + url + " only");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
+      std::string page = kLivePage;
+      const std::size_t at = page.find(kTokenPlaceholder);
+      if (at != std::string::npos) page.replace(at, std::string(kTokenPlaceholder).size(), token);
+      res.set_content(page, "text/html; charset=utf-8");
+    });
+    http.Get("/api/status",
+             [this](const httplib::Request&, httplib::Response& res) { SetJson(res, Status()); });
+    http.Get("/api/attempts", [this](const httplib::Request& req, httplib::Response& res) {
+      const long long since = SinceOf(req);
+      json j = json::array();
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const LiveAttempt& a : shared.attempts) {
+        if (a.attempt > since) j.push_back(ToJson(a));
+      }
+      SetJson(res, j);
+    });
+    http.Get("/api/evals", [this](const httplib::Request&, httplib::Response& res) {
+      json j = json::array();
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const LiveEval& e : shared.evals) j.push_back(ToJson(e));
+      SetJson(res, j);
+    });
+    http.Get("/api/cycles", [this](const httplib::Request& req, httplib::Response& res) {
+      const long long since = SinceOf(req);
+      json j = json::array();
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const LiveCycle& c : shared.cycles) {
+        if (c.cycle > since) j.push_back(ToJson(c));
+      }
+      SetJson(res, j);
+    });
+    http.Get("/api/samples", [this](const httplib::Request& req, httplib::Response& res) {
+      const long long since = SinceOf(req);
+      json j = json::array();
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const auto& [seq, sample] : shared.samples) {
+        if (static_cast<long long>(seq) > since) j.push_back(ToJson(seq, sample));
+      }
+      SetJson(res, j);
+    });
+    http.Get("/frame.jpg",
+             [this](const httplib::Request&, httplib::Response& res) { ServeFrame(res); });
+    http.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
+      if (streams.fetch_add(1) >= kMaxStreams) {
+        streams.fetch_sub(1);
+        SetError(res, 503, "too many event streams (at most " + std::to_string(kMaxStreams) + ")");
+        return;
+      }
+      auto cursor = std::make_shared<Cursor>();
+      cursor->attempt = SinceOf(req);
+      res.set_chunked_content_provider(
+          "text/event-stream",
+          [this, cursor](std::size_t, httplib::DataSink& sink) {
+            return StreamEvents(*cursor, sink);
+          },
+          [this](bool) { streams.fetch_sub(1); });
+    });
+    // Handlers with a content reader: the body (there is none to read) is not required, so a POST
+    // without Content-Length is answered too.
+    http.Post("/api/stop", [this](const httplib::Request& req, httplib::Response& res,
+                                  const httplib::ContentReader&) {
+      if (!TokenOk(req)) {
+        SetError(res, 403,
+                 std::string("forbidden: STOP needs the page's token in ") + kTokenHeader);
+        return;
+      }
+      if (!stop_enabled.load()) {
+        SetError(res, 409, std::string("nothing to stop in gaitlab ") + ToString(mode));
+        return;
+      }
+      spdlog::warn("live page: STOP pressed (the same stop as SIGINT)");
+      hw::StopRequested().store(true, std::memory_order_release);
+      SetJson(res, {{"stop", "requested"}});
+    });
+    http.Post("/api/step", [this](const httplib::Request& req, httplib::Response& res,
+                                  const httplib::ContentReader&) {
+      if (!TokenOk(req)) {
+        SetError(res, 403,
+                 std::string("forbidden: STEP needs the page's token in ") + kTokenHeader);
+        return;
+      }
+      std::atomic<bool>* release = step_release.load();
+      if (release == nullptr) {
+        SetError(res, 409, "STEP works under gaitlab real --step only");
+        return;
+      }
+      release->store(true);
+      SetJson(res, {{"step", "released"}});
+    });
+  }
+};
+
+LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string name)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.mode = mode;
+  m.name = std::move(name);
+  m.address = options.bind.empty() ? "127.0.0.1" : options.bind;
+  in_addr parsed{};
+  if (inet_pton(AF_INET, m.address.c_str(), &parsed) != 1) {
+    throw UsageError("--live-bind: expected a numeric IPv4 address such as 127.0.0.1, got '" +
+                     m.address + "'");
+  }
+  const bool loopback = (ntohl(parsed.s_addr) >> 24) == 127;
+  m.any_host = !loopback;
+  const std::optional<int> port = ParsePort(options.port.value_or(""));
+
+  m.http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  m.http.set_keep_alive_timeout(kKeepAliveTimeout_s);
+  m.http.set_read_timeout(kSocketTimeout_s);
+  m.http.set_write_timeout(kSocketTimeout_s);
+  m.http.set_default_headers({{"Cache-Control", "no-store"},
+                              {"X-Content-Type-Options", "nosniff"},
+                              {"X-Frame-Options", "DENY"},
+                              {"Referrer-Policy", "no-referrer"},
+                              {"Content-Security-Policy", kContentSecurityPolicy}});
+  if (!port) {
+    for (int p = kDefaultLivePort; p < kDefaultLivePort + kLivePortsTried && m.port == 0; ++p) {
+      if (m.http.bind_to_port(m.address, p)) m.port = p;
+    }
+    if (m.port == 0) {
+      throw std::runtime_error("--live: ports " + std::to_string(kDefaultLivePort) + "-" +
+                               std::to_string(kDefaultLivePort + kLivePortsTried - 1) + " on " +
+                               m.address + " are all in use (give --live PORT, or --live 0)");
+    }
+  } else if (*port == 0) {
+    m.port = m.http.bind_to_any_port(m.address);
+    if (m.port <= 0) throw std::runtime_error("--live: cannot listen on " + m.address);
+  } else {
+    if (!m.http.bind_to_port(m.address, *port)) {
+      throw std::runtime_error("--live: cannot listen on " + m.address + ":" +
+                               std::to_string(*port) +
+                               " (in use? give another port, or --live 0 for any free one)");
+    }
+    m.port = *port;
+  }
+  m.url = "http://" + m.address + ":" + std::to_string(m.port) + "/";
+  m.Routes();
+}
+
+LiveServer::~LiveServer() {
+  Impl& m = *impl_;
+  m.Move(true);
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    m.shared.closing = true;
+    ++m.shared.version;
+  }
+  m.changed.notify_all();
+  m.http.stop();
+  if (m.thread.joinable()) m.thread.join();
+}
+
+void LiveServer::Serve(const std::string& status) {
+  Impl& m = *impl_;
+  PublishStatus(status);
+  Flush();
+  m.thread = std::thread([&m] { m.http.listen_after_bind(); });
+  if (!m.any_host) {
+    spdlog::info("live: {} (watch the run in a browser; Ctrl-C or the page's STOP ends it)", m.url);
+  } else {
+    spdlog::warn(
+        "live: {} listens on {}, not on the loopback address: anyone who reaches it sees the "
+        "page (its buttons still need the page's token)",
+        m.url, m.address);
+  }
+}
+
+const std::string& LiveServer::url() const {
+  return impl_->url;
+}
+int LiveServer::port() const {
+  return impl_->port;
+}
+
+void LiveServer::EnableStop() {
+  impl_->stop_enabled.store(true);
+  impl_->BumpStatus();
+}
+
+void LiveServer::EnableStep(std::atomic<bool>* release) {
+  impl_->step_release.store(release);
+  impl_->BumpStatus();
+}
+
+void LiveServer::PublishAttempt(const LiveAttempt& attempt) {
+  impl_->out.attempts.push_back(attempt);
+  impl_->out.dirty = true;
+  impl_->Move(false);
+}
+
+void LiveServer::PublishEval(const LiveEval& eval) {
+  impl_->out.evals.push_back(eval);
+  impl_->out.dirty = true;
+  impl_->Move(false);
+}
+
+void LiveServer::PublishCycle(const LiveCycle& cycle) {
+  impl_->out.cycles.push_back(cycle);
+  impl_->out.dirty = true;
+  impl_->Move(false);
+}
+
+void LiveServer::PublishSample(const LiveSample& sample) {
+  Impl::Outbox& out = impl_->out;
+  // A server that has not taken samples for kMaxSamples steps keeps only the newest.
+  if (out.samples.size() >= kMaxSamples) out.samples.erase(out.samples.begin());
+  out.samples.push_back(sample);
+  out.dirty = true;
+  impl_->Move(false);
+}
+
+void LiveServer::PublishStatus(const std::string& state, const std::string& detail) {
+  impl_->out.status.emplace(state, detail);
+  impl_->out.dirty = true;
+  impl_->Move(false);
+}
+
+bool LiveServer::frames_wanted() const {
+  return Clock::now().time_since_epoch().count() <
+         impl_->frames_wanted_until.load(std::memory_order_relaxed);
+}
+
+void LiveServer::PublishFrame(const render::EvalStep& step, bool new_trail,
+                              const std::vector<render::GaitPoint>* plan) {
+  Impl::Outbox& out = impl_->out;
+  if (new_trail) out.trail.clear();
+  if (plan != nullptr) {
+    out.plan = *plan;
+    out.plan_changed = true;
+  }
+  if (!frames_wanted()) return;
+  if (out.trail.size() >= kMaxTrail) {
+    out.trail.erase(out.trail.begin(), out.trail.begin() + kMaxTrail / 2);
+  }
+  out.trail.push_back(step);
+  const Clock::time_point now = Clock::now();
+  if (now - out.last_frame >= kFramePeriod) {
+    out.last_frame = now;
+    out.frame_due = true;
+    out.dirty = true;
+  }
+  impl_->Move(false);
+}
+
+void LiveServer::PublishEnvFrame(const sim2d::TrackingEnv& env, const sim2d::StepResult& r,
+                                 int label) {
+  Impl::Outbox& out = impl_->out;
+  const bool new_trail = r.info.step == 0;
+  if (!frames_wanted()) {
+    out.trail.clear();  // a page that comes back starts with a whole path
+    return;
+  }
+  const sim2d::LimbState& limb = env.limb_state();
+  render::EvalStep s;
+  s.cycle = label;
+  s.step = r.info.step;
+  s.t_s = limb.t_s;
+  s.stance = r.info.phase == sim2d::Phase::kStance;
+  s.target_W = {r.info.target_W_m.x(), r.info.target_W_m.y()};
+  for (int i = 0; i < 4; ++i) s.joints_W[i] = {limb.p_W_m[i].x(), limb.p_W_m[i].y()};
+  s.ground_offset_m = r.info.ground_offset_m;
+  for (int j = 0; j < 3; ++j) s.tau_nm[j] = r.info.tau_nm[j];
+  if (env.ramp()) {
+    s.ramp = {env.ramp()->x0_m, env.ramp()->base_m, env.ramp()->height_m, env.ramp()->run_m};
+  }
+  if (new_trail || r.info.ramp_appeared || out.plan_label != label) {
+    std::vector<render::GaitPoint> plan;
+    for (std::size_t i = 0; i < env.plan().size(); ++i) {
+      const sim2d::GaitPoint& p = env.plan()[i];
+      render::GaitPoint g;
+      g.cycle = label;
+      g.point = static_cast<int>(i);
+      g.p_W = {p.p_W_m.x(), p.p_W_m.y()};
+      g.stance = p.phase == sim2d::Phase::kStance;
+      g.ramp = s.ramp;
+      plan.push_back(g);
+    }
+    out.plan_label = label;
+    PublishFrame(s, new_trail, &plan);
+  } else {
+    PublishFrame(s, false);
+  }
+}
+
+void LiveServer::Flush() {
+  impl_->Move(true);
+}
+
+std::unique_ptr<LiveServer> MaybeLiveServer(const LiveOptions& options, LiveMode mode,
+                                            const std::string& name) {
+  if (!options.enabled()) {
+    if (!options.bind.empty()) throw UsageError("--live-bind: needs --live");
+    return nullptr;
+  }
+  return std::make_unique<LiveServer>(options, mode, name);
+}
+
+}  // namespace app
