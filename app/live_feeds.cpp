@@ -14,6 +14,8 @@ namespace {
 
 constexpr double kMm = 1000.0;
 constexpr double kMs = 1000.0;
+// How often an idle emulator shows the limb's resting posture.
+constexpr auto kIdleFramePeriod = std::chrono::milliseconds(100);
 
 /// One cycle's tracking as its steps come.
 struct CycleMeter {
@@ -141,10 +143,17 @@ std::optional<hw::CanFrame> LiveBus::Receive(std::chrono::nanoseconds timeout) {
   const Clock::time_point now = Clock::now();
   if (frame && !frame->error()) SeeCommand(*frame, now);
   // A limb that stopped commanding: the motors go limp (as the emulator does).
-  if (last_command_ && !limp_published_ &&
-      now - *last_command_ > std::chrono::duration<double>(config_.emulator.limp_timeout_s)) {
+  const auto limp_after = std::chrono::duration<double>(config_.emulator.limp_timeout_s);
+  if (last_command_ && !limp_published_ && now - *last_command_ > limp_after) {
     limp_published_ = true;
-    PublishMotorState(now);
+    PublishMotorState();
+  }
+  // While no commands come, a page that opens still sees where the limb rests (a frame period
+  // apart: PublishFrame keeps every step it is given).
+  if (!frame && last_command_ && now - *last_command_ > limp_after &&
+      now - last_idle_frame_ > kIdleFramePeriod) {
+    last_idle_frame_ = now;
+    PublishPosture(sample_);
   }
   return frame;
 }
@@ -175,7 +184,7 @@ void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
       new_trail_ = true;
     }
     if (*special == hw::MitSpecial::kExitMotorMode) sample_.motor_mode &= ~(1 << j);
-    PublishMotorState(now);
+    PublishMotorState();
     return;
   }
   const sim2d::ImpedanceCommand c = hw::JointCommandFromMotor(
@@ -195,7 +204,7 @@ void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
   last_command_ = now;
   if (limp_published_) {
     limp_published_ = false;
-    PublishMotorState(now);
+    PublishMotorState();
   }
 }
 
@@ -239,30 +248,32 @@ void LiveBus::PublishRound() {
     }
   }
   live_.PublishSample(s);
-  if (live_.frames_wanted()) {
-    sim2d::JointVector q;
-    for (int j = 0; j < 3; ++j) q[j] = s.q_rad[j];
-    const sim2d::JointPositions p = sim2d::ForwardKinematics(config_.limb, q);
-    render::EvalStep step;
-    step.t_s = s.t_s;
-    step.target_W = {render::kNaN, render::kNaN};  // the emulator does not know the target
-    for (int i = 0; i < 4; ++i) step.joints_W[i] = {p[i].x(), p[i].y()};
-    step.tau_nm = s.tau_nm;
-    live_.PublishFrame(step, new_trail_, gait_sent_ ? nullptr : &gait_);
-    gait_sent_ = true;
-    new_trail_ = false;
-  }
+  PublishPosture(s);
   replied_ = {};
   round_open_ = false;
 }
 
-void LiveBus::PublishMotorState(Clock::time_point now) {
+void LiveBus::PublishPosture(const LiveSample& s) {
+  if (!live_.frames_wanted()) return;
+  sim2d::JointVector q;
+  for (int j = 0; j < 3; ++j) q[j] = s.q_rad[j];
+  const sim2d::JointPositions p = sim2d::ForwardKinematics(config_.limb, q);
+  render::EvalStep step;
+  step.t_s = s.t_s;
+  step.target_W = {render::kNaN, render::kNaN};  // the emulator does not know the target
+  for (int i = 0; i < 4; ++i) step.joints_W[i] = {p[i].x(), p[i].y()};
+  step.tau_nm = s.tau_nm;
+  live_.PublishFrame(step, new_trail_, gait_sent_ ? nullptr : &gait_);
+  gait_sent_ = true;
+  new_trail_ = false;
+}
+
+void LiveBus::PublishMotorState() {
   const std::string on = JointNames(sample_.motor_mode);
-  if (limp_published_ && last_command_) {
-    const double idle_s = std::chrono::duration<double>(now - *last_command_).count();
-    live_.PublishStatus("limp", "no command for " + std::to_string(idle_s).substr(0, 4) +
-                                    " s: the motors hold no torque" +
-                                    (on.empty() ? "" : "; in motor mode: " + on));
+  if (limp_published_) {
+    live_.PublishStatus("limp",
+                        "no command for emulator.limp_timeout_s: the motors hold no torque" +
+                            (on.empty() ? std::string() : "; in motor mode: " + on));
     return;
   }
   live_.PublishStatus(on.empty() ? "out of motor mode" : "motor mode",

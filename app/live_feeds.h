@@ -50,7 +50,8 @@ class LiveBus final : public hw::CanBus {
   void SeeCommand(const hw::CanFrame& frame, Clock::time_point now);
   void SeeReply(const hw::CanFrame& frame, Clock::time_point now);
   void PublishRound();
-  void PublishMotorState(Clock::time_point now);
+  void PublishPosture(const LiveSample& s);
+  void PublishMotorState();
 
   std::unique_ptr<hw::CanBus> inner_;
   LiveServer& live_;
@@ -68,6 +69,7 @@ class LiveBus final : public hw::CanBus {
   bool limp_published_ = false;
   bool new_trail_ = true;
   bool gait_sent_ = false;
+  Clock::time_point last_idle_frame_{};
 };
 
 }  // namespace app
