@@ -73,8 +73,10 @@ ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, Controll
                                                                    const Eigen::VectorXd& state) {
     Seen& s = *seen;
     if (step_mode) {
+      // The limb is about to wait for a person: the page must say so now, not at the next step.
       live.PublishStatus("waiting for STEP", "step " + std::to_string(s.steps + 1) +
                                                  ": press STEP (or Enter); the limb holds");
+      live.Flush();
     }
     const sim2d::StepResult r = inner(env, state);
     if (s.steps++ == 0 || step_mode) live.PublishStatus("running", "the policy drives the limb");

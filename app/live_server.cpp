@@ -15,6 +15,7 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 
 #include "app/usage_error.h"
 #include "hw/stop_signal.h"
@@ -572,6 +573,12 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
   const std::optional<int> port = ParsePort(options.port.value_or(""));
 
   m.http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  // SO_REUSEADDR (a restart may bind a port in TIME_WAIT) but not httplib's SO_REUSEPORT, with
+  // which a second gaitlab could bind the same port and be handed half of the first one's pages.
+  m.http.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   m.http.set_keep_alive_timeout(kKeepAliveTimeout_s);
   m.http.set_read_timeout(kSocketTimeout_s);
   m.http.set_write_timeout(kSocketTimeout_s);

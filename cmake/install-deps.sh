@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(g++ cmake ninja-build libbox2d-dev libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
-  nlohmann-json3-dev libgtest-dev libbenchmark-dev)
+  nlohmann-json3-dev pkg-config libcpp-httplib-dev libgtest-dev libbenchmark-dev
+  chromium)  # chromium: the live page's browser test (skipped without it)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -26,6 +26,9 @@ if(app_tests)
   # hw decodes the frame logs the real-limb tests read.
   target_link_libraries(app_tests PRIVATE hw GTest::gtest_main nlohmann_json::nlohmann_json
     yaml-cpp)
+  # The live page's tests: an HTTP client, and the browser's screenshots read back.
+  target_link_libraries(app_tests PRIVATE PkgConfig::httplib OpenCV::core OpenCV::imgproc
+    OpenCV::imgcodecs)
   add_dependencies(app_tests gaitlab)
   target_compile_definitions(app_tests PRIVATE
     GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GAITLAB_BIN="$<TARGET_FILE:gaitlab>")

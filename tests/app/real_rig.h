@@ -65,6 +65,8 @@ class Background {
     }
   }
 
+  /// The gaitlab process (the shell execs it).
+  pid_t pid() const { return pid_; }
   bool running() {
     if (pid_ <= 0 || status_) return false;
     int status = 0;
