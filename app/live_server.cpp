@@ -15,7 +15,10 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include "app/usage_error.h"
 #include "hw/stop_signal.h"
@@ -55,6 +58,10 @@ constexpr int kTokenBytes = 16;
 constexpr const char* kTokenHeader = "X-Gaitlab-Token";
 constexpr const char* kTokenPlaceholder = "{{TOKEN}}";
 constexpr int kMaxPort = 65535;
+// The server threads' nice value (the loops run at the process's, 0 by default).
+constexpr int kServerNice = 10;
+// How many milliseconds Serve waits for the listening thread to run.
+constexpr int kStartWaits = 5000;
 
 // The page loads nothing from anywhere else, and no other page may frame it (a framed page could
 // be clicked on blindly).
@@ -628,7 +635,16 @@ void LiveServer::Serve(const std::string& status) {
   Impl& m = *impl_;
   PublishStatus(status);
   Flush();
-  m.thread = std::thread([&m] { m.http.listen_after_bind(); });
+  m.thread = std::thread([&m] {
+    // Below the control and training loops: the HTTP threads (made by this one, so they inherit
+    // it) yield the cores to them. Linux keeps a nice value per thread.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), kServerNice);
+    m.http.listen_after_bind();
+  });
+  // Until it runs, stop() cannot end it: a command that fails at once must not hang at its end.
+  for (int i = 0; i < kStartWaits && !m.http.is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (!m.any_host) {
     spdlog::info("live: {} (watch the run in a browser; Ctrl-C or the page's STOP ends it)", m.url);
   } else {

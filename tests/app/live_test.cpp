@@ -238,6 +238,10 @@ TEST(Live, BadFlagsAreUsageErrorsAndAPortInUseIsNamed) {
   fs::remove_all(dir);
 }
 
+// These tests are about the page, not the limb's timing: a loaded test machine (ctest -j2) must
+// not stop the limb for stale feedback before the test presses STOP.
+constexpr const char* kPatientLimb = "--set real.stale_periods=20 ";
+
 /// A copy of the reference run, an emulator with its own page, and the limb's process.
 struct LimbRig {
   explicit LimbRig(const std::string& name, const std::string& real_flags) : dir(TempDir(name)) {
@@ -245,7 +249,8 @@ struct LimbRig {
     emulator = gaitlab_test::StartEmulator(kReference / "config.yaml", dir, "--live 0",
                                            dir / "emulator.log");
     real = std::make_unique<Background>("real run --bus " + emulator.LimbBus() +
-                                            " --set output.figures=false --live 0 " + real_flags,
+                                            " --set output.figures=false --live 0 " + kPatientLimb +
+                                            real_flags,
                                         dir, dir / "real.out", dir / "real.err");
     real_port = gaitlab_test::WaitForLivePort(dir / "real.err", *real);
     emulator_port = gaitlab_test::WaitForLivePort(emulator.err, *emulator.process);
