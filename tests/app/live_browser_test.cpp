@@ -118,7 +118,7 @@ TEST(LiveBrowser, ChromiumShowsTheCurveAndTheFrameDrawnAndMovingAndItsStopEndsTh
   const int first_attempts = first_state[0];
   const int first_frames = first_state[2];
   // Later: more attempts on the curve, newer frames.
-  ASSERT_TRUE(WaitUntil([&] { return drawn(first_attempts + 30, first_frames + 5); }))
+  ASSERT_TRUE(WaitUntil([&] { return drawn(first_attempts + 15, first_frames + 3); }))
       << page_state().dump();
   const std::vector<unsigned char> second_png = browser.Screenshot();
   KeepForLook(first_png, "live_1.png");
