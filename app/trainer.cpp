@@ -12,6 +12,7 @@
 #include "agent/dqn.h"
 #include "app/controllers.h"
 #include "app/evaluate.h"
+#include "app/live_server.h"
 #include "app/progress.h"
 #include "app/sim_task.h"
 #include "hw/stop_signal.h"
@@ -102,8 +103,8 @@ void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
 
 }  // namespace
 
-TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir,
-                  bool resume) {
+TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
+                  LiveServer* live) {
   const TrainConfig& tc = config.train;
   const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
   const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
@@ -140,6 +141,8 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     const EvalMetrics m =
         EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles, ValidationSeed(config));
     s.last_eval_completion = m.completion_rate;
+    if (live)
+      live->PublishEval({s.attempt, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm});
     const bool better =
         !s.have_best || m.completion_rate > s.best_completion ||
         (m.completion_rate == s.best_completion && m.tracking_rms_mm < s.best_rms_mm);
@@ -184,6 +187,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       const int action = dqn.Act(state);
       // Step
       const sim2d::StepResult r = env.Step(action);
+      if (live) live->PublishEnvFrame(env, r, s.attempt);
       ToFloat(r.state, next);
       // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
       dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal);
@@ -226,6 +230,10 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     row.wall_s = wall_now();
     s.wall_s = row.wall_s;
     s.rows.push_back(row);
+    if (live) {
+      live->PublishAttempt({row.attempt, row.steps, row.total_steps, row.points_reached,
+                            row.completed, row.ret, row.epsilon, row.loss, row.wall_s});
+    }
 
     // Checkpoint
     if (s.attempt % tc.checkpoint_every_attempts == 0) save_last();

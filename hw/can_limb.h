@@ -237,6 +237,8 @@ class CanLimb final : public sim2d::Limb {
 
   bool in_motor_mode() const { return in_motor_mode_; }
   const CanLimbConfig& config() const { return config_; }
+  /// The limb model it was built with (the motor section: ranges and mounting).
+  const LimbModel& model() const { return model_; }
   const CanLimbCounters& counters() const { return counters_; }
   /// The last MIT command sent to each motor (motor side, before quantisation).
   const std::array<sim2d::MitCommand, sim2d::kNumJoints>& last_commands() const {
