@@ -4,6 +4,8 @@
 /// name in the same folder, then rename). Figures are PNG; the rollout video is MP4 (H.264, or
 /// MPEG-4 part 2 where no H.264 encoder is available) with an MJPG AVI fallback.
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +75,21 @@ void DrawLearningCurve(const std::vector<TrainAttempt>& train,
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                               const std::string& out_mp4, int every_n_steps,
                               double control_period_s, const PlotStyle& style = {});
+
+/// An image in memory: rows top to bottom, 3 bytes (R, G, B) a pixel.
+struct RgbImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> rgb;  ///< height_px × width_px × 3
+};
+
+/// One frame of the rollout video, the picture of step `index` (its cycle's path so far), for a
+/// live viewer (the Python module's `Env.render()`). Its view fits every step and point given,
+/// as the video's does, and its size is the video's (render.video_width_px × video_height_px).
+/// @throws std::invalid_argument when index is not a step of eval; base::InvalidField for a bad
+/// style.
+RgbImage DrawRolloutFrame(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                          size_t index, const PlotStyle& style = {});
 
 /// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
 /// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).

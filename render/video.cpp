@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "base/files.h"
@@ -151,6 +152,22 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   bars.Finish();
 }
 
+// The frame of step `index` at exactly width × height pixels (BGR), the view fixed by `view`.
+cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                   size_t index, const View& view, size_t cycle_begin, const PlotStyle& style,
+                   int width, int height) {
+  Figure fig(static_cast<int>(width / style.scale), static_cast<int>(height / style.scale), style);
+  DrawFrame(fig, eval, gait, index, view, cycle_begin);
+  cv::Mat frame = fig.Output();
+  if (frame.cols != width || frame.rows != height) {
+    cv::Mat fitted(height, width, frame.type(), detail::ToBgr(style.background));
+    frame(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows)))
+        .copyTo(fitted(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows))));
+    frame = fitted;
+  }
+  return frame;
+}
+
 }  // namespace
 
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
@@ -197,22 +214,36 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
   size_t cycle = 0;
   for (size_t i = 0; i < eval.size(); i += every_n_steps) {
     while (cycle + 1 < cycles.size() && i >= cycles[cycle].second) ++cycle;
-    Figure fig(static_cast<int>(width / style.scale), static_cast<int>(height / style.scale),
-               style);
-    DrawFrame(fig, eval, gait, i, view, cycles[cycle].first);
-    cv::Mat frame = fig.Output();
-    if (frame.cols != width || frame.rows != height) {
-      cv::Mat fitted(height, width, frame.type(), detail::ToBgr(style.background));
-      frame(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows)))
-          .copyTo(
-              fitted(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows))));
-      frame = fitted;
-    }
-    writer.write(frame);
+    writer.write(FrameImage(eval, gait, i, view, cycles[cycle].first, style, width, height));
   }
   writer.release();
   base::CommitFile(tmp, path);
   return path;
+}
+
+RgbImage DrawRolloutFrame(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                          size_t index, const PlotStyle& style_in) {
+  if (index >= eval.size()) {
+    throw std::invalid_argument("rollout frame: step " + std::to_string(index) + " of " +
+                                std::to_string(eval.size()) + " evaluation steps");
+  }
+  // As the video draws it: at output resolution, the view fitted to every step given.
+  PlotStyle style = style_in;
+  style.supersample = 1;
+  base::Check(style, "render");
+  const int width = Even(style.video_width_px * style.scale);
+  const int height = Even(style.video_height_px * style.scale);
+  size_t cycle_begin = index;
+  while (cycle_begin > 0 && eval[cycle_begin - 1].cycle == eval[index].cycle) --cycle_begin;
+  const cv::Mat bgr = FrameImage(eval, gait, index, ComputeView(eval, gait, style.target_ticks),
+                                 cycle_begin, style, width, height);
+  RgbImage image;
+  image.width_px = width;
+  image.height_px = height;
+  image.rgb.resize(static_cast<size_t>(width) * height * 3);
+  cv::Mat rgb(height, width, CV_8UC3, image.rgb.data());
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return image;
 }
 
 }  // namespace render

@@ -126,6 +126,40 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
   EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 1.0 / (3 * render_test::kDt), 0.1);
 }
 
+// Fraction of an RgbImage's pixels within tol (per channel) of a colour.
+double ColourFraction(const RgbImage& image, Rgb c, int tol) {
+  int n = 0;
+  for (std::size_t i = 0; i + 2 < image.rgb.size(); i += 3) {
+    if (std::abs(image.rgb[i] - c.r) <= tol && std::abs(image.rgb[i + 1] - c.g) <= tol &&
+        std::abs(image.rgb[i + 2] - c.b) <= tol) {
+      ++n;
+    }
+  }
+  return double(n) / (image.width_px * image.height_px);
+}
+
+// A frame for a live viewer (the Python module's render()): the video's size, in RGB order, the
+// limb where the step put it.
+TEST(RolloutFrame, IsTheVideosFrameInRgb) {
+  const std::string dir = TempDir("frame");
+  render_test::WriteFixtureRun(dir);
+  const std::vector<EvalStep> eval = ReadEvalCsv(dir + "/eval.csv");
+  const std::vector<GaitPoint> gait = ReadGaitCsv(dir + "/gait.csv");
+  const PlotStyle style = SmallVideoStyle();
+  const RgbImage first = DrawRolloutFrame(eval, gait, 0, style);
+  EXPECT_EQ(first.width_px, style.video_width_px);
+  EXPECT_EQ(first.height_px, style.video_height_px);
+  ASSERT_EQ(first.rgb.size(), std::size_t(3) * first.width_px * first.height_px);
+  // The target's orange ring is orange, not its channels swapped (blue).
+  const Rgb orange = style.palette[1];
+  EXPECT_GT(ColourFraction(first, orange, 20), 1e-4);
+  EXPECT_LT(ColourFraction(first, Rgb{orange.b, orange.g, orange.r}, 20),
+            ColourFraction(first, orange, 20) / 10);
+  const RgbImage later = DrawRolloutFrame(eval, gait, eval.size() / 2, style);
+  EXPECT_NE(first.rgb, later.rgb);
+  EXPECT_THROW(DrawRolloutFrame(eval, gait, eval.size(), style), std::invalid_argument);
+}
+
 TEST(RunFigures, EvaluationOnlyRunSkipsTheLearningCurve) {
   const std::string dir = TempDir("eval_only");
   render_test::FixtureOptions o;
