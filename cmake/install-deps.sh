@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages gaitlab builds and tests with, only those missing (idempotent, as root).
+# python3-torch (examples/torch_dqn.py) is optional and not installed here.
 set -euo pipefail
 packages=(g++ cmake ninja-build libbox2d-dev libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
-  nlohmann-json3-dev libgtest-dev libbenchmark-dev)
+  nlohmann-json3-dev libgtest-dev libbenchmark-dev pybind11-dev python3-dev python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

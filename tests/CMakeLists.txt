@@ -87,3 +87,16 @@ gaitlab_fuzz_target(checkpoint ITERATIONS 2000 LIBS agent
   CORPUS ${PROJECT_SOURCE_DIR}/assets/reference_run/policy.ckpt)
 gaitlab_fuzz_target(cannelloni ITERATIONS 200000 LIBS hw CORPUS ${fuzz_dir}/corpus/cannelloni)
 gaitlab_fuzz_target(mit_frame ITERATIONS 200000 LIBS hw CORPUS ${fuzz_dir}/corpus/mit)
+
+# The Python module's tests (tests/python/*_test.py), one CTest test per file, with the module's
+# interpreter; parts that need gymnasium or torch skip themselves when those are absent.
+if(TARGET python)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/*_test.py)
+  foreach(test ${python_tests})
+    get_filename_component(name ${test} NAME_WE)
+    add_test(NAME Python.${name} COMMAND ${Python3_EXECUTABLE} -m unittest -v ${name}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${name} PROPERTIES LABELS python ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;GAITLAB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GAITLAB_BIN=$<TARGET_FILE:gaitlab>")
+  endforeach()
+endif()

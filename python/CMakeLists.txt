@@ -1,0 +1,32 @@
+# The `gaitlab` Python module (docs/design.md §13): build/python/gaitlab/ holds the package's
+# __init__.py and the extension _core, so `PYTHONPATH=build/python python3 -c "import gaitlab"`.
+# The extension wraps app's experiment loading, sim2d's TrackingEnv, agent's Dqn and render's frame;
+# app is an executable, so, as app_unit_tests do, the module compiles app's sources (not main.cpp).
+
+# Debian's numpy and torch belong to the system interpreter: a pyenv or conda python3 earlier in
+# PATH would build a module they cannot load. -DPython3_EXECUTABLE=... chooses another one.
+# The tests run with the same interpreter (tests/CMakeLists.txt).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the module")
+endif()
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 REQUIRED CONFIG)
+
+# The libraries end up in a shared object: position-independent code.
+set_target_properties(sim2d agent render hw PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM app_sources ${PROJECT_SOURCE_DIR}/app/main.cpp)
+set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/gaitlab)
+add_custom_command(OUTPUT ${package_dir}/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/__init__.py
+    ${package_dir}/__init__.py
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/__init__.py)
+
+# NO_EXTRAS: no link-time optimisation, so the module runs the code the gaitlab binary runs.
+pybind11_add_module(python MODULE NO_EXTRAS module.cpp ${app_sources} ${package_dir}/__init__.py)
+set_target_properties(python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+target_include_directories(python PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(python PRIVATE GAITLAB_VERSION="${PROJECT_VERSION}")
+target_link_libraries(python PRIVATE sim2d agent render hw yaml-cpp spdlog::spdlog
+  nlohmann_json::nlohmann_json Threads::Threads)
