@@ -141,6 +141,7 @@ class Env {
       }
       const Eigen::VectorXd state = Task().env.ContinueNextCycle();
       open_ = true;
+      history_.clear();  // a frame shows the current cycle: the history stays one cycle long
       Record();
       return py::make_tuple(ToObservation(state), ResetInfo());
     }
