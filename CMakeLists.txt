@@ -42,6 +42,14 @@ endif()
 option(GAITLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GAITLAB_BENCHMARKS "Build the Google Benchmark executables under tests/bench" ON)
 option(GAITLAB_WERROR "Treat warnings as errors" OFF)
+# A sanitized extension would need the sanitizer's runtime preloaded into python3: off there.
+if(GAITLAB_SANITIZE)
+  set(python_default OFF)
+else()
+  set(python_default ON)
+endif()
+option(GAITLAB_PYTHON "Build the gaitlab Python module (python/; pybind11, python3-dev)"
+  ${python_default})
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Nothing in gaitlab reads errno after a math function; with errno GCC keeps a call to libm beside
@@ -76,6 +84,9 @@ add_subdirectory(agent)
 add_subdirectory(render)
 add_subdirectory(hw)
 add_subdirectory(app)
+if(GAITLAB_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

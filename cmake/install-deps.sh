@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages gaitlab builds and tests with, only those missing (idempotent, as root).
+# python3-torch (examples/torch_dqn.py) is optional and not installed here.
 set -euo pipefail
 packages=(g++ cmake ninja-build libbox2d-dev libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   nlohmann-json3-dev pkg-config libcpp-httplib-dev libgtest-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy
   chromium)  # chromium: the live page's browser test (skipped without it)
 missing=()
 for p in "${packages[@]}"; do

@@ -106,6 +106,21 @@ std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& ev
                                                  int height_px, int quality,
                                                  const PlotStyle& style = {});
 
+/// An image in memory: rows top to bottom, 3 bytes (R, G, B) a pixel.
+struct RgbImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> rgb;  ///< height_px × width_px × 3
+};
+
+/// One frame of the rollout video, the picture of step `index` (its cycle's path so far), for a
+/// live viewer (the Python module's `Env.render()`). Its view fits every step and point given,
+/// as the video's does, and its size is the video's (render.video_width_px × video_height_px).
+/// @throws std::invalid_argument when index is not a step of eval; base::InvalidField for a bad
+/// style.
+RgbImage DrawRolloutFrame(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                          size_t index, const PlotStyle& style = {});
+
 /// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
 /// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).
 /// @throws std::runtime_error when the counts differ, a run's eval.csv is bad, or on a write error.
