@@ -33,6 +33,9 @@ struct TrainConfig {
   int checkpoint_every_attempts{100};
   /// A larger file, but --resume continues exactly.
   bool checkpoint_replay{true};
+  /// Accurate = a greedy evaluation that completes every cycle within this rms (summary.json's
+  /// first_accurate_attempt, beside the streak of cycles_to_converge).
+  double accurate_rms_mm{1.5};
   /// A spread of gaits to train on: each attempt draws its stride and step height as these
   /// multiples of gait.stride_m and gait.step_height_m, and (a cycloid gait) is a half ellipse with
   /// this probability. Evaluations keep the nominal gait. [1, 1] and 0 change nothing.
@@ -59,6 +62,8 @@ struct TrainConfig {
             "last.ckpt interval, attempts");
     v.Flag("checkpoint_replay", checkpoint_replay,
            "keep the replay memory in last.ckpt (exact --resume)");
+    v.Field("accurate_rms_mm", accurate_rms_mm, "mm", Range::LeftOpen(0, 1000),
+            "first_accurate_attempt: the first evaluation completing every cycle within this rms");
     v.Field("gait_stride_scale", gait_stride_scale, "1", Range::LeftOpen(0, 10),
             "each attempt's stride per gait.stride_m, drawn in [lo, hi]");
     v.Field("gait_step_height_scale", gait_step_height_scale, "1", Range::LeftOpen(0, 10),

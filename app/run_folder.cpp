@@ -60,6 +60,9 @@ nlohmann::json TrainingSummary(const std::optional<TrainResult>& r) {
   nlohmann::json j;
   j["cycles_to_converge"] =
       r && r->cycles_to_converge ? nlohmann::json(*r->cycles_to_converge) : nlohmann::json(nullptr);
+  j["first_accurate_attempt"] = r && r->first_accurate_attempt
+                                    ? nlohmann::json(*r->first_accurate_attempt)
+                                    : nlohmann::json(nullptr);
   j["train_cycles"] = r ? r->attempts : 0;
   j["train_steps"] = r ? r->steps : 0;
   j["train_wall_s"] = r ? r->wall_s : 0.0;

@@ -52,6 +52,7 @@ struct LoopState {
   double wall_s = 0.0;
   int streak = 0;
   int converged_at = -1;
+  int first_accurate = -1;  ///< the first evaluation's attempt that met train.accurate_rms_mm
   bool have_best = false;
   double best_completion = -1.0;
   double best_rms_mm = 0.0;
@@ -62,7 +63,8 @@ struct LoopState {
   std::string env_generator;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
-                                                converged_at, have_best, best_completion,
+                                                converged_at, first_accurate, have_best,
+                                                best_completion,
                                                 best_rms_mm, last_eval_completion, fail_causes,
                                                 rows, env_generator)
 
@@ -140,6 +142,10 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     const EvalMetrics m =
         EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles, ValidationSeed(config));
     s.last_eval_completion = m.completion_rate;
+    if (s.first_accurate < 0 && m.completion_rate == 1.0 &&
+        m.tracking_rms_mm <= tc.accurate_rms_mm) {
+      s.first_accurate = s.attempt;
+    }
     const bool better =
         !s.have_best || m.completion_rate > s.best_completion ||
         (m.completion_rate == s.best_completion && m.tracking_rms_mm < s.best_rms_mm);
@@ -256,6 +262,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   result.steps = s.total_steps;
   result.wall_s = s.wall_s;
   if (s.converged_at >= 0) result.cycles_to_converge = s.converged_at;
+  if (s.first_accurate >= 0) result.first_accurate_attempt = s.first_accurate;
   result.fail_causes = s.fail_causes;
   return result;
 }

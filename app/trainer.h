@@ -16,6 +16,9 @@ struct TrainResult {
   long long steps = 0;                    ///< environment steps
   double wall_s = 0.0;                    ///< wall time of the loop, evaluations included, s
   std::optional<int> cycles_to_converge;  ///< attempts before the first converge_window streak
+  /// The attempt of the first greedy evaluation that completed every cycle within
+  /// train.accurate_rms_mm.
+  std::optional<int> first_accurate_attempt;
   std::array<long long, sim2d::kNumFailCauses> fail_causes{};  ///< by sim2d::FailCause
   /// A stop was requested (SIGINT, SIGTERM): training ended after the attempt in progress, with
   /// last.ckpt written, and the best policy was not evaluated again.
