@@ -129,7 +129,8 @@ class Env {
                             " variants over " + keys +
                             ": an Env is one experiment, give each swept key in overrides");
     }
-    task_ = std::make_unique<app::SimTask>(experiment_.config, app::EvalSeed(experiment_.config));
+    task_ = std::make_unique<app::SimTask>(app::ForEvaluation(experiment_.config),
+                                           app::EvalSeed(experiment_.config));
   }
 
   py::tuple Reset(std::optional<std::uint64_t> seed, bool next_cycle) {
@@ -147,7 +148,7 @@ class Env {
     }
     // A new seed is a fresh limb and env with the generator there, as each training interval and
     // the evaluation build theirs.
-    if (seed) task_ = std::make_unique<app::SimTask>(experiment_.config, *seed);
+    if (seed) task_ = std::make_unique<app::SimTask>(app::ForEvaluation(experiment_.config), *seed);
     const Eigen::VectorXd state = Task().env.Reset();
     open_ = true;
     t_s_ = 0.0;
@@ -200,7 +201,8 @@ class Env {
 
   py::dict Evaluate(const py::function& act, std::optional<int> cycles) {
     const app::ExperimentConfig& config = experiment_.config;
-    return ToDict(app::EvaluateFresh(config, PythonController(act), Cycles(cycles)));
+    return ToDict(
+        app::EvaluateFresh(config, PythonController(act), Cycles(cycles), app::EvalSeed(config)));
   }
 
   py::dict WriteRun(const fs::path& out_dir, const py::function& act, std::optional<int> cycles,
@@ -209,10 +211,9 @@ class Env {
     nlohmann::json extra = app::TrainingSummary(std::nullopt);
     if (!training_json.empty()) extra.update(nlohmann::json::parse(training_json));
     fs::create_directories(out_dir);
-    base::WriteFileAtomic(out_dir / "config.yaml",
-                          app::EmitExperiment(config, experiment_.name, experiment_.description));
+    base::WriteFileAtomic(out_dir / "config.yaml", app::EmitExperiment(experiment_));
     // The final evaluation of a run: a fresh limb at the evaluation seed (as `gaitlab run`).
-    app::SimTask task(config, app::EvalSeed(config));
+    app::SimTask task(app::ForEvaluation(config), app::EvalSeed(config));
     return ToDict(app::WriteEvaluation(task.env, PythonController(act), Cycles(cycles),
                                        experiment_.name, config, out_dir, extra,
                                        figures && config.output.figures));
@@ -253,9 +254,7 @@ class Env {
     }
     return d;
   }
-  std::string ConfigYaml() const {
-    return app::EmitExperiment(experiment_.config, experiment_.name, experiment_.description);
-  }
+  std::string ConfigYaml() const { return app::EmitExperiment(experiment_); }
   py::array_t<double> DecodeAction(int action) const {
     const sim2d::TrackingEnv& env = Task().env;
     return ToArray(env.DecodeAction(CheckedAction(action, env.num_actions())));

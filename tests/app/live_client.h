@@ -17,6 +17,10 @@
 #include "tests/app/gaitlab_process.h"
 #include "tests/app/real_rig.h"
 
+// httplib.h includes <resolv.h>, whose `_res` macro would rewrite a parameter name in Eigen's
+// headers (included after this one through hw/mit_protocol.h): the resolver state is not used here.
+#undef _res
+
 namespace gaitlab_test {
 
 /// The port of the `live: http://127.0.0.1:PORT/` line in a console log, once it is there (0 if

@@ -48,10 +48,12 @@ class ShapesTest(unittest.TestCase):
         self.assertEqual(info["point"], 1)
         self.assertEqual(info["cycle"], 0)
         # At the home posture the endpoint is on gait point 0, the state's distance its way to 1.
+        # The state reads the measured angles, through the protocol's 16 bits (3.8e-4 rad a step
+        # over ±12.5 rad): half a step at each joint moves the endpoint by at most 0.2 mm.
         distance_scale_m = self.env.config["state.distance_scale_m"]
         self.assertAlmostEqual(
             obs[1] * distance_scale_m,
-            np.linalg.norm(info["target_W_m"] - info["endpoint_W_m"]), places=6)
+            np.linalg.norm(info["target_W_m"] - info["endpoint_W_m"]), delta=2e-4)
 
     def test_step_returns_gymnasium_five_tuple(self):
         self.env.reset()
@@ -68,11 +70,17 @@ class ShapesTest(unittest.TestCase):
         for key in ("reached", "cycle_completed", "torque_diff_nm", "distance_m", "path_err_m",
                     "point", "cycle", "step", "ramp_appeared"):
             self.assertIn(key, info)
-        # The speeds in the state follow the command within a few steps (the servo's lag).
+        # The speeds in the state follow the command: the AK80-9's soft gains take about a second
+        # to settle, so after five steps every joint turns forward, faster than after one, and
+        # not past the command (one velocity step, 0.024 rad/s, of quantisation aside).
+        first = obs[5:].copy()
         for _ in range(4):
             obs = self.env.step(ALL_FORWARD)[0]
         speeds = obs[5:] * self.env.config["state.velocity_scale_rad_s"]
-        np.testing.assert_allclose(speeds, self.env.decode_action(ALL_FORWARD), rtol=0.15)
+        command = self.env.decode_action(ALL_FORWARD)
+        self.assertTrue(np.all(speeds > 0), speeds)
+        self.assertTrue(np.all(obs[5:] >= first), (first, obs[5:]))
+        self.assertTrue(np.all(speeds <= command + 0.025), speeds)
 
     def test_every_step_gives_a_new_array(self):
         self.env.reset()
@@ -185,7 +193,7 @@ class ErrorsTest(unittest.TestCase):
 
     def test_a_sweep_needs_its_keys_given(self):
         sweep = QUICKSTART.parent / "paper/fig3_cycloid.yaml"
-        with self.assertRaisesRegex(ValueError, "sweep of 3 variants over seed"):
+        with self.assertRaisesRegex(ValueError, r"sweep of \d+ variants over seed"):
             gaitlab.Env(sweep)
         self.assertEqual(gaitlab.Env(sweep, overrides={"seed": 2}).config["seed"], 2)
 

@@ -101,7 +101,14 @@ class PolicyTest(unittest.TestCase):
         self.assertEqual(metrics["completion_rate"], summary["completion_rate"])
         self.assertEqual(len(read_csv(out / "eval.csv")), len(self.eval_rows))
         # config.yaml is the resolved experiment: it loads back to the same env.
-        self.assertEqual(gaitlab.Env(out / "config.yaml").config, env.config)
+        # (NaN marks a key that follows another, load.model_mass_kg: NaN equals nothing, so compare
+        # those by name.)
+        reloaded = gaitlab.Env(out / "config.yaml").config
+        nan = lambda v: isinstance(v, float) and v != v
+        self.assertEqual({k for k, v in reloaded.items() if nan(v)},
+                         {k for k, v in env.config.items() if nan(v)})
+        self.assertEqual({k: v for k, v in reloaded.items() if not nan(v)},
+                         {k: v for k, v in env.config.items() if not nan(v)})
         table = pathlib.Path(self.tmp.name) / "table"
         subprocess.run([str(GAITLAB_BIN), "compare", str(self.run_dir), str(out), "--by", "name",
                         "--out", str(table), "--no-figures"], check=True, capture_output=True)
@@ -125,15 +132,18 @@ class PolicyTest(unittest.TestCase):
 
     def test_a_wrong_observation_raises(self):
         policy = gaitlab.Policy(self.run_dir)
-        with self.assertRaisesRegex(ValueError, r"shape \(8,\).*\(5,\)"):
-            policy(np.zeros(8, dtype=np.float32))
+        with self.assertRaisesRegex(ValueError, r"shape \(5,\).*\(8,\)"):
+            policy(np.zeros(5, dtype=np.float32))
         with self.assertRaises(ValueError):
-            policy(np.zeros((1, 5), dtype=np.float32))
+            policy(np.zeros((1, 8), dtype=np.float32))
 
     def test_a_policy_for_another_experiment_is_refused(self):
         run = pathlib.Path(self.tmp.name) / "mismatch"
         shutil.copytree(REFERENCE_RUN, run)
-        shutil.copy(QUICKSTART, run / "config.yaml")  # 8 state values, the policy takes 5
+        # The policy takes 8 state values; without the joint speeds the experiment has 5.
+        text = pathlib.Path(QUICKSTART).read_text()
+        (run / "config.yaml").write_text(
+            text.replace("include_velocities: true", "include_velocities: false"))
         with self.assertRaisesRegex(ValueError, "trained for another experiment"):
             gaitlab.Policy(run)
 
