@@ -1,10 +1,10 @@
 # The set-up shared by the experiments of experiments/paper/ (each extends this file): the flat cycloid of
 # docs/design.md §4 with a 3 kg load, the paper's five reward terms plus the optional path term, and a fixed budget of
 # 300 attempts (gait cycles) with a greedy evaluation every 25 keeping the best policy.
-# Beyond the paper (measured over 3 seeds, see docs/RESULTS.md and experiments/study_accuracy.yaml): ±0.3 rad/s
-# action levels, a 2 mm reach threshold, the joint speeds in the state, a per-step cost on the distance to the
-# gait path, and the best policy chosen on 10-cycle evaluations; with the paper's ±0.5 rad/s, 5 mm and 5-value
-# state the policy tracks at 2.8 mm rms. These are the settings of experiments/quickstart.yaml.
+# Beyond the paper (chosen on tuning seeds 1-3 by experiments/study_accuracy.yaml and study_state.yaml, with
+# the first version's actuator): ±0.3 rad/s action levels, a 2 mm reach threshold, the joint speeds in the
+# state, a per-step cost on the distance to the gait path, and the best policy chosen on 10-cycle evaluations.
+# These are the settings of experiments/quickstart.yaml; the papers' files report on seeds 101-105.
 description: the paper's set-up
 load:
   mass_kg: 3
