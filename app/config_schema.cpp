@@ -1131,9 +1131,9 @@ struct SchemaCore::Impl {
     std::vector<SweepVariant> suite;
     if (leaf.value.IsNull()) return suite;
     if (!leaf.value.IsMap()) {
-      issues->push_back({leaf.file, leaf.line, kSuite,
-                         "expected a mapping of condition name → key overrides, got " +
-                             Describe(leaf.value)});
+      issues->push_back(
+          {leaf.file, leaf.line, kSuite,
+           "expected a mapping of condition name → key overrides, got " + Describe(leaf.value)});
       return suite;
     }
     std::set<std::string> names;
@@ -1175,8 +1175,7 @@ struct SchemaCore::Impl {
       }
       std::shared_ptr<void> copy = core.ops_.clone(root);
       for (const Assignment& a : condition.assignments) {
-        core.bindings_[core.index_.at(a.key)].set(copy.get(),
-                                                  ParsedValue(core, a.key, a.value));
+        core.bindings_[core.index_.at(a.key)].set(copy.get(), ParsedValue(core, a.key, a.value));
       }
       RunValidator(
           core, copy.get(), "suite condition '" + name + "': ",

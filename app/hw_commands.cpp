@@ -181,8 +181,8 @@ int EmulateCommand(const EmulateOptions& options) {
   // The bus is open (a peer's frames wait in its socket from now on): say so, for whoever waits
   // to start a limb on it.
   spdlog::info("ready: emulating three MIT motors (CAN ids {}, {}, {}) on {}; Ctrl-C stops",
-               config.real.bus.can_id[0], config.real.bus.can_id[1],
-               config.real.bus.can_id[2], bus->name());
+               config.real.bus.can_id[0], config.real.bus.can_id[1], config.real.bus.can_id[2],
+               bus->name());
   spdlog::default_logger()->flush();
   emulator.Run(*bus, hw::StopRequested());
   if (timer.joinable()) timer.join();
@@ -234,8 +234,7 @@ int RealCommand(const RealOptions& options) {
     live->EnableStop();
     live->Serve("starting");
   }
-  base::WriteFileAtomic(out_dir / "config.yaml",
-                        EmitExperiment(experiment));
+  base::WriteFileAtomic(out_dir / "config.yaml", EmitExperiment(experiment));
   // Every frame sent and received, for replay and audit (docs/design.md §8).
   const std::unique_ptr<hw::CanLog> can_log =
       hw::CanLog::Create(out_dir / "can.log", hw::kCanLogMaxBytes, interface_name);

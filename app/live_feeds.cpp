@@ -4,10 +4,10 @@
 #include <cmath>
 #include <string>
 
-#include "sim2d/motor.h"
 #include "hw/mit_protocol.h"
 #include "sim2d/gait.h"
 #include "sim2d/kinematics.h"
+#include "sim2d/motor.h"
 
 namespace app {
 namespace {
@@ -212,8 +212,8 @@ void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
 
 void LiveBus::SeeReply(const hw::CanFrame& frame, Clock::time_point now) {
   if (frame.can_id() != static_cast<uint32_t>(config_.real.bus.master_can_id)) return;
-  const std::optional<hw::MitReply> reply = hw::UnpackReply(
-      std::span<const uint8_t>(frame.data.data(), frame.len), config_.motor.ranges);
+  const std::optional<hw::MitReply> reply =
+      hw::UnpackReply(std::span<const uint8_t>(frame.data.data(), frame.len), config_.motor.ranges);
   if (!reply) return;
   const int j = JointOf(reply->motor_id);
   if (j < 0) return;

@@ -2,15 +2,15 @@
 
 #include <cerrno>
 #include <chrono>
-#include <ctime>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 #include <map>
 #include <thread>
 
 #include <fcntl.h>
-#include <signal.h>
 #include <nlohmann/json.hpp>
+#include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +20,7 @@
 #include "app/usage_error.h"
 #include "base/files.h"
 #include "hw/stop_signal.h"
+
 #include "revision.h"
 
 namespace app {
@@ -97,8 +98,8 @@ CompareSpec SpecFromExperiment(const Experiment<ExperimentConfig>& experiment) {
 
 // sweep.json: what a quoted figure needs beside it — the command, the revision the binary was built
 // from, when the sweep started and how long it took, and how many runs ended well.
-void WriteSweepRecord(const fs::path& sweep_dir, const std::string& command, std::time_t started_utc,
-                      double wall_s, int jobs, std::size_t runs,
+void WriteSweepRecord(const fs::path& sweep_dir, const std::string& command,
+                      std::time_t started_utc, double wall_s, int jobs, std::size_t runs,
                       const std::vector<std::string>& failed, bool interrupted) {
   char started[32];
   std::strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&started_utc));
@@ -199,9 +200,10 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
     if (fs::exists(sweep_dir / v.name / "summary.json")) dirs.push_back(sweep_dir / v.name);
   }
   if (!dirs.empty()) WriteComparison(ReadRuns(dirs, spec), spec, sweep_dir, options.no_figures);
-  WriteSweepRecord(sweep_dir, ShellCommand(RunArgs(options)), started_utc,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
-                   jobs, variants.size(), failed, stopping);
+  WriteSweepRecord(
+      sweep_dir, ShellCommand(RunArgs(options)), started_utc,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), jobs,
+      variants.size(), failed, stopping);
   if (stopping) {
     RunOptions resume = options;
     resume.resume = true;

@@ -65,9 +65,8 @@ struct LoopState {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
                                                 converged_at, first_accurate, have_best,
-                                                best_completion,
-                                                best_rms_mm, last_eval_completion, fail_causes,
-                                                rows, env_generator)
+                                                best_completion, best_rms_mm, last_eval_completion,
+                                                fail_causes, rows, env_generator)
 
 // JSON has no NaN: the checkpoint's blob stores NaN as null.
 nlohmann::json NanToNull(nlohmann::json j) {

@@ -214,9 +214,10 @@ bool CanLimb::SendZeroVelocityAndExit() {
     q[j] = feedback_[j].q_rad;
     omega[j] = feedback_[j].omega_rad_s;
   }
-  const sim2d::JointVector bias = model_.motor.bias_feedforward && q.allFinite() && omega.allFinite()
-                                      ? dynamics_.BiasTorques(q, omega)
-                                      : sim2d::JointVector::Zero();
+  const sim2d::JointVector bias =
+      model_.motor.bias_feedforward && q.allFinite() && omega.allFinite()
+          ? dynamics_.BiasTorques(q, omega)
+          : sim2d::JointVector::Zero();
   safe_omega_.setZero();
   const bool zero_sent = bus_.SendBatch(ZeroVelocityFrames(q, bias, &last_sent_));
   const Clock::time_point hold_end =

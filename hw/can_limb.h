@@ -37,10 +37,10 @@
 #include "hw/motor_bus.h"
 #include "hw/percentiles.h"
 #include "hw/stop_signal.h"
-#include "sim2d/motor.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/limb.h"
 #include "sim2d/limb_config.h"
+#include "sim2d/motor.h"
 
 namespace hw {
 
@@ -197,8 +197,8 @@ class CanLimb final : public sim2d::Limb {
   using WarningSink = std::function<void(const std::string&)>;
 
   /// Checks the config and the model (base::Check; a control period within [kMinControlPeriod_s,
-  /// kMaxControlPeriod_s] and longer than the poll lead); does no I/O. `stop_flag` is checked at every step and while waiting
-  /// (default: the signal-driven StopRequested()).
+  /// kMaxControlPeriod_s] and longer than the poll lead); does no I/O. `stop_flag` is checked at
+  /// every step and while waiting (default: the signal-driven StopRequested()).
   /// @throws base::InvalidField or std::invalid_argument for a bad config.
   CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bus,
           const std::atomic<bool>* stop_flag = &StopRequested());
@@ -281,8 +281,7 @@ class CanLimb final : public sim2d::Limb {
       const sim2d::JointVector& q, const sim2d::JointVector& bias,
       std::array<sim2d::MitCommand, sim2d::kNumJoints>* commands = nullptr) const;
   // The frame of one MIT command to one joint's motor.
-  CanFrame CommandFrame(int joint, const sim2d::MitCommand& command,
-                        bool* nudged = nullptr) const;
+  CanFrame CommandFrame(int joint, const sim2d::MitCommand& command, bool* nudged = nullptr) const;
   std::array<CanFrame, sim2d::kNumJoints> SpecialFrames(MitSpecial special) const;
   CanFrame SpecialFrame(int joint, MitSpecial special) const;
   bool SendSpecialToAll(MitSpecial special);

@@ -76,11 +76,14 @@ std::optional<MitSpecial> ClassifySpecial(std::span<const uint8_t> data) {
 
 std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command,
                                                 const sim2d::MotorRanges& m, bool* nudged) {
-  const uint32_t p = sim2d::FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  const uint32_t v = sim2d::FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  const uint32_t p =
+      sim2d::FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
+  const uint32_t v =
+      sim2d::FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
   const uint32_t kp = sim2d::FloatToUint(command.kp, m.kp_min, m.kp_max, sim2d::kMitGainBits);
   uint32_t kd = sim2d::FloatToUint(command.kd, m.kd_min, m.kd_max, sim2d::kMitGainBits);
-  const uint32_t t = sim2d::FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
+  const uint32_t t =
+      sim2d::FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   auto pack = [&] {
     return std::array<uint8_t, kMitCommandLen>{
         Hi(p, 8),
@@ -125,7 +128,8 @@ sim2d::MitCommand UnpackCommand(std::span<const uint8_t> d, const sim2d::MotorRa
 int PackReply(const MitReply& r, const sim2d::MotorRanges& m, bool long_form,
               std::span<uint8_t, kMitLongReplyLen> out) {
   const uint32_t p = sim2d::FloatToUint(r.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  const uint32_t v = sim2d::FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  const uint32_t v =
+      sim2d::FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
   const uint32_t t = sim2d::FloatToUint(r.tau_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
   out[0] = r.motor_id;
   out[1] = Hi(p, 8);

@@ -6,9 +6,9 @@
 /// to a motor is answered at once with its position, speed and torque, quantised on the wire; a
 /// motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
 /// simulated limb advances in real time, one of its control periods per tick (EmulatorSimConfig:
-/// the simulation's sub-step), from the first frame on (it rests where it was posed until then). Faults on request: dropped,
-/// delayed and garbled frames, motors that fall silent, and a motor that reports an error code, a
-/// changing temperature or a drifting angle.
+/// the simulation's sub-step), from the first frame on (it rests where it was posed until then).
+/// Faults on request: dropped, delayed and garbled frames, motors that fall silent, and a motor
+/// that reports an error code, a changing temperature or a drifting angle.
 
 #include <array>
 #include <atomic>
@@ -26,8 +26,8 @@
 #include "base/fields.h"
 #include "hw/can_bus.h"
 #include "hw/can_log.h"
-#include "hw/motor_bus.h"
 #include "hw/mit_protocol.h"
+#include "hw/motor_bus.h"
 #include "sim2d/sim_limb.h"
 
 namespace hw {

@@ -152,8 +152,8 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
 
 // The frame of step `index` at exactly width × height pixels (BGR), the view fixed by `view`.
 cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                   size_t index, const RolloutView& view, size_t cycle_begin, const PlotStyle& style,
-                   int width, int height) {
+                   size_t index, const RolloutView& view, size_t cycle_begin,
+                   const PlotStyle& style, int width, int height) {
   Figure fig(static_cast<int>(width / style.scale), static_cast<int>(height / style.scale), style);
   DrawFrame(fig, eval, gait, index, view, cycle_begin);
   cv::Mat frame = fig.Output();
@@ -251,13 +251,13 @@ std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& ev
   PlotStyle style = style_in;
   style.supersample = 1;
   base::Check(style, "render");
-  const cv::Mat frame = FrameImage(eval, gait, index, view, trail_begin, style, width_px, height_px);
+  const cv::Mat frame =
+      FrameImage(eval, gait, index, view, trail_begin, style, width_px, height_px);
   std::vector<std::uint8_t> jpeg;
   if (!cv::imencode(".jpg", frame, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality})) {
     throw std::runtime_error("rollout frame: the JPEG encoder failed");
   }
   return jpeg;
-
 }
 
 RgbImage DrawRolloutFrame(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,

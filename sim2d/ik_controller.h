@@ -6,9 +6,9 @@
 ///     q̇ += α(I − J⁺J)(−∇c(q))                  optional null-space torque balancing, exact J⁺
 ///     q̇ scaled down to |q̇_i| ≤ max speed        (the direction is kept), optionally quantised
 ///
-/// with c(q) the static torque difference (docs/design.md §5's mean | |τi| − |τj| | of the analytic static
-/// torques) plus a posture term that keeps the limb near its home posture and a barrier that keeps
-/// the knee and ankle off the ground. Use:
+/// with c(q) the static torque difference (docs/design.md §5's mean | |τi| − |τj| | of the analytic
+/// static torques) plus a posture term that keeps the limb near its home posture and a barrier that
+/// keeps the knee and ankle off the ground. Use:
 ///
 ///     sim2d::IkController ik(limb_config, load, terrain.gravity_m_s2, task.actions, ik_config);
 ///     env.Reset(); ik.Reset(env);

@@ -43,8 +43,8 @@ const char* ToString(Interference interference);
 /// policy and the controllers act on it; the metrics judge the true state. On the real limb the
 /// two are the same (the replies are all there is).
 struct Measurement {
-  JointVector q_rad = JointVector::Zero();        ///< joint angles, rad
-  JointVector omega_rad_s = JointVector::Zero();  ///< joint speeds, rad/s
+  JointVector q_rad = JointVector::Zero();                 ///< joint angles, rad
+  JointVector omega_rad_s = JointVector::Zero();           ///< joint speeds, rad/s
   Eigen::Vector2d endpoint_W_m = Eigen::Vector2d::Zero();  ///< forward kinematics of q_rad, m
 };
 

@@ -117,8 +117,8 @@ JointReading ReadingOverTheWire(const MotorConfig& config, int joint, const Join
   if (!config.quantize) return truth;
   const JointMount mount = config.mount(joint);
   const MotorRanges& r = config.ranges;
-  const double p = OverTheWire(MotorPositionFromJoint(mount, truth.q_rad), r.p_min_rad,
-                               r.p_max_rad, kMitPositionBits);
+  const double p = OverTheWire(MotorPositionFromJoint(mount, truth.q_rad), r.p_min_rad, r.p_max_rad,
+                               kMitPositionBits);
   const double v = OverTheWire(mount.direction * mount.gear_ratio * truth.omega_rad_s,
                                r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
   const double t = OverTheWire(mount.direction * truth.tau_nm / mount.gear_ratio, r.t_min_nm,
@@ -162,8 +162,9 @@ ImpedanceCommands MotorController::Step(const JointVector& omega_cmd_rad_s,
 JointVector FrictionTorques(const MotorConfig& motor, const JointVector& omega_rad_s) {
   JointVector f;
   for (int j = 0; j < kNumJoints; ++j) {
-    f[j] = motor.coulomb_friction_nm[j] * std::tanh(omega_rad_s[j] / motor.friction_smoothing_rad_s) +
-           motor.viscous_friction_nm_s_per_rad[j] * omega_rad_s[j];
+    f[j] =
+        motor.coulomb_friction_nm[j] * std::tanh(omega_rad_s[j] / motor.friction_smoothing_rad_s) +
+        motor.viscous_friction_nm_s_per_rad[j] * omega_rad_s[j];
   }
   return f;
 }

@@ -7,9 +7,9 @@
 /// its current limit. The host sends one command per control step (MotorController): the velocity
 /// command as ω_ref, a position reference that integrates it (the law's kp then acts as integral
 /// action on the speed), and the bias torque of the host's own model as τ_ff. Every command and
-/// reply crosses the wire as the protocol's fixed-point fields (16-bit position, 12-bit speed, gains
-/// and torque over the motor's ranges), and acts `latency_s` after the state it answers was read.
-/// A real joint also carries its rotor's reflected inertia (armature) and friction.
+/// reply crosses the wire as the protocol's fixed-point fields (16-bit position, 12-bit speed,
+/// gains and torque over the motor's ranges), and acts `latency_s` after the state it answers was
+/// read. A real joint also carries its rotor's reflected inertia (armature) and friction.
 ///
 /// Joint ↔ motor (per joint, the mounting): θ_joint = direction·p_motor/gear_ratio + zero_offset,
 /// ω_joint = direction·v_motor/gear_ratio, τ_joint = direction·gear_ratio·τ_motor; gains scale by
@@ -245,18 +245,19 @@ class MotorController {
 
 /// What the motors do to the limb over one sub-step.
 struct MotorTorques {
-  JointVector motor_nm;    ///< the torque each motor produces (the law, saturated, scaled), N·m
-  JointVector link_nm;     ///< what reaches the links: motor_nm less the rotor's and friction's
+  JointVector motor_nm;      ///< the torque each motor produces (the law, saturated, scaled), N·m
+  JointVector link_nm;       ///< what reaches the links: motor_nm less the rotor's and friction's
   JointVector accel_rad_s2;  ///< the joints' acceleration over the sub-step the solve predicts
 };
 
 /// The law of every joint evaluated implicitly at the end of a sub-step of h seconds, against the
 /// mass matrix M and bias torques b of the true limb at its start, with the armature A and the
 /// friction f(ω) = c·tanh(ω/ε) + β·ω linearised over the sub-step: with τ0 = kp·(p_ref − θ) +
-/// kd·ω_ref + τ_ff and D = kd + h·kp, the motor torque is τm = s·sat(τ0 − D·ω⁺), and the joints obey
-/// (M + A)·y = τm − f(ω⁺) − b with ω⁺ = ω + h·y. A saturated joint's torque is fixed at its limit and
-/// the solve repeated (an active set, at most kNumJoints + 1 solves). Stable for any gains: every
-/// term it adds to M is positive. Box2D, which knows M but not A, gets link_nm = τm − A·y − f(ω⁺).
+/// kd·ω_ref + τ_ff and D = kd + h·kp, the motor torque is τm = s·sat(τ0 − D·ω⁺), and the joints
+/// obey (M + A)·y = τm − f(ω⁺) − b with ω⁺ = ω + h·y. A saturated joint's torque is fixed at its
+/// limit and the solve repeated (an active set, at most kNumJoints + 1 solves). Stable for any
+/// gains: every term it adds to M is positive. Box2D, which knows M but not A, gets link_nm = τm −
+/// A·y − f(ω⁺).
 MotorTorques ImplicitMotorTorques(const ImpedanceCommands& commands, const MotorConfig& motor,
                                   const JointVector& q_rad, const JointVector& omega_rad_s,
                                   const Eigen::Matrix<double, kNumJoints, kNumJoints>& mass_kg_m2,

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <random>
 #include <numbers>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,11 +14,12 @@
 
 #include "sim2d/kinematics.h"
 
-// Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase, into
-// a b2Profile that gaitlab never reads (b2World::GetProfile): 12 % of a training step's time under
-// the project's kvm-clock (measured with perf, 2026-12). libbox2d calls these through its PLT, so
-// the definitions here take the place of its own for the whole process and the profile reads 0.
-// Debian ships libbox2d as a shared library only; linking a static one would fail loudly here.
+// Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase,
+// into a b2Profile that gaitlab never reads (b2World::GetProfile): 12 % of a training step's time
+// under the project's kvm-clock (measured with perf, 2026-12). libbox2d calls these through its
+// PLT, so the definitions here take the place of its own for the whole process and the profile
+// reads 0. Debian ships libbox2d as a shared library only; linking a static one would fail loudly
+// here.
 b2Timer::b2Timer() = default;
 void b2Timer::Reset() {}
 float b2Timer::GetMilliseconds() const {
@@ -61,9 +62,8 @@ enum class JointMode { kVelocity, kImpedance };
 }  // namespace
 
 void RandomizeConfig::Validate() const {
-  for (const auto* range : {&payload_scale, &model_payload_scale, &link_mass_scale,
-                            &friction_scale, &torque_scale, &latency_s, &angle_noise_rad,
-                            &velocity_noise_rad_s}) {
+  for (const auto* range : {&payload_scale, &model_payload_scale, &link_mass_scale, &friction_scale,
+                            &torque_scale, &latency_s, &angle_noise_rad, &velocity_noise_rad_s}) {
     base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
   }
 }
@@ -294,9 +294,8 @@ void SimLimb::Impl::SubStep(const ImpedanceCommands& commands, JointVector& tau_
   // The motors' law over this sub-step, evaluated implicitly against the true mechanics.
   JointVector q, omega;
   ReadJoints(q, omega);
-  const MotorTorques tau = ImplicitMotorTorques(commands, plant_motor, q, omega,
-                                                dynamics.MassMatrix(q),
-                                                dynamics.BiasTorques(q, omega), h_s);
+  const MotorTorques tau = ImplicitMotorTorques(
+      commands, plant_motor, q, omega, dynamics.MassMatrix(q), dynamics.BiasTorques(q, omega), h_s);
   // Motor i turns link i (below) and reacts on link i−1 (the static rig for the hip). The links
   // get what is left after the rotor's inertia and the friction.
   for (int i = 0; i < kNumJoints; ++i) {
@@ -381,10 +380,10 @@ void SimLimb::Impl::Measure() {
     // Both draws always happen, so the noise's sequence does not depend on its size.
     const double n_q = unit(noise_rng);
     const double n_w = unit(noise_rng);
-    const JointReading reading = ReadingOverTheWire(
-        motor, i,
-        {state.q_rad[i] + angle_noise_rad * n_q, state.omega_rad_s[i] + velocity_noise_rad_s * n_w,
-         state.tau_nm[i]});
+    const JointReading reading =
+        ReadingOverTheWire(motor, i,
+                           {state.q_rad[i] + angle_noise_rad * n_q,
+                            state.omega_rad_s[i] + velocity_noise_rad_s * n_w, state.tau_nm[i]});
     m.q_rad[i] = reading.q_rad;
     m.omega_rad_s[i] = reading.omega_rad_s;
   }

@@ -87,12 +87,12 @@ struct PlantVariation {
   double payload_scale = 1.0;        ///< the true payload per load.mass_kg
   double model_payload_scale = 1.0;  ///< the controller model's payload per its own nominal value
   std::array<double, kNumJoints> link_mass_scale{1.0, 1.0, 1.0};
-  double friction_scale = 1.0;      ///< on the motors' Coulomb and viscous friction
-  double torque_scale = 1.0;        ///< on motor.torque_scale
-  double extra_latency_s = 0.0;     ///< added to motor.latency_s
-  double extra_angle_noise_rad = 0.0;      ///< added to sensor.angle_noise_rad
+  double friction_scale = 1.0;              ///< on the motors' Coulomb and viscous friction
+  double torque_scale = 1.0;                ///< on motor.torque_scale
+  double extra_latency_s = 0.0;             ///< added to motor.latency_s
+  double extra_angle_noise_rad = 0.0;       ///< added to sensor.angle_noise_rad
   double extra_velocity_noise_rad_s = 0.0;  ///< added to sensor.velocity_noise_rad_s
-  std::uint64_t noise_seed = 0;     ///< seeds the sensors' noise
+  std::uint64_t noise_seed = 0;             ///< seeds the sensors' noise
 };
 
 /// The foot's tip cap fits on the foot: sim.link_radius_m below half of the foot's length.

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim2d/motor.h"
+
 #include "tests/app/gaitlab_process.h"
 
 namespace {

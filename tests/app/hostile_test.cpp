@@ -139,8 +139,8 @@ TEST(Hostile, NumbersAndPoliciesThatDoNotFitAreRefused) {
                 "run tiny.yaml --set state.include_velocities=false --set policy_from=" + reference,
                 2, "the policy's network takes 8 state");
   ExpectRefused(dir,
-                "run tiny.yaml --set state.include_velocities=true --set policy_from=" +
-                    reference + " --set 'actions.levels_rad_s=[-0.5, -0.2, 0, 0.2, 0.5]'",
+                "run tiny.yaml --set state.include_velocities=true --set policy_from=" + reference +
+                    " --set 'actions.levels_rad_s=[-0.5, -0.2, 0, 0.2, 0.5]'",
                 2, "chooses among 27 actions");
   fs::copy(kReference, dir / "ref", fs::copy_options::recursive);
   const auto r = Gaitlab("eval ref --set state.include_velocities=false --no-figures", dir);

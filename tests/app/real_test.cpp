@@ -172,9 +172,8 @@ TEST(Real, ASecondSigintDuringTheStopHoldLetsTheStopFinish) {
     const std::vector<hw::CanFrame> frames = MotorFrames(real_log);
     return frames.size() >= before_stop + 3 &&
            std::count_if(frames.end() - 3, frames.end(), [](const hw::CanFrame& f) {
-             return std::abs(
-                        hw::UnpackCommand(std::span(f.data.data(), 8), sim2d::MotorRanges{}).v_rad_s) <=
-                    hw::testing::kSpeedStep;
+             return std::abs(hw::UnpackCommand(std::span(f.data.data(), 8), sim2d::MotorRanges{})
+                                 .v_rad_s) <= hw::testing::kSpeedStep;
            }) == 3;
   })) << Slurp(rig.dir / "real.err");
   const auto second_signal = std::chrono::system_clock::now();

@@ -133,8 +133,9 @@ std::vector<std::string> OtherValues(const KeyInfo& k) {
 // Values the key must refuse: of the wrong type, and outside its range.
 std::vector<std::string> BadValues(const KeyInfo& k) {
   if (k.type == "bool") return {"maybe", "[true]"};
-  if (k.type == "string") return k.allowed.empty() ? std::vector<std::string>{"{a: 1}", "[x]"}
-                                                   : std::vector<std::string>{"no_such_choice"};
+  if (k.type == "string")
+    return k.allowed.empty() ? std::vector<std::string>{"{a: 1}", "[x]"}
+                             : std::vector<std::string>{"no_such_choice"};
   if (k.type == "list of strings") return {"no_such_choice_list", "[no_such_choice]"};
   const bool list = k.type.rfind("list", 0) == 0;
   std::vector<std::string> out = {list ? "not_a_list" : "not_a_number"};
@@ -150,7 +151,8 @@ std::vector<std::string> BadValues(const KeyInfo& k) {
     return Join(elements);
   };
   if (b.hi < 1e300) out.push_back(outside(b.hi_open ? b.hi : b.hi + std::max(1.0, std::abs(b.hi))));
-  if (b.lo > -1e300) out.push_back(outside(b.lo_open ? b.lo : b.lo - std::max(1.0, std::abs(b.lo))));
+  if (b.lo > -1e300)
+    out.push_back(outside(b.lo_open ? b.lo : b.lo - std::max(1.0, std::abs(b.lo))));
   if (k.type.find("list of 3") == 0) out.push_back("[1, 2]");  // the wrong length
   return out;
 }
@@ -199,8 +201,8 @@ TEST(ExperimentKeysTest, EveryKeyBindsAndRoundTripsThroughConfigYaml) {
       bound = true;
       break;
     }
-    EXPECT_TRUE(bound) << k.key << ": no other valid value bound (tried "
-                       << OtherValues(k).size() << ")";
+    EXPECT_TRUE(bound) << k.key << ": no other valid value bound (tried " << OtherValues(k).size()
+                       << ")";
   }
   fs::remove_all(dir);
 }

@@ -104,7 +104,8 @@ BENCHMARK(BM_ControlStep)
 void BM_Reset(benchmark::State& state) {
   SimConfig cfg;
   cfg.reset_rebuilds_world = state.range(1) != 0;
-  SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{}, MotorConfig{});
+  SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{},
+              MotorConfig{});
   for (auto _ : state) {
     sim.Reset(kHome);
     benchmark::DoNotOptimize(sim.state().q_rad);

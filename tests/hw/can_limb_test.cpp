@@ -26,8 +26,9 @@ double Ms(Clock::duration d) {
 // field truncates (AK80-9, direct drive).
 double QuantisedSpeed(double omega) {
   const sim2d::MotorRanges m;
-  return sim2d::UintToFloat(sim2d::FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits),
-                     m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  return sim2d::UintToFloat(
+      sim2d::FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits),
+      m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
 }
 
 void ExpectInvalid(const CanLimbConfig& config, const std::string& key) {
@@ -244,7 +245,8 @@ TEST(CanLimbTest, HomingSpeedIsCapped) {
     if (e.sent || e.frame.len != kMitCommandLen ||
         ClassifySpecial(std::span(e.frame.data.data(), 8)))
       continue;
-    const sim2d::MitCommand c = UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{});
+    const sim2d::MitCommand c =
+        UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{});
     fastest = std::max(fastest, std::abs(c.v_rad_s));
     ++commands;
   }
@@ -378,7 +380,8 @@ TEST(CanLimbFaultTest, SilentEmulatorStopsTheLimbWithinThreePeriods) {
     for (const WireEvent& e : wire) {
       if (e.sent || e.frame.can_id() != 2 || e.time <= last_reply) continue;
       const std::span<const uint8_t> data(e.frame.data.data(), 8);
-      if (!ClassifySpecial(data) && UnpackCommand(data, sim2d::MotorRanges{}).v_rad_s < -kSpeedStep) {
+      if (!ClassifySpecial(data) &&
+          UnpackCommand(data, sim2d::MotorRanges{}).v_rad_s < -kSpeedStep) {
         ++unanswered;
       }
     }

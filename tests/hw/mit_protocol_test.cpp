@@ -114,7 +114,7 @@ TEST(MitProtocolTest, RoundTripsWithinOneQuantisationStep) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int i = 0; i < 2000; ++i) {
     const sim2d::MitCommand c{-12.5 + 25 * u(rng), -50 + 100 * u(rng), 500 * u(rng), 5 * u(rng),
-                       -18 + 36 * u(rng)};
+                              -18 + 36 * u(rng)};
     const sim2d::MitCommand b = UnpackCommand(PackCommand(c, kAk), kAk);
     // Truncation puts the decoded value at or below the original, by less than one step (plus
     // single-precision rounding).

@@ -59,7 +59,7 @@ struct Rig {
                const sim2d::JointVector& start = ClearPose(),
                int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {})
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
-          sim2d::MotorConfig{}) {
+            sim2d::MotorConfig{}) {
     sim.Reset(start);
     config.record_wire = true;
     emulator = std::make_unique<MotorEmulator>(config, mount, sim);

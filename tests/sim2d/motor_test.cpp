@@ -132,8 +132,8 @@ TEST(Motor, ControllerIntegratesTheReferenceAndStopsWindingUp) {
   controller.Reset(JointVector(0.2, -1.0, 0.5));
   const JointVector inf = JointVector::Constant(INFINITY);
   const JointVector bias(1.5, -2.0, 0.1);
-  ImpedanceCommands c = controller.Step(JointVector(0.5, 0, -1), JointVector(0.2, -1.0, 0.5),
-                                        bias, -inf, inf);
+  ImpedanceCommands c =
+      controller.Step(JointVector(0.5, 0, -1), JointVector(0.2, -1.0, 0.5), bias, -inf, inf);
   EXPECT_DOUBLE_EQ(c[0].p_ref_rad, 0.2 + 0.005);
   EXPECT_DOUBLE_EQ(c[2].p_ref_rad, 0.5 - 0.01);
   EXPECT_DOUBLE_EQ(c[0].omega_ref_rad_s, 0.5);
@@ -263,8 +263,8 @@ TEST(Motor, FrictionOpposesMotionAndRotorInertiaSlowsTheJoint) {
   motor.viscous_friction_nm_s_per_rad = {0, 0, 0};
   const ImpedanceCommands push{ImpedanceCommand{0, 0, 0, 0, 1.0}, ImpedanceCommand{},
                                ImpedanceCommand{}};
-  const MotorTorques t = ImplicitMotorTorques(push, motor, JointVector::Zero(),
-                                              JointVector::Zero(), m, JointVector::Zero(), 1e-3);
+  const MotorTorques t = ImplicitMotorTorques(push, motor, JointVector::Zero(), JointVector::Zero(),
+                                              m, JointVector::Zero(), 1e-3);
   EXPECT_NEAR(t.accel_rad_s2[0], 1.0 / (0.01 + motor.armature_kg_m2[0]), 1e-9);
   EXPECT_NEAR(t.link_nm[0], 0.01 * t.accel_rad_s2[0], 1e-12);
 }

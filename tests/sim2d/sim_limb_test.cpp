@@ -175,10 +175,9 @@ TEST(SimLimb, HeldPoseTorquesEqualStatics) {
               worst_rel = std::max(worst_rel, err / std::abs(statics[i]));
           }
         }
-        std::cout << "[ statics ] load " << mass << " kg " << mode << " feedforward "
-                  << feedforward << ": worst |tau - statics - friction| = " << worst_abs
-                  << " N·m (" << 100 * worst_rel << " %), creep up to " << worst_creep
-                  << " rad/s\n";
+        std::cout << "[ statics ] load " << mass << " kg " << mode << " feedforward " << feedforward
+                  << ": worst |tau - statics - friction| = " << worst_abs << " N·m ("
+                  << 100 * worst_rel << " %), creep up to " << worst_creep << " rad/s\n";
       }
     }
   }
@@ -244,15 +243,14 @@ TEST(SimLimb, CoulombFrictionOpposesEveryMotion) {
       ASSERT_EQ(s.interference, Interference::kNone);
       EXPECT_NEAR(s.omega_rad_s[joint], speed, 0.02);
       const JointVector w_mid = 0.5 * (w_prev + s.omega_rad_s);
-      const JointVector expected = MotorInverseDynamics(
-          sim.dynamics(), motor, 0.5 * (q_prev + s.q_rad), w_mid,
-          (s.omega_rad_s - w_prev) / sim.control_period_s());
+      const JointVector expected =
+          MotorInverseDynamics(sim.dynamics(), motor, 0.5 * (q_prev + s.q_rad), w_mid,
+                               (s.omega_rad_s - w_prev) / sim.control_period_s());
       EXPECT_NEAR(s.tau_nm[joint], expected[joint], 0.01) << "joint " << joint;
       // What the motor spends is mostly friction here: 0.27 + 0.02·0.4 N·m against the motion.
       const double friction = motor.coulomb_friction_nm[joint] +
                               motor.viscous_friction_nm_s_per_rad[joint] * std::abs(speed);
-      EXPECT_NEAR(std::copysign(1.0, speed) * FrictionTorques(motor, w_mid)[joint], friction,
-                  1e-3);
+      EXPECT_NEAR(std::copysign(1.0, speed) * FrictionTorques(motor, w_mid)[joint], friction, 1e-3);
       EXPECT_GT(std::copysign(1.0, speed) * s.tau_nm[joint], 0.8 * friction) << joint;
     }
   }
@@ -295,8 +293,7 @@ TEST(SimLimb, VelocityCommandIsReachedLessFrictionThenExactly) {
             worst_early = std::max(worst_early, err);
           }
           if (k == 100) {
-            EXPECT_LE(err, 0.02)
-                << "joint " << i << " cmd " << cmd.transpose();
+            EXPECT_LE(err, 0.02) << "joint " << i << " cmd " << cmd.transpose();
             worst_late = std::max(worst_late, err);
           }
         }
@@ -384,9 +381,9 @@ TorqueComparison RunSmoothMotion(SimLimb& sim, const JointVector& q0, const Join
     EXPECT_EQ(s.interference, Interference::kNone) << "motion left the free space at step " << k;
     EXPECT_FALSE(s.contacts.ground[2] || s.contacts.ramp[2]);
     // The torque is the step's mean: compare with the dynamics at the step's midpoint.
-    const JointVector id = MotorInverseDynamics(dyn, motor, 0.5 * (q_prev + s.q_rad),
-                                                0.5 * (w_prev + s.omega_rad_s),
-                                                (s.omega_rad_s - w_prev) / dt);
+    const JointVector id =
+        MotorInverseDynamics(dyn, motor, 0.5 * (q_prev + s.q_rad), 0.5 * (w_prev + s.omega_rad_s),
+                             (s.omega_rad_s - w_prev) / dt);
     if (k >= 2) {  // skip the start from rest, where the command jumps
       for (int i = 0; i < kNumJoints; ++i) {
         if (FrictionSwitchesWithinStep(motor, w_prev[i], s.omega_rad_s[i])) continue;
@@ -600,7 +597,8 @@ TEST(SimLimb, LatencyDelaysTheCommandByItsTime) {
 TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
   const MotorConfig motor;
   const MotorRanges& r = motor.ranges;
-  const double p_step = (r.p_max_rad - r.p_min_rad) / 65535, v_step = (r.v_max_rad_s - r.v_min_rad_s) / 4095;
+  const double p_step = (r.p_max_rad - r.p_min_rad) / 65535,
+               v_step = (r.v_max_rad_s - r.v_min_rad_s) / 4095;
   SimLimb sim = MakeLimb(3.0);
   sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
   std::mt19937_64 rng(5);
@@ -926,8 +924,7 @@ TEST(SimLimb, InvalidConfigsAreRejectedNamingTheField) {
   SensorConfig bad_noise;
   bad_noise.velocity_noise_rad_s = -0.1;
   try {
-    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{},
-                bad_noise);
+    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}, bad_noise);
     ADD_FAILURE() << "negative noise accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sensor.velocity_noise_rad_s"), std::string::npos);
@@ -964,8 +961,8 @@ TEST(SimLimb, ImpedanceCommandsFollowTheMitLaw) {
   const ImpedanceCommand knee{0.0, 0.3, 0.0, 5.0, g[1]};
   sim.SetImpedance(1, knee);
   for (int k = 0; k < 10; ++k) sim.Advance();
-  const double law = knee.kd_nm_s_per_rad * (knee.omega_ref_rad_s - sim.state().omega_rad_s[1]) +
-                     knee.tau_ff_nm;
+  const double law =
+      knee.kd_nm_s_per_rad * (knee.omega_ref_rad_s - sim.state().omega_rad_s[1]) + knee.tau_ff_nm;
   EXPECT_NEAR(sim.state().tau_nm[1], law, 0.05 * std::abs(law) + 0.05);
 }
 }  // namespace
