@@ -80,6 +80,7 @@ py::dict ToDict(const app::EvalMetrics& m) {
   d["torque_diff_nm"] = m.torque_diff_nm;
   d["torque_diff_pairs_nm"] = py::make_tuple(m.torque_diff_pairs_nm[0], m.torque_diff_pairs_nm[1],
                                              m.torque_diff_pairs_nm[2]);
+  d["torque_ripple_nm"] = m.torque_ripple_nm;
   d["steps_per_cycle"] = m.steps_per_cycle;
   d["cycle_time_s"] = m.cycle_time_s;
   d["eval_steps"] = m.steps;

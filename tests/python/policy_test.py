@@ -82,7 +82,7 @@ class PolicyTest(unittest.TestCase):
         env = gaitlab.Env(self.run_dir / "config.yaml")
         metrics = env.evaluate(gaitlab.Policy(self.run_dir), cycles=CYCLES)
         for key in ("completion_rate", "tracking_rms_mm", "tracking_max_mm", "torque_diff_nm",
-                    "eval_steps"):
+                    "torque_ripple_nm", "eval_steps"):
             self.assertEqual(metrics[key], self.summary[key], key)
 
     def test_write_run_leaves_a_folder_gaitlab_compare_reads(self):
