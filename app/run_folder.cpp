@@ -32,20 +32,24 @@ nlohmann::json Summary(const std::string& name, const ExperimentConfig& config,
   j["controller"] = config.controller;
   j["load_kg"] = config.load.mass_kg;
   j["gaitlab_version"] = GAITLAB_VERSION;
-  j["eval_cycles"] = m.cycles;
-  j["completion_rate"] = m.completion_rate;
-  j["tracking_rms_mm"] = m.tracking_rms_mm;
-  j["tracking_max_mm"] = m.tracking_max_mm;
-  j["torque_diff_nm"] = m.torque_diff_nm;
-  j["torque_diff_pairs_nm"] = m.torque_diff_pairs_nm;
-  j["torque_ripple_nm"] = m.torque_ripple_nm;
-  j["steps_per_cycle"] = OrNull(m.steps_per_cycle);
-  j["cycle_time_s"] = OrNull(m.cycle_time_s);
-  j["eval_steps"] = m.steps;
+  j.update(EvalMetricsJson(m));
   return j;
 }
 
 }  // namespace
+
+nlohmann::json EvalMetricsJson(const EvalMetrics& m) {
+  return {{"eval_cycles", m.cycles},
+          {"completion_rate", m.completion_rate},
+          {"tracking_rms_mm", m.tracking_rms_mm},
+          {"tracking_max_mm", m.tracking_max_mm},
+          {"torque_diff_nm", m.torque_diff_nm},
+          {"torque_diff_pairs_nm", m.torque_diff_pairs_nm},
+          {"torque_ripple_nm", m.torque_ripple_nm},
+          {"steps_per_cycle", OrNull(m.steps_per_cycle)},
+          {"cycle_time_s", OrNull(m.cycle_time_s)},
+          {"eval_steps", m.steps}};
+}
 
 void LogToRunFolder(const fs::path& run_dir) {
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();

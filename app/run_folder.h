@@ -22,6 +22,9 @@ inline constexpr std::uint64_t kMaxRunFileBytes = std::uint64_t{16} << 20;
 /// Logs to the console and to DIR/log.txt (appending, so --resume and eval keep the history).
 void LogToRunFolder(const std::filesystem::path& dir);
 
+/// summary.json's evaluation part (docs/design.md §5): `m` under its keys, NaN as null.
+nlohmann::json EvalMetricsJson(const EvalMetrics& m);
+
 /// summary.json's training part (docs/design.md §5) of a training result, or its nulls and zeros.
 nlohmann::json TrainingSummary(const std::optional<TrainResult>& result);
 

@@ -288,7 +288,7 @@ def main():
                 "train_steps_per_s": total_steps / wall_s, "fail_causes": fail_causes,
                 "learner": "examples/torch_dqn.py", "torch_version": torch.__version__}
     m = env.write_run(out_dir, greedy(q), training=training, figures=not args.no_figures)
-    say(f"evaluation over {m['cycles']} cycles: completion {m['completion_rate']:.3f}, tracking "
+    say(f"evaluation over {m['eval_cycles']} cycles: completion {m['completion_rate']:.3f}, tracking "
         f"rms {m['tracking_rms_mm']:.3f} mm, max {m['tracking_max_mm']:.3f} mm, torque "
         f"difference {m['torque_diff_nm']:.3f} N·m")
     print(out_dir / "summary.json")

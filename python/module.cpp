@@ -69,21 +69,11 @@ py::object KeyValue(const app::KeyInfo& key) {
   return list;
 }
 
-/// The evaluation metrics of docs/design.md §5 as a dict (summary.json's evaluation keys).
+/// The evaluation metrics of docs/design.md §5 as a dict: summary.json's evaluation keys
+/// (app::EvalMetricsJson, NaN as None) and `completed`, the cycles completed.
 py::dict ToDict(const app::EvalMetrics& m) {
-  py::dict d;
-  d["cycles"] = m.cycles;
+  py::dict d = py::module_::import("json").attr("loads")(app::EvalMetricsJson(m).dump());
   d["completed"] = m.completed;
-  d["completion_rate"] = m.completion_rate;
-  d["tracking_rms_mm"] = m.tracking_rms_mm;
-  d["tracking_max_mm"] = m.tracking_max_mm;
-  d["torque_diff_nm"] = m.torque_diff_nm;
-  d["torque_diff_pairs_nm"] = py::make_tuple(m.torque_diff_pairs_nm[0], m.torque_diff_pairs_nm[1],
-                                             m.torque_diff_pairs_nm[2]);
-  d["torque_ripple_nm"] = m.torque_ripple_nm;
-  d["steps_per_cycle"] = m.steps_per_cycle;
-  d["cycle_time_s"] = m.cycle_time_s;
-  d["eval_steps"] = m.steps;
   return d;
 }
 

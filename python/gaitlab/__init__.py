@@ -160,7 +160,8 @@ class Env(_EnvBase):
     def evaluate(self, act, cycles=None):
         """Greedy evaluation of ``act(obs) -> action`` on a fresh limb at the evaluation seed, the
         cycles chained while they complete (eval.cycles by default): the metrics of
-        docs/design.md §5, computed by the C++ evaluation. This env is not touched."""
+        docs/design.md §5, computed by the C++ evaluation, under summary.json's keys (None for
+        NaN) and ``completed``, the cycles completed. This env is not touched."""
         return self._core.evaluate(act, cycles)
 
     def write_run(self, out_dir, act, training=None, cycles=None, figures=True):

@@ -81,9 +81,10 @@ class PolicyTest(unittest.TestCase):
     def test_evaluate_gives_gaitlab_eval_metrics(self):
         env = gaitlab.Env(self.run_dir / "config.yaml")
         metrics = env.evaluate(gaitlab.Policy(self.run_dir), cycles=CYCLES)
-        for key in ("completion_rate", "tracking_rms_mm", "tracking_max_mm", "torque_diff_nm",
-                    "torque_ripple_nm", "eval_steps"):
-            self.assertEqual(metrics[key], self.summary[key], key)
+        self.assertEqual(metrics["completed"], round(metrics["completion_rate"] * metrics["eval_cycles"]))
+        del metrics["completed"]
+        self.assertIn("torque_ripple_nm", metrics)
+        self.assertEqual(metrics, {key: self.summary[key] for key in metrics})
 
     def test_write_run_leaves_a_folder_gaitlab_compare_reads(self):
         env = gaitlab.Env(self.run_dir / "config.yaml", overrides={"name": "from_python"})
