@@ -116,36 +116,28 @@ int CsvReader::Require(const std::string& column) const {
   return i;
 }
 
-std::vector<double> CsvReader::Numbers(const std::string& column) const {
-  const int c = Require(column);
-  std::vector<double> values;
-  values.reserve(rows_.size());
-  for (size_t r = 0; r < rows_.size(); ++r) {
-    const std::string& s = rows_[r][c];
-    if (s.empty() || s == "nan" || s == "-nan" || s == "NaN" || s == "NAN") {
-      values.push_back(std::numeric_limits<double>::quiet_NaN());
-      continue;
-    }
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0') {
-      // Row r is data row r, the header is one line above; blank lines are rare enough that the
-      // row number ("data row") is given rather than guessing the physical line.
-      throw std::runtime_error(source_ + ": data row " + std::to_string(r + 1) + ", column '" +
-                               column + "': '" + s + "' is not a number");
-    }
-    values.push_back(v);
+double CsvReader::Row::Number(const std::string& column) const {
+  const std::string& s = Text(column);
+  if (s.empty() || s == "nan" || s == "-nan" || s == "NaN" || s == "NAN") {
+    return std::numeric_limits<double>::quiet_NaN();
   }
-  return values;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0') {
+    throw std::runtime_error(Where(column) + ": '" + s + "' is not a number");
+  }
+  return v;
 }
 
-std::vector<std::string> CsvReader::Strings(const std::string& column) const {
-  const int c = Require(column);
-  std::vector<std::string> values;
-  values.reserve(rows_.size());
-  for (const auto& row : rows_) values.push_back(row[c]);
-  return values;
+const std::string& CsvReader::Row::Text(const std::string& column) const {
+  return table_.rows_[row_][table_.Require(column)];
+}
+
+std::string CsvReader::Row::Where(const std::string& column) const {
+  // Row r is data row r + 1, the header one line above; blank lines are rare enough that the
+  // data row is given rather than a guess at the physical line.
+  return table_.source_ + ": data row " + std::to_string(row_ + 1) + ", column '" + column + "'";
 }
 
 }  // namespace render

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace render {
@@ -53,13 +54,35 @@ class CsvReader {
   int num_rows() const { return static_cast<int>(rows_.size()); }
   bool Has(const std::string& column) const { return Index(column) >= 0; }
 
-  /// The column as numbers; `nan`, `-nan`, `NaN` and empty fields give NaN.
-  /// @throws std::runtime_error naming the file and the column when it is missing, or the file,
-  /// line and column when a field is not a number.
-  std::vector<double> Numbers(const std::string& column) const;
-  /// The column as text. @throws std::runtime_error naming the file and the column when it is
-  /// missing.
-  std::vector<std::string> Strings(const std::string& column) const;
+  /// One data row, its fields looked up by column name.
+  class Row {
+   public:
+    /// The field as a number; `nan`, `-nan`, `NaN` and an empty field give NaN.
+    /// @throws std::runtime_error naming the file and the column when it is missing, or Where()
+    /// when the field is not a number.
+    double Number(const std::string& column) const;
+    /// The field as text. @throws std::runtime_error naming the file and the column when it is
+    /// missing.
+    const std::string& Text(const std::string& column) const;
+    /// "FILE: data row N, column 'COLUMN'", for an error about this field.
+    std::string Where(const std::string& column) const;
+
+   private:
+    friend class CsvReader;
+    Row(const CsvReader& table, int row) : table_(table), row_(row) {}
+    const CsvReader& table_;
+    int row_;
+  };
+
+  /// `read(row)` for every data row, in order. A column is looked for when a row reads it, so a
+  /// file without data rows reads as empty whatever its header.
+  template <class F>
+  auto MapRows(F read) const {
+    std::vector<std::invoke_result_t<F&, const Row&>> records;
+    records.reserve(rows_.size());
+    for (int r = 0; r < num_rows(); ++r) records.push_back(read(Row(*this, r)));
+    return records;
+  }
 
  private:
   int Index(const std::string& column) const;

@@ -11,27 +11,35 @@
 namespace render {
 namespace {
 
-bool IsStance(const std::string& phase, const CsvReader& table, int row) {
+using Row = CsvReader::Row;
+
+bool IsStance(const Row& r) {
+  const std::string& phase = r.Text("phase");
   if (phase == "stance") return true;
   if (phase == "swing") return false;
-  throw std::runtime_error(table.source() + ": data row " + std::to_string(row + 1) +
-                           ", column 'phase': '" + phase + "' is neither swing nor stance");
+  throw std::runtime_error(r.Where("phase") + ": '" + phase + "' is neither swing nor stance");
 }
 
 int AsInt(double v) {
   return std::isfinite(v) ? static_cast<int>(std::lround(v)) : 0;
 }
 
+// Hip, knee, ankle and endpoint in W.
+std::array<Point2, 4> Joints(const Row& r) {
+  static constexpr std::array<const char*, 4> kPoints{"hip", "knee", "ankle", "ee"};
+  std::array<Point2, 4> joints;
+  for (int j = 0; j < 4; ++j) {
+    const std::string point = kPoints[j];
+    joints[j] = {r.Number(point + "_x_m"), r.Number(point + "_y_m")};
+  }
+  return joints;
+}
+
 // The ramp columns shared by eval.csv and gait.csv.
-struct RampColumns {
-  std::vector<double> x0, base, height, run;
-  explicit RampColumns(const CsvReader& t)
-      : x0(t.Numbers("ramp_x0_m")),
-        base(t.Numbers("ramp_base_m")),
-        height(t.Numbers("ramp_height_m")),
-        run(t.Numbers("ramp_run_m")) {}
-  RampShape At(size_t i) const { return {x0[i], base[i], height[i], run[i]}; }
-};
+RampShape Ramp(const Row& r) {
+  return {r.Number("ramp_x0_m"), r.Number("ramp_base_m"), r.Number("ramp_height_m"),
+          r.Number("ramp_run_m")};
+}
 
 }  // namespace
 
@@ -41,85 +49,42 @@ std::array<Point2, 4> RampShape::Corners() const {
 }
 
 std::vector<EvalStep> ReadEvalCsv(const std::string& path) {
-  const CsvReader t = CsvReader::Read(path);
-  const auto cycle = t.Numbers("cycle");
-  const auto step = t.Numbers("step");
-  const auto time = t.Numbers("t_s");
-  const auto phase = t.Strings("phase");
-  const auto tx = t.Numbers("target_x_m");
-  const auto ty = t.Numbers("target_y_m");
-  const std::array<const char*, 4> names{"hip", "knee", "ankle", "ee"};
-  std::array<std::vector<double>, 4> jx, jy;
-  for (int j = 0; j < 4; ++j) {
-    jx[j] = t.Numbers(std::string(names[j]) + "_x_m");
-    jy[j] = t.Numbers(std::string(names[j]) + "_y_m");
-  }
-  const auto offset = t.Numbers("ground_offset_m");
-  const std::array<std::vector<double>, 3> tau{t.Numbers("tau1_nm"), t.Numbers("tau2_nm"),
-                                               t.Numbers("tau3_nm")};
-  const RampColumns ramp(t);
-
-  std::vector<EvalStep> steps(t.num_rows());
-  for (int i = 0; i < t.num_rows(); ++i) {
-    EvalStep& s = steps[i];
-    s.cycle = AsInt(cycle[i]);
-    s.step = AsInt(step[i]);
-    s.t_s = time[i];
-    s.stance = IsStance(phase[i], t, i);
-    s.target_W = {tx[i], ty[i]};
-    for (int j = 0; j < 4; ++j) s.joints_W[j] = {jx[j][i], jy[j][i]};
-    s.ground_offset_m = offset[i];
-    for (int j = 0; j < 3; ++j) s.tau_nm[j] = tau[j][i];
-    s.ramp = ramp.At(i);
-  }
-  return steps;
+  return CsvReader::Read(path).MapRows([](const Row& r) {
+    return EvalStep{.cycle = AsInt(r.Number("cycle")),
+                    .step = AsInt(r.Number("step")),
+                    .t_s = r.Number("t_s"),
+                    .stance = IsStance(r),
+                    .target_W = {r.Number("target_x_m"), r.Number("target_y_m")},
+                    .joints_W = Joints(r),
+                    .ground_offset_m = r.Number("ground_offset_m"),
+                    .tau_nm = {r.Number("tau1_nm"), r.Number("tau2_nm"), r.Number("tau3_nm")},
+                    .ramp = Ramp(r)};
+  });
 }
 
 std::vector<GaitPoint> ReadGaitCsv(const std::string& path) {
-  const CsvReader t = CsvReader::Read(path);
-  const auto cycle = t.Numbers("cycle");
-  const auto point = t.Numbers("point");
-  const auto x = t.Numbers("x_m");
-  const auto y = t.Numbers("y_m");
-  const auto phase = t.Strings("phase");
-  const auto offset = t.Numbers("ground_offset_m");
-  const RampColumns ramp(t);
-  std::vector<GaitPoint> points(t.num_rows());
-  for (int i = 0; i < t.num_rows(); ++i) {
-    GaitPoint& p = points[i];
-    p.cycle = AsInt(cycle[i]);
-    p.point = AsInt(point[i]);
-    p.p_W = {x[i], y[i]};
-    p.stance = IsStance(phase[i], t, i);
-    p.ground_offset_m = offset[i];
-    p.ramp = ramp.At(i);
-  }
-  return points;
+  return CsvReader::Read(path).MapRows([](const Row& r) {
+    return GaitPoint{.cycle = AsInt(r.Number("cycle")),
+                     .point = AsInt(r.Number("point")),
+                     .p_W = {r.Number("x_m"), r.Number("y_m")},
+                     .stance = IsStance(r),
+                     .ground_offset_m = r.Number("ground_offset_m"),
+                     .ramp = Ramp(r)};
+  });
 }
 
 std::vector<TrainAttempt> ReadTrainCsv(const std::string& path) {
-  const CsvReader t = CsvReader::Read(path);
-  const auto attempt = t.Numbers("attempt");
-  const auto total = t.Numbers("total_steps");
-  const auto reached = t.Numbers("points_reached");
-  const auto per_cycle = t.Numbers("points_per_cycle");
-  const auto completed = t.Numbers("completed");
-  const auto epsilon = t.Numbers("epsilon");
-  const auto loss = t.Numbers("loss");
-  const auto eval = t.Numbers("eval_completion");
-  std::vector<TrainAttempt> attempts(t.num_rows());
-  for (int i = 0; i < t.num_rows(); ++i) {
-    TrainAttempt& a = attempts[i];
-    a.attempt = AsInt(attempt[i]);
-    a.total_steps = std::isfinite(total[i]) ? std::llround(total[i]) : 0;
-    a.points_reached = AsInt(reached[i]);
-    a.points_per_cycle = AsInt(per_cycle[i]);
-    a.completed = completed[i] > 0.5;
-    a.epsilon = epsilon[i];
-    a.loss = loss[i];
-    a.eval_completion = eval[i];
-  }
-  return attempts;
+  return CsvReader::Read(path).MapRows([](const Row& r) {
+    const double total = r.Number("total_steps");
+    return TrainAttempt{.attempt = AsInt(r.Number("attempt")),
+                        .total_steps = std::isfinite(total) ? std::llround(total) : 0,
+                        .points_reached = AsInt(r.Number("points_reached")),
+                        .points_per_cycle = AsInt(r.Number("points_per_cycle")),
+                        .completed = r.Number("completed") > 0.5,
+                        .epsilon = r.Number("epsilon"),
+                        .loss = r.Number("loss"),
+                        .eval_completion = r.Number("eval_completion")};
+  });
 }
 
 RunSummary ReadSummaryJson(const std::string& path) {

@@ -20,8 +20,8 @@ struct Point2 {
   double y = 0.0;
 };
 
-/// The ramp obstacle's shape in W (docs/design.md §3): a trapezoid standing on the ground from x0_m to
-/// x0_m + base_m, with slopes of run_m horizontal each side. No ramp when x0_m is NaN.
+/// The ramp obstacle's shape in W (docs/design.md §3): a trapezoid standing on the ground from x0_m
+/// to x0_m + base_m, with slopes of run_m horizontal each side. No ramp when x0_m is NaN.
 struct RampShape {
   double x0_m = kNaN;     ///< base's rear corner, m (NaN: no ramp)
   double base_m = 0.0;    ///< base length, m
