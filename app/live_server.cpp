@@ -103,7 +103,10 @@ json ToJson(const LiveCycle& c) {
           {"tracking_rms_mm", Number(c.tracking_rms_mm)},
           {"tracking_max_mm", Number(c.tracking_max_mm)}};
 }
-json ToJson(std::uint64_t seq, const LiveSample& s) {
+using NumberedSample = std::pair<std::uint64_t, LiveSample>;  // with its sequence number
+
+json ToJson(const NumberedSample& numbered) {
+  const auto& [seq, s] = numbered;
   json motor_mode = json::array();
   for (int i = 0; i < 3; ++i) motor_mode.push_back((s.motor_mode & (1 << i)) != 0);
   return {{"seq", seq},
@@ -165,6 +168,34 @@ void SetError(httplib::Response& res, int status, const std::string& message) {
   res.set_content(message + "\n", "text/plain; charset=utf-8");
 }
 
+// A record's number in its list, rising: the attempt, the cycle, the sample's sequence number.
+long long NumberOf(const LiveAttempt& a) {
+  return a.attempt;
+}
+long long NumberOf(const LiveCycle& c) {
+  return c.cycle;
+}
+long long NumberOf(const NumberedSample& s) {
+  return static_cast<long long>(s.first);
+}
+
+// The records of `list` numbered above `n`.
+template <class List>
+std::vector<typename List::value_type> After(const List& list, long long n) {
+  std::vector<typename List::value_type> after;
+  for (const auto& record : list) {
+    if (NumberOf(record) > n) after.push_back(record);
+  }
+  return after;
+}
+
+template <class Records>
+json ToJsonArray(const Records& records) {
+  json j = json::array();
+  for (const auto& record : records) j.push_back(ToJson(record));
+  return j;
+}
+
 // The `since` parameter of a request (0 when absent or malformed: everything).
 long long SinceOf(const httplib::Request& req) {
   if (!req.has_param("since")) return 0;
@@ -178,29 +209,15 @@ long long SinceOf(const httplib::Request& req) {
 }  // namespace
 
 const char* ToString(LiveMode mode) {
-  switch (mode) {
-    case LiveMode::kTrain:
-      return "train";
-    case LiveMode::kEval:
-      return "eval";
-    case LiveMode::kReal:
-      return "real";
-    case LiveMode::kEmulate:
-      return "emulate";
-  }
-  return "?";
+  static constexpr std::array<const char*, kNumLiveModes> kNames{"train", "eval", "real",
+                                                                 "emulate"};
+  return kNames[static_cast<std::size_t>(mode)];
 }
 
 const char* ToString(LiveSafety safety) {
-  switch (safety) {
-    case LiveSafety::kRunning:
-      return "running";
-    case LiveSafety::kFeedbackLate:
-      return "feedback late";
-    case LiveSafety::kSoftLimit:
-      return "soft limit";
-  }
-  return "?";
+  static constexpr std::array<const char*, kNumLiveSafeties> kNames{"running", "feedback late",
+                                                                    "soft limit"};
+  return kNames[static_cast<std::size_t>(safety)];
 }
 
 struct LiveServer::Impl {
@@ -211,7 +228,7 @@ struct LiveServer::Impl {
     std::vector<LiveAttempt> attempts;  // attempt numbers rise
     std::vector<LiveEval> evals;
     std::vector<LiveCycle> cycles;
-    std::deque<std::pair<std::uint64_t, LiveSample>> samples;
+    std::deque<NumberedSample> samples;
     std::uint64_t sample_seq = 0;
     std::vector<render::EvalStep> trail;
     std::vector<render::GaitPoint> plan;
@@ -402,7 +419,7 @@ struct LiveServer::Impl {
     std::vector<LiveAttempt> attempts;
     std::vector<LiveEval> evals;
     std::vector<LiveCycle> cycles;
-    std::vector<std::pair<std::uint64_t, LiveSample>> samples;
+    std::vector<NumberedSample> samples;
     std::optional<json> status;
     bool closing = false;
     {
@@ -421,22 +438,15 @@ struct LiveServer::Impl {
                       {"stop", stop_enabled.load()},
                       {"step", step_release.load() != nullptr}};
       }
-      const auto first_attempt =
-          std::upper_bound(s.attempts.begin(), s.attempts.end(), cursor.attempt,
-                           [](long long n, const LiveAttempt& a) { return n < a.attempt; });
-      attempts.assign(first_attempt, s.attempts.end());
+      attempts = After(s.attempts, cursor.attempt);
       if (!attempts.empty()) cursor.attempt = attempts.back().attempt;
       if (cursor.evals < s.evals.size()) {
         evals.assign(s.evals.begin() + static_cast<long>(cursor.evals), s.evals.end());
         cursor.evals = s.evals.size();
       }
-      for (const LiveCycle& c : s.cycles) {
-        if (c.cycle > cursor.cycle) cycles.push_back(c);
-      }
+      cycles = After(s.cycles, cursor.cycle);
       if (!cycles.empty()) cursor.cycle = cycles.back().cycle;
-      for (const auto& [seq, sample] : s.samples) {
-        if (seq > cursor.sample_seq) samples.emplace_back(seq, sample);
-      }
+      samples = After(s.samples, static_cast<long long>(cursor.sample_seq));
       if (!samples.empty()) cursor.sample_seq = samples.back().first;
     }
     std::string text;
@@ -448,17 +458,39 @@ struct LiveServer::Impl {
     for (const LiveAttempt& a : attempts) text += Event("attempt", ToJson(a));
     for (const LiveEval& e : evals) text += Event("eval", ToJson(e));
     for (const LiveCycle& c : cycles) text += Event("cycle", ToJson(c));
-    if (!samples.empty()) {
-      json batch = json::array();
-      for (const auto& [seq, sample] : samples) batch.push_back(ToJson(seq, sample));
-      text += Event("samples", batch);
-    }
+    if (!samples.empty()) text += Event("samples", ToJsonArray(samples));
     if (closing) text += Event("end", json::object());
     if (text.empty()) text = ": keep-alive\n\n";
     cursor.last_write = Clock::now();
     if (!sink.write(text.data(), text.size())) return false;
     if (closing) sink.done();
     return true;
+  }
+
+  // GET PATH?since=N: the records of shared.*list numbered above N, as a JSON array.
+  template <class List>
+  void ServeAfter(const char* path, List Shared::*list) {
+    http.Get(path, [this, list](const httplib::Request& req, httplib::Response& res) {
+      const long long since = SinceOf(req);
+      std::lock_guard<std::mutex> lock(mutex);
+      SetJson(res, ToJsonArray(After(shared.*list, since)));
+    });
+  }
+
+  // POST PATH from the page: refused (403) without the page's token, else `handle(res)`. A handler
+  // with a content reader: the body (there is none to read) is not required, so a POST without
+  // Content-Length is answered too.
+  template <class Handle>
+  void PostWithToken(const char* path, const char* what, Handle handle) {
+    http.Post(path, [this, what, handle](const httplib::Request& req, httplib::Response& res,
+                                         const httplib::ContentReader&) {
+      if (!TokenOk(req)) {
+        SetError(res, 403,
+                 std::string("forbidden: ") + what + " needs the page's token in " + kTokenHeader);
+        return;
+      }
+      handle(res);
+    });
   }
 
   void Routes() {
@@ -479,39 +511,13 @@ struct LiveServer::Impl {
     });
     http.Get("/api/status",
              [this](const httplib::Request&, httplib::Response& res) { SetJson(res, Status()); });
-    http.Get("/api/attempts", [this](const httplib::Request& req, httplib::Response& res) {
-      const long long since = SinceOf(req);
-      json j = json::array();
-      std::lock_guard<std::mutex> lock(mutex);
-      for (const LiveAttempt& a : shared.attempts) {
-        if (a.attempt > since) j.push_back(ToJson(a));
-      }
-      SetJson(res, j);
-    });
+    ServeAfter("/api/attempts", &Shared::attempts);
     http.Get("/api/evals", [this](const httplib::Request&, httplib::Response& res) {
-      json j = json::array();
       std::lock_guard<std::mutex> lock(mutex);
-      for (const LiveEval& e : shared.evals) j.push_back(ToJson(e));
-      SetJson(res, j);
+      SetJson(res, ToJsonArray(shared.evals));
     });
-    http.Get("/api/cycles", [this](const httplib::Request& req, httplib::Response& res) {
-      const long long since = SinceOf(req);
-      json j = json::array();
-      std::lock_guard<std::mutex> lock(mutex);
-      for (const LiveCycle& c : shared.cycles) {
-        if (c.cycle > since) j.push_back(ToJson(c));
-      }
-      SetJson(res, j);
-    });
-    http.Get("/api/samples", [this](const httplib::Request& req, httplib::Response& res) {
-      const long long since = SinceOf(req);
-      json j = json::array();
-      std::lock_guard<std::mutex> lock(mutex);
-      for (const auto& [seq, sample] : shared.samples) {
-        if (static_cast<long long>(seq) > since) j.push_back(ToJson(seq, sample));
-      }
-      SetJson(res, j);
-    });
+    ServeAfter("/api/cycles", &Shared::cycles);
+    ServeAfter("/api/samples", &Shared::samples);
     http.Get("/frame.jpg",
              [this](const httplib::Request&, httplib::Response& res) { ServeFrame(res); });
     http.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
@@ -529,15 +535,7 @@ struct LiveServer::Impl {
           },
           [this](bool) { streams.fetch_sub(1); });
     });
-    // Handlers with a content reader: the body (there is none to read) is not required, so a POST
-    // without Content-Length is answered too.
-    http.Post("/api/stop", [this](const httplib::Request& req, httplib::Response& res,
-                                  const httplib::ContentReader&) {
-      if (!TokenOk(req)) {
-        SetError(res, 403,
-                 std::string("forbidden: STOP needs the page's token in ") + kTokenHeader);
-        return;
-      }
+    PostWithToken("/api/stop", "STOP", [this](httplib::Response& res) {
       if (!stop_enabled.load()) {
         SetError(res, 409, std::string("nothing to stop in gaitlab ") + ToString(mode));
         return;
@@ -546,13 +544,7 @@ struct LiveServer::Impl {
       hw::StopRequested().store(true, std::memory_order_release);
       SetJson(res, {{"stop", "requested"}});
     });
-    http.Post("/api/step", [this](const httplib::Request& req, httplib::Response& res,
-                                  const httplib::ContentReader&) {
-      if (!TokenOk(req)) {
-        SetError(res, 403,
-                 std::string("forbidden: STEP needs the page's token in ") + kTokenHeader);
-        return;
-      }
+    PostWithToken("/api/step", "STEP", [this](httplib::Response& res) {
       std::atomic<bool>* release = step_release.load();
       if (release == nullptr) {
         SetError(res, 409, "STEP works under gaitlab real --step only");

@@ -24,6 +24,7 @@ namespace app {
 
 /// What the page shows: training curves, evaluation cycles, or a limb's signals.
 enum class LiveMode { kTrain, kEval, kReal, kEmulate };
+inline constexpr int kNumLiveModes = static_cast<int>(LiveMode::kEmulate) + 1;
 const char* ToString(LiveMode mode);
 
 /// One training attempt (a train.csv row's numbers).
@@ -62,6 +63,7 @@ enum class LiveSafety {
   kFeedbackLate,  ///< a motor's reply missed this step (the limb stops after real.stale_periods)
   kSoftLimit,     ///< a command into a soft limit was cut back
 };
+inline constexpr int kNumLiveSafeties = static_cast<int>(LiveSafety::kSoftLimit) + 1;
 const char* ToString(LiveSafety safety);
 
 /// One control step of a limb, joint side (real) or one round of commands (emulate).
