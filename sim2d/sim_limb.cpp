@@ -539,17 +539,8 @@ const LimbDynamics& SimLimb::dynamics() const {
 const MotorConfig& SimLimb::motor() const {
   return impl_->plant_motor;
 }
-const SimConfig& SimLimb::sim_config() const {
-  return impl_->sim;
-}
 const LimbConfig& SimLimb::limb_config() const {
   return impl_->limb;
-}
-const LoadConfig& SimLimb::load_config() const {
-  return impl_->load;
-}
-const TerrainConfig& SimLimb::terrain_config() const {
-  return impl_->terrain;
 }
 
 double SimLimb::contact_rest_height_m() const {

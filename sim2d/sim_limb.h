@@ -178,10 +178,7 @@ class SimLimb final : public Limb {
   const LimbDynamics& dynamics() const;
   /// The motors as they act now (variation included).
   const MotorConfig& motor() const;
-  const SimConfig& sim_config() const;
   const LimbConfig& limb_config() const;
-  const LoadConfig& load_config() const;
-  const TerrainConfig& terrain_config() const;
   /// Height above a surface at which a vertical foot's endpoint comes to rest on it, m.
   double contact_rest_height_m() const;
 

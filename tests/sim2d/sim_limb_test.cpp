@@ -781,7 +781,7 @@ TEST(SimLimb, JointAtItsLimitIsInterference) {
   EXPECT_FALSE(s.at_limit[0] || s.at_limit[2]);
   EXPECT_EQ(s.interference, Interference::kJointLimit);
   EXPECT_NEAR(s.q_rad[1], sim.limb_config().joint_upper_deg[1] * kDeg,
-              sim.sim_config().limit_tolerance_deg * kDeg);
+              SimConfig{}.limit_tolerance_deg * kDeg);
 }
 
 // Pushes the endpoint straight down for `steps` control steps.
@@ -805,12 +805,12 @@ TEST(SimLimb, FootOnTheGroundIsNotInterference) {
   EXPECT_NEAR(s.endpoint_W_m().y(), sim.contact_rest_height_m(), SimLimb::kLinearSlop_m);
   std::cout << "[ ground ] foot pressed on the ground stops with its endpoint at "
             << s.endpoint_W_m().y() * 1e3 << " mm (terrain skin "
-            << sim.sim_config().terrain_skin_m * 1e3 << " mm)\n";
+            << SimConfig{}.terrain_skin_m * 1e3 << " mm)\n";
 }
 
 TEST(SimLimb, FootPressedOntoTheRampStopsAtItsSurface) {
   SimLimb sim = MakeLimb(7.0);
-  const TerrainConfig& terrain = sim.terrain_config();
+  const TerrainConfig terrain{};
   // The ramp's flat top spans x = 0 (the ramp is placed after the reset: no rebuild either way).
   sim.Reset(FootDownPose(sim.limb_config(), 0.0, terrain.ramp_height_m + 0.03));
   sim.PlaceRamp(RampPlacement{-0.5 * terrain.ramp_base_m});
