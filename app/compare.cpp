@@ -13,8 +13,8 @@
 #include "app/run_folder.h"
 #include "app/usage_error.h"
 #include "base/files.h"
+#include "render/compare_figures.h"
 #include "render/csv.h"
-#include "render/figures.h"
 
 namespace app {
 namespace {

@@ -12,7 +12,7 @@
 #include "base/fields.h"
 #include "hw/can_limb.h"
 #include "hw/motor_emulator.h"
-#include "render/figures.h"
+#include "render/run_figures.h"
 #include "sim2d/limb_config.h"
 #include "sim2d/sim_limb.h"
 #include "sim2d/task_config.h"

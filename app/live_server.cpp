@@ -22,7 +22,7 @@
 
 #include "app/usage_error.h"
 #include "hw/stop_signal.h"
-#include "render/figures.h"
+#include "render/video.h"
 
 namespace app {
 namespace {

@@ -11,7 +11,7 @@
 #include "app/usage_error.h"
 #include "base/files.h"
 #include "render/csv.h"
-#include "render/figures.h"
+#include "render/run_figures.h"
 
 namespace app {
 namespace {

@@ -12,6 +12,8 @@
 
 #include "hw/bus_base.h"
 #include "hw/can_log.h"
+#include "hw/socketcan_bus.h"
+#include "hw/udp_bus.h"
 
 namespace hw {
 namespace {

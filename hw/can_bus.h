@@ -84,18 +84,6 @@ BusUri ParseBusUri(const std::string& uri);
 ///   use).
 std::unique_ptr<CanBus> OpenBus(const std::string& uri);
 
-/// A raw SocketCAN socket bound to `interface_name`, error frames enabled, non-blocking reads.
-/// @throws std::runtime_error as OpenBus.
-std::unique_ptr<CanBus> OpenSocketCanBus(const std::string& interface_name);
-
-/// A UDP socket bound to `local_port` (on 127.0.0.1 when `host` is a loopback address, else on all
-/// addresses) that exchanges cannelloni datagrams with host:remote_port. A datagram from any other
-/// address or port is counted in foreign_datagrams and dropped.
-/// @throws std::invalid_argument for a host that is not a numeric IPv4 address or `localhost`;
-///   std::runtime_error when the socket cannot be bound.
-std::unique_ptr<CanBus> OpenUdpBus(uint16_t local_port, const std::string& host,
-                                   uint16_t remote_port);
-
 /// Two in-process endpoints joined back to back: what one sends, the other receives. Each endpoint
 /// may live in its own thread. For tests, and for dry runs against an emulated limb.
 std::pair<std::unique_ptr<CanBus>, std::unique_ptr<CanBus>> MakeMemoryBusPair();

@@ -1,3 +1,5 @@
+#include "hw/socketcan_bus.h"
+
 // SocketCAN transport: a raw PF_CAN socket bound to one interface.
 
 #include <cassert>
@@ -13,7 +15,6 @@
 #include <sys/socket.h>
 
 #include "hw/bus_base.h"
-#include "hw/can_bus.h"
 #include "hw/posix_fd.h"
 
 namespace hw {

@@ -1,3 +1,5 @@
+#include "hw/udp_bus.h"
+
 // UDP transport: CAN frames in cannelloni's datagram format (see cannelloni.h).
 
 #include <algorithm>
@@ -12,7 +14,6 @@
 #include <sys/socket.h>
 
 #include "hw/bus_base.h"
-#include "hw/can_bus.h"
 #include "hw/cannelloni.h"
 #include "hw/posix_fd.h"
 

@@ -29,7 +29,7 @@
 #include "app/sim_task.h"
 #include "app/usage_error.h"
 #include "base/files.h"
-#include "render/figures.h"
+#include "render/video.h"
 #include "sim2d/tracking_env.h"
 
 namespace py = pybind11;

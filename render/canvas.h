@@ -1,6 +1,7 @@
 #pragma once
 /// Internal to render (and its tests): a small plot canvas on cv::Mat. OpenCV types appear here and
-/// nowhere in render's public headers (figures.h, run_records.h, csv.h, plot_style.h).
+/// nowhere in render's public headers (run_figures.h, video.h, compare_figures.h, run_records.h,
+/// csv.h, plot_style.h).
 ///
 /// A Figure is an image drawn `supersample` times larger than its output and shrunk with area
 /// averaging when saved. A Panel is one set of axes inside it: give it data bounds (or fixed
@@ -188,7 +189,6 @@ class Panel {
   void Finish();
 
  private:
-  double Map(double v, double lo, double hi, bool log) const;
   double YValue(double y) const;
   cv::Point Fixed(cv::Point2d p) const;  // drawing px → shifted int point relative to plot_
   void Segments(const std::vector<cv::Point2d>& pts, Rgb color, double width_px, bool dashed);

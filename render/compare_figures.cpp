@@ -1,3 +1,5 @@
+#include "render/compare_figures.h"
+
 // Figures across runs: torque comparison, grouped bars, tables, and the gait figure.
 
 #include <algorithm>
@@ -11,7 +13,6 @@
 
 #include "render/canvas.h"
 #include "render/figure_common.h"
-#include "render/figures.h"
 
 namespace render {
 

@@ -11,6 +11,7 @@ namespace {
 
 constexpr double kSameRampTolM = 1e-6;  // ramps this close are the same ramp
 constexpr double kRampFillAlpha = 0.3;  // terrain colour share in the ramp's fill
+constexpr double kSnapToZero = 0.05;    // a time axis starting this close to 0 (share) starts at 0
 
 template <typename Record>
 std::vector<std::pair<size_t, size_t>> Ranges(const std::vector<Record>& records) {
@@ -96,6 +97,51 @@ double DrawHeader(Figure& fig, const std::string& title, const std::vector<Legen
     y += h;
   }
   return y / fig.k();  // style px
+}
+
+double TimeAxisStart(double t0, double t_end) {
+  // A log whose first row is at t = one control step starts the axis at 0, where time began.
+  return t0 > 0 && t0 < kSnapToZero * (t_end - t0) ? 0.0 : t0;
+}
+
+// Stance and swing spans [t0, t1) of an evaluation, from the phase column.
+std::vector<std::pair<std::pair<double, double>, bool>> PhaseSpans(
+    const std::vector<EvalStep>& eval) {
+  std::vector<std::pair<std::pair<double, double>, bool>> spans;
+  if (eval.empty()) return spans;
+  const double dt = eval.size() > 1 ? (eval.back().t_s - eval.front().t_s) / (eval.size() - 1) : 0;
+  size_t begin = 0;
+  for (size_t i = 1; i <= eval.size(); ++i) {
+    if (i == eval.size() || eval[i].stance != eval[begin].stance) {
+      const double t1 = i < eval.size() ? eval[i].t_s : eval.back().t_s + dt;
+      spans.push_back({{eval[begin].t_s, t1}, eval[begin].stance});
+      begin = i;
+    }
+  }
+  return spans;
+}
+
+// The torque panel body shared by the torque figure and the comparison.
+void DrawTorquePanel(Panel& panel, const std::vector<EvalStep>& eval, const PlotStyle& style) {
+  for (const auto& [span, stance] : PhaseSpans(eval)) {
+    panel.VSpan(span.first, span.second, stance ? style.stance_shade : style.swing_shade);
+  }
+  panel.HLine(0.0, style.foreground, style.thin_line_px);
+  std::vector<double> t;
+  for (const auto& s : eval) t.push_back(s.t_s);
+  for (int j = 0; j < 3; ++j) {
+    std::vector<double> tau;
+    for (const auto& s : eval) tau.push_back(s.tau_nm[j]);
+    panel.Line(t, tau, style.palette[j], style.line_width_px);
+  }
+}
+
+std::vector<LegendEntry> TorqueLegend(const PlotStyle& style) {
+  return {{"J1 hip", style.palette[0], LegendKind::kLine},
+          {"J2 knee", style.palette[1], LegendKind::kLine},
+          {"J3 ankle", style.palette[2], LegendKind::kLine},
+          {"stance", style.stance_shade, LegendKind::kPatch},
+          {"swing", style.swing_shade, LegendKind::kPatch}};
 }
 
 }  // namespace render::detail

@@ -1,3 +1,5 @@
+#include "render/run_figures.h"
+
 // The figures of one run folder: trajectory (paper Figures 3, 4), torque (Figures 5, 6), learning
 // curve, and DrawRunFigures, which reads the folder and writes them all.
 
@@ -9,7 +11,7 @@
 
 #include "render/canvas.h"
 #include "render/figure_common.h"
-#include "render/figures.h"
+#include "render/video.h"
 
 namespace render {
 
@@ -37,8 +39,7 @@ constexpr double kPostureWidthFactor = 0.75;  // posture line width, in data lin
 constexpr double kSmallMarkerFactor = 0.6;    // gait and attempt dots, in marker radii
 constexpr double kGaitWidthFactor = 2.5;      // target gait line width, in data line widths: a
                                               // light band the endpoint's path runs inside
-constexpr double kSnapToZero = 0.05;  // a time axis starting this close to 0 (share) starts at 0
-constexpr double kBelowGround = 0.5;  // view below the ground line, share of the margin
+constexpr double kBelowGround = 0.5;          // view below the ground line, share of the margin
 constexpr double kHeadroom = 0.05;  // space above the highest point (the hip), share of its height
 
 // Postures: the foreground faded; thin and darker than the wide, light gait band.
@@ -191,15 +192,6 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
 
 }  // namespace
 
-namespace detail {
-
-double TimeAxisStart(double t0, double t_end) {
-  // A log whose first row is at t = one control step starts the axis at 0, where time began.
-  return t0 > 0 && t0 < kSnapToZero * (t_end - t0) ? 0.0 : t0;
-}
-
-}  // namespace detail
-
 namespace {
 
 void RequireEval(const std::vector<EvalStep>& eval, const std::string& out) {
@@ -250,50 +242,6 @@ void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoi
   detail::EnsureParentFolder(out_png);
   fig.Save(out_png);
 }
-
-namespace detail {
-
-// Stance and swing spans [t0, t1) of an evaluation, from the phase column.
-std::vector<std::pair<std::pair<double, double>, bool>> PhaseSpans(
-    const std::vector<EvalStep>& eval) {
-  std::vector<std::pair<std::pair<double, double>, bool>> spans;
-  if (eval.empty()) return spans;
-  const double dt = eval.size() > 1 ? (eval.back().t_s - eval.front().t_s) / (eval.size() - 1) : 0;
-  size_t begin = 0;
-  for (size_t i = 1; i <= eval.size(); ++i) {
-    if (i == eval.size() || eval[i].stance != eval[begin].stance) {
-      const double t1 = i < eval.size() ? eval[i].t_s : eval.back().t_s + dt;
-      spans.push_back({{eval[begin].t_s, t1}, eval[begin].stance});
-      begin = i;
-    }
-  }
-  return spans;
-}
-
-// The torque panel body shared by the torque figure and the comparison.
-void DrawTorquePanel(Panel& panel, const std::vector<EvalStep>& eval, const PlotStyle& style) {
-  for (const auto& [span, stance] : PhaseSpans(eval)) {
-    panel.VSpan(span.first, span.second, stance ? style.stance_shade : style.swing_shade);
-  }
-  panel.HLine(0.0, style.foreground, style.thin_line_px);
-  std::vector<double> t;
-  for (const auto& s : eval) t.push_back(s.t_s);
-  for (int j = 0; j < 3; ++j) {
-    std::vector<double> tau;
-    for (const auto& s : eval) tau.push_back(s.tau_nm[j]);
-    panel.Line(t, tau, style.palette[j], style.line_width_px);
-  }
-}
-
-std::vector<LegendEntry> TorqueLegend(const PlotStyle& style) {
-  return {{"J1 hip", style.palette[0], LegendKind::kLine},
-          {"J2 knee", style.palette[1], LegendKind::kLine},
-          {"J3 ankle", style.palette[2], LegendKind::kLine},
-          {"stance", style.stance_shade, LegendKind::kPatch},
-          {"swing", style.swing_shade, LegendKind::kPatch}};
-}
-
-}  // namespace detail
 
 void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
                 const std::string& title, const PlotStyle& style) {

@@ -1,3 +1,5 @@
+#include "render/video.h"
+
 // The rollout video: one frame per few control steps of the greedy evaluation, at real time.
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 #include "base/files.h"
 #include "render/canvas.h"
 #include "render/figure_common.h"
-#include "render/figures.h"
 
 namespace render {
 

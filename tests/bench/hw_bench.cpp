@@ -11,6 +11,7 @@
 #include "hw/can_bus.h"
 #include "hw/cannelloni.h"
 #include "hw/mit_protocol.h"
+#include "hw/udp_bus.h"
 
 namespace hw {
 namespace {

@@ -6,8 +6,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "render/figures.h"
+#include "render/run_figures.h"
 #include "render/run_records.h"
+#include "render/video.h"
 
 #include "tests/render/fixture.h"
 

@@ -13,6 +13,7 @@
 
 #include "hw/can_log.h"
 #include "hw/cannelloni.h"
+#include "hw/udp_bus.h"
 
 #include "tests/hw/candump_log.h"
 #include "tests/hw/test_ports.h"

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "hw/can_bus.h"
+#include "hw/udp_bus.h"
 
 namespace hw::testing {
 

@@ -12,7 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "render/figures.h"
+#include "render/compare_figures.h"
 
 #include "tests/render/fixture.h"
 

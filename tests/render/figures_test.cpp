@@ -2,8 +2,6 @@
 // expected size and carries its data's colours; the video reads back with the expected frames; bad
 // input names the file and the column. Set GAITLAB_RENDER_LOOK_DIR to keep the figures for a look.
 
-#include "render/figures.h"
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +13,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+
+#include "render/run_figures.h"
+#include "render/video.h"
 
 #include "tests/render/fixture.h"
 

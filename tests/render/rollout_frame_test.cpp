@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "render/figures.h"
+#include "render/video.h"
 
 #include "tests/render/fixture.h"
 

@@ -1,0 +1,53 @@
+#pragma once
+/// The figures that compare runs (docs/design.md §6): torques side by side, grouped bars over
+/// seeds, tables as images and gaits; PNG, each written atomically (a temporary name in the same
+/// folder, then rename).
+
+#include <string>
+#include <vector>
+
+#include "render/plot_style.h"
+
+namespace render {
+
+/// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
+/// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).
+/// @throws std::runtime_error when the counts differ, a run's eval.csv is bad, or on a write error.
+void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
+                          const std::vector<std::string>& labels, const std::string& out_png,
+                          const PlotStyle& style = {});
+
+/// A grouped bar chart: for each group (x category) one bar per series, the mean over seeds with an
+/// error bar of ± one standard deviation, and every seed's value as a dot.
+struct GroupedBars {
+  std::string title;
+  std::string x_label;
+  std::string y_label;  ///< with its unit, e.g. "torque difference (N·m)"
+  std::vector<std::string> groups;
+  std::vector<std::string> series;
+  /// values[group][series][seed]; NaN seeds are skipped, an empty list draws no bar.
+  std::vector<std::vector<std::vector<double>>> values;
+};
+/// @throws std::invalid_argument when the shape of values does not match groups × series;
+/// std::runtime_error on a write error.
+void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png,
+                     const PlotStyle& style = {});
+
+/// A table rendered as an image: a header row and rows of text. A column whose cells all parse as
+/// numbers (a trailing unit or "± sd" allowed; "n/a", "-", "nan" count as missing) is right-aligned
+/// with its header; other columns are left-aligned.
+struct Table {
+  std::string title;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+/// @throws std::invalid_argument when a row is longer than the header; std::runtime_error on a
+/// write error.
+void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& style = {});
+
+/// Figure 2: one or more gait.csv files drawn in W with the ground and any ramp, without training.
+/// @throws std::runtime_error naming a bad file; std::invalid_argument when the counts differ.
+void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std::string>& labels,
+               const std::string& out_png, const PlotStyle& style = {});
+
+}  // namespace render
