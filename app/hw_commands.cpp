@@ -24,6 +24,7 @@
 #include "hw/can_log.h"
 #include "hw/emergency_stop.h"
 #include "hw/motor_emulator.h"
+#include "hw/realtime.h"
 #include "sim2d/gait.h"
 #include "sim2d/sim_limb.h"
 #include "sim2d/tracking_env.h"
@@ -92,6 +93,22 @@ nlohmann::json OrNull(const std::optional<int>& value) {
 
 /// What the limb's own bookkeeping adds to summary.json: the loop's timing, the motors' highest
 /// temperatures and the frame log.
+// Puts this thread, the control loop's, under SCHED_FIFO at real.realtime_priority (0 leaves the
+// default scheduler), its memory locked with real.lock_memory. Returns what the loop runs under.
+std::string Schedule(const hw::CanLimbConfig& real) {
+  if (real.realtime_priority == 0) return "default";
+  const std::string failed =
+      hw::RequestRealtimeScheduling(real.realtime_priority, real.lock_memory);
+  if (!failed.empty()) {
+    spdlog::warn("real.realtime_priority {}: {}", real.realtime_priority, failed);
+    return failed;
+  }
+  const std::string scheduling = "SCHED_FIFO " + std::to_string(real.realtime_priority) +
+                                 (real.lock_memory ? ", memory locked" : "");
+  spdlog::info("control loop under {}", scheduling);
+  return scheduling;
+}
+
 nlohmann::json LimbSummary(const hw::CanLimb& limb) {
   nlohmann::json j;
   j["loop_jitter_ms"] = ToJson(limb.jitter_s(), 1e3);
@@ -284,6 +301,7 @@ int RealCommand(const RealOptions& options) {
     return r;
   };
   nlohmann::json extra = TrainingSummary(std::nullopt);
+  extra["scheduling"] = Schedule(config.real);
   extra["bus"] = logged.name();
   extra["dry_run"] = options.dry_run;
   try {

@@ -4,11 +4,14 @@
 
 #include <chrono>
 #include <csignal>
+#include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "hw/mit_protocol.h"
+#include "hw/realtime.h"
 
 #include "tests/app/gaitlab_process.h"
 #include "tests/app/real_rig.h"
@@ -119,6 +122,27 @@ TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
   const std::vector<hw::CanFrame> received = rig.ReceivedByTheMotors();
   EXPECT_EQ(received.size(), sent.size());
   ExpectZeroVelocityThenExit(received);
+}
+
+// real.realtime_priority puts the control loop under SCHED_FIFO where this machine allows it (as
+// root), and where it does not, the run goes on and summary.json says why.
+TEST(Real, RealtimePriorityPutsTheLoopUnderFifoOrSaysWhyNot) {
+  std::string probe;
+  std::thread([&] { probe = hw::RequestRealtimeScheduling(20, false); }).join();
+  Rig rig("real_fifo");
+  const auto r = rig.Real("--cycles 1 --set real.realtime_priority=20");
+  ASSERT_EQ(r.exit_code, 0) << r.err << Slurp(rig.emulator.err);
+  const auto summary = rig.Summary();
+  EXPECT_EQ(summary["completion_rate"].get<double>(), 1.0);
+  const std::string scheduling = summary["scheduling"].get<std::string>();
+  if (probe.empty()) {
+    EXPECT_EQ(scheduling.rfind("SCHED_FIFO 20", 0), 0u) << scheduling;
+    EXPECT_NE(rig.Log().find("control loop under SCHED_FIFO 20"), std::string::npos);
+  } else {
+    EXPECT_NE(scheduling.find("pthread_setschedparam"), std::string::npos) << scheduling;
+    EXPECT_NE(rig.Log().find("real.realtime_priority 20"), std::string::npos);
+  }
+  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors());
 }
 
 TEST(Real, SilentMotorStopsTheLimbAndNamesIt) {
