@@ -94,19 +94,17 @@ nlohmann::json OrNull(const std::optional<int>& value) {
 /// What the limb's own bookkeeping adds to summary.json: the loop's timing, the motors' highest
 /// temperatures and the frame log.
 // Puts this thread, the control loop's, under SCHED_FIFO at real.realtime_priority (0 leaves the
-// default scheduler), its memory locked with real.lock_memory. Returns what the loop runs under.
-std::string Schedule(const hw::CanLimbConfig& real) {
-  if (real.realtime_priority == 0) return "default";
-  const std::string failed =
-      hw::RequestRealtimeScheduling(real.realtime_priority, real.lock_memory);
+// default scheduler; the memory stays unlocked, see CanLimbConfig). Returns what the loop runs
+// under.
+std::string Schedule(int priority) {
+  if (priority == 0) return "default";
+  const std::string failed = hw::RequestRealtimeScheduling(priority, /*lock_memory=*/false);
   if (!failed.empty()) {
-    spdlog::warn("real.realtime_priority {}: {}", real.realtime_priority, failed);
+    spdlog::warn("real.realtime_priority {}: {}", priority, failed);
     return failed;
   }
-  const std::string scheduling = "SCHED_FIFO " + std::to_string(real.realtime_priority) +
-                                 (real.lock_memory ? ", memory locked" : "");
-  spdlog::info("control loop under {}", scheduling);
-  return scheduling;
+  spdlog::info("control loop under SCHED_FIFO {}", priority);
+  return "SCHED_FIFO " + std::to_string(priority);
 }
 
 nlohmann::json LimbSummary(const hw::CanLimb& limb) {
@@ -301,7 +299,7 @@ int RealCommand(const RealOptions& options) {
     return r;
   };
   nlohmann::json extra = TrainingSummary(std::nullopt);
-  extra["scheduling"] = Schedule(config.real);
+  extra["scheduling"] = Schedule(config.real.realtime_priority);
   extra["bus"] = logged.name();
   extra["dry_run"] = options.dry_run;
   try {

@@ -94,11 +94,9 @@ struct CanLimbConfig {
   double temperature_limit_c{80.0};
   /// Under the default scheduler a loaded machine delays 100 Hz wake-ups by milliseconds. FIFO
   /// needs root or CAP_SYS_NICE; refused, the run goes on under the default scheduler and says so.
+  /// The memory is not locked: mlockall needs a memlock limit that CAP_SYS_NICE alone does not give
+  /// (measurements in docs/design.md §8).
   int realtime_priority{0};
-  /// mlockall(MCL_CURRENT | MCL_FUTURE) with it: no page is swapped out, but every later
-  /// allocation is faulted in at once (the largest step delay measured 24–38 ms with it, 6–10 ms
-  /// without: docs/design.md §8).
-  bool lock_memory{false};
 
   template <class V>
   void Describe(V& v) {
@@ -139,8 +137,6 @@ struct CanLimbConfig {
             "a motor reporting this temperature or more stops the limb");
     v.Field("realtime_priority", realtime_priority, "1", Range::Closed(0, 99),
             "SCHED_FIFO priority of gaitlab real's control loop (0: the default scheduler)");
-    v.Flag("lock_memory", lock_memory,
-           "with realtime_priority, lock the process's memory (mlockall) as well");
   }
   /// Soft limits ordered, homing no faster than the velocity limit, the warning temperature at
   /// most the limit. @throws base::RuleBroken.
