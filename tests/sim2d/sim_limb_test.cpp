@@ -35,6 +35,29 @@ SimLimb MakeLimb(double mass_kg = 0.0, const char* mode = "fused", SimConfig sim
   return SimLimb(sim, LimbConfig{}, Load(mass_kg, mode), TerrainConfig{}, motor);
 }
 
+// A limb hung 1 m up: clear of the ground in every pose.
+LimbConfig HungHigh() {
+  LimbConfig limb;
+  limb.hip_height_m = 1.0;
+  return limb;
+}
+
+// No gravity: the motors see inertia and friction alone.
+TerrainConfig NoGravity() {
+  TerrainConfig terrain;
+  terrain.gravity_m_s2 = 0.0;
+  return terrain;
+}
+
+// Control steps of period_s in `substeps` sub-steps, without settling after a reset.
+SimConfig Stepping(double period_s, int substeps) {
+  SimConfig sim;
+  sim.control_period_s = period_s;
+  sim.substeps = substeps;
+  sim.settle_steps = 0;
+  return sim;
+}
+
 // Smallest distance from point p to segment ab.
 double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
                        const Eigen::Vector2d& b) {
@@ -221,12 +244,8 @@ TEST(SimLimb, FeedForwardComesFromTheModelNotThePlant) {
 // Coulomb and viscous friction at steady speed (no gravity, one joint turning, the others held):
 // the motor torque is the inverse dynamics plus c·sign(ω) + β·ω, and it changes sign with ω.
 TEST(SimLimb, CoulombFrictionOpposesEveryMotion) {
-  LimbConfig limb;
-  limb.hip_height_m = 1.0;
-  TerrainConfig no_gravity;
-  no_gravity.gravity_m_s2 = 0.0;
   const MotorConfig motor;
-  SimLimb sim(SimConfig{}, limb, LoadConfig{}, no_gravity, motor);
+  SimLimb sim(SimConfig{}, HungHigh(), LoadConfig{}, NoGravity(), motor);
   for (int joint = 0; joint < kNumJoints; ++joint) {
     for (double speed : {0.4, -0.4}) {
       sim.Reset(JointVector(0.4, -0.8, 0.2));
@@ -419,9 +438,7 @@ TEST(SimLimb, MotorTorquesEqualInverseDynamicsAlongSmoothMotions) {
     motor.bias_feedforward = c.feedforward;
     // On the soft AK80-9 gains a 7 kg payload strays from the commanded motion: a high hip keeps
     // the foot off the ground, whose contacts are the other tests' business.
-    LimbConfig high_hip;
-    high_hip.hip_height_m = 1.0;
-    SimLimb sim(SimConfig{}, high_hip, Load(c.mass_kg, c.mode), TerrainConfig{}, motor);
+    SimLimb sim(SimConfig{}, HungHigh(), Load(c.mass_kg, c.mode), TerrainConfig{}, motor);
     double worst_err = 0, worst_rel = 0, worst_jump = -1e9;
     for (int trial = 0; trial < 3; ++trial) {
       JointVector f, ph;
@@ -452,22 +469,16 @@ TEST(SimLimb, MotorTorquesEqualInverseDynamicsAlongSmoothMotions) {
 // the friction to 3 % of their RMS, and a reference whose link inertia (about its joint) or whose
 // armature is 25 % off fails that bound.
 TEST(SimLimb, FastMotionsHoldTheInverseDynamicsWithArmatureAndFriction) {
-  LimbConfig limb;
-  limb.hip_height_m = 1.0;  // clear of the ground in every pose
-  TerrainConfig no_gravity;
-  no_gravity.gravity_m_s2 = 0.0;
-  SimConfig sim_config;
+  const LimbConfig limb = HungHigh();
   // Control steps of 2 ms (the midpoint rule to 0.1 % at 8 Hz) of two sub-steps of the default
   // 1 ms. Box2D's first-order step leaves 2.6 % at 8 Hz in the folded pose, 1.1 % at 0.25 ms.
-  sim_config.control_period_s = 0.002;
-  sim_config.substeps = 2;
-  sim_config.settle_steps = 0;
+  const SimConfig sim_config = Stepping(0.002, 2);
   // Coulomb friction switches inside the band of ε = 0.02 rad/s around zero speed, where the
   // held joints stay: their step-end states cannot resolve it (the smooth motions above and
   // CoulombFrictionOpposesEveryMotion check it). The viscous part is linear and stays.
   MotorConfig motor;
   motor.coulomb_friction_nm = {0, 0, 0};
-  SimLimb sim(sim_config, limb, LoadConfig{}, no_gravity, motor);
+  SimLimb sim(sim_config, limb, LoadConfig{}, NoGravity(), motor);
   const LimbDynamics& dyn = sim.dynamics();
   const double dt = sim.control_period_s();
 
@@ -560,20 +571,13 @@ TEST(SimLimb, FastMotionsHoldTheInverseDynamicsWithArmatureAndFriction) {
 // A command acts motor.latency_s after it was sent: with one-millisecond control steps a limb
 // with 3 ms of latency replays the undelayed limb's response three steps later.
 TEST(SimLimb, LatencyDelaysTheCommandByItsTime) {
-  TerrainConfig no_gravity;
-  no_gravity.gravity_m_s2 = 0.0;
-  SimConfig sim_config;
-  sim_config.control_period_s = 0.001;
-  sim_config.substeps = 1;
-  sim_config.settle_steps = 0;
+  const SimConfig sim_config = Stepping(0.001, 1);
   auto response = [&](double latency_s) {
     MotorConfig motor;
     motor.latency_s = latency_s;
     motor.quantize = false;
     motor.bias_feedforward = false;  // commands that do not depend on the state they answer
-    LimbConfig limb;
-    limb.hip_height_m = 1.0;
-    SimLimb sim(sim_config, limb, LoadConfig{}, no_gravity, motor);
+    SimLimb sim(sim_config, HungHigh(), LoadConfig{}, NoGravity(), motor);
     sim.Reset(JointVector(0.4, -0.8, 0.4));
     sim.Command(JointVector(0.5, -0.5, 0.5));  // held from here on
     std::vector<JointVector> omega;
