@@ -91,8 +91,6 @@ nlohmann::json OrNull(const std::optional<int>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
 
-/// What the limb's own bookkeeping adds to summary.json: the loop's timing, the motors' highest
-/// temperatures and the frame log.
 // Puts this thread, the control loop's, under SCHED_FIFO at real.realtime_priority (0 leaves the
 // default scheduler; the memory stays unlocked, see CanLimbConfig). Returns what the loop runs
 // under.
@@ -107,6 +105,8 @@ std::string Schedule(int priority) {
   return "SCHED_FIFO " + std::to_string(priority);
 }
 
+/// What the limb's own bookkeeping adds to summary.json: the loop's timing, the motors' highest
+/// temperatures and the frame log.
 nlohmann::json LimbSummary(const hw::CanLimb& limb) {
   nlohmann::json j;
   j["loop_jitter_ms"] = ToJson(limb.jitter_s(), 1e3);
