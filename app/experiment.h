@@ -10,11 +10,12 @@
 #include "agent/dqn_config.h"
 #include "app/config_schema.h"
 #include "base/fields.h"
-#include "hw/can_limb.h"
-#include "hw/motor_emulator.h"
+#include "hw/can_limb_config.h"
+#include "hw/emulator_config.h"
 #include "render/run_figures.h"
 #include "sim2d/limb_config.h"
-#include "sim2d/sim_limb.h"
+#include "sim2d/motor.h"
+#include "sim2d/sim_config.h"
 #include "sim2d/task_config.h"
 
 namespace app {

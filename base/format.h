@@ -27,6 +27,17 @@ inline std::string FormatNumber(double x) {
   return std::string(buffer.data(), result.ptr);
 }
 
+/// `x` with `digits` digits after the point, as printf's `%.*f` writes it: for messages and logs
+/// whose numbers line up (a measured 0.123 rad, 12.5 ms).
+inline std::string FormatFixed(double x, int digits) {
+  // DBL_MAX in fixed notation has 309 digits before the point.
+  std::array<char, 512> buffer;
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x,
+                                    std::chars_format::fixed, digits);
+  assert(result.ec == std::errc());
+  return std::string(buffer.data(), result.ptr);
+}
+
 /// A config field's value for a message: numbers as FormatNumber, strings quoted, lists as
 /// `[a, b, c]`.
 template <class T>

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
 #include "hw/emergency_stop.h"
@@ -25,47 +24,7 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
-std::string Fixed(double value, int digits) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << value;
-  return out.str();
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// Config
-
-void CanLimbConfig::Validate() const {
-  for (int i = 0; i < sim2d::kNumJoints; ++i) {
-    base::Require(soft_lower_deg[i] < soft_upper_deg[i], soft_lower_deg[i], "below {}",
-                  soft_upper_deg[i]);
-  }
-  base::Require(homing_speed_rad_s <= velocity_limit_rad_s, homing_speed_rad_s, "at most {}",
-                velocity_limit_rad_s);
-  base::Require(temperature_warn_c <= temperature_limit_c, temperature_warn_c, "at most {}",
-                temperature_limit_c);
-}
-
-void CheckRealFitsMotor(const CanLimbConfig& real, const sim2d::MotorConfig& motor) {
-  const sim2d::MotorRanges& r = motor.ranges;
-  for (int i = 0; i < sim2d::kNumJoints; ++i) {
-    const sim2d::JointMount mount = motor.mount(i);
-    for (const double* deg : {&real.soft_lower_deg[i], &real.soft_upper_deg[i]}) {
-      const double p = sim2d::MotorPositionFromJoint(mount, *deg * kRadPerDeg);
-      base::Require(p >= r.p_min_rad && p <= r.p_max_rad, *deg,
-                    "a joint angle whose motor position (" + Fixed(p, 3) +
-                        " rad with {} and {}) is inside the motor's position range [{}, {}]",
-                    motor.gear_ratio[i], motor.zero_offset_rad[i], r.p_min_rad, r.p_max_rad);
-    }
-    const double v_max = std::min(-r.v_min_rad_s, r.v_max_rad_s) / motor.gear_ratio[i];
-    base::Require(real.velocity_limit_rad_s <= v_max, real.velocity_limit_rad_s,
-                  "within the motors' speed range ({} and {} over {})", r.v_min_rad_s,
-                  r.v_max_rad_s, motor.gear_ratio[i]);
-  }
-}
 
 const char* ToString(StopCause cause) {
   static constexpr std::array<const char*, kNumStopCauses> kNames{
@@ -89,16 +48,18 @@ const CanLimbConfig& Checked(const CanLimbConfig& config, const LimbModel& model
                   base::KeyMap().Add("real", config).Add("motor", model.motor));
   if (!(model.control_period_s >= kMinControlPeriod_s &&
         model.control_period_s <= kMaxControlPeriod_s)) {
-    throw std::invalid_argument("control period " + Fixed(model.control_period_s * kMsPerS, 3) +
+    throw std::invalid_argument("control period " +
+                                base::FormatFixed(model.control_period_s * kMsPerS, 3) +
                                 " ms: a real limb runs at [1, 100] ms");
   }
   if (!(config.poll_lead_s < model.control_period_s)) {
-    throw std::invalid_argument("real.poll_lead_s = " + Fixed(config.poll_lead_s * kMsPerS, 3) +
-                                " ms: expected below the control period of " +
-                                Fixed(model.control_period_s * kMsPerS, 3) + " ms");
+    throw std::invalid_argument(
+        "real.poll_lead_s = " + base::FormatFixed(config.poll_lead_s * kMsPerS, 3) +
+        " ms: expected below the control period of " +
+        base::FormatFixed(model.control_period_s * kMsPerS, 3) + " ms");
   }
   if (!(model.gravity_m_s2 >= 0 && model.gravity_m_s2 <= 50)) {
-    throw std::invalid_argument("gravity " + Fixed(model.gravity_m_s2, 3) +
+    throw std::invalid_argument("gravity " + base::FormatFixed(model.gravity_m_s2, 3) +
                                 " m/s²: expected [0, 50]");
   }
   return config;
@@ -312,15 +273,15 @@ void CanLimb::CheckTemperature(int j, int temperature_c) {
   if (temperature_c >= config_.temperature_limit_c) {
     Stop(StopCause::kTemperature, j,
          reading + ", at or over the temperature limit of " +
-             Fixed(config_.temperature_limit_c, 0) + " °C");
+             base::FormatFixed(config_.temperature_limit_c, 0) + " °C");
   }
   if (temperature_c >= config_.temperature_warn_c && !warned_hot_[j]) {
     warned_hot_[j] = true;
     ++counters_.warnings;
     if (warn_) {
       warn_(JointName(j) + ": " + reading + ", at or over the warning temperature of " +
-            Fixed(config_.temperature_warn_c, 0) + " °C; the limb stops at " +
-            Fixed(config_.temperature_limit_c, 0) + " °C");
+            base::FormatFixed(config_.temperature_warn_c, 0) + " °C; the limb stops at " +
+            base::FormatFixed(config_.temperature_limit_c, 0) + " °C");
     }
   }
 }
@@ -333,9 +294,10 @@ void CanLimb::CheckSoftLimits(int j) {
   if (!over && !under) return;
   const double limit_deg = over ? config_.soft_upper_deg[j] : config_.soft_lower_deg[j];
   Stop(StopCause::kSoftLimit, j,
-       "measured at " + Fixed(q * kDegPerRad, 1) + " deg, past its soft " +
-           (over ? "upper" : "lower") + " limit of " + Fixed(limit_deg, 1) + " deg by more than " +
-           Fixed(config_.soft_limit_tolerance_deg, 1) + " deg" + (homing_ ? " while homing" : ""));
+       "measured at " + base::FormatFixed(q * kDegPerRad, 1) + " deg, past its soft " +
+           (over ? "upper" : "lower") + " limit of " + base::FormatFixed(limit_deg, 1) +
+           " deg by more than " + base::FormatFixed(config_.soft_limit_tolerance_deg, 1) + " deg" +
+           (homing_ ? " while homing" : ""));
 }
 
 void CanLimb::Pump(Clock::time_point until) {
@@ -362,8 +324,9 @@ void CanLimb::CheckStale() {
                                              : std::numeric_limits<double>::infinity();
     Stop(StopCause::kStaleFeedback, j,
          "no reply to the last " + std::to_string(missed_in_a_row_[j]) + " commands (feedback " +
-             Fixed(age_ms, 1) + " ms old, limit " + std::to_string(config_.stale_periods) +
-             " control periods of " + Fixed(model_.control_period_s * kMsPerS, 1) + " ms)");
+             base::FormatFixed(age_ms, 1) + " ms old, limit " +
+             std::to_string(config_.stale_periods) + " control periods of " +
+             base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)");
   }
 }
 
@@ -460,7 +423,8 @@ void CanLimb::Start() {
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     if (!feedback_[j].valid) {
       Stop(StopCause::kSilentMotor, j,
-           "no reply to 'enter motor mode' within " + Fixed(config_.startup_timeout_s, 2) +
+           "no reply to 'enter motor mode' within " +
+               base::FormatFixed(config_.startup_timeout_s, 2) +
                " s; check its power, wiring and CAN id");
     }
   }
@@ -468,8 +432,9 @@ void CanLimb::Start() {
     const double q = feedback_[j].q_rad;
     if (!(q >= lower_rad_[j] && q <= upper_rad_[j])) {
       Stop(StopCause::kOutOfLimits, j,
-           "measured at " + Fixed(q * kDegPerRad, 1) + " deg, outside its soft limits [" +
-               Fixed(config_.soft_lower_deg[j], 1) + ", " + Fixed(config_.soft_upper_deg[j], 1) +
+           "measured at " + base::FormatFixed(q * kDegPerRad, 1) +
+               " deg, outside its soft limits [" + base::FormatFixed(config_.soft_lower_deg[j], 1) +
+               ", " + base::FormatFixed(config_.soft_upper_deg[j], 1) +
                "] deg; move it inside by hand and start again");
     }
   }
@@ -487,10 +452,10 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     if (!(q_home_rad[j] >= lower_rad_[j] && q_home_rad[j] <= upper_rad_[j])) {
       throw std::runtime_error("CanLimb::Reset: home posture " + JointName(j) + " = " +
-                               Fixed(q_home_rad[j] * kDegPerRad, 1) +
+                               base::FormatFixed(q_home_rad[j] * kDegPerRad, 1) +
                                " deg is outside its soft limits [" +
-                               Fixed(config_.soft_lower_deg[j], 1) + ", " +
-                               Fixed(config_.soft_upper_deg[j], 1) + "] deg");
+                               base::FormatFixed(config_.soft_lower_deg[j], 1) + ", " +
+                               base::FormatFixed(config_.soft_upper_deg[j], 1) + "] deg");
     }
   }
   Start();
@@ -507,8 +472,8 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
     if (worst_error <= tolerance) break;
     if (Clock::now() > give_up) {
       Stop(StopCause::kHomingTimeout, worst,
-           Fixed(worst_error * kDegPerRad, 1) + " deg from home after " +
-               Fixed(config_.homing_timeout_s, 1) + " s");
+           base::FormatFixed(worst_error * kDegPerRad, 1) + " deg from home after " +
+               base::FormatFixed(config_.homing_timeout_s, 1) + " s");
     }
     const double cap = config_.homing_speed_rad_s;
     Command((config_.homing_gain_1_s * error).cwiseMax(-cap).cwiseMin(cap));
@@ -536,7 +501,7 @@ std::string CanLimb::TimingSummary() const {
   const Percentiles j = jitter_s();
   const Percentiles l = latency_s();
   constexpr double kUsPerS = 1e6;
-  auto us = [&](double s) { return Fixed(s * kUsPerS, 0); };
+  auto us = [&](double s) { return base::FormatFixed(s * kUsPerS, 0); };
   return "loop jitter p50/p95/p99/max " + us(j.p50) + "/" + us(j.p95) + "/" + us(j.p99) + "/" +
          us(j.max) + " us over " + std::to_string(j.count) +
          " steps; command-to-reply latency p50/p95/p99/max " + us(l.p50) + "/" + us(l.p95) + "/" +

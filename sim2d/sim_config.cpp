@@ -1,0 +1,34 @@
+#include "sim2d/sim_config.h"
+
+namespace sim2d {
+
+void RandomizeConfig::Validate() const {
+  for (const auto* range : {&payload_scale, &model_payload_scale, &link_mass_scale, &friction_scale,
+                            &torque_scale, &latency_s, &angle_noise_rad, &velocity_noise_rad_s}) {
+    base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
+  }
+}
+
+PlantVariation RandomizeConfig::Draw(std::mt19937_64& rng) const {
+  auto draw = [&rng](const std::array<double, 2>& range) {
+    return std::uniform_real_distribution<double>(range[0], range[1])(rng);
+  };
+  PlantVariation v;
+  v.payload_scale = draw(payload_scale);
+  v.model_payload_scale = draw(model_payload_scale);
+  for (double& scale : v.link_mass_scale) scale = draw(link_mass_scale);
+  v.friction_scale = draw(friction_scale);
+  v.torque_scale = draw(torque_scale);
+  v.extra_latency_s = draw(latency_s);
+  v.extra_angle_noise_rad = draw(angle_noise_rad);
+  v.extra_velocity_noise_rad_s = draw(velocity_noise_rad_s);
+  v.noise_seed = rng();
+  return v;
+}
+
+void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {
+  base::Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], sim.link_radius_m,
+                "below half of {}", limb.link_length_m[kNumJoints - 1]);
+}
+
+}  // namespace sim2d
