@@ -12,12 +12,12 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include "app/experiment.h"
-#include "app/live_feeds.h"
-#include "app/live_server.h"
-#include "app/run_folder.h"
-#include "app/sim_task.h"
-#include "app/usage_error.h"
+#include "app/lab/experiment.h"
+#include "app/lab/live_feeds.h"
+#include "app/lab/run_folder.h"
+#include "app/lab/sim_task.h"
+#include "app/lab/usage_error.h"
+#include "app/live/live_server.h"
 #include "base/files.h"
 #include "hw/can_bus.h"
 #include "hw/can_limb.h"
@@ -35,12 +35,13 @@ namespace {
 namespace fs = std::filesystem;
 
 /// The home posture of `config`'s task: the endpoint on the first gait point.
-sim2d::JointVector HomePosture(const ExperimentConfig& config) {
+sim2d::JointVector HomePosture(const lab::ExperimentConfig& config) {
   const sim2d::Gait gait(config.task.gait);
   const sim2d::JointVector hint =
       Eigen::Map<const Eigen::Vector3d>(config.task.home_hint_deg.data()) * (M_PI / 180.0);
   const auto q = sim2d::SolveHomePosture(config.limb, gait.points().front().p_W_m, hint);
-  if (!q) throw UsageError("the limb cannot reach the first gait point (see gait.* and limb.*)");
+  if (!q)
+    throw lab::UsageError("the limb cannot reach the first gait point (see gait.* and limb.*)");
   return *q;
 }
 
@@ -53,18 +54,18 @@ nlohmann::json ToJson(const hw::Percentiles& p, double scale) {
 }
 
 /// The emulator of `config`, its fault generator seeded from the experiment's seed.
-hw::EmulatorConfig EmulatorOf(const ExperimentConfig& config) {
+hw::EmulatorConfig EmulatorOf(const lab::ExperimentConfig& config) {
   constexpr std::uint64_t kFaultStream = 7;  // DeriveSeed stream of the emulator's faults
   hw::EmulatorConfig c = config.emulator;
-  c.seed = DeriveSeed(config.seed, kFaultStream);
+  c.seed = lab::DeriveSeed(config.seed, kFaultStream);
   return c;
 }
 
 /// A real limb runs at [1, 100] ms: a shorter simulated period is fine, not on the bus.
-void RequireRealControlPeriod(const ExperimentConfig& config, const std::string& file) {
+void RequireRealControlPeriod(const lab::ExperimentConfig& config, const std::string& file) {
   const double period = config.sim.control_period_s;
   if (!(period >= hw::kMinControlPeriod_s && period <= hw::kMaxControlPeriod_s)) {
-    throw ConfigError(
+    throw schema::ConfigError(
         file, 0, "sim.control_period_s",
         "expected a period in [0.001, 0.1] s for a real limb, got " + base::FormatNumber(period));
   }
@@ -120,7 +121,7 @@ nlohmann::json LimbSummary(const hw::CanLimb& limb) {
 }
 
 /// summary.json of a run the limb stopped: what was run before the stop, and the stop.
-nlohmann::json StoppedSummary(const std::string& name, const ExperimentConfig& config,
+nlohmann::json StoppedSummary(const std::string& name, const lab::ExperimentConfig& config,
                               const nlohmann::json& extra, const hw::LimbStopped& stop,
                               long long steps, int completed_cycles) {
   nlohmann::json j = extra;
@@ -141,7 +142,7 @@ nlohmann::json StoppedSummary(const std::string& name, const ExperimentConfig& c
 
 /// The simulated limb emulated motors turn: the experiment's limb, load and motors, ticking at the
 /// simulation's sub-step, posed at the home posture.
-std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const ExperimentConfig& config) {
+std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const lab::ExperimentConfig& config) {
   auto sim = std::make_unique<sim2d::SimLimb>(hw::EmulatorSimConfig(config.sim), config.limb,
                                               config.load, config.terrain, config.motor);
   sim->Reset(HomePosture(config));
@@ -160,10 +161,10 @@ int EmulateCommand(const EmulateOptions& options) {
   set("emulator.delay_ms", options.delay_ms);
   set("emulator.garble_probability", options.garble);
   set("emulator.silent_after_s", options.silent_after_s);
-  const ExperimentConfig config = LoadConfigOrDefaults(options.experiment, sets);
+  const lab::ExperimentConfig config = lab::LoadConfigOrDefaults(options.experiment, sets);
   RequireRealControlPeriod(config, options.experiment.empty() ? "--set" : options.experiment);
-  const std::unique_ptr<LiveServer> live =
-      MaybeLiveServer(options.live, LiveMode::kEmulate, "emulator");
+  const std::unique_ptr<live::LiveServer> live =
+      live::MaybeLiveServer(options.live, live::LiveMode::kEmulate, "emulator");
   // The console log goes to stderr, as every command's does (the run folder's console sink).
   spdlog::set_default_logger(std::make_shared<spdlog::logger>(
       "", std::make_shared<spdlog::sinks::stderr_color_sink_mt>()));
@@ -174,7 +175,7 @@ int EmulateCommand(const EmulateOptions& options) {
         hw::CanLog::Create(options.can_log, hw::kCanLogMaxBytes, LogInterfaceName(options.bus));
     bus = std::make_unique<hw::LoggingBus>(std::move(bus), *can_log);
   }
-  if (live) bus = std::make_unique<LiveBus>(std::move(bus), *live, config);
+  if (live) bus = std::make_unique<lab::LiveBus>(std::move(bus), *live, config);
 
   const std::unique_ptr<sim2d::SimLimb> sim = EmulatedLimb(config);
   hw::MotorEmulator emulator(EmulatorOf(config), config.real.bus, *sim);
@@ -214,22 +215,22 @@ int RealCommand(const RealOptions& options) {
   // Everything that can be refused is checked before anything is written or sent: the experiment,
   // the policy and its fit, the bus URI.
   const fs::path run_dir = options.run_dir;
-  const Experiment<ExperimentConfig> experiment =
-      LoadExperiment((run_dir / "config.yaml").string(), options.sets);
-  const ExperimentConfig& config = experiment.config;
+  const schema::Experiment<lab::ExperimentConfig> experiment =
+      lab::LoadExperiment((run_dir / "config.yaml").string(), options.sets);
+  const lab::ExperimentConfig& config = experiment.config;
   RequireRealControlPeriod(config, (run_dir / "config.yaml").string());
   // A policy that does not fit would abort in motor mode.
-  LoadedController controller = [&] {
+  lab::LoadedController controller = [&] {
     try {
-      return LoadController(config, run_dir);
-    } catch (const UsageError& e) {
-      throw UsageError(std::string(e.what()) + "; nothing was sent to the limb");
+      return lab::LoadController(config, run_dir);
+    } catch (const lab::UsageError& e) {
+      throw lab::UsageError(std::string(e.what()) + "; nothing was sent to the limb");
     }
   }();
   const std::string interface_name = LogInterfaceName(options.bus);
   const fs::path out_dir = options.out_dir.empty() ? run_dir / "real" : fs::path(options.out_dir);
-  const std::unique_ptr<LiveServer> live =
-      MaybeLiveServer(options.live, LiveMode::kReal, experiment.name);
+  const std::unique_ptr<live::LiveServer> live =
+      live::MaybeLiveServer(options.live, live::LiveMode::kReal, experiment.name);
 
   // A dry run drives motors emulated on the simulated limb in process and prints every frame sent
   // in candump's log format.
@@ -244,12 +245,12 @@ int RealCommand(const RealOptions& options) {
     bus = hw::OpenBus(options.bus);
   }
   fs::create_directories(out_dir);
-  LogToRunFolder(out_dir);
+  lab::LogToRunFolder(out_dir);
   if (live) {
     live->EnableStop();
     live->Serve("starting");
   }
-  base::WriteFileAtomic(out_dir / "config.yaml", EmitExperiment(experiment));
+  base::WriteFileAtomic(out_dir / "config.yaml", lab::EmitExperiment(experiment));
   // Every frame sent and received, for replay and audit (docs/design.md §8).
   const std::unique_ptr<hw::CanLog> can_log =
       hw::CanLog::Create(out_dir / "can.log", hw::kCanLogMaxBytes, interface_name);
@@ -260,11 +261,11 @@ int RealCommand(const RealOptions& options) {
 
   hw::InstallStopSignalHandlers();
   hw::InstallCrashHandlers();
-  hw::CanLimb limb(config.real, LimbModelOf(config), logged);
+  hw::CanLimb limb(config.real, lab::LimbModelOf(config), logged);
   limb.SetWarningSink([](const std::string& warning) { spdlog::warn("{}", warning); });
-  sim2d::TrackingEnv env(limb, config.limb, config.terrain, config.task, EvalSeed(config));
+  sim2d::TrackingEnv env(limb, config.limb, config.terrain, config.task, lab::EvalSeed(config));
 
-  ControllerStep step = controller.step;
+  lab::ControllerStep step = controller.step;
   // Static: the stdin thread and the live page's STEP may set it until the process ends.
   static std::atomic<bool> enter{false};
   if (options.step) {
@@ -283,14 +284,14 @@ int RealCommand(const RealOptions& options) {
   }
   if (live) {
     if (options.step) live->EnableStep(&enter);
-    step = WatchRealLimb(*live, limb, step, options.step);
+    step = lab::WatchRealLimb(*live, limb, step, options.step);
   }
   // How far the run got, for the summary of a stop. The limb stops as soon as the last cycle
   // ends, not after the files are written: uncommanded meanwhile, the motors would go limp.
   long long steps = 0;
   int ended_cycles = 0, completed_cycles = 0;
-  const ControllerStep counted = [&, inner = step](sim2d::TrackingEnv& e,
-                                                   const Eigen::VectorXd& s) {
+  const lab::ControllerStep counted = [&, inner = step](sim2d::TrackingEnv& e,
+                                                        const Eigen::VectorXd& s) {
     if (steps == 0) spdlog::info("homed: the policy drives the limb");
     const sim2d::StepResult r = inner(e, s);
     ++steps;
@@ -298,17 +299,17 @@ int RealCommand(const RealOptions& options) {
     if (r.done() && ++ended_cycles == options.cycles) limb.Shutdown();
     return r;
   };
-  nlohmann::json extra = TrainingSummary(std::nullopt);
+  nlohmann::json extra = lab::TrainingSummary(std::nullopt);
   extra["scheduling"] = Schedule(config.real.realtime_priority);
   extra["bus"] = logged.name();
   extra["dry_run"] = options.dry_run;
   try {
     if (live) live->PublishStatus("homing", "motor mode, then the home posture");
     limb.Start();
-    const EvalMetrics m = WriteEvaluation(env, counted, options.cycles, experiment.name, config,
-                                          out_dir, extra, false);
+    const lab::EvalMetrics m = lab::WriteEvaluation(env, counted, options.cycles, experiment.name,
+                                                    config, out_dir, extra, false);
     nlohmann::json summary = nlohmann::json::parse(
-        base::ReadFileBounded(out_dir / "summary.json", kMaxRunFileBytes, "summary"));
+        base::ReadFileBounded(out_dir / "summary.json", lab::kMaxRunFileBytes, "summary"));
     summary.update(LimbSummary(limb));
     base::WriteFileAtomic(out_dir / "summary.json", summary.dump(2) + "\n");
     spdlog::info("{}", limb.TimingSummary());

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "app/live_options.h"
+#include "app/live/live_options.h"
 
 namespace app {
 
@@ -21,7 +21,7 @@ struct EmulateOptions {
   /// Where to log every frame received and sent, in candump's log format ("" = nowhere).
   std::string can_log;
   std::vector<std::string> sets;
-  LiveOptions live;
+  live::LiveOptions live;
 };
 int EmulateCommand(const EmulateOptions& options);
 
@@ -33,7 +33,7 @@ struct RealOptions {
   int cycles = 1;
   std::string out_dir;
   std::vector<std::string> sets;
-  LiveOptions live;
+  live::LiveOptions live;
 };
 int RealCommand(const RealOptions& options);
 

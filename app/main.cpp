@@ -9,13 +9,13 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "app/compare.h"
-#include "app/config_schema.h"
+#include "app/compare_command.h"
 #include "app/hw_commands.h"
-#include "app/live_options.h"
+#include "app/lab/usage_error.h"
+#include "app/live/live_options.h"
 #include "app/pose_command.h"
 #include "app/run_command.h"
-#include "app/usage_error.h"
+#include "app/schema/config_schema.h"
 
 namespace {
 
@@ -42,8 +42,8 @@ void AddSet(CLI::App* cmd, std::vector<std::string>* sets) {
 /// Bad usage or config (a file, a flag, a key; modules' config checks and URI parsers throw
 /// invalid_argument) exits 2; anything else is a failure at run time.
 int ExitCodeOf(const std::exception& e) {
-  const bool usage = dynamic_cast<const app::ConfigError*>(&e) != nullptr ||
-                     dynamic_cast<const app::UsageError*>(&e) != nullptr ||
+  const bool usage = dynamic_cast<const app::schema::ConfigError*>(&e) != nullptr ||
+                     dynamic_cast<const app::lab::UsageError*>(&e) != nullptr ||
                      dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
   return usage ? kExitUsage : kExitRunFailure;
 }
@@ -57,10 +57,11 @@ void AddBus(CLI::App* cmd, std::string* bus) {
       ->required();
 }
 
-void AddLive(CLI::App* cmd, app::LiveOptions* live) {
+void AddLive(CLI::App* cmd, app::live::LiveOptions* live) {
   cmd->add_option("--live", live->port,
                   "Serve a live page of the run on http://127.0.0.1:PORT/ (default port " +
-                      std::to_string(app::kDefaultLivePort) + " or the next free one; 0: any)")
+                      std::to_string(app::live::kDefaultLivePort) +
+                      " or the next free one; 0: any)")
       ->expected(0, 1)
       ->type_name("[PORT]");
   cmd->add_option("--live-bind", live->bind,
@@ -198,7 +199,7 @@ int main(int argc, char** argv) {
   try {
     if (run_cmd->parsed()) {
       if (run.experiment.empty() && !run.list_keys && !run.list_keys_markdown) {
-        throw app::UsageError(
+        throw app::lab::UsageError(
             "gaitlab run: an EXPERIMENT.yaml is required (see gaitlab run --help)");
       }
       return app::RunCommand(run);

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/experiment.h"
-#include "app/usage_error.h"
+#include "app/lab/experiment.h"
+#include "app/lab/usage_error.h"
 #include "sim2d/kinematics.h"
 #include "sim2d/sim_limb.h"
 
@@ -33,14 +33,14 @@ sim2d::JointVector ParseDegrees(const std::string& text) {
       used = 0;
     }
     if (used == 0 || used != item.size() || !std::isfinite(v)) {
-      throw UsageError("--q-deg '" + text + "': '" + item +
-                       "' is not a number (expected A,B,C in degrees)");
+      throw lab::UsageError("--q-deg '" + text + "': '" + item +
+                            "' is not a number (expected A,B,C in degrees)");
     }
     values.push_back(v);
   }
   if (values.size() != 3) {
-    throw UsageError("--q-deg '" + text + "': expected three angles A,B,C in degrees, got " +
-                     std::to_string(values.size()));
+    throw lab::UsageError("--q-deg '" + text + "': expected three angles A,B,C in degrees, got " +
+                          std::to_string(values.size()));
   }
   return sim2d::JointVector(values[0], values[1], values[2]) * (std::numbers::pi / 180.0);
 }
@@ -58,7 +58,7 @@ int PoseCommand(const PoseOptions& options) {
   const sim2d::JointVector q = ParseDegrees(options.q_deg);
   std::vector<std::string> sets = options.sets;
   if (options.load_kg) sets.push_back("load.mass_kg=" + base::FormatNumber(*options.load_kg));
-  const ExperimentConfig config = LoadConfigOrDefaults(options.experiment, sets);
+  const lab::ExperimentConfig config = lab::LoadConfigOrDefaults(options.experiment, sets);
   for (int i = 0; i < sim2d::kNumJoints; ++i) {
     const double deg = q[i] * 180.0 / std::numbers::pi;
     if (deg <= config.limb.joint_lower_deg[i] || deg >= config.limb.joint_upper_deg[i]) {
@@ -66,7 +66,7 @@ int PoseCommand(const PoseOptions& options) {
       msg << "--q-deg: q" << i + 1 << " = " << deg << " deg is outside the joint limits ("
           << config.limb.joint_lower_deg[i] << ", " << config.limb.joint_upper_deg[i]
           << ") deg (limb.joint_lower_deg / limb.joint_upper_deg)";
-      throw UsageError(msg.str());
+      throw lab::UsageError(msg.str());
     }
   }
 

@@ -6,14 +6,14 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "app/live_feeds.h"
-#include "app/live_server.h"
-#include "app/run_folder.h"
-#include "app/sim_task.h"
-#include "app/suite.h"
+#include "app/lab/live_feeds.h"
+#include "app/lab/run_folder.h"
+#include "app/lab/sim_task.h"
+#include "app/lab/suite.h"
+#include "app/lab/trainer.h"
+#include "app/lab/usage_error.h"
+#include "app/live/live_server.h"
 #include "app/sweep.h"
-#include "app/trainer.h"
-#include "app/usage_error.h"
 #include "base/files.h"
 #include "hw/stop_signal.h"
 
@@ -36,15 +36,17 @@ constexpr const char* kKeysMarkdownIntro =
     "`--set KEY=VALUE`. Units are SI; angles in keys ending in `_deg` are degrees.\n\n";
 
 /// The final evaluation of a simulated run: a fresh limb at the evaluation seed.
-void EvaluateIntoRunFolder(const std::string& name, const ExperimentConfig& config,
-                           const LoadedController& controller, int cycles, const fs::path& run_dir,
-                           const nlohmann::json& train_part, bool figures) {
-  SimTask task(ForEvaluation(config), EvalSeed(config));
-  WriteEvaluation(task.env, controller.step, cycles, name, config, run_dir, train_part, figures);
+void EvaluateIntoRunFolder(const std::string& name, const lab::ExperimentConfig& config,
+                           const lab::LoadedController& controller, int cycles,
+                           const fs::path& run_dir, const nlohmann::json& train_part,
+                           bool figures) {
+  lab::SimTask task(lab::ForEvaluation(config), lab::EvalSeed(config));
+  lab::WriteEvaluation(task.env, controller.step, cycles, name, config, run_dir, train_part,
+                       figures);
 }
 
 // The run folder a policy_from names ({seed} replaced by the seed).
-fs::path PolicySource(const ExperimentConfig& config) {
+fs::path PolicySource(const lab::ExperimentConfig& config) {
   std::string from = config.policy_from;
   if (const auto at = from.find("{seed}"); at != std::string::npos) {
     from.replace(at, 6, std::to_string(config.seed));
@@ -55,26 +57,26 @@ fs::path PolicySource(const ExperimentConfig& config) {
 // What the schema cannot check, checked before anything is written: the gait (a points file
 // reads), the home posture (the limb reaches the first point), a policy to evaluate (it loads and
 // fits this experiment), and a run to resume (its checkpoints load).
-void CheckRunnable(const ExperimentConfig& config, const fs::path& run_dir, bool resume) {
+void CheckRunnable(const lab::ExperimentConfig& config, const fs::path& run_dir, bool resume) {
   try {
-    const SimTask task(config, EvalSeed(config));
+    const lab::SimTask task(config, lab::EvalSeed(config));
   } catch (const std::exception& e) {
-    throw UsageError(std::string(config.task.gait.type == "points" ? "gait.points_file: " : "") +
-                     e.what());
+    throw lab::UsageError(
+        std::string(config.task.gait.type == "points" ? "gait.points_file: " : "") + e.what());
   }
   if (config.controller == "dqn" && !config.policy_from.empty()) {
     const fs::path policy = PolicySource(config) / "policy.ckpt";
     if (!fs::exists(policy)) {
-      throw UsageError("policy_from: " + policy.string() +
-                       " does not exist (train that run first)");
+      throw lab::UsageError("policy_from: " + policy.string() +
+                            " does not exist (train that run first)");
     }
-    CheckPolicyFits(agent::Dqn::Load(policy.string()), config, policy);
+    lab::CheckPolicyFits(agent::Dqn::Load(policy.string()), config, policy);
   }
   if (resume) {
     const fs::path last = run_dir / "last.ckpt";
     if (!fs::exists(last)) {
-      throw UsageError("--resume: " + last.string() +
-                       " does not exist (nothing to resume; run without --resume)");
+      throw lab::UsageError("--resume: " + last.string() +
+                            " does not exist (nothing to resume; run without --resume)");
     }
     agent::ReadCheckpoint(last.string());
     if (fs::exists(run_dir / "policy.ckpt"))
@@ -84,30 +86,31 @@ void CheckRunnable(const ExperimentConfig& config, const fs::path& run_dir, bool
 
 }  // namespace
 
-int RunSingle(const Experiment<ExperimentConfig>& experiment, const fs::path& run_dir, bool resume,
-              bool no_figures, const std::string& resume_command, LiveServer* live) {
-  const ExperimentConfig& config = experiment.config;
+int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const fs::path& run_dir,
+              bool resume, bool no_figures, const std::string& resume_command,
+              live::LiveServer* live) {
+  const lab::ExperimentConfig& config = experiment.config;
   const std::string& name = experiment.name;
   CheckRunnable(config, run_dir, resume);
   fs::create_directories(run_dir);
-  LogToRunFolder(run_dir);
+  lab::LogToRunFolder(run_dir);
   const bool trains = config.controller == "dqn" && config.policy_from.empty();
   if (live) {
     if (trains) live->EnableStop();
     live->Serve(trains ? "training" : "evaluating");
   }
-  base::WriteFileAtomic(run_dir / "config.yaml", EmitExperiment(experiment));
+  base::WriteFileAtomic(run_dir / "config.yaml", lab::EmitExperiment(experiment));
   spdlog::info("run {} → {} (seed {}, controller {})", name, run_dir.string(), config.seed,
                config.controller);
 
-  std::optional<TrainResult> trained;
+  std::optional<lab::TrainResult> trained;
   if (config.controller == "dqn" && !config.policy_from.empty()) {
     fs::copy_file(PolicySource(config) / "policy.ckpt", run_dir / "policy.ckpt",
                   fs::copy_options::overwrite_existing);
     spdlog::info("no training: evaluating the policy of {}", PolicySource(config).string());
   } else if (config.controller == "dqn") {
     hw::InstallStopSignalHandlers();
-    trained = Train(config, run_dir, resume, live);
+    trained = lab::Train(config, run_dir, resume, live);
     if (trained->interrupted) {
       spdlog::warn("interrupted after attempt {}: last.ckpt is written; continue with: {}",
                    trained->attempts, resume_command);
@@ -124,14 +127,14 @@ int RunSingle(const Experiment<ExperimentConfig>& experiment, const fs::path& ru
         trained->wall_s > 0 ? trained->steps / trained->wall_s : 0.0,
         trained->cycles_to_converge ? std::to_string(*trained->cycles_to_converge) : "never");
   }
-  LoadedController controller = LoadController(config, run_dir);
+  lab::LoadedController controller = lab::LoadController(config, run_dir);
   if (live) {
     live->PublishStatus("evaluating", "the final evaluation of the best policy");
-    controller.step = WatchEvaluation(*live, controller.step);
+    controller.step = lab::WatchEvaluation(*live, controller.step);
   }
   EvaluateIntoRunFolder(name, config, controller, config.eval.cycles, run_dir,
-                        TrainingSummary(trained), config.output.figures && !no_figures);
-  if (config.eval.run_suite) WriteSuite(RunSuite(experiment, run_dir), run_dir);
+                        lab::TrainingSummary(trained), config.output.figures && !no_figures);
+  if (config.eval.run_suite) lab::WriteSuite(lab::RunSuite(experiment, run_dir), run_dir);
   if (live) live->PublishStatus("done", (run_dir / "summary.json").string());
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
@@ -171,29 +174,30 @@ std::string ShellCommand(const std::vector<std::string>& args) {
 
 int RunCommand(const RunOptions& options) {
   if (options.list_keys || options.list_keys_markdown) {
-    const auto keys = ExperimentSchema().Keys();
+    const auto keys = lab::ExperimentSchema().Keys();
     if (options.list_keys_markdown) {
-      std::cout << kKeysMarkdownIntro << ListKeysMarkdown(keys);
+      std::cout << kKeysMarkdownIntro << schema::ListKeysMarkdown(keys);
     } else {
-      std::cout << ListKeysText(keys);
+      std::cout << schema::ListKeysText(keys);
     }
     return 0;
   }
   std::vector<std::string> sets = options.sets;
   if (options.seed) sets.push_back("seed=" + *options.seed);
   // Everything is validated before anything is written.
-  const Experiment<ExperimentConfig> experiment = LoadExperiment(options.experiment, sets);
+  const schema::Experiment<lab::ExperimentConfig> experiment =
+      lab::LoadExperiment(options.experiment, sets);
   const fs::path out = options.out_dir;
   if (!experiment.sweep.empty() || options.print_runs || options.variant) {
     if (options.live.enabled()) {
-      throw UsageError(
+      throw lab::UsageError(
           "--live watches one run, not a sweep: run one variant with --live "
           "(gaitlab run ... --print-runs lists them)");
     }
     return RunSweep(experiment, options);
   }
-  const std::unique_ptr<LiveServer> live =
-      MaybeLiveServer(options.live, LiveMode::kTrain, experiment.name);
+  const std::unique_ptr<live::LiveServer> live =
+      live::MaybeLiveServer(options.live, live::LiveMode::kTrain, experiment.name);
   RunOptions resume = options;
   resume.resume = true;
   return RunSingle(experiment, out / experiment.name, options.resume, options.no_figures,
@@ -203,33 +207,34 @@ int RunCommand(const RunOptions& options) {
 int EvalCommand(const EvalOptions& options) {
   const fs::path run_dir = options.run_dir;
   const fs::path config_file = run_dir / "config.yaml";
-  const Experiment<ExperimentConfig> experiment =
-      LoadExperiment(config_file.string(), options.sets);
-  nlohmann::json train_part = TrainingSummary(std::nullopt);
+  const schema::Experiment<lab::ExperimentConfig> experiment =
+      lab::LoadExperiment(config_file.string(), options.sets);
+  nlohmann::json train_part = lab::TrainingSummary(std::nullopt);
   if (fs::exists(run_dir / "summary.json")) {
     const nlohmann::json old = nlohmann::json::parse(
-        base::ReadFileBounded(run_dir / "summary.json", kMaxRunFileBytes, "summary"));
+        base::ReadFileBounded(run_dir / "summary.json", lab::kMaxRunFileBytes, "summary"));
     // Keep the training part as training wrote it: the keys are TrainingSummary's.
     for (auto item : train_part.items()) {
       if (old.contains(item.key())) item.value() = old[item.key()];
     }
   }
   // The policy is loaded and checked against the experiment before the log is touched.
-  LoadedController controller = LoadController(experiment.config, run_dir);
-  const std::unique_ptr<LiveServer> live =
-      MaybeLiveServer(options.live, LiveMode::kEval, experiment.name);
-  LogToRunFolder(run_dir);
+  lab::LoadedController controller = lab::LoadController(experiment.config, run_dir);
+  const std::unique_ptr<live::LiveServer> live =
+      live::MaybeLiveServer(options.live, live::LiveMode::kEval, experiment.name);
+  lab::LogToRunFolder(run_dir);
   if (options.suite) {
     if (!fs::exists(run_dir / "summary.json")) {
-      throw UsageError(run_dir.string() + ": no summary.json (run gaitlab eval RUN_DIR first)");
+      throw lab::UsageError(run_dir.string() +
+                            ": no summary.json (run gaitlab eval RUN_DIR first)");
     }
-    WriteSuite(RunSuite(experiment, run_dir), run_dir);
+    lab::WriteSuite(lab::RunSuite(experiment, run_dir), run_dir);
     std::cout << (run_dir / "suite.md").string() << "\n";
     return 0;
   }
   if (live) {
     live->Serve("evaluating");
-    controller.step = WatchEvaluation(*live, controller.step);
+    controller.step = lab::WatchEvaluation(*live, controller.step);
   }
   EvaluateIntoRunFolder(experiment.name, experiment.config, controller,
                         options.cycles.value_or(experiment.config.eval.cycles), run_dir, train_part,

@@ -1,19 +1,21 @@
 #pragma once
 /// `gaitlab run` and `gaitlab eval` (docs/design.md §9): an experiment file in, a run folder out.
 /// Each command returns the process exit code (0 done, 1 a failure at run time); bad usage or
-/// config throws (ConfigError, UsageError), which main turns into exit code 2.
+/// config throws (schema::ConfigError, lab::UsageError), which main turns into exit code 2.
 
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "app/experiment.h"
-#include "app/live_options.h"
+#include "app/lab/experiment.h"
+#include "app/live/live_options.h"
+
+namespace app::live {
+class LiveServer;
+}  // namespace app::live
 
 namespace app {
-
-class LiveServer;
 
 struct RunOptions {
   std::string experiment;
@@ -27,7 +29,7 @@ struct RunOptions {
   bool list_keys_markdown = false;
   bool print_runs = false;
   std::optional<std::string> variant;  ///< run only this variant of the sweep
-  LiveOptions live;                    ///< --live, --live-bind
+  live::LiveOptions live;              ///< --live, --live-bind
 };
 int RunCommand(const RunOptions& options);
 
@@ -37,7 +39,7 @@ struct EvalOptions {
   std::vector<std::string> sets;
   bool no_figures = false;
   bool suite = false;  ///< run the test suite (eval.suite) instead of the final evaluation
-  LiveOptions live;
+  live::LiveOptions live;
 };
 int EvalCommand(const EvalOptions& options);
 
@@ -45,11 +47,11 @@ int EvalCommand(const EvalOptions& options);
 /// Everything a run needs (the gait, the home posture, a policy to evaluate or a run to resume) is
 /// checked before anything is written. SIGINT or SIGTERM ends training after the current attempt
 /// with last.ckpt written; `resume_command` is the line the log then gives to continue.
-/// @throws UsageError, ConfigError for bad input (nothing written).
+/// @throws lab::UsageError, schema::ConfigError for bad input (nothing written).
 /// With `live`, serves its page from the start (docs/design.md §13).
-int RunSingle(const Experiment<ExperimentConfig>& experiment, const std::filesystem::path& run_dir,
-              bool resume, bool no_figures, const std::string& resume_command,
-              LiveServer* live = nullptr);
+int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment,
+              const std::filesystem::path& run_dir, bool resume, bool no_figures,
+              const std::string& resume_command, live::LiveServer* live = nullptr);
 
 /// The `gaitlab run` arguments that repeat `options` (experiment, --out, --set, --seed,
 /// --no-figures, --resume), for a child process or a line to copy.

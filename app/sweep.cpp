@@ -15,9 +15,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "app/compare.h"
-#include "app/progress.h"
-#include "app/usage_error.h"
+#include "app/lab/compare.h"
+#include "app/lab/progress.h"
+#include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "hw/stop_signal.h"
 
@@ -60,37 +60,37 @@ pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
-CompareSpec SpecFromExperiment(const Experiment<ExperimentConfig>& experiment) {
-  CompareSpec spec;
-  auto field = [&](const char* name) -> const CompareField* {
+lab::CompareSpec SpecFromExperiment(const schema::Experiment<lab::ExperimentConfig>& experiment) {
+  lab::CompareSpec spec;
+  auto field = [&](const char* name) -> const schema::CompareField* {
     const auto it = experiment.compare.find(name);
     return it == experiment.compare.end() ? nullptr : &it->second;
   };
-  const Schema<ExperimentConfig>& schema = ExperimentSchema();
-  auto check_key = [&](const std::string& key, const CompareField& f) {
+  const schema::Schema<lab::ExperimentConfig>& schema = lab::ExperimentSchema();
+  auto check_key = [&](const std::string& key, const schema::CompareField& f) {
     if (key != "seed" && !schema.HasKey(key)) {
       const std::string hint = schema.Suggest(key);
-      throw ConfigError(
+      throw schema::ConfigError(
           f.file, f.line, "compare",
           "unknown key '" + key + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
   };
-  if (const CompareField* f = field("metrics")) spec.metrics = f->values;
-  if (const CompareField* f = field("metric")) spec.metrics = f->values;
-  if (const CompareField* f = field("by")) {
+  if (const schema::CompareField* f = field("metrics")) spec.metrics = f->values;
+  if (const schema::CompareField* f = field("metric")) spec.metrics = f->values;
+  if (const schema::CompareField* f = field("by")) {
     for (const std::string& k : f->values) check_key(k, *f);
     spec.by = f->values;
   }
-  if (const CompareField* f = field("against")) {
+  if (const schema::CompareField* f = field("against")) {
     if (f->values.size() != 1)
-      throw ConfigError(f->file, f->line, "compare.against", "expected one key");
+      throw schema::ConfigError(f->file, f->line, "compare.against", "expected one key");
     check_key(f->values[0], *f);
     spec.against = f->values[0];
   }
   for (const auto& [name, f] : experiment.compare) {
     if (name != "metrics" && name != "metric" && name != "by" && name != "against") {
-      throw ConfigError(f.file, f.line, "compare." + name,
-                        "unknown entry: expected metrics, by, against");
+      throw schema::ConfigError(f.file, f.line, "compare." + name,
+                                "unknown entry: expected metrics, by, against");
     }
   }
   return spec;
@@ -119,23 +119,25 @@ void WriteSweepRecord(const fs::path& sweep_dir, const std::string& command,
 
 }  // namespace
 
-int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& options) {
-  const CompareSpec spec = SpecFromExperiment(experiment);
+int RunSweep(const schema::Experiment<lab::ExperimentConfig>& experiment,
+             const RunOptions& options) {
+  const lab::CompareSpec spec = SpecFromExperiment(experiment);
   const fs::path sweep_dir = fs::path(options.out_dir) / experiment.name;
-  std::vector<SweepVariant> variants = experiment.sweep;
+  std::vector<schema::SweepVariant> variants = experiment.sweep;
   if (variants.empty()) variants.push_back({"default", {}});
 
   if (options.print_runs) {
-    for (const SweepVariant& v : variants) {
+    for (const schema::SweepVariant& v : variants) {
       std::cout << ShellCommand(VariantArgs(options, v.name, sweep_dir / v.name)) << "\n";
     }
     return 0;
   }
   if (options.variant) {
-    for (const SweepVariant& v : variants) {
+    for (const schema::SweepVariant& v : variants) {
       if (v.name != *options.variant) continue;
-      Experiment<ExperimentConfig> variant = experiment;
-      ExperimentSchema().ApplyAssignments(variant.config, v.assignments, experiment.files.front());
+      schema::Experiment<lab::ExperimentConfig> variant = experiment;
+      lab::ExperimentSchema().ApplyAssignments(variant.config, v.assignments,
+                                               experiment.files.front());
       variant.name = experiment.name + "/" + v.name;
       variant.sweep.clear();
       RunOptions fresh = options;
@@ -143,8 +145,8 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
       return RunSingle(variant, sweep_dir / v.name, options.resume, options.no_figures,
                        ShellCommand(VariantArgs(fresh, v.name, sweep_dir / v.name)) + " --resume");
     }
-    throw UsageError("--variant '" + *options.variant + "': no such variant of " +
-                     options.experiment + " (see --print-runs)");
+    throw lab::UsageError("--variant '" + *options.variant + "': no such variant of " +
+                          options.experiment + " (see --print-runs)");
   }
 
   // Every variant is validated (by the loader) before anything starts or is written.
@@ -162,10 +164,10 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
   // SIGINT or SIGTERM: no new runs start, the running ones end their attempt and write last.ckpt.
   hw::InstallStopSignalHandlers();
   bool stopping = false;
-  Progress progress("sweep", static_cast<long long>(variants.size()), "runs");
+  lab::Progress progress("sweep", static_cast<long long>(variants.size()), "runs");
   while (done < next || (!stopping && next < variants.size())) {
     while (!stopping && next < variants.size() && static_cast<int>(running.size()) < jobs) {
-      const SweepVariant& v = variants[next++];
+      const schema::SweepVariant& v = variants[next++];
       const fs::path log = sweep_dir / ("." + v.name + ".out");
       running[Spawn(VariantArgs(options, v.name, sweep_dir / v.name), log)] = v.name;
     }
@@ -196,10 +198,11 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
   progress.Finish(static_cast<long long>(done), fmt::format("{} failed", failed.size()));
 
   std::vector<fs::path> dirs;
-  for (const SweepVariant& v : variants) {
+  for (const schema::SweepVariant& v : variants) {
     if (fs::exists(sweep_dir / v.name / "summary.json")) dirs.push_back(sweep_dir / v.name);
   }
-  if (!dirs.empty()) WriteComparison(ReadRuns(dirs, spec), spec, sweep_dir, options.no_figures);
+  if (!dirs.empty())
+    lab::WriteComparison(lab::ReadRuns(dirs, spec), spec, sweep_dir, options.no_figures);
   WriteSweepRecord(
       sweep_dir, ShellCommand(RunArgs(options)), started_utc,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), jobs,

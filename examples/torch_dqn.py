@@ -3,7 +3,7 @@
 
     PYTHONPATH=build/python python3 examples/torch_dqn.py experiments/quickstart.yaml --seed 1
 
-This is the cross-check of gaitlab's C++ learner (agent/dqn.cpp, app/trainer.cpp), CleanRL style:
+This is the cross-check of gaitlab's C++ learner (agent/dqn.cpp, app/lab/trainer.cpp), CleanRL style:
 one file, top to bottom. Every hyperparameter is the experiment's (its `dqn` and `train` keys,
 printed below as one table and written into log.txt), and the protocol is the C++ trainer's: an
 attempt is one gait cycle tried from the home posture, a timeout or a completed cycle is a
@@ -186,7 +186,7 @@ def main():
     attempt = 0
     while (attempt < c["train.max_attempts"] and total_steps < c["train.max_steps"]
            and (c["train.max_wall_s"] <= 0 or time.perf_counter() - start < c["train.max_wall_s"])):
-        # A fresh env every checkpoint interval, seeded as app/trainer.cpp seeds its own
+        # A fresh env every checkpoint interval, seeded as app/lab/trainer.cpp seeds its own
         interval = c["train.checkpoint_every_attempts"]
         env_seed = gaitlab.derive_seed(seed, 100 + attempt // interval) \
             if attempt % interval == 0 else None

@@ -1,7 +1,7 @@
 // gaitlab._core, the extension behind the `gaitlab` Python package (docs/design.md §14): the
 // tracking task behind Gymnasium's conventions, a trained policy, and the greedy evaluation that
 // writes a run folder. It wraps what the command line runs — app's experiment loading with --set
-// overrides, SimTask (sim2d::TrackingEnv over SimLimb), agent::Dqn::Load, app::Evaluate and
+// overrides, SimTask (sim2d::TrackingEnv over SimLimb), agent::Dqn::Load, app::lab::Evaluate and
 // WriteEvaluation, render's rollout frame — and adds no task logic of its own.
 
 #include <cassert>
@@ -22,12 +22,12 @@
 
 #include "agent/checkpoint.h"
 #include "agent/dqn.h"
-#include "app/config_schema.h"
-#include "app/evaluate.h"
-#include "app/experiment.h"
-#include "app/run_folder.h"
-#include "app/sim_task.h"
-#include "app/usage_error.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/experiment.h"
+#include "app/lab/run_folder.h"
+#include "app/lab/sim_task.h"
+#include "app/lab/usage_error.h"
+#include "app/schema/config_schema.h"
 #include "base/files.h"
 #include "render/video.h"
 #include "sim2d/tracking_env.h"
@@ -54,7 +54,7 @@ py::array_t<double> ToArray(const Eigen::Matrix<double, N, 1>& v) {
 }
 
 /// A key's value (YAML flow text, as --list-keys prints it) as a Python value of the key's type.
-py::object KeyValue(const app::KeyInfo& key) {
+py::object KeyValue(const app::schema::KeyInfo& key) {
   const YAML::Node node = YAML::Load(key.default_value);
   auto scalar = [&key](const YAML::Node& n) -> py::object {
     if (key.type == "bool") return py::bool_(n.as<bool>());
@@ -70,9 +70,9 @@ py::object KeyValue(const app::KeyInfo& key) {
 }
 
 /// The evaluation metrics of docs/design.md §5 as a dict: summary.json's evaluation keys
-/// (app::EvalMetricsJson, NaN as None) and `completed`, the cycles completed.
-py::dict ToDict(const app::EvalMetrics& m) {
-  py::dict d = py::module_::import("json").attr("loads")(app::EvalMetricsJson(m).dump());
+/// (app::lab::EvalMetricsJson, NaN as None) and `completed`, the cycles completed.
+py::dict ToDict(const app::lab::EvalMetrics& m) {
+  py::dict d = py::module_::import("json").attr("loads")(app::lab::EvalMetricsJson(m).dump());
   d["completed"] = m.completed;
   return d;
 }
@@ -92,8 +92,8 @@ int CheckedAction(int a, int num_actions) {
   return a;
 }
 
-/// The greedy controller of a Python callable obs → action, for app::Evaluate.
-app::ControllerStep PythonController(const py::function& act) {
+/// The greedy controller of a Python callable obs → action, for app::lab::Evaluate.
+app::lab::ControllerStep PythonController(const py::function& act) {
   return [act](sim2d::TrackingEnv& env, const Eigen::VectorXd& state) {
     return env.Step(CheckedAction(py::cast<int>(act(ToObservation(state))), env.num_actions()));
   };
@@ -108,11 +108,11 @@ class Env {
   /// Loads `experiment` (empty: the defaults) with `sets` (KEY=VALUE, the CLI's --set) and builds
   /// the limb and env with the generator at the evaluation seed (`gaitlab eval`'s env).
   Env(const std::string& experiment, const std::vector<std::string>& sets)
-      : experiment_(experiment.empty() ? app::ExperimentSchema().LoadDefaults(sets)
-                                       : app::LoadExperiment(experiment, sets)) {
+      : experiment_(experiment.empty() ? app::lab::ExperimentSchema().LoadDefaults(sets)
+                                       : app::lab::LoadExperiment(experiment, sets)) {
     if (!experiment_.sweep.empty()) {
       std::string keys;
-      for (const app::Assignment& a : experiment_.sweep.front().assignments) {
+      for (const app::schema::Assignment& a : experiment_.sweep.front().assignments) {
         keys += (keys.empty() ? "" : ", ") + a.key;
       }
       throw py::value_error((experiment.empty() ? std::string("the overrides") : experiment) +
@@ -120,8 +120,8 @@ class Env {
                             " variants over " + keys +
                             ": an Env is one experiment, give each swept key in overrides");
     }
-    task_ = std::make_unique<app::SimTask>(app::ForEvaluation(experiment_.config),
-                                           app::EvalSeed(experiment_.config));
+    task_ = std::make_unique<app::lab::SimTask>(app::lab::ForEvaluation(experiment_.config),
+                                                app::lab::EvalSeed(experiment_.config));
   }
 
   py::tuple Reset(std::optional<std::uint64_t> seed, bool next_cycle) {
@@ -139,7 +139,9 @@ class Env {
     }
     // A new seed is a fresh limb and env with the generator there, as each training interval and
     // the evaluation build theirs.
-    if (seed) task_ = std::make_unique<app::SimTask>(app::ForEvaluation(experiment_.config), *seed);
+    if (seed)
+      task_ =
+          std::make_unique<app::lab::SimTask>(app::lab::ForEvaluation(experiment_.config), *seed);
     const Eigen::VectorXd state = Task().env.Reset();
     open_ = true;
     t_s_ = 0.0;
@@ -191,23 +193,23 @@ class Env {
   }
 
   py::dict Evaluate(const py::function& act, std::optional<int> cycles) {
-    const app::ExperimentConfig& config = experiment_.config;
-    return ToDict(
-        app::EvaluateFresh(config, PythonController(act), Cycles(cycles), app::EvalSeed(config)));
+    const app::lab::ExperimentConfig& config = experiment_.config;
+    return ToDict(app::lab::EvaluateFresh(config, PythonController(act), Cycles(cycles),
+                                          app::lab::EvalSeed(config)));
   }
 
   py::dict WriteRun(const fs::path& out_dir, const py::function& act, std::optional<int> cycles,
                     const std::string& training_json, bool figures) {
-    const app::ExperimentConfig& config = experiment_.config;
-    nlohmann::json extra = app::TrainingSummary(std::nullopt);
+    const app::lab::ExperimentConfig& config = experiment_.config;
+    nlohmann::json extra = app::lab::TrainingSummary(std::nullopt);
     if (!training_json.empty()) extra.update(nlohmann::json::parse(training_json));
     fs::create_directories(out_dir);
-    base::WriteFileAtomic(out_dir / "config.yaml", app::EmitExperiment(experiment_));
+    base::WriteFileAtomic(out_dir / "config.yaml", app::lab::EmitExperiment(experiment_));
     // The final evaluation of a run: a fresh limb at the evaluation seed (as `gaitlab run`).
-    app::SimTask task(app::ForEvaluation(config), app::EvalSeed(config));
-    return ToDict(app::WriteEvaluation(task.env, PythonController(act), Cycles(cycles),
-                                       experiment_.name, config, out_dir, extra,
-                                       figures && config.output.figures));
+    app::lab::SimTask task(app::lab::ForEvaluation(config), app::lab::EvalSeed(config));
+    return ToDict(app::lab::WriteEvaluation(task.env, PythonController(act), Cycles(cycles),
+                                            experiment_.name, config, out_dir, extra,
+                                            figures && config.output.figures));
   }
 
   py::array_t<std::uint8_t> Render() const {
@@ -240,12 +242,12 @@ class Env {
 
   py::dict Config() const {
     py::dict d;
-    for (const app::KeyInfo& key : app::ExperimentSchema().Keys(experiment_.config)) {
+    for (const app::schema::KeyInfo& key : app::lab::ExperimentSchema().Keys(experiment_.config)) {
       d[py::str(key.key)] = KeyValue(key);
     }
     return d;
   }
-  std::string ConfigYaml() const { return app::EmitExperiment(experiment_); }
+  std::string ConfigYaml() const { return app::lab::EmitExperiment(experiment_); }
   py::array_t<double> DecodeAction(int action) const {
     const sim2d::TrackingEnv& env = Task().env;
     return ToArray(env.DecodeAction(CheckedAction(action, env.num_actions())));
@@ -257,10 +259,10 @@ class Env {
   int state_size() const { return Task().env.state_size(); }
   int points_per_cycle() const { return Task().env.gait().points_per_cycle(); }
   double control_period_s() const { return experiment_.config.sim.control_period_s; }
-  std::uint64_t eval_seed() const { return app::EvalSeed(experiment_.config); }
+  std::uint64_t eval_seed() const { return app::lab::EvalSeed(experiment_.config); }
 
  private:
-  app::SimTask& Task() const {
+  app::lab::SimTask& Task() const {
     if (!task_) throw std::runtime_error("the env is closed");
     return *task_;
   }
@@ -298,8 +300,8 @@ class Env {
     history_.push_back(e);
   }
 
-  app::Experiment<app::ExperimentConfig> experiment_;
-  std::unique_ptr<app::SimTask> task_;
+  app::schema::Experiment<app::lab::ExperimentConfig> experiment_;
+  std::unique_ptr<app::lab::SimTask> task_;
   bool open_ = false;  // an episode is running: step is allowed
   double t_s_ = 0.0;   // since the last reset, s
   std::vector<render::EvalStep> history_;
@@ -320,7 +322,8 @@ class Policy {
         dqn_(agent::Dqn::Load(checkpoint_.string())) {
     const fs::path config = path / "config.yaml";
     if (path.extension() != ".ckpt" && fs::exists(config)) {
-      app::CheckPolicyFits(dqn_, app::LoadExperiment(config.string(), {}).config, checkpoint_);
+      app::lab::CheckPolicyFits(dqn_, app::lab::LoadExperiment(config.string(), {}).config,
+                                checkpoint_);
     }
   }
 
@@ -384,26 +387,26 @@ PYBIND11_MODULE(_core, m) {
 
   // Bad input from the user is an exception that names it (docs/design.md §9): a config mistake
   // carries the file, line and key of the first one and every issue.
-  static py::exception<app::ConfigError> config_error(m, "ConfigError", PyExc_ValueError);
+  static py::exception<app::schema::ConfigError> config_error(m, "ConfigError", PyExc_ValueError);
   static py::exception<agent::CheckpointError> checkpoint_error(m, "CheckpointError",
                                                                 PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
-    } catch (const app::ConfigError& e) {
+    } catch (const app::schema::ConfigError& e) {
       py::object error = py::handle(config_error.ptr())(e.what());
       error.attr("file") = e.file;
       error.attr("line") = e.line;
       error.attr("key") = e.key;
       py::list issues;
-      for (const app::ConfigIssue& i : e.issues) {
+      for (const app::schema::ConfigIssue& i : e.issues) {
         issues.append(py::make_tuple(i.file, i.line, i.key, i.message));
       }
       error.attr("issues") = issues;
       PyErr_SetObject(config_error.ptr(), error.ptr());
     } catch (const agent::CheckpointError& e) {
       checkpoint_error(e.what());
-    } catch (const app::UsageError& e) {
+    } catch (const app::lab::UsageError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const base::FileError& e) {
       PyErr_SetString(PyExc_OSError, e.what());
@@ -414,7 +417,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  m.def("derive_seed", &app::DeriveSeed, py::arg("seed"), py::arg("stream"),
+  m.def("derive_seed", &app::lab::DeriveSeed, py::arg("seed"), py::arg("stream"),
         "A component's seed from the experiment seed (docs/design.md §10: the learner is stream "
         "1, the training env 100 + the checkpoint interval, the evaluation 2)");
 

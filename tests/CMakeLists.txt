@@ -18,7 +18,7 @@ if(TARGET render_tests)
   target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::videoio)
 endif()
 
-# End-to-end tests run the real gaitlab binary (app is an executable, nothing links it).
+# End-to-end tests run the real gaitlab binary.
 file(GLOB app_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
 if(app_tests)
   add_executable(app_tests ${app_tests})
@@ -48,13 +48,13 @@ if(GAITLAB_BENCHMARKS)
   endforeach()
 endif()
 
-# Unit tests of app's experiment-file machinery: app is an executable, so they compile its sources.
+# Unit tests of app's experiment-file machinery: the schema (app_schema) and the experiment's keys
+# (app_lab).
 file(GLOB app_unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app_unit/*_test.cpp)
 if(app_unit_tests)
-  add_executable(app_unit_tests ${app_unit_tests} ${PROJECT_SOURCE_DIR}/app/config_schema.cpp
-    ${PROJECT_SOURCE_DIR}/app/experiment.cpp)
+  add_executable(app_unit_tests ${app_unit_tests})
   target_include_directories(app_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(app_unit_tests PRIVATE sim2d hw agent render yaml-cpp GTest::gtest_main)
+  target_link_libraries(app_unit_tests PRIVATE app_lab yaml-cpp GTest::gtest_main)
   target_compile_definitions(app_unit_tests PRIVATE GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(app_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app_unit)
 endif()
@@ -65,13 +65,13 @@ endif()
 option(GAITLAB_FUZZ "Build the fuzz targets as libFuzzer binaries (clang)" OFF)
 set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 function(gaitlab_fuzz_target name)
-  cmake_parse_arguments(F "" "ITERATIONS" "SOURCES;LIBS;CORPUS;ARGS" ${ARGN})
+  cmake_parse_arguments(F "" "ITERATIONS" "LIBS;CORPUS;ARGS" ${ARGN})
   if(GAITLAB_FUZZ)
-    add_executable(fuzz_${name} ${fuzz_dir}/${name}_fuzz.cpp ${F_SOURCES})
+    add_executable(fuzz_${name} ${fuzz_dir}/${name}_fuzz.cpp)
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   else()
-    add_executable(fuzz_${name} ${fuzz_dir}/${name}_fuzz.cpp ${fuzz_dir}/driver.cpp ${F_SOURCES})
+    add_executable(fuzz_${name} ${fuzz_dir}/${name}_fuzz.cpp ${fuzz_dir}/driver.cpp)
   endif()
   target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ${F_LIBS})
@@ -81,9 +81,7 @@ function(gaitlab_fuzz_target name)
     set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz)
   endif()
 endfunction()
-gaitlab_fuzz_target(experiment_file ITERATIONS 10000
-  SOURCES ${PROJECT_SOURCE_DIR}/app/config_schema.cpp ${PROJECT_SOURCE_DIR}/app/experiment.cpp
-  LIBS sim2d hw agent render yaml-cpp
+gaitlab_fuzz_target(experiment_file ITERATIONS 10000 LIBS app_lab
   ARGS --max-bytes 8192 --dict ${fuzz_dir}/corpus/yaml.dict
   CORPUS ${PROJECT_SOURCE_DIR}/experiments ${PROJECT_SOURCE_DIR}/tests/app_unit/fixtures)
 gaitlab_fuzz_target(checkpoint ITERATIONS 2000 LIBS agent

@@ -1,4 +1,4 @@
-#include "app/config_schema.h"
+#include "app/schema/config_schema.h"
 
 #include <cmath>
 #include <filesystem>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace app {
+namespace app::schema {
 namespace {
 
 namespace fs = std::filesystem;
@@ -607,4 +607,4 @@ TEST(ConfigSchemaTest, EditDistanceAndSafeNames) {
 }
 
 }  // namespace
-}  // namespace app
+}  // namespace app::schema

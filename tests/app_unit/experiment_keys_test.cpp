@@ -13,16 +13,16 @@
 
 #include <gtest/gtest.h>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 namespace fs = std::filesystem;
 
 // The value of `key` in `config`, as --list-keys shows it.
 std::string ValueOf(const ExperimentConfig& config, const std::string& key) {
-  for (const KeyInfo& k : ExperimentSchema().Keys(config)) {
+  for (const schema::KeyInfo& k : ExperimentSchema().Keys(config)) {
     if (k.key == key) return k.default_value;
   }
   ADD_FAILURE() << "no key " << key;
@@ -34,7 +34,8 @@ struct Bounds {
   bool lo_open = true, hi_open = true;
 };
 
-// Parses KeyInfo::allowed, `(0, 1]`, `[1, 1e+07]` or `[0, 50] or .nan`; unbounded when empty.
+// Parses schema::KeyInfo::allowed, `(0, 1]`, `[1, 1e+07]` or `[0, 50] or .nan`; unbounded when
+// empty.
 Bounds ParseBounds(std::string allowed) {
   Bounds b;
   if (const auto nan = allowed.find(" or .nan"); nan != std::string::npos) allowed.resize(nan);
@@ -76,7 +77,7 @@ bool IsInteger(const std::string& type) {
 }
 
 // Numbers other than `current` inside the key's range, most natural first.
-std::vector<std::string> OtherNumbers(const KeyInfo& k, const std::string& current) {
+std::vector<std::string> OtherNumbers(const schema::KeyInfo& k, const std::string& current) {
   const Bounds b = ParseBounds(k.allowed);
   // An unset number (.nan: "follow another key") starts from 0.
   const double x = current.empty() || current == ".nan" ? 0.0 : std::stod(current);
@@ -97,7 +98,7 @@ std::vector<std::string> OtherNumbers(const KeyInfo& k, const std::string& curre
 }
 
 // Values other than the default that the key's type and range allow.
-std::vector<std::string> OtherValues(const KeyInfo& k) {
+std::vector<std::string> OtherValues(const schema::KeyInfo& k) {
   if (k.type == "bool") return {k.default_value == "true" ? "false" : "true"};
   const bool list = k.type.rfind("list", 0) == 0;
   const bool strings = k.type == "string" || k.type == "list of strings";
@@ -131,7 +132,7 @@ std::vector<std::string> OtherValues(const KeyInfo& k) {
 }
 
 // Values the key must refuse: of the wrong type, and outside its range.
-std::vector<std::string> BadValues(const KeyInfo& k) {
+std::vector<std::string> BadValues(const schema::KeyInfo& k) {
   if (k.type == "bool") return {"maybe", "[true]"};
   if (k.type == "string")
     return k.allowed.empty() ? std::vector<std::string>{"{a: 1}", "[x]"}
@@ -163,15 +164,15 @@ TEST(ExperimentKeysTest, DefaultsPassEveryRule) {
 }
 
 TEST(ExperimentKeysTest, EveryKeyBindsAndRoundTripsThroughConfigYaml) {
-  const Schema<ExperimentConfig>& schema = ExperimentSchema();
-  const std::vector<KeyInfo> keys = schema.Keys();
+  const schema::Schema<ExperimentConfig>& schema = ExperimentSchema();
+  const std::vector<schema::KeyInfo> keys = schema.Keys();
   ASSERT_GT(keys.size(), 150u);
   const fs::path dir = fs::path(::testing::TempDir()) / "experiment_keys_round_trip";
   fs::create_directories(dir);
   const std::string defaults_yaml = schema.Emit(ExperimentConfig{});
   std::map<std::string, std::string> defaults;
-  for (const KeyInfo& k : keys) defaults[k.key] = k.default_value;
-  for (const KeyInfo& k : keys) {
+  for (const schema::KeyInfo& k : keys) defaults[k.key] = k.default_value;
+  for (const schema::KeyInfo& k : keys) {
     // Its default, set explicitly, changes nothing.
     EXPECT_EQ(schema.Emit(schema.LoadDefaults({k.key + "=" + k.default_value}).config),
               defaults_yaml)
@@ -182,12 +183,12 @@ TEST(ExperimentKeysTest, EveryKeyBindsAndRoundTripsThroughConfigYaml) {
       std::optional<ExperimentConfig> loaded;
       try {
         loaded = schema.LoadDefaults({k.key + "=" + value}).config;
-      } catch (const ConfigError&) {
+      } catch (const schema::ConfigError&) {
         continue;  // in range, but against a rule that ties it to another key: try the next
       }
       const std::string shown = ValueOf(*loaded, k.key);
       EXPECT_NE(shown, k.default_value) << k.key << " did not take " << value;
-      for (const KeyInfo& other : schema.Keys(*loaded)) {
+      for (const schema::KeyInfo& other : schema.Keys(*loaded)) {
         if (other.key != k.key) {
           EXPECT_EQ(other.default_value, defaults[other.key])
               << "setting " << k.key << " changed " << other.key;
@@ -208,13 +209,13 @@ TEST(ExperimentKeysTest, EveryKeyBindsAndRoundTripsThroughConfigYaml) {
 }
 
 TEST(ExperimentKeysTest, EveryBadValueIsReportedUnderItsKey) {
-  const Schema<ExperimentConfig>& schema = ExperimentSchema();
-  for (const KeyInfo& k : schema.Keys()) {
+  const schema::Schema<ExperimentConfig>& schema = ExperimentSchema();
+  for (const schema::KeyInfo& k : schema.Keys()) {
     for (const std::string& bad : BadValues(k)) {
       try {
         schema.LoadDefaults({k.key + "=" + bad});
         ADD_FAILURE() << k.key << " accepted " << bad;
-      } catch (const ConfigError& e) {
+      } catch (const schema::ConfigError& e) {
         EXPECT_EQ(e.key, k.key) << k.key << "=" << bad << ": " << e.what();
         EXPECT_EQ(e.file, "--set");
         EXPECT_NE(std::string(e.what()).find("expected"), std::string::npos) << e.what();
@@ -255,7 +256,7 @@ TEST(ExperimentKeysTest, EveryRuleNamesTheKeyItIsAbout) {
     try {
       ExperimentSchema().LoadDefaults(sets);
       ADD_FAILURE() << sets.front() << " was accepted";
-    } catch (const ConfigError& e) {
+    } catch (const schema::ConfigError& e) {
       EXPECT_EQ(e.key, key) << e.what();
     }
   }
@@ -278,7 +279,7 @@ TEST(ExperimentKeysTest, MovedMotorKeysNameTheirNewKey) {
     try {
       ExperimentSchema().LoadDefaults({set});
       ADD_FAILURE() << set << " was accepted";
-    } catch (const ConfigError& e) {
+    } catch (const schema::ConfigError& e) {
       EXPECT_EQ(e.key, set.substr(0, set.find('='))) << e.what();
       EXPECT_NE(std::string(e.what()).find("did you mean '" + new_key + "'?"), std::string::npos)
           << e.what();
@@ -298,4 +299,4 @@ TEST(ExperimentKeysTest, EveryExperimentFileLoads) {
 }
 
 }  // namespace
-}  // namespace app
+}  // namespace app::lab

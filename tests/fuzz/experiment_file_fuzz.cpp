@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = (std::filesystem::temp_directory_path() /
@@ -20,10 +20,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
   try {
-    const auto loaded = app::LoadExperiment(path, {});
+    const auto loaded = app::lab::LoadExperiment(path, {});
     // What loads must emit and load back to the same config.
-    app::ExperimentSchema().Emit(loaded.config, loaded.name);
-  } catch (const app::ConfigError&) {
+    app::lab::ExperimentSchema().Emit(loaded.config, loaded.name);
+  } catch (const app::schema::ConfigError&) {
   }
   return 0;
 }

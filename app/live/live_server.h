@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "app/live_options.h"
+#include "app/live/live_options.h"
 #include "render/run_records.h"
 #include "sim2d/tracking_env.h"
 
-namespace app {
+namespace app::live {
 
 /// What the page shows: training curves, evaluation cycles, or a limb's signals.
 enum class LiveMode { kTrain, kEval, kReal, kEmulate };
@@ -84,7 +84,8 @@ struct LiveSample {
 class LiveServer {
  public:
   /// Binds the port (nothing is served before Serve). `name` is the run's name for the page.
-  /// @throws UsageError for a bad port or address; std::runtime_error when no port can be bound.
+  /// @throws std::invalid_argument for a bad port or address (exit code 2, as a bad flag);
+  /// std::runtime_error when no port can be bound.
   LiveServer(const LiveOptions& options, LiveMode mode, std::string name);
   /// Ends the event streams (an `end` event) and stops serving.
   ~LiveServer();
@@ -127,11 +128,12 @@ class LiveServer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Starts a server when `options` ask for one, else returns null.
+/// Starts a server when `options` ask for one, else returns null. @throws std::invalid_argument
+/// for --live-bind without --live, or as LiveServer.
 std::unique_ptr<LiveServer> MaybeLiveServer(const LiveOptions& options, LiveMode mode,
                                             const std::string& name);
 
-/// The page (app/live_page.html, compiled in), with its placeholders.
+/// The page (app/live/live_page.html, compiled in), with its placeholders.
 extern const char* const kLivePage;
 
-}  // namespace app
+}  // namespace app::live

@@ -10,15 +10,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/evaluate.h"
-#include "app/experiment.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/experiment.h"
 
-namespace app {
+namespace app::lab {
 
 /// The experiment's eval.suite, or when it has none the default suite: nominal; the payload 30 %
 /// heavier and 30 % lighter than the controllers' model; two more control periods of latency;
 /// sensor noise a real rig shows (2e-4 rad, 0.05 rad/s); the random ramp.
-std::vector<SweepVariant> SuiteConditions(const Experiment<ExperimentConfig>& experiment);
+std::vector<schema::SweepVariant> SuiteConditions(
+    const schema::Experiment<ExperimentConfig>& experiment);
 
 /// One condition's metrics, for the best policy and (when the run folder has last.ckpt) the last.
 struct SuiteResult {
@@ -28,12 +29,13 @@ struct SuiteResult {
 };
 
 /// Runs every condition for eval.suite_cycles cycles on SuiteSeed(config, i).
-/// @throws ConfigError for a condition's bad override, agent::CheckpointError for a bad policy.
-std::vector<SuiteResult> RunSuite(const Experiment<ExperimentConfig>& experiment,
+/// @throws schema::ConfigError for a condition's bad override, agent::CheckpointError for a bad
+/// policy.
+std::vector<SuiteResult> RunSuite(const schema::Experiment<ExperimentConfig>& experiment,
                                   const std::filesystem::path& run_dir);
 
 /// Writes RUN_DIR/suite.csv and suite.md, adds `suite.<condition>.<metric>` (best policy) and
 /// `suite_last.<condition>.<metric>` to RUN_DIR/summary.json, and logs the table.
 void WriteSuite(const std::vector<SuiteResult>& results, const std::filesystem::path& run_dir);
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,4 +1,4 @@
-#include "app/trainer.h"
+#include "app/lab/trainer.h"
 
 #include <chrono>
 #include <cmath>
@@ -10,15 +10,15 @@
 #include <spdlog/spdlog.h>
 
 #include "agent/dqn.h"
-#include "app/controllers.h"
-#include "app/evaluate.h"
-#include "app/live_server.h"
-#include "app/progress.h"
-#include "app/sim_task.h"
+#include "app/lab/controllers.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/progress.h"
+#include "app/lab/sim_task.h"
+#include "app/live/live_server.h"
 #include "hw/stop_signal.h"
 #include "render/csv.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 // Seed streams of one experiment seed (DeriveSeed).
@@ -105,7 +105,7 @@ void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
 }  // namespace
 
 TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-                  LiveServer* live) {
+                  live::LiveServer* live) {
   const TrainConfig& tc = config.train;
   const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
   const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
@@ -274,4 +274,4 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   return result;
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,12 +1,12 @@
-#include "app/evaluate.h"
+#include "app/lab/evaluate.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "app/sim_task.h"
+#include "app/lab/sim_task.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 constexpr double kMm = 1000.0;
@@ -162,4 +162,4 @@ EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& 
   return Evaluate(task.env, controller, cycles, log);
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,11 +1,11 @@
 #pragma once
-/// The command-line options of `--live` (app/live_server.h), apart so that the commands' option
-/// structs need nothing else.
+/// The command-line options of `--live` (app/live/live_server.h), apart so that the commands'
+/// option structs need nothing else.
 
 #include <optional>
 #include <string>
 
-namespace app {
+namespace app::live {
 
 /// What `--live [PORT]` and `--live-bind ADDR` asked for.
 struct LiveOptions {
@@ -23,4 +23,4 @@ struct LiveOptions {
 inline constexpr int kDefaultLivePort = 8484;
 inline constexpr int kLivePortsTried = 16;
 
-}  // namespace app
+}  // namespace app::live

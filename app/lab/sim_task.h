@@ -4,11 +4,11 @@
 
 #include <cstdint>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 #include "sim2d/sim_limb.h"
 #include "sim2d/tracking_env.h"
 
-namespace app {
+namespace app::lab {
 
 /// Builds the simulated limb and the tracking env of `config`; the env's generator and the sensors'
 /// noise are seeded from `seed`.
@@ -35,4 +35,4 @@ sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attem
 /// AttemptVariation from the run's seed and the attempt's number alone.
 sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt);
 
-}  // namespace app
+}  // namespace app::lab

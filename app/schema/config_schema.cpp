@@ -1,4 +1,4 @@
-#include "app/config_schema.h"
+#include "app/schema/config_schema.h"
 
 #include <algorithm>
 #include <cctype>
@@ -14,7 +14,7 @@
 
 #include "base/files.h"
 
-namespace app {
+namespace app::schema {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1472,4 +1472,4 @@ std::string SchemaCore::Emit(const void* root, const std::string& name,
 }
 
 }  // namespace internal
-}  // namespace app
+}  // namespace app::schema

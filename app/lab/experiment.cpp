@@ -1,10 +1,10 @@
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 
 #include <algorithm>
 
 #include "agent/replay_memory.h"
 
-namespace app {
+namespace app::lab {
 
 void TrainConfig::Validate() const {
   for (const auto* range : {&gait_stride_scale, &gait_step_height_scale}) {
@@ -48,13 +48,13 @@ hw::LimbModel LimbModelOf(const ExperimentConfig& config) {
           config.sim.control_period_s};
 }
 
-const Schema<ExperimentConfig>& ExperimentSchema() {
-  static const Schema<ExperimentConfig> schema;
+const schema::Schema<ExperimentConfig>& ExperimentSchema() {
+  static const schema::Schema<ExperimentConfig> schema;
   return schema;
 }
 
-Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
-                                            const std::vector<std::string>& overrides) {
+schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
+                                                    const std::vector<std::string>& overrides) {
   return ExperimentSchema().Load(path, overrides);
 }
 
@@ -64,7 +64,7 @@ ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
   return ExperimentSchema().LoadDefaults(sets).config;
 }
 
-std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment) {
+std::string EmitExperiment(const schema::Experiment<ExperimentConfig>& experiment) {
   return ExperimentSchema().Emit(experiment.config, experiment.name, experiment.description,
                                  experiment.suite);
 }
@@ -77,4 +77,4 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
-}  // namespace app
+}  // namespace app::lab

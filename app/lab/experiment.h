@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "agent/dqn_config.h"
-#include "app/config_schema.h"
+#include "app/schema/config_schema.h"
 #include "base/fields.h"
 #include "hw/can_limb_config.h"
 #include "hw/emulator_config.h"
@@ -18,7 +18,7 @@
 #include "sim2d/sim_config.h"
 #include "sim2d/task_config.h"
 
-namespace app {
+namespace app::lab {
 
 /// The training budget and bookkeeping (`train` section).
 struct TrainConfig {
@@ -193,21 +193,21 @@ struct ExperimentConfig {
 hw::LimbModel LimbModelOf(const ExperimentConfig& config);
 
 /// The one schema of every key (the loader, --list-keys and docs/experiment-files.md all read it).
-const Schema<ExperimentConfig>& ExperimentSchema();
+const schema::Schema<ExperimentConfig>& ExperimentSchema();
 
-/// Loads and validates an experiment file with `--set` overrides. @throws ConfigError.
-Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
-                                            const std::vector<std::string>& overrides);
+/// Loads and validates an experiment file with `--set` overrides. @throws schema::ConfigError.
+schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
+                                                    const std::vector<std::string>& overrides);
 
 /// Loads `experiment` with `sets` (KEY=VALUE), or the defaults with `sets` applied when
-/// `experiment` is empty. @throws ConfigError.
+/// `experiment` is empty. @throws schema::ConfigError.
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
                                       const std::vector<std::string>& sets);
 
 /// The resolved experiment as YAML (config.yaml of a run): every key, and the test suite.
-std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment);
+std::string EmitExperiment(const schema::Experiment<ExperimentConfig>& experiment);
 
 /// Derives a component's seed from the experiment seed (SplitMix64 of seed and stream).
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,28 +1,28 @@
 #pragma once
-/// What each command hands its live page (app/live_server.h): an evaluation's cycles and frames,
-/// the real limb's signals after each control step, and the emulated motors' traffic. All of it
-/// runs on the command's own thread and only publishes.
+/// What each command hands its live page (app/live/live_server.h): an evaluation's cycles and
+/// frames, the real limb's signals after each control step, and the emulated motors' traffic. All
+/// of it runs on the command's own thread and only publishes.
 
 #include <array>
 #include <chrono>
 #include <memory>
 #include <optional>
 
-#include "app/evaluate.h"
-#include "app/experiment.h"
-#include "app/live_server.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/experiment.h"
+#include "app/live/live_server.h"
 #include "hw/can_bus.h"
 #include "hw/can_limb.h"
 
-namespace app {
+namespace app::lab {
 
 /// `inner`, publishing each step's frame and each cycle's tracking to `live`.
-ControllerStep WatchEvaluation(LiveServer& live, ControllerStep inner);
+ControllerStep WatchEvaluation(live::LiveServer& live, ControllerStep inner);
 
 /// `inner` on the real limb, publishing after each control step the limb's signals (command and
 /// measurement joint side, torques, the step's jitter and latency, what the safety layer did), the
 /// frame and each cycle's tracking. Under --step (`step_mode`) the state says that it waits.
-ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, ControllerStep inner,
+ControllerStep WatchRealLimb(live::LiveServer& live, const hw::CanLimb& limb, ControllerStep inner,
                              bool step_mode);
 
 /// A bus decorator for `gaitlab emulate --live`: the commands the motors receive and the replies
@@ -31,7 +31,8 @@ ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, Controll
 class LiveBus final : public hw::CanBus {
  public:
   /// `live` must outlive the bus.
-  LiveBus(std::unique_ptr<hw::CanBus> inner, LiveServer& live, const ExperimentConfig& config);
+  LiveBus(std::unique_ptr<hw::CanBus> inner, live::LiveServer& live,
+          const ExperimentConfig& config);
 
   bool Send(const hw::CanFrame& frame) override;
   bool SendBatch(std::span<const hw::CanFrame> frames) override;
@@ -50,11 +51,11 @@ class LiveBus final : public hw::CanBus {
   void SeeCommand(const hw::CanFrame& frame, Clock::time_point now);
   void SeeReply(const hw::CanFrame& frame, Clock::time_point now);
   void PublishRound();
-  void PublishPosture(const LiveSample& s);
+  void PublishPosture(const live::LiveSample& s);
   void PublishMotorState();
 
   std::unique_ptr<hw::CanBus> inner_;
-  LiveServer& live_;
+  live::LiveServer& live_;
   ExperimentConfig config_;
   std::vector<render::GaitPoint> gait_;
   std::optional<Clock::time_point> first_frame_;
@@ -65,11 +66,11 @@ class LiveBus final : public hw::CanBus {
   std::array<bool, 3> replied_{};
   std::array<double, 3> latency_ms_{};
   std::optional<Clock::time_point> last_command_;
-  LiveSample sample_;  // the latest command and reply of each motor
+  live::LiveSample sample_;  // the latest command and reply of each motor
   bool limp_published_ = false;
   bool new_trail_ = true;
   bool gait_sent_ = false;
   Clock::time_point last_idle_frame_{};
 };
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,4 +1,4 @@
-#include "app/live_feeds.h"
+#include "app/lab/live_feeds.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "sim2d/kinematics.h"
 #include "sim2d/motor.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 constexpr double kMm = 1000.0;
@@ -25,7 +25,7 @@ struct CycleMeter {
   double max_m = 0.0;
 
   /// Counts step `r`; at a cycle's end publishes it and starts the next.
-  void Add(LiveServer& live, const sim2d::StepResult& r) {
+  void Add(live::LiveServer& live, const sim2d::StepResult& r) {
     ++steps;
     sum_sq_m2 += r.info.path_err_m * r.info.path_err_m;
     max_m = std::max(max_m, r.info.path_err_m);
@@ -46,7 +46,7 @@ std::string JointNames(std::uint8_t bits) {
 
 }  // namespace
 
-ControllerStep WatchEvaluation(LiveServer& live, ControllerStep inner) {
+ControllerStep WatchEvaluation(live::LiveServer& live, ControllerStep inner) {
   auto meter = std::make_shared<CycleMeter>();
   return [&live, inner = std::move(inner), meter](sim2d::TrackingEnv& env,
                                                   const Eigen::VectorXd& state) {
@@ -57,7 +57,7 @@ ControllerStep WatchEvaluation(LiveServer& live, ControllerStep inner) {
   };
 }
 
-ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, ControllerStep inner,
+ControllerStep WatchRealLimb(live::LiveServer& live, const hw::CanLimb& limb, ControllerStep inner,
                              bool step_mode) {
   // What the limb had counted before this step, to tell what this step added.
   struct Seen {
@@ -83,7 +83,7 @@ ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, Controll
 
     const sim2d::LimbState& m = limb.state();
     const hw::CanLimbCounters& c = limb.counters();
-    LiveSample sample;
+    live::LiveSample sample;
     sample.t_s = m.t_s;
     for (int j = 0; j < 3; ++j) {
       sample.omega_cmd_rad_s[j] = limb.safe_omega_rad_s()[j];
@@ -106,9 +106,9 @@ ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, Controll
     }
     s.latency = latency.size();
     if (sample.joints != 0) {
-      sample.safety = LiveSafety::kSoftLimit;
+      sample.safety = live::LiveSafety::kSoftLimit;
     } else if (c.replies_missed > s.missed) {
-      sample.safety = LiveSafety::kFeedbackLate;
+      sample.safety = live::LiveSafety::kFeedbackLate;
     }
     s.missed = c.replies_missed;
     sample.motor_mode = limb.in_motor_mode() ? 0b111 : 0;
@@ -119,7 +119,7 @@ ControllerStep WatchRealLimb(LiveServer& live, const hw::CanLimb& limb, Controll
   };
 }
 
-LiveBus::LiveBus(std::unique_ptr<hw::CanBus> inner, LiveServer& live,
+LiveBus::LiveBus(std::unique_ptr<hw::CanBus> inner, live::LiveServer& live,
                  const ExperimentConfig& config)
     : inner_(std::move(inner)), live_(live), config_(config) {
   // The gait the limb will be driven along, drawn under the measured posture.
@@ -231,7 +231,7 @@ void LiveBus::SeeReply(const hw::CanFrame& frame, Clock::time_point now) {
 
 void LiveBus::PublishRound() {
   if (!round_start_ || !first_frame_) return;
-  LiveSample s = sample_;
+  live::LiveSample s = sample_;
   s.t_s = std::chrono::duration<double>(*round_start_ - *first_frame_).count();
   if (previous_round_start_) {
     s.jitter_ms =
@@ -245,7 +245,7 @@ void LiveBus::PublishRound() {
     }
     // A motor commanded this round that did not answer.
     if (awaiting_[j]) {
-      s.safety = LiveSafety::kFeedbackLate;
+      s.safety = live::LiveSafety::kFeedbackLate;
       s.joints |= 1 << j;
     }
   }
@@ -255,7 +255,7 @@ void LiveBus::PublishRound() {
   round_open_ = false;
 }
 
-void LiveBus::PublishPosture(const LiveSample& s) {
+void LiveBus::PublishPosture(const live::LiveSample& s) {
   if (!live_.frames_wanted()) return;
   sim2d::JointVector q;
   for (int j = 0; j < 3; ++j) q[j] = s.q_rad[j];
@@ -282,4 +282,4 @@ void LiveBus::PublishMotorState() {
                       on.empty() ? "no motor is in motor mode" : "in motor mode: " + on);
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,24 +1,14 @@
 #pragma once
-/// `gaitlab compare`: a metric of summary.json grouped by config keys, mean ± sd over seeds, and
-/// the relative change between two configurations (the paper's "optimisation rate").
+/// Comparing run folders (`gaitlab compare`, a sweep's table): a metric of summary.json grouped by
+/// config keys, mean ± sd over seeds, and the relative change between two configurations (the
+/// paper's "optimisation rate").
 
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
-namespace app {
-
-struct CompareOptions {
-  std::vector<std::string> run_dirs;
-  std::string out_dir;
-  std::vector<std::string> metrics;
-  std::vector<std::string> by;
-  std::string against;
-  bool no_figures = false;
-};
-/// `gaitlab compare`: returns the exit code. @throws UsageError for a bad folder or key.
-int CompareCommand(const CompareOptions& options);
+namespace app::lab {
 
 /// What to tabulate. Every key is a dotted experiment key read from each run's config.yaml.
 struct CompareSpec {
@@ -62,4 +52,4 @@ std::vector<RunRecord> ReadRuns(const std::vector<std::filesystem::path>& runs,
 void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec,
                      const std::filesystem::path& out, bool no_figures);
 
-}  // namespace app
+}  // namespace app::lab

@@ -43,7 +43,7 @@
 
 #include "base/fields.h"
 
-namespace app {
+namespace app::schema {
 
 using base::Range;
 
@@ -439,4 +439,4 @@ class Schema {
   internal::SchemaCore core_;
 };
 
-}  // namespace app
+}  // namespace app::schema

@@ -10,11 +10,11 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/dqn.h"
-#include "app/evaluate.h"
-#include "app/experiment.h"
-#include "app/trainer.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/experiment.h"
+#include "app/lab/trainer.h"
 
-namespace app {
+namespace app::lab {
 
 /// A summary.json or config.yaml larger than this is refused unread.
 inline constexpr std::uint64_t kMaxRunFileBytes = std::uint64_t{16} << 20;
@@ -55,4 +55,4 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
                             const std::filesystem::path& out_dir, const nlohmann::json& extra,
                             bool figures);
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,4 +1,4 @@
-#include "app/compare.h"
+#include "app/lab/compare.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +10,13 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
-#include "app/run_folder.h"
-#include "app/usage_error.h"
+#include "app/lab/run_folder.h"
+#include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "render/compare_figures.h"
 #include "render/csv.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 namespace fs = std::filesystem;
@@ -331,17 +331,4 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
   spdlog::info("comparison of {} runs in {}", runs.size(), out.string());
 }
 
-int CompareCommand(const CompareOptions& options) {
-  CompareSpec spec;
-  if (!options.metrics.empty()) spec.metrics = options.metrics;
-  spec.by = options.by;
-  spec.against = options.against;
-  std::vector<fs::path> dirs(options.run_dirs.begin(), options.run_dirs.end());
-  const std::vector<fs::path> runs = FindRuns(dirs);
-  WriteComparison(ReadRuns(runs, spec), spec,
-                  options.out_dir.empty() ? fs::path(".") : fs::path(options.out_dir),
-                  options.no_figures);
-  return 0;
-}
-
-}  // namespace app
+}  // namespace app::lab

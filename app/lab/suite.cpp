@@ -1,16 +1,16 @@
-#include "app/suite.h"
+#include "app/lab/suite.h"
 
 #include <cmath>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
 
-#include "app/run_folder.h"
-#include "app/sim_task.h"
+#include "app/lab/run_folder.h"
+#include "app/lab/sim_task.h"
 #include "base/files.h"
 #include "render/csv.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 namespace fs = std::filesystem;
@@ -39,7 +39,8 @@ nlohmann::json MetricsJson(const EvalMetrics& m) {
 
 }  // namespace
 
-std::vector<SweepVariant> SuiteConditions(const Experiment<ExperimentConfig>& experiment) {
+std::vector<schema::SweepVariant> SuiteConditions(
+    const schema::Experiment<ExperimentConfig>& experiment) {
   if (!experiment.suite.empty()) return experiment.suite;
   const ExperimentConfig& c = experiment.config;
   const double model_kg = c.load.Modelled().mass_kg;
@@ -62,9 +63,9 @@ std::vector<SweepVariant> SuiteConditions(const Experiment<ExperimentConfig>& ex
   };
 }
 
-std::vector<SuiteResult> RunSuite(const Experiment<ExperimentConfig>& experiment,
+std::vector<SuiteResult> RunSuite(const schema::Experiment<ExperimentConfig>& experiment,
                                   const fs::path& run_dir) {
-  const std::vector<SweepVariant> conditions = SuiteConditions(experiment);
+  const std::vector<schema::SweepVariant> conditions = SuiteConditions(experiment);
   const bool has_last = fs::exists(run_dir / "last.ckpt");
   std::vector<SuiteResult> results;
   for (std::size_t i = 0; i < conditions.size(); ++i) {
@@ -123,4 +124,4 @@ void WriteSuite(const std::vector<SuiteResult>& results, const fs::path& run_dir
                (run_dir / "suite.md").string(), md.str());
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,11 +1,11 @@
-#include "app/controllers.h"
+#include "app/lab/controllers.h"
 
 #include <memory>
 #include <vector>
 
 #include "sim2d/ik_controller.h"
 
-namespace app {
+namespace app::lab {
 
 ControllerStep GreedyController(const agent::Dqn& dqn) {
   // One state buffer per controller: the greedy step allocates nothing.
@@ -31,4 +31,4 @@ ControllerStep IkControllerStep(const ExperimentConfig& config) {
   };
 }
 
-}  // namespace app
+}  // namespace app::lab

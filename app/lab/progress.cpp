@@ -1,4 +1,4 @@
-#include "app/progress.h"
+#include "app/lab/progress.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-namespace app {
+namespace app::lab {
 namespace {
 
 constexpr int kBarWidth = 28;
@@ -66,4 +66,4 @@ void Progress::Draw(long long done, const std::string& status, bool final) {
   std::fflush(stderr);
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,4 +1,4 @@
-#include "app/live_server.h"
+#include "app/live/live_server.h"
 
 #include <algorithm>
 #include <chrono>
@@ -20,11 +20,10 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
-#include "app/usage_error.h"
 #include "hw/stop_signal.h"
 #include "render/video.h"
 
-namespace app {
+namespace app::live {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -154,8 +153,8 @@ std::optional<int> ParsePort(const std::string& text) {
                                                       [](char c) { return c >= '0' && c <= '9'; });
   const int port = digits ? std::stoi(text) : -1;
   if (port < 0 || port > kMaxPort) {
-    throw UsageError("--live: expected a port number 0-65535 (0: any free port), got '" + text +
-                     "'");
+    throw std::invalid_argument("--live: expected a port number 0-65535 (0: any free port), got '" +
+                                text + "'");
   }
   return port;
 }
@@ -564,8 +563,8 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
   m.address = options.bind.empty() ? "127.0.0.1" : options.bind;
   in_addr parsed{};
   if (inet_pton(AF_INET, m.address.c_str(), &parsed) != 1) {
-    throw UsageError("--live-bind: expected a numeric IPv4 address such as 127.0.0.1, got '" +
-                     m.address + "'");
+    throw std::invalid_argument(
+        "--live-bind: expected a numeric IPv4 address such as 127.0.0.1, got '" + m.address + "'");
   }
   const bool loopback = (ntohl(parsed.s_addr) >> 24) == 127;
   m.any_host = !loopback;
@@ -771,10 +770,10 @@ void LiveServer::Flush() {
 std::unique_ptr<LiveServer> MaybeLiveServer(const LiveOptions& options, LiveMode mode,
                                             const std::string& name) {
   if (!options.enabled()) {
-    if (!options.bind.empty()) throw UsageError("--live-bind: needs --live");
+    if (!options.bind.empty()) throw std::invalid_argument("--live-bind: needs --live");
     return nullptr;
   }
   return std::make_unique<LiveServer>(options, mode, name);
 }
 
-}  // namespace app
+}  // namespace app::live

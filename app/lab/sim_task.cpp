@@ -1,8 +1,8 @@
-#include "app/sim_task.h"
+#include "app/lab/sim_task.h"
 
 #include <random>
 
-namespace app {
+namespace app::lab {
 namespace {
 
 // Seed streams of one experiment seed (DeriveSeed); the learner's and the training env's are in
@@ -65,4 +65,4 @@ sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt) {
   return gait;
 }
 
-}  // namespace app
+}  // namespace app::lab

@@ -1,4 +1,4 @@
-#include "app/run_folder.h"
+#include "app/lab/run_folder.h"
 
 #include <cmath>
 #include <memory>
@@ -7,13 +7,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "app/controllers.h"
-#include "app/usage_error.h"
+#include "app/lab/controllers.h"
+#include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "render/csv.h"
 #include "render/run_figures.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 namespace fs = std::filesystem;
@@ -147,4 +147,4 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
   return m;
 }
 
-}  // namespace app
+}  // namespace app::lab

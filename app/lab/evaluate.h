@@ -6,11 +6,11 @@
 #include <array>
 #include <functional>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 #include "render/csv.h"
 #include "sim2d/tracking_env.h"
 
-namespace app {
+namespace app::lab {
 
 /// One control step of a controller: applies its command to the env and returns the step's result.
 using ControllerStep =
@@ -54,4 +54,4 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
                           int cycles, std::uint64_t seed, const EvalLog& log = {});
 
-}  // namespace app
+}  // namespace app::lab

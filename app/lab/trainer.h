@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <optional>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 #include "sim2d/tracking_env.h"
 
-namespace app {
-
+namespace app::live {
 class LiveServer;
+}  // namespace app::live
+
+namespace app::lab {
 
 /// What training leaves besides the files (summary.json's training part).
 struct TrainResult {
@@ -33,6 +35,6 @@ struct TrainResult {
 /// each attempt, greedy evaluation and (while a page watches) step goes to its page.
 /// @throws agent::CheckpointError for a bad last.ckpt, std::runtime_error for an unwritable folder.
 TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-                  LiveServer* live = nullptr);
+                  live::LiveServer* live = nullptr);
 
-}  // namespace app
+}  // namespace app::lab

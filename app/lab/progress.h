@@ -5,7 +5,7 @@
 #include <chrono>
 #include <string>
 
-namespace app {
+namespace app::lab {
 
 struct ProgressConfig {
   /// Seconds between plain log lines when stderr is not a terminal. Range (0, 3600].
@@ -35,4 +35,4 @@ class Progress {
   std::chrono::steady_clock::time_point last_draw_;
 };
 
-}  // namespace app
+}  // namespace app::lab
