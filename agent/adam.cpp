@@ -1,11 +1,11 @@
 #include "agent/adam.h"
 
-#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
 
 #include "agent/simd.h"
+#include "base/demand.h"
 
 namespace agent {
 namespace {
@@ -48,7 +48,7 @@ double SquaredNorm(std::span<const Scalar> x) {
 
 template <typename Scalar>
 double ClipGradientNorm(std::span<Scalar> gradient, double max_norm) {
-  assert(max_norm > 0);
+  GAITLAB_DEMAND(max_norm > 0);
   // Accumulate in double: a float sum of 10⁴–10⁵ squares loses digits the clip threshold needs.
   const double norm = std::sqrt(SquaredNorm<Scalar>(gradient));
   if (norm > max_norm) {
@@ -61,12 +61,12 @@ double ClipGradientNorm(std::span<Scalar> gradient, double max_norm) {
 template <typename Scalar>
 Adam<Scalar>::Adam(int num_parameters, const AdamOptions& options)
     : options_(options), m_(num_parameters, Scalar(0)), v_(num_parameters, Scalar(0)) {
-  assert(num_parameters >= 0);
+  GAITLAB_DEMAND(num_parameters >= 0);
 }
 
 template <typename Scalar>
 double Adam<Scalar>::Step(std::span<Scalar> parameters, std::span<Scalar> gradient) {
-  assert(parameters.size() == m_.size() && gradient.size() == m_.size());
+  GAITLAB_DEMAND(parameters.size() == m_.size() && gradient.size() == m_.size());
   const double norm = std::sqrt(SquaredNorm<Scalar>(gradient));
   // Clipping scales the gradient in place (as ClipGradientNorm), within the update's one pass.
   const bool clip = options_.max_grad_norm > 0 && norm > options_.max_grad_norm;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -11,6 +10,7 @@
 #include <stdexcept>
 
 #include "agent/td_loss.h"
+#include "base/demand.h"
 
 namespace agent {
 namespace {
@@ -98,7 +98,7 @@ int Dqn::Act(std::span<const float> state) {
 }
 
 int Dqn::ActGreedy(std::span<const float> state) const {
-  assert(static_cast<int>(state.size()) == state_dim_);
+  GAITLAB_DEMAND(static_cast<int>(state.size()) == state_dim_);
   const auto& q =
       online_.Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
   Eigen::Index best = 0;
@@ -107,7 +107,7 @@ int Dqn::ActGreedy(std::span<const float> state) const {
 }
 
 std::vector<float> Dqn::QValues(std::span<const float> state) const {
-  assert(static_cast<int>(state.size()) == state_dim_);
+  GAITLAB_DEMAND(static_cast<int>(state.size()) == state_dim_);
   const auto& q =
       online_.Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
   return {q.data(), q.data() + num_actions_};
@@ -115,7 +115,7 @@ std::vector<float> Dqn::QValues(std::span<const float> state) const {
 
 void Dqn::Remember(std::span<const float> s, int action, float reward,
                    std::span<const float> s_next, bool terminal) {
-  assert(action >= 0 && action < num_actions_);
+  GAITLAB_DEMAND(action >= 0 && action < num_actions_);
   replay_.Push(s, action, reward, s_next, terminal);
   ++env_steps_;
 }
@@ -245,7 +245,7 @@ void Dqn::Restore(const std::string& path) {
 
 void Dqn::Assign(const DqnCheckpoint& c, const std::string& what) {
   // ReadCheckpoint has checked every array against the stored shape, which is this learner's.
-  assert(c.online.size() == online_.parameters().size());
+  GAITLAB_DEMAND(c.online.size() == online_.parameters().size());
   env_steps_ = c.env_steps;
   updates_ = c.updates;
   last_learn_step_ = c.last_learn_step;

@@ -1,19 +1,20 @@
 #include "agent/exploration.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "base/demand.h"
 
 namespace agent {
 
 EpsilonSchedule::EpsilonSchedule(EpsilonDecay decay, double start, double end,
                                  std::int64_t decay_steps)
     : decay_(decay), start_(start), end_(end), decay_steps_(decay_steps) {
-  assert(start >= 0 && start <= 1 && end >= 0 && end <= 1 && decay_steps >= 0);
-  assert(decay != EpsilonDecay::kExponential || (start > 0 && end > 0));
+  GAITLAB_DEMAND(start >= 0 && start <= 1 && end >= 0 && end <= 1 && decay_steps >= 0);
+  GAITLAB_DEMAND(decay != EpsilonDecay::kExponential || (start > 0 && end > 0));
 }
 
 double EpsilonSchedule::Value(std::int64_t t) const {
-  assert(t >= 0);
+  GAITLAB_DEMAND(t >= 0);
   if (t >= decay_steps_) return end_;
   const double fraction = static_cast<double>(t) / static_cast<double>(decay_steps_);
   switch (decay_) {
@@ -22,7 +23,7 @@ double EpsilonSchedule::Value(std::int64_t t) const {
     case EpsilonDecay::kExponential:
       return start_ * std::pow(end_ / start_, fraction);
   }
-  assert(false && "unknown EpsilonDecay");
+  GAITLAB_DEMAND(false && "unknown EpsilonDecay");
   return end_;
 }
 

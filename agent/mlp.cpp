@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +9,7 @@
 #include <utility>
 
 #include "agent/simd.h"
+#include "base/demand.h"
 
 namespace agent {
 namespace {
@@ -132,7 +132,7 @@ void Multiply(const Product<Scalar>& p) {
   constexpr int kLanes = simd::kLanes<Scalar>;
   static constexpr auto kBlocks =
       BlockTable<Scalar>(std::make_index_sequence<kBlockVectors * kBlockCols>());
-  assert(p.rows % kLanes == 0 && p.rows_stored <= p.rows);
+  GAITLAB_DEMAND(p.rows % kLanes == 0 && p.rows_stored <= p.rows);
   for (int row0 = 0; row0 < p.rows; row0 += kBlockVectors * kLanes) {
     const int vectors = std::min(kBlockVectors, (p.rows - row0) / kLanes);
     for (int col0 = 0; col0 < p.cols; col0 += kBlockCols) {
@@ -203,10 +203,10 @@ void Transpose(const Scalar* src, int ld_src, int rows, int cols, Scalar* dst, i
 template <typename Scalar>
 Mlp<Scalar>::Mlp(int input_dim, std::vector<int> hidden, int output_dim)
     : hidden_(std::move(hidden)) {
-  assert(input_dim > 0 && output_dim > 0);
+  GAITLAB_DEMAND(input_dim > 0 && output_dim > 0);
   sizes_.push_back(input_dim);
   for (int h : hidden_) {
-    assert(h > 0);
+    GAITLAB_DEMAND(h > 0);
     sizes_.push_back(h);
   }
   sizes_.push_back(output_dim);
@@ -247,7 +247,7 @@ void Mlp<Scalar>::InitializeHe(std::mt19937_64& rng) {
 
 template <typename Scalar>
 typename Mlp<Scalar>::Workspace Mlp<Scalar>::MakeWorkspace(int batch) const {
-  assert(batch > 0);
+  GAITLAB_DEMAND(batch > 0);
   Workspace ws;
   ws.batch = batch;
   ws.padded_batch = RoundUpToLanes<Scalar>(batch);
@@ -275,7 +275,7 @@ typename Mlp<Scalar>::Workspace Mlp<Scalar>::MakeWorkspace(int batch) const {
 
 template <typename Scalar>
 void Mlp<Scalar>::ForwardHidden(const Eigen::Ref<const Matrix>& input, Workspace& ws) const {
-  assert(input.rows() == input_dim() && input.cols() == ws.batch);
+  GAITLAB_DEMAND(input.rows() == input_dim() && input.cols() == ws.batch);
   ws.activations[0].topRows(ws.batch) = input.transpose();
   for (int l = 0; l + 1 < num_layers(); ++l) {
     Multiply<Scalar>({.rows = ws.padded_batch,
@@ -296,7 +296,7 @@ void Mlp<Scalar>::ForwardHidden(const Eigen::Ref<const Matrix>& input, Workspace
 
 template <typename Scalar>
 void Mlp<Scalar>::ForwardOne(const Eigen::Ref<const Matrix>& input, Workspace& ws) const {
-  assert(input.rows() == input_dim() && input.cols() == 1 && ws.batch == 1);
+  GAITLAB_DEMAND(input.rows() == input_dim() && input.cols() == 1 && ws.batch == 1);
   // Rows of W as vectors (a column of W is contiguous), the sample's values broadcast: the kernel
   // reads past a column into the next, into lanes it drops.
   const Scalar* x = input.data();
@@ -353,7 +353,8 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::Forward(const Eigen::Ref<const 
 template <typename Scalar>
 void Mlp<Scalar>::ForwardMax(const Eigen::Ref<const Matrix>& input, Workspace& ws,
                              std::span<int> argmax, std::span<Scalar> max) const {
-  assert(static_cast<int>(argmax.size()) == ws.batch && static_cast<int>(max.size()) == ws.batch);
+  GAITLAB_DEMAND(static_cast<int>(argmax.size()) == ws.batch &&
+                 static_cast<int>(max.size()) == ws.batch);
   ForwardAll(input, ws);
   // A vector of samples at a time over the outputs, in increasing index: a later output replaces
   // the best only when strictly larger, so ties keep the lowest index.
@@ -382,7 +383,7 @@ template <typename Scalar>
 const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<const Matrix>& input,
                                                              std::span<const int> rows,
                                                              Workspace& ws) const {
-  assert(static_cast<int>(rows.size()) == ws.batch);
+  GAITLAB_DEMAND(static_cast<int>(rows.size()) == ws.batch);
   ForwardHidden(input, ws);
   // One output per sample: its row of W gathered beside the sample (row_weights, kept for
   // BackwardRows), then a dot product with the last activations, a vector of samples at a time, in
@@ -395,7 +396,7 @@ const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<co
   const Scalar* w = Weights(last);
   const Scalar* bias = Bias(last);
   for (int b = 0; b < ws.batch; ++b) {
-    assert(rows[b] >= 0 && rows[b] < out);
+    GAITLAB_DEMAND(rows[b] >= 0 && rows[b] < out);
     ws.rows[b] = rows[b];
   }
   const int ld = ws.padded_batch;
@@ -422,8 +423,8 @@ const typename Mlp<Scalar>::Vector& Mlp<Scalar>::ForwardRows(const Eigen::Ref<co
 template <typename Scalar>
 void Mlp<Scalar>::BackwardRows(std::span<const Scalar> grad, Workspace& ws,
                                std::span<Scalar> gradient) const {
-  assert(static_cast<int>(gradient.size()) == num_parameters());
-  assert(static_cast<int>(grad.size()) == ws.batch);
+  GAITLAB_DEMAND(static_cast<int>(gradient.size()) == num_parameters());
+  GAITLAB_DEMAND(static_cast<int>(grad.size()) == ws.batch);
   const int batch = ws.batch;
   const int last = num_layers() - 1;
   const int out = output_dim();

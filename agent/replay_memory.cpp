@@ -1,12 +1,12 @@
 #include "agent/replay_memory.h"
 
-#include <cassert>
+#include "base/demand.h"
 
 namespace agent {
 
 ReplayMemory::ReplayMemory(int capacity, int state_dim)
     : capacity_(capacity), state_dim_(state_dim) {
-  assert(capacity > 0 && state_dim > 0);
+  GAITLAB_DEMAND(capacity > 0 && state_dim > 0);
 }
 
 void ReplayMemory::Allocate() {
@@ -20,7 +20,8 @@ void ReplayMemory::Allocate() {
 
 void ReplayMemory::Push(std::span<const float> s, int action, float reward,
                         std::span<const float> s_next, bool done) {
-  assert(static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_);
+  GAITLAB_DEMAND(static_cast<int>(s.size()) == state_dim_ &&
+                 static_cast<int>(s_next.size()) == state_dim_);
   Allocate();
   states_.col(head_) = Eigen::Map<const Eigen::VectorXf>(s.data(), state_dim_);
   next_states_.col(head_) = Eigen::Map<const Eigen::VectorXf>(s_next.data(), state_dim_);
@@ -33,7 +34,7 @@ void ReplayMemory::Push(std::span<const float> s, int action, float reward,
 }
 
 void ReplayMemory::SampleIndices(std::mt19937_64& rng, std::span<int> indices) const {
-  assert(size_ > 0);
+  GAITLAB_DEMAND(size_ > 0);
   std::uniform_int_distribution<int> pick(0, size_ - 1);
   for (int& i : indices) i = pick(rng);
 }
@@ -41,14 +42,14 @@ void ReplayMemory::SampleIndices(std::mt19937_64& rng, std::span<int> indices) c
 void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int> action,
                           std::span<float> reward, Matrix& s_next, std::span<float> done) const {
   const auto batch = static_cast<Eigen::Index>(indices.size());
-  assert(s.rows() == state_dim_ && s.cols() == batch);
-  assert(s_next.rows() == state_dim_ && s_next.cols() == batch);
-  assert(action.size() == indices.size() && reward.size() == indices.size() &&
-         done.size() == indices.size());
+  GAITLAB_DEMAND(s.rows() == state_dim_ && s.cols() == batch);
+  GAITLAB_DEMAND(s_next.rows() == state_dim_ && s_next.cols() == batch);
+  GAITLAB_DEMAND(action.size() == indices.size() && reward.size() == indices.size() &&
+                 done.size() == indices.size());
   // A full memory (10⁵ transitions, 5 MB) lies beyond the core's cache, and each sample touches
   // five arrays: ask for all of those lines before reading any, so their misses overlap.
   for (const int i : indices) {
-    assert(i >= 0 && i < size_);
+    GAITLAB_DEMAND(i >= 0 && i < size_);
     __builtin_prefetch(states_.col(i).data());
     __builtin_prefetch(next_states_.col(i).data());
     __builtin_prefetch(&actions_[i]);
@@ -68,17 +69,17 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
 }
 
 Eigen::Map<const Eigen::VectorXf> ReplayMemory::state(int slot) const {
-  assert(slot >= 0 && slot < size_);
+  GAITLAB_DEMAND(slot >= 0 && slot < size_);
   return {states_.col(slot).data(), state_dim_};
 }
 
 Eigen::Map<const Eigen::VectorXf> ReplayMemory::next_state(int slot) const {
-  assert(slot >= 0 && slot < size_);
+  GAITLAB_DEMAND(slot >= 0 && slot < size_);
   return {next_states_.col(slot).data(), state_dim_};
 }
 
 void ReplayMemory::SetCursor(int size, int head, std::int64_t pushes) {
-  assert(size >= 0 && size <= capacity_ && head >= 0 && head < capacity_ && pushes >= size);
+  GAITLAB_DEMAND(size >= 0 && size <= capacity_ && head >= 0 && head < capacity_ && pushes >= size);
   size_ = size;
   head_ = head;
   pushes_ = pushes;

@@ -2,10 +2,11 @@
 /// The DQN's TD loss: the Huber loss of Q(s, a) against its target, averaged over the batch.
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <span>
+
+#include "base/demand.h"
 
 namespace agent {
 
@@ -23,7 +24,7 @@ template <typename Scalar>
 Scalar HuberTdLoss(std::span<const Scalar> q, std::span<const Scalar> targets, Scalar delta,
                    std::span<Scalar> grad) {
   const std::size_t batch = q.size();
-  assert(targets.size() == batch && grad.size() == batch);
+  GAITLAB_DEMAND(targets.size() == batch && grad.size() == batch);
   const Scalar inv_batch = Scalar(1) / static_cast<Scalar>(batch);
   double sum = 0;  // in double: the mean of many float terms
   for (std::size_t b = 0; b < batch; ++b) {

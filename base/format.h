@@ -3,7 +3,6 @@
 /// back as the same double, and a value of any config field type as one line of text.
 
 #include <array>
-#include <cassert>
 #include <charconv>
 #include <cmath>
 #include <concepts>
@@ -12,6 +11,8 @@
 #include <system_error>
 #include <type_traits>
 #include <vector>
+
+#include "base/demand.h"
 
 namespace base {
 
@@ -23,7 +24,7 @@ inline std::string FormatNumber(double x) {
   // The longest shortest-form double, -2.2250738585072014e-308, has 24 characters.
   std::array<char, 32> buffer;
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x);
-  assert(result.ec == std::errc());
+  GAITLAB_DEMAND(result.ec == std::errc());
   return std::string(buffer.data(), result.ptr);
 }
 
@@ -34,7 +35,7 @@ inline std::string FormatFixed(double x, int digits) {
   std::array<char, 512> buffer;
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x,
                                     std::chars_format::fixed, digits);
-  assert(result.ec == std::errc());
+  GAITLAB_DEMAND(result.ec == std::errc());
   return std::string(buffer.data(), result.ptr);
 }
 

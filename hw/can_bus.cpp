@@ -1,7 +1,6 @@
 #include "hw/can_bus.h"
 
 #include <array>
-#include <cassert>
 #include <charconv>
 #include <condition_variable>
 #include <deque>
@@ -10,6 +9,7 @@
 
 #include <arpa/inet.h>
 
+#include "base/demand.h"
 #include "hw/bus_base.h"
 #include "hw/can_log.h"
 #include "hw/socketcan_bus.h"
@@ -86,7 +86,7 @@ const char* ToString(BusState state) {
 }
 
 BusState NextBusState(BusState current, const CanFrame& error_frame) {
-  assert(error_frame.error());
+  GAITLAB_DEMAND(error_frame.error());
   if (error_frame.id & kCanErrBusOff) return BusState::kBusOff;
   if ((error_frame.id & kCanErrCrtl) && error_frame.len > 1 &&
       (error_frame.data[1] & (kCanErrCrtlRxPassive | kCanErrCrtlTxPassive))) {
@@ -151,7 +151,7 @@ std::vector<RawWrite> CanBus::PrepareRawWrites(std::span<const CanFrame>) const 
 
 LoggingBus::LoggingBus(std::unique_ptr<CanBus> inner, CanLog& log, bool log_received)
     : inner_(std::move(inner)), log_(log), log_received_(log_received) {
-  assert(inner_ != nullptr);
+  GAITLAB_DEMAND(inner_ != nullptr);
 }
 
 bool LoggingBus::Send(const CanFrame& frame) {

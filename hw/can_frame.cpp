@@ -1,8 +1,9 @@
 #include "hw/can_frame.h"
 
-#include <cassert>
 #include <cstdio>
 #include <cstring>
+
+#include "base/demand.h"
 
 namespace hw {
 
@@ -15,7 +16,7 @@ bool CanFrame::operator==(const CanFrame& other) const {
 }
 
 CanFrame MakeFrame(uint32_t can_id, std::initializer_list<uint8_t> bytes, bool extended) {
-  assert(bytes.size() <= static_cast<size_t>(kCanMaxLen));
+  GAITLAB_DEMAND(bytes.size() <= static_cast<size_t>(kCanMaxLen));
   CanFrame frame;
   frame.id = extended ? ((can_id & kCanEffMask) | kCanEffFlag) : (can_id & kCanSffMask);
   frame.len = static_cast<uint8_t>(bytes.size());
@@ -72,7 +73,7 @@ std::string FormatCandumpLog(std::int64_t unix_time_us, std::string_view interfa
 }
 
 std::string DescribeErrorFrame(const CanFrame& frame) {
-  assert(frame.error());
+  GAITLAB_DEMAND(frame.error());
   struct Class {
     uint32_t bit;
     const char* what;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -10,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "base/demand.h"
 #include "hw/emergency_stop.h"
 #include "sim2d/kinematics.h"
 
@@ -226,7 +226,7 @@ void CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point now) {
   const sim2d::JointMount joint = model_.motor.mount(j);
   const std::optional<MitReply> reply =
       UnpackReply(std::span(frame.data.data(), frame.len), model_.motor.ranges);
-  assert(reply.has_value());
+  GAITLAB_DEMAND(reply.has_value());
   const double q = sim2d::JointAngleFromMotor(joint, reply->p_rad);
   JointFeedback& fb = feedback_[j];
   if (fb.valid) {
@@ -513,7 +513,7 @@ std::string CanLimb::TimingSummary() const {
 
 void CanLimb::Advance() {
   if (stopped_) throw *stopped_;
-  assert(started_ && "CanLimb::Advance before Start/Reset");
+  GAITLAB_DEMAND(started_ && "CanLimb::Advance before Start/Reset");
   CheckStopFlag();
 
   // Schedule: absolute deadlines one period apart. A caller more than a period late (a pause, a

@@ -1,6 +1,5 @@
 #include "hw/can_log.h"
 
-#include <cassert>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -8,6 +7,8 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+
+#include "base/demand.h"
 
 namespace hw {
 namespace {
@@ -89,7 +90,7 @@ std::vector<RawWrite> CanLog::PrepareLineWrites(std::span<const CanFrame> frames
   std::vector<RawWrite> writes;
   for (const CanFrame& frame : frames) {
     const std::string line = FormatCandumpLog(0, interface_name_, frame) + "\n";
-    assert(line.size() <= RawWrite::kMaxBytes);
+    GAITLAB_DEMAND(line.size() <= RawWrite::kMaxBytes);
     RawWrite w;
     w.fd = fd_;
     w.len = std::min(line.size(), RawWrite::kMaxBytes);

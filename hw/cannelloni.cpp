@@ -1,6 +1,6 @@
 #include "hw/cannelloni.h"
 
-#include <cassert>
+#include "base/demand.h"
 
 namespace hw {
 namespace {
@@ -25,7 +25,7 @@ int WireDataLen(const CanFrame& frame) {
 }  // namespace
 
 std::vector<uint8_t> EncodeCannelloni(std::span<const CanFrame> frames, uint8_t seq) {
-  assert(frames.size() <= 0xFFFF);
+  GAITLAB_DEMAND(frames.size() <= 0xFFFF);
   std::vector<uint8_t> out;
   out.reserve(kCannelloniHeaderSize + frames.size() * (kCannelloniFrameBaseSize + kCanMaxLen));
   out.push_back(kCannelloniVersion);
@@ -34,7 +34,7 @@ std::vector<uint8_t> EncodeCannelloni(std::span<const CanFrame> frames, uint8_t 
   out.push_back(static_cast<uint8_t>(frames.size() >> 8));
   out.push_back(static_cast<uint8_t>(frames.size()));
   for (const CanFrame& frame : frames) {
-    assert(frame.len <= (frame.fd ? kCanFdMaxLen : kCanMaxLen));
+    GAITLAB_DEMAND(frame.len <= (frame.fd ? kCanFdMaxLen : kCanMaxLen));
     PutBe32(&out, frame.id);
     out.push_back(frame.fd ? static_cast<uint8_t>(frame.len | kCannelloniFdFlag) : frame.len);
     if (frame.fd) out.push_back(frame.fd_flags);
@@ -46,7 +46,7 @@ std::vector<uint8_t> EncodeCannelloni(std::span<const CanFrame> frames, uint8_t 
 
 bool DecodeCannelloni(std::span<const uint8_t> datagram, CannelloniPacket* packet,
                       std::string* error) {
-  assert(packet != nullptr && error != nullptr);
+  GAITLAB_DEMAND(packet != nullptr && error != nullptr);
   const size_t size = datagram.size();
   if (size < static_cast<size_t>(kCannelloniHeaderSize)) {
     *error = "datagram of " + std::to_string(size) + " bytes is shorter than the " +

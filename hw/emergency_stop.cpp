@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -15,6 +14,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "base/demand.h"
 #include "hw/can_frame.h"
 
 namespace hw {
@@ -144,7 +144,7 @@ void OnExit() {
 }
 
 void CopyStage(std::span<const RawWrite> writes, Stage* stage) {
-  assert(writes.size() <= kMaxEmergencyWrites);
+  GAITLAB_DEMAND(writes.size() <= kMaxEmergencyWrites);
   stage->count = std::min(writes.size(), kMaxEmergencyWrites);
   std::copy_n(writes.begin(), stage->count, stage->writes.begin());
 }

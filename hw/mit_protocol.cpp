@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
+
+#include "base/demand.h"
 
 namespace hw {
 namespace {
@@ -103,14 +104,14 @@ std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command
     // 0xFF run whichever marker the torque field formed.
     kd -= 1;
     bytes = pack();
-    assert(!ClassifySpecial(bytes).has_value());
+    GAITLAB_DEMAND(!ClassifySpecial(bytes).has_value());
   }
   if (nudged != nullptr) *nudged = collides;
   return bytes;
 }
 
 sim2d::MitCommand UnpackCommand(std::span<const uint8_t> d, const sim2d::MotorRanges& m) {
-  assert(d.size() == static_cast<size_t>(kMitCommandLen));
+  GAITLAB_DEMAND(d.size() == static_cast<size_t>(kMitCommandLen));
   const uint32_t p = (uint32_t{d[0]} << 8) | d[1];
   const uint32_t v = (uint32_t{d[2]} << 4) | (d[3] >> 4);
   const uint32_t kp = ((uint32_t{d[3]} & 0xF) << 8) | d[4];

@@ -1,7 +1,6 @@
 #include "hw/motor_emulator.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 #include "hw/realtime.h"

@@ -2,7 +2,6 @@
 
 // SocketCAN transport: a raw PF_CAN socket bound to one interface.
 
-#include <cassert>
 #include <cstring>
 #include <stdexcept>
 
@@ -14,6 +13,7 @@
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 
+#include "base/demand.h"
 #include "hw/bus_base.h"
 #include "hw/posix_fd.h"
 
@@ -34,7 +34,7 @@ static_assert(kCanErrCrtlRxPassive == CAN_ERR_CRTL_RX_PASSIVE &&
 static_assert(kCanMaxLen == CAN_MAX_DLEN);
 
 can_frame ToRaw(const CanFrame& frame) {
-  assert(!frame.fd && frame.len <= CAN_MAX_DLEN);
+  GAITLAB_DEMAND(!frame.fd && frame.len <= CAN_MAX_DLEN);
   can_frame raw{};
   raw.can_id = frame.id;
   raw.len = frame.len;
@@ -62,7 +62,7 @@ class SocketCanBus final : public internal::CanBusBase {
     fd_ = std::make_unique<internal::Fd>(fd);
 
     ifreq ifr{};
-    assert(interface_name.size() < sizeof ifr.ifr_name);
+    GAITLAB_DEMAND(interface_name.size() < sizeof ifr.ifr_name);
     std::copy(interface_name.begin(), interface_name.end(), ifr.ifr_name);
     if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
       throw std::runtime_error(ErrnoText(

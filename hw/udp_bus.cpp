@@ -3,7 +3,6 @@
 // UDP transport: CAN frames in cannelloni's datagram format (see cannelloni.h).
 
 #include <algorithm>
-#include <cassert>
 #include <cstring>
 #include <deque>
 #include <stdexcept>
@@ -13,6 +12,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include "base/demand.h"
 #include "hw/bus_base.h"
 #include "hw/cannelloni.h"
 #include "hw/posix_fd.h"
@@ -87,7 +87,7 @@ class UdpBus final : public internal::CanBusBase {
     // One datagram with every frame, to the peer. Its sequence number is the next one's: the
     // receiver does not check it, and a handler cannot count.
     const std::vector<uint8_t> datagram = EncodeCannelloni(frames, seq_);
-    assert(datagram.size() <= RawWrite::kMaxBytes);
+    GAITLAB_DEMAND(datagram.size() <= RawWrite::kMaxBytes);
     static_assert(sizeof peer_ <= RawWrite::kMaxAddressBytes);
     RawWrite w;
     w.fd = fd_->get();

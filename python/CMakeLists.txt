@@ -13,7 +13,7 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 REQUIRED CONFIG)
 
 # The libraries end up in a shared object: position-independent code.
-set_target_properties(sim2d agent render hw app_schema app_live app_lab PROPERTIES
+set_target_properties(base sim2d agent render hw app_schema app_live app_lab PROPERTIES
   POSITION_INDEPENDENT_CODE ON)
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/gaitlab)

@@ -4,7 +4,6 @@
 // overrides, SimTask (sim2d::TrackingEnv over SimLimb), agent::Dqn::Load, app::lab::Evaluate and
 // WriteEvaluation, render's rollout frame — and adds no task logic of its own.
 
-#include <cassert>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -28,6 +27,7 @@
 #include "app/lab/sim_task.h"
 #include "app/lab/usage_error.h"
 #include "app/schema/config_schema.h"
+#include "base/demand.h"
 #include "base/files.h"
 #include "render/video.h"
 #include "sim2d/tracking_env.h"
@@ -352,7 +352,7 @@ class Policy {
       offset += static_cast<std::size_t>(out);
       layers.append(py::make_tuple(w_t.attr("T").attr("copy")(), b));
     }
-    assert(offset == p.size());
+    GAITLAB_DEMAND(offset == p.size());
     return layers;
   }
 

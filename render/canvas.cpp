@@ -1,7 +1,6 @@
 #include "render/canvas.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/demand.h"
 #include "base/files.h"
 
 namespace render::detail {
@@ -45,7 +45,7 @@ int Thickness(double px) {
 }  // namespace
 
 double NiceStep(double raw) {
-  assert(raw > 0 && std::isfinite(raw));
+  GAITLAB_DEMAND(raw > 0 && std::isfinite(raw));
   const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
   for (double m : {1.0, 2.0, 5.0, 10.0}) {
     if (m * magnitude >= raw * (1 - kTickEpsilon)) return m * magnitude;
@@ -64,7 +64,7 @@ int DecimalsFor(double step) {
 }  // namespace
 
 Ticks NiceTicks(double lo, double hi, int target_intervals) {
-  assert(std::isfinite(lo) && std::isfinite(hi) && lo < hi && target_intervals >= 1);
+  GAITLAB_DEMAND(std::isfinite(lo) && std::isfinite(hi) && lo < hi && target_intervals >= 1);
   Ticks t;
   t.step = NiceStep((hi - lo) / target_intervals);
   const double first = std::floor(lo / t.step + kTickEpsilon);
@@ -75,7 +75,7 @@ Ticks NiceTicks(double lo, double hi, int target_intervals) {
 }
 
 Ticks TicksInside(double lo, double hi, double step) {
-  assert(lo < hi && step > 0);
+  GAITLAB_DEMAND(lo < hi && step > 0);
   Ticks t;
   t.step = step;
   const double first = std::ceil(lo / step - kTickEpsilon);
@@ -94,7 +94,7 @@ AxisLayout LinearAxis(double lo, double hi, int target_intervals, bool fixed) {
 }
 
 Ticks LogTicks(double lo, double hi) {
-  assert(lo > 0 && lo < hi);
+  GAITLAB_DEMAND(lo > 0 && lo < hi);
   Ticks t;
   const int first = static_cast<int>(std::floor(std::log10(lo) + kTickEpsilon));
   const int last = static_cast<int>(std::ceil(std::log10(hi) - kTickEpsilon));
@@ -181,8 +181,8 @@ std::string AsciiText(const std::string& text) {
 Figure::Figure(int width_px, int height_px, const PlotStyle& style)
     : style_(style), width_px_(width_px), height_px_(height_px) {
   base::Check(style_, "render");
-  assert(style_.palette.size() >= 3 && "one palette colour per motor at least");
-  assert(width_px > 0 && height_px > 0);
+  GAITLAB_DEMAND(style_.palette.size() >= 3 && "one palette colour per motor at least");
+  GAITLAB_DEMAND(width_px > 0 && height_px > 0);
   k_ = style_.scale * style_.supersample;
   const int w = static_cast<int>(std::lround(width_px * style_.scale)) * style_.supersample;
   const int h = static_cast<int>(std::lround(height_px * style_.scale)) * style_.supersample;
@@ -402,14 +402,14 @@ Panel::Panel(Figure& figure, cv::Rect2d outer)
       data_y_hi_(-std::numeric_limits<double>::infinity()) {}
 
 void Panel::SetXLimits(double lo, double hi) {
-  assert(lo < hi);
+  GAITLAB_DEMAND(lo < hi);
   data_x_lo_ = lo;
   data_x_hi_ = hi;
   fixed_x_ = true;
 }
 
 void Panel::SetYLimits(double lo, double hi) {
-  assert(lo < hi);
+  GAITLAB_DEMAND(lo < hi);
   data_y_lo_ = lo;
   data_y_hi_ = hi;
   fixed_y_ = true;
@@ -647,7 +647,7 @@ void Panel::Segments(const std::vector<cv::Point2d>& pts, Rgb color, double widt
 
 void Panel::Line(const std::vector<double>& x, const std::vector<double>& y, Rgb color,
                  double width_px, bool dashed) {
-  assert(laid_out_ && x.size() == y.size());
+  GAITLAB_DEMAND(laid_out_ && x.size() == y.size());
   std::vector<cv::Point2d> run;
   for (size_t i = 0; i <= x.size(); ++i) {
     const bool ok =
@@ -663,7 +663,7 @@ void Panel::Line(const std::vector<double>& x, const std::vector<double>& y, Rgb
 
 void Panel::Markers(const std::vector<double>& x, const std::vector<double>& y, Rgb color,
                     double radius_px, bool filled) {
-  assert(laid_out_ && x.size() == y.size());
+  GAITLAB_DEMAND(laid_out_ && x.size() == y.size());
   const int r = static_cast<int>(std::lround(fig_.ToDraw(radius_px) * kShiftScale));
   const int w = Thickness(fig_.ToDraw(fig_.style().thin_line_px));
   // A marker on the plot's edge (a rate of 0 or 1, the last attempt) is drawn whole, over the
@@ -688,7 +688,7 @@ void Panel::Markers(const std::vector<double>& x, const std::vector<double>& y, 
 }
 
 void Panel::VSpan(double x0, double x1, Rgb color) {
-  assert(laid_out_);
+  GAITLAB_DEMAND(laid_out_);
   const double a = ToPixel(x0, y_lo_).x - plot_.x, b = ToPixel(x1, y_lo_).x - plot_.x;
   const int l = static_cast<int>(std::lround(std::clamp(std::min(a, b), 0.0, double(plot_.width))));
   const int r = static_cast<int>(std::lround(std::clamp(std::max(a, b), 0.0, double(plot_.width))));
@@ -705,7 +705,7 @@ void Panel::VLine(double x, Rgb color, double width_px, bool dashed) {
 }
 
 void Panel::FillPolygon(const std::vector<double>& x, const std::vector<double>& y, Rgb color) {
-  assert(laid_out_ && x.size() == y.size());
+  GAITLAB_DEMAND(laid_out_ && x.size() == y.size());
   std::vector<cv::Point> pts;
   for (size_t i = 0; i < x.size(); ++i) {
     if (std::isfinite(x[i]) && std::isfinite(y[i])) pts.push_back(Fixed(ToPixel(x[i], y[i])));
@@ -717,7 +717,7 @@ void Panel::FillPolygon(const std::vector<double>& x, const std::vector<double>&
 
 void Panel::Band(const std::vector<double>& x, const std::vector<double>& lo,
                  const std::vector<double>& hi, Rgb color) {
-  assert(x.size() == lo.size() && x.size() == hi.size());
+  GAITLAB_DEMAND(x.size() == lo.size() && x.size() == hi.size());
   std::vector<double> px, py;
   auto flush = [&](size_t begin, size_t end) {
     if (end - begin < 2) return;
@@ -772,7 +772,7 @@ void Panel::Annotate(double x, double y, const std::string& text, HAlign h, VAli
 }
 
 void Panel::Finish() {
-  assert(laid_out_);
+  GAITLAB_DEMAND(laid_out_);
   const PlotStyle& st = fig_.style();
   const double pad = fig_.ToDraw(st.padding_px);
   const double tick = fig_.ToDraw(st.tick_length_px);

@@ -1,6 +1,5 @@
 #include "render/csv.h"
 
-#include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "base/demand.h"
 #include "base/files.h"
 
 namespace render {
@@ -40,7 +40,7 @@ CsvWriter::CsvWriter(std::vector<std::string> header) : header_(std::move(header
 }
 
 CsvWriter& CsvWriter::Row() {
-  assert(column_ == header_.size() && "previous CSV row incomplete");
+  GAITLAB_DEMAND(column_ == header_.size() && "previous CSV row incomplete");
   if (rows_ > 0) text_ += "\n";
   ++rows_;
   column_ = 0;
@@ -59,7 +59,7 @@ CsvWriter& CsvWriter::Add(long long value) {
 }
 
 CsvWriter& CsvWriter::Add(const std::string& value) {
-  assert(column_ < header_.size() && "too many CSV columns");
+  GAITLAB_DEMAND(column_ < header_.size() && "too many CSV columns");
   if (column_ > 0) text_ += ",";
   text_ += value;
   ++column_;
@@ -67,7 +67,7 @@ CsvWriter& CsvWriter::Add(const std::string& value) {
 }
 
 void CsvWriter::Write(const std::string& path) const {
-  assert(column_ == header_.size() && "last CSV row incomplete");
+  GAITLAB_DEMAND(column_ == header_.size() && "last CSV row incomplete");
   base::WriteFileAtomic(path, rows_ > 0 ? text_ + "\n" : text_);
 }
 

@@ -1,7 +1,8 @@
 #include "sim2d/dynamics.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "base/demand.h"
 
 namespace sim2d {
 namespace {
@@ -25,7 +26,7 @@ Eigen::Vector2d Across(double theta_rad) {
 
 LimbDynamics::LimbDynamics(const LimbConfig& limb, const LoadConfig& load, double gravity_m_s2)
     : limb_(limb), gravity_m_s2_(gravity_m_s2) {
-  assert(load.mode == "fused" || load.mode == "force");
+  GAITLAB_DEMAND(load.mode == "fused" || load.mode == "force");
   const std::array<LinkInfo, kNumJoints> info = LinkDescriptions(limb);
   for (int i = 0; i < kNumJoints; ++i) {
     RigidLink& link = links_[i];

@@ -1,7 +1,6 @@
 #include "sim2d/gait.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -11,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "base/demand.h"
 #include "base/files.h"
 
 namespace sim2d {
@@ -36,7 +36,7 @@ Eigen::Vector2d SwingPoint(const GaitConfig& c, double phi) {
     return {x0 + c.stride_m * (a - std::sin(a)) / kTwoPi,
             ys + c.step_height_m * (1.0 - std::cos(a)) / 2.0};
   }
-  assert(c.type == "ellipse");
+  GAITLAB_DEMAND(c.type == "ellipse");
   const double a = std::numbers::pi * phi;
   return {c.center_x_m - 0.5 * c.stride_m * std::cos(a), ys + c.step_height_m * std::sin(a)};
 }
@@ -187,7 +187,7 @@ double RampGeometry::DistanceToRamp(const Eigen::Vector2d& p) const {
 // ---------------------------------------------------------------------------------------- Path
 
 GaitPath::GaitPath(std::vector<Eigen::Vector2d> points) : points_(std::move(points)) {
-  assert(!points_.empty());
+  GAITLAB_DEMAND(!points_.empty());
   cumulative_m_.resize(points_.size(), 0.0);
   for (std::size_t i = 1; i < points_.size(); ++i) {
     cumulative_m_[i] = cumulative_m_[i - 1] + (points_[i] - points_[i - 1]).norm();
@@ -202,7 +202,7 @@ GaitPath GaitPath::FromPoints(const std::vector<GaitPoint>& points) {
 }
 
 std::pair<int, double> GaitPath::Closest(const Eigen::Vector2d& p) const {
-  assert(!points_.empty());
+  GAITLAB_DEMAND(!points_.empty());
   if (points_.size() == 1) return {0, 0.0};
   double best = std::numeric_limits<double>::infinity();
   std::pair<int, double> result{0, 0.0};
@@ -281,7 +281,7 @@ Eigen::Vector2d GaitPath::TangentAt(double s) const {
 // ---------------------------------------------------------------------------------------- Gait
 
 void CloseCycle(std::vector<GaitPoint>& points) {
-  assert(!points.empty());
+  GAITLAB_DEMAND(!points.empty());
   double offset = 0.0;
   points[0].ground_offset_m = 0.0;
   const std::size_t n = points.size();
@@ -390,8 +390,8 @@ Gait::Gait(const GaitConfig& config) : config_(config) {
 
 void ReplanOverRamp(const std::vector<GaitPoint>& nominal, int first, const RampGeometry& ramp,
                     double clearance, double swing_margin, std::vector<GaitPoint>& plan) {
-  assert(plan.size() == nominal.size());
-  assert(first >= 0 && first <= static_cast<int>(plan.size()));
+  GAITLAB_DEMAND(plan.size() == nominal.size());
+  GAITLAB_DEMAND(first >= 0 && first <= static_cast<int>(plan.size()));
   // The terrain's lift at x: how much higher than over flat ground a point must be.
   const auto lift = [&](double x) { return ramp.ClearanceHeight(x, clearance) - clearance; };
   // The lift is unimodal in x (it rises over the rear slope, is flat over the top, falls over the

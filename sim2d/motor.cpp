@@ -1,11 +1,11 @@
 #include "sim2d/motor.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 #include <Eigen/Cholesky>
 
+#include "base/demand.h"
 #include "base/format.h"
 
 namespace sim2d {
@@ -28,8 +28,8 @@ void MotorRanges::Validate() const {
 }
 
 uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
-  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-         bits <= kMaxFieldBits);
+  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+                 bits <= kMaxFieldBits);
   // Single precision throughout, in the firmware's order of operations, so that host and motor
   // agree on every boundary value. fmaxf/fminf send NaN to x_min.
   const float lo = static_cast<float>(x_min);
@@ -42,8 +42,8 @@ uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
 }
 
 double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits) {
-  assert(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-         bits <= kMaxFieldBits);
+  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+                 bits <= kMaxFieldBits);
   const float lo = static_cast<float>(x_min);
   const float span = static_cast<float>(x_max) - lo;
   const float max_int = static_cast<float>((1 << bits) - 1);

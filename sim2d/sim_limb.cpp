@@ -1,7 +1,6 @@
 #include "sim2d/sim_limb.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -12,6 +11,7 @@
 
 #include <box2d/box2d.h>
 
+#include "base/demand.h"
 #include "sim2d/kinematics.h"
 
 // Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase,
@@ -463,12 +463,12 @@ void SimLimb::SetVariation(const PlantVariation& variation) {
 }
 
 void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
-  assert(joint >= 0 && joint < kNumJoints);
+  GAITLAB_DEMAND(joint >= 0 && joint < kNumJoints);
   // The MIT frames the emulator decodes are bounded integers: a non-finite field is a bug.
-  assert(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
-         std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
-         std::isfinite(command.tau_ff_nm));
-  assert(command.kp_nm_per_rad >= 0 && command.kd_nm_s_per_rad >= 0);
+  GAITLAB_DEMAND(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
+                 std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
+                 std::isfinite(command.tau_ff_nm));
+  GAITLAB_DEMAND(command.kp_nm_per_rad >= 0 && command.kd_nm_s_per_rad >= 0);
   impl_->mode[joint] = JointMode::kImpedance;
   impl_->impedance[joint] = command;
 }

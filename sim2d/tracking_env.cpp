@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -11,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "base/demand.h"
 #include "sim2d/kinematics.h"
 
 namespace sim2d {
@@ -129,7 +129,7 @@ void TrackingEnv::SetGait(const GaitConfig& gait) {
 }
 
 JointVector TrackingEnv::DecodeAction(int action) const {
-  assert(action >= 0 && action < num_actions_);
+  GAITLAB_DEMAND(action >= 0 && action < num_actions_);
   const auto& lv = task_.actions.levels_rad_s;
   const int n = static_cast<int>(lv.size());
   return JointVector(lv[action / (n * n)], lv[(action / n) % n], lv[action % n]);
@@ -222,7 +222,7 @@ bool TrackingEnv::MaybePlaceRamp() {
 }
 
 Eigen::VectorXd TrackingEnv::ContinueNextCycle() {
-  assert(completed_ && "ContinueNextCycle after a step that completed a cycle");
+  GAITLAB_DEMAND(completed_ && "ContinueNextCycle after a step that completed a cycle");
   cycle_offset_m_ += plan_.back().ground_offset_m;
   ++cycle_;
   plan_ = FullPlan();
@@ -271,12 +271,12 @@ Eigen::VectorXd TrackingEnv::StateFor(const Eigen::Vector2d& target) const {
   if (c.include_previous_action) {
     for (int i = 0; i < kNumJoints; ++i) x[k++] = last_cmd_[i] / c.velocity_scale_rad_s;
   }
-  assert(k == c.size());
+  GAITLAB_DEMAND(k == c.size());
   return x;
 }
 
 StepResult TrackingEnv::Step(int action) {
-  assert(action >= 0 && action < num_actions_);
+  GAITLAB_DEMAND(action >= 0 && action < num_actions_);
   return Advance(DecodeAction(action));
 }
 
@@ -286,7 +286,7 @@ StepResult TrackingEnv::StepCommand(const JointVector& omega_cmd) {
 }
 
 StepResult TrackingEnv::Advance(const JointVector& cmd) {
-  assert(!done_ && "Step after the attempt ended: call Reset or ContinueNextCycle");
+  GAITLAB_DEMAND(!done_ && "Step after the attempt ended: call Reset or ContinueNextCycle");
   const RewardConfig& w = task_.reward;
   const int n_points = gait_.points_per_cycle();
   const GaitPoint target = plan_[target_];

@@ -13,6 +13,9 @@ foreach(module base sim2d agent render hw)
     gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
   endif()
 endforeach()
+# GAITLAB_DEMAND's test is compiled as a MinSizeRel build compiles every file: with NDEBUG.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/base/demand_test.cpp PROPERTIES
+  COMPILE_DEFINITIONS NDEBUG)
 if(TARGET render_tests)
   # The video test reads rollout.mp4 back with cv::VideoCapture.
   target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::videoio)

@@ -12,6 +12,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "base/demand.h"
 #include "base/files.h"
 
 namespace app::schema {
@@ -198,7 +199,7 @@ std::string TypeName(const Binding& b) {
     case ValueKind::kStringList:
       return "list of strings";
   }
-  assert(false && "unknown ValueKind");
+  GAITLAB_DEMAND(false && "unknown ValueKind");
   return "";
 }
 
@@ -602,7 +603,7 @@ std::vector<ConfigIssue> Capped(std::vector<ConfigIssue> issues) {
 }
 
 std::vector<ConfigIssue> Sorted(std::vector<ConfigIssue> issues) {
-  assert(!issues.empty());
+  GAITLAB_DEMAND(!issues.empty());
   // Files in the order they were met, lines ascending within a file.
   std::vector<std::string> files;
   for (const auto& issue : issues) {
@@ -1195,7 +1196,7 @@ struct SchemaCore::Impl {
     std::string message;
     const bool ok =
         ParseValue(core.bindings_[core.index_.at(key)], YAML::Load(text), &value, &message);
-    assert(ok && "a formatted value parses back");
+    GAITLAB_DEMAND(ok && "a formatted value parses back");
     (void)ok;
     return value;
   }
@@ -1248,28 +1249,28 @@ struct SchemaCore::Impl {
 };
 
 void SchemaCore::AddBinding(Binding binding) {
-  assert(!binding.key.empty());
-  assert(index_.count(binding.key) == 0 && "a key is bound twice");
-  assert(std::find(kReserved.begin(), kReserved.end(), Split(binding.key, '.').front()) ==
-             kReserved.end() &&
-         "a key's first segment is a reserved word");
-  assert(std::all_of(binding.key.begin(), binding.key.end(),
-                     [](char c) { return IsKeyChar(c) || c == '.'; }) &&
-         binding.key.find("..") == std::string::npos && binding.key.back() != '.' &&
-         "keys are dotted snake_case names");
+  GAITLAB_DEMAND(!binding.key.empty());
+  GAITLAB_DEMAND(index_.count(binding.key) == 0 && "a key is bound twice");
+  GAITLAB_DEMAND(std::find(kReserved.begin(), kReserved.end(), Split(binding.key, '.').front()) ==
+                     kReserved.end() &&
+                 "a key's first segment is a reserved word");
+  GAITLAB_DEMAND(std::all_of(binding.key.begin(), binding.key.end(),
+                             [](char c) { return IsKeyChar(c) || c == '.'; }) &&
+                 binding.key.find("..") == std::string::npos && binding.key.back() != '.' &&
+                 "keys are dotted snake_case names");
   // A key cannot also be a section: `dqn` and `dqn.lr` cannot both be keys, in either order.
-  assert(!IsSection(binding.key) && "a key is also the section of another key");
+  GAITLAB_DEMAND(!IsSection(binding.key) && "a key is also the section of another key");
   for (std::string p = Parent(binding.key); !p.empty(); p = Parent(p)) {
-    assert(index_.count(p) == 0 && "a key is also the section of another key");
+    GAITLAB_DEMAND(index_.count(p) == 0 && "a key is also the section of another key");
   }
-  assert(binding.get && binding.set);
+  GAITLAB_DEMAND(binding.get && binding.set);
   index_.emplace(binding.key, bindings_.size());
   bindings_.push_back(std::move(binding));
 }
 
 void SchemaCore::AddRename(std::string old_key, std::string new_key) {
-  assert(index_.count(new_key) != 0 && "a key is renamed to a key that does not exist");
-  assert(index_.count(old_key) == 0 && "a renamed key is still a key");
+  GAITLAB_DEMAND(index_.count(new_key) != 0 && "a key is renamed to a key that does not exist");
+  GAITLAB_DEMAND(index_.count(old_key) == 0 && "a renamed key is still a key");
   renamed_.emplace(std::move(old_key), std::move(new_key));
 }
 

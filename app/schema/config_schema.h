@@ -26,7 +26,6 @@
 /// visited fields into erased get/set functions. yaml-cpp stays out of it.
 
 #include <array>
-#include <cassert>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -41,6 +40,7 @@
 #include <variant>
 #include <vector>
 
+#include "base/demand.h"
 #include "base/fields.h"
 
 namespace app::schema {
@@ -272,14 +272,14 @@ void FromValue(const Value& value, T& field) {
   } else if constexpr (base::ListTraits<T>::kIsList && std::is_same_v<Element, int>) {
     const auto& v = std::get<std::vector<std::int64_t>>(value);
     if constexpr (kFixed > 0) {
-      assert(v.size() == kFixed);
+      GAITLAB_DEMAND(v.size() == kFixed);
       for (std::size_t i = 0; i < kFixed; ++i) field[i] = static_cast<int>(v[i]);
     } else {
       field.assign(v.begin(), v.end());
     }
   } else if constexpr (kFixed > 0) {
     const auto& v = std::get<std::vector<double>>(value);
-    assert(v.size() == kFixed);
+    GAITLAB_DEMAND(v.size() == kFixed);
     for (std::size_t i = 0; i < kFixed; ++i) field[i] = v[i];
   } else {
     field = std::get<T>(value);
