@@ -235,6 +235,8 @@ def main():
                     loss_count += 1
             row["steps"] += 1
             row["return"] += reward
+            for term in (k for k in info if k.startswith("reward_")):  # the reward's terms
+                row[term] = row.get(term, 0.0) + info[term]
             row["points_reached"] += int(info["reached"])
             obs = next_obs
             if terminated or truncated:
@@ -276,6 +278,7 @@ def main():
     # The run folder: train.csv, then gaitlab's final evaluation of the best policy
     columns = ["attempt", "steps", "total_steps", "points_reached", "points_per_cycle",
                "completed", "fail_cause", "return", "epsilon", "loss", "wall_s", "eval_completion"]
+    columns += [k for k in (rows[0] if rows else {}) if k.startswith("reward_")]
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(columns)

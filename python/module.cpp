@@ -176,6 +176,11 @@ class Env {
     info["cycle"] = s.cycle;
     info["step"] = s.step;
     info["ramp_appeared"] = s.ramp_appeared;
+    // The reward's terms, named as eval.csv's columns; they sum to `reward`.
+    const auto terms = s.terms.values();
+    for (std::size_t k = 0; k < terms.size(); ++k) {
+      info[py::str(std::string("reward_") + sim2d::RewardTerms::kNames[k])] = terms[k];
+    }
     return py::make_tuple(ToObservation(r.state), r.reward, r.terminal, r.truncated, info);
   }
 

@@ -56,6 +56,25 @@ struct RewardTerms {
   double path = 0.0;
 
   double total() const { return reach + progress + step + fail + torque_balance + path; }
+
+  /// The terms' names in declaration order, the order of values(): the `reward_<name>` columns of
+  /// train.csv and eval.csv (docs/run-folder.md) and keys of Python's info dict.
+  static constexpr std::size_t kNumTerms = 6;
+  static constexpr std::array<const char*, kNumTerms> kNames{"reach", "progress",       "step",
+                                                             "fail",  "torque_balance", "path"};
+  std::array<double, kNumTerms> values() const {
+    return {reach, progress, step, fail, torque_balance, path};
+  }
+  /// Adds `other` term by term (an attempt's terms are the sums of its steps').
+  RewardTerms& operator+=(const RewardTerms& other) {
+    reach += other.reach;
+    progress += other.progress;
+    step += other.step;
+    fail += other.fail;
+    torque_balance += other.torque_balance;
+    path += other.path;
+    return *this;
+  }
 };
 
 /// What happened in one step, for logs (eval.csv) and metrics.

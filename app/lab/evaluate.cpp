@@ -65,12 +65,16 @@ double RippleSquares(std::vector<sim2d::JointVector>& episode, int half) {
 }  // namespace
 
 std::vector<std::string> EvalCsvHeader() {
-  return {"cycle",      "step",    "t_s",      "phase",           "point",       "target_x_m",
-          "target_y_m", "hip_x_m", "hip_y_m",  "knee_x_m",        "knee_y_m",    "ankle_x_m",
-          "ankle_y_m",  "ee_x_m",  "ee_y_m",   "ground_offset_m", "path_err_m",  "q1_rad",
-          "q2_rad",     "q3_rad",  "w1_rad_s", "w2_rad_s",        "w3_rad_s",    "tau1_nm",
-          "tau2_nm",    "tau3_nm", "contact",  "ramp_x0_m",       "ramp_base_m", "ramp_height_m",
-          "ramp_run_m", "reached", "done",     "fail_cause"};
+  std::vector<std::string> header{
+      "cycle",      "step",    "t_s",      "phase",           "point",       "target_x_m",
+      "target_y_m", "hip_x_m", "hip_y_m",  "knee_x_m",        "knee_y_m",    "ankle_x_m",
+      "ankle_y_m",  "ee_x_m",  "ee_y_m",   "ground_offset_m", "path_err_m",  "q1_rad",
+      "q2_rad",     "q3_rad",  "w1_rad_s", "w2_rad_s",        "w3_rad_s",    "tau1_nm",
+      "tau2_nm",    "tau3_nm", "contact",  "ramp_x0_m",       "ramp_base_m", "ramp_height_m",
+      "ramp_run_m", "reached", "done",     "fail_cause"};
+  for (const char* term : sim2d::RewardTerms::kNames)
+    header.push_back(std::string("reward_") + term);
+  return header;
 }
 
 std::vector<std::string> GaitCsvHeader() {
@@ -122,6 +126,7 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
         t.Add(ContactBits(info.contacts));
         AddRamp(t, env.ramp());
         t.Add(info.reached ? 1 : 0).Add(r.done() ? 1 : 0).Add(sim2d::ToString(info.fail_cause));
+        for (const double term : info.terms.values()) t.Add(term);
       }
       // The plan is final for the cycle once its last step ran (the ramp re-plans it mid-cycle).
       if (r.done()) {

@@ -27,6 +27,13 @@ constexpr std::uint64_t kEnvStream = 100;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+template <std::size_t N>
+constexpr std::array<double, N> NaNs() {
+  std::array<double, N> a;
+  a.fill(kNaN);
+  return a;
+}
+
 /// One row of train.csv (docs/run-folder.md).
 struct AttemptRow {
   int attempt = 0;
@@ -41,10 +48,14 @@ struct AttemptRow {
   double loss = kNaN;
   double wall_s = 0.0;
   double eval_completion = kNaN;
+  /// Each reward term summed over the attempt's steps, in sim2d::RewardTerms::kNames' order; NaN in
+  /// the rows of a last.ckpt written before train.csv had them.
+  std::array<double, sim2d::RewardTerms::kNumTerms> reward = NaNs<sim2d::RewardTerms::kNumTerms>();
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(AttemptRow, attempt, steps, total_steps, points_reached,
-                                   points_per_cycle, completed, fail_cause, ret, epsilon, loss,
-                                   wall_s, eval_completion)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttemptRow, attempt, steps, total_steps,
+                                                points_reached, points_per_cycle, completed,
+                                                fail_cause, ret, epsilon, loss, wall_s,
+                                                eval_completion, reward)
 
 /// Everything the loop carries across attempts; stored in last.ckpt for --resume.
 struct LoopState {
@@ -85,13 +96,18 @@ nlohmann::json NullToNan(nlohmann::json j) {
 }
 
 void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::path& path) {
-  render::CsvWriter t({"attempt", "steps", "total_steps", "points_reached", "points_per_cycle",
-                       "completed", "fail_cause", "return", "epsilon", "loss", "wall_s",
-                       "eval_completion"});
+  std::vector<std::string> header{
+      "attempt",          "steps",     "total_steps", "points_reached",
+      "points_per_cycle", "completed", "fail_cause",  "return",
+      "epsilon",          "loss",      "wall_s",      "eval_completion"};
+  for (const char* term : sim2d::RewardTerms::kNames)
+    header.push_back(std::string("reward_") + term);
+  render::CsvWriter t(header);
   for (const AttemptRow& r : rows) {
     t.Row().Add(r.attempt).Add(r.steps).Add(r.total_steps).Add(r.points_reached);
     t.Add(r.points_per_cycle).Add(r.completed ? 1 : 0).Add(r.fail_cause).Add(r.ret);
     t.Add(r.epsilon).Add(r.loss).Add(r.wall_s).Add(r.eval_completion);
+    for (const double sum : r.reward) t.Add(sum);
   }
   t.Write(path.string());
 }
@@ -183,6 +199,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     row.points_per_cycle = points_per_cycle;
     double loss_sum = 0.0;
     int loss_count = 0;
+    sim2d::RewardTerms attempt_terms;  // each reward term summed over the attempt
 
     task->limb.SetVariation(AttemptVariation(config, s.attempt));
     if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
@@ -205,6 +222,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       ++row.steps;
       ++s.total_steps;
       row.ret += r.reward;
+      attempt_terms += r.info.terms;
       row.points_reached += r.info.reached ? 1 : 0;
       state.swap(next);
       if (r.done()) {
@@ -217,6 +235,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
 
     // Attempt accounting
     row.total_steps = s.total_steps;
+    row.reward = attempt_terms.values();
     row.epsilon = dqn.epsilon();
     row.loss = loss_count > 0 ? loss_sum / loss_count : kNaN;
     s.streak = row.completed ? s.streak + 1 : 0;

@@ -1,5 +1,11 @@
 // gaitlab run / eval / compare end to end, on tiny budgets.
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -23,21 +29,53 @@ nlohmann::json Deterministic(nlohmann::json j) {
   return j;
 }
 
-/// train.csv without the wall_s column.
-std::string TrainRowsWithoutWall(const fs::path& run) {
-  std::istringstream in(Slurp(run / "train.csv"));
-  std::string line, out;
+/// A CSV file of the run folder (docs/run-folder.md: no quoting) as its header and rows.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+
+  const std::string& Cell(std::size_t row, const std::string& column) const {
+    const auto at = std::find(header.begin(), header.end(), column);
+    return rows.at(row).at(static_cast<std::size_t>(at - header.begin()));
+  }
+  double Number(std::size_t row, const std::string& column) const {
+    return std::stod(Cell(row, column));
+  }
+};
+Csv ReadCsv(const fs::path& path) {
+  std::istringstream in(Slurp(path));
+  std::string line;
+  Csv csv;
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
     std::stringstream ls(line);
     std::string c;
     while (std::getline(ls, c, ',')) cells.push_back(c);
+    if (csv.header.empty()) {
+      csv.header = cells;
+    } else {
+      csv.rows.push_back(cells);
+    }
+  }
+  return csv;
+}
+
+/// train.csv without the wall_s column.
+std::string TrainRowsWithoutWall(const fs::path& run) {
+  Csv csv = ReadCsv(run / "train.csv");
+  csv.rows.insert(csv.rows.begin(), csv.header);
+  std::string out;
+  for (std::vector<std::string>& cells : csv.rows) {
     cells.erase(cells.begin() + 10);  // wall_s
     for (const auto& cell : cells) out += cell + ",";
     out += "\n";
   }
   return out;
 }
+
+const std::vector<std::string> kRewardColumns{"reward_reach",          "reward_progress",
+                                              "reward_step",           "reward_fail",
+                                              "reward_torque_balance", "reward_path"};
 
 TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
   const auto dir = TempDir("smoke");
@@ -68,6 +106,31 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
   const std::string train = Slurp(run / "train.csv");
   EXPECT_EQ(std::count(train.begin(), train.end(), '\n'), 13);
   EXPECT_NE(Slurp(run / "config.yaml").find("mass_kg: 3"), std::string::npos);
+  // The reward's terms close both tables: per attempt their sums make up the return (written
+  // with 9 digits each), the step cost (reward.step, -0.1 by default) is paid on every step, and
+  // a failure's cost falls on the step that failed.
+  const Csv attempts = ReadCsv(run / "train.csv");
+  ASSERT_GE(attempts.header.size(), kRewardColumns.size());
+  EXPECT_EQ(std::vector<std::string>(attempts.header.end() - kRewardColumns.size(),
+                                     attempts.header.end()),
+            kRewardColumns);
+  for (std::size_t i = 0; i < attempts.rows.size(); ++i) {
+    double sum = 0.0;
+    for (const std::string& c : kRewardColumns) sum += attempts.Number(i, c);
+    const double ret = attempts.Number(i, "return");
+    EXPECT_NEAR(sum, ret, 1e-7 * (1.0 + std::abs(ret))) << "attempt " << i + 1;
+    EXPECT_NEAR(attempts.Number(i, "reward_step"), -0.1 * attempts.Number(i, "steps"), 1e-6);
+  }
+  const Csv steps = ReadCsv(run / "eval.csv");
+  EXPECT_EQ(
+      std::vector<std::string>(steps.header.end() - kRewardColumns.size(), steps.header.end()),
+      kRewardColumns);
+  ASSERT_FALSE(steps.rows.empty());
+  for (std::size_t i = 0; i < steps.rows.size(); ++i) {
+    EXPECT_EQ(steps.Number(i, "reward_step"), -0.1) << "step " << i;
+    const bool failed = steps.Cell(i, "fail_cause") != "none";
+    EXPECT_EQ(steps.Number(i, "reward_fail") != 0.0, failed) << "step " << i;
+  }
   // No temporary file is left behind.
   for (const auto& e : fs::recursive_directory_iterator(run)) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();

@@ -70,6 +70,12 @@ class ShapesTest(unittest.TestCase):
         for key in ("reached", "cycle_completed", "torque_diff_nm", "distance_m", "path_err_m",
                     "point", "cycle", "step", "ramp_appeared"):
             self.assertIn(key, info)
+        # The reward's terms, as eval.csv's reward_* columns, make up the reward.
+        terms = [k for k in info if k.startswith("reward_")]
+        self.assertEqual(terms, ["reward_reach", "reward_progress", "reward_step", "reward_fail",
+                                 "reward_torque_balance", "reward_path"])
+        self.assertAlmostEqual(sum(info[k] for k in terms), reward, places=12)
+        self.assertEqual(info["reward_step"], self.env.config["reward.step"])
         # The speeds in the state follow the command: the AK80-9's soft gains take about a second
         # to settle, so after five steps every joint turns forward, faster than after one, and
         # not past the command (one velocity step, 0.024 rad/s, of quantisation aside).

@@ -185,6 +185,20 @@ TEST(TrackingEnvTest, ReachingAPointPaysReachAndAdvancesTheTarget) {
   EXPECT_EQ(r2.info.terms.reach, 0.0);
 }
 
+TEST(TrackingEnvTest, RewardTermsAreNamedAndSummedInDeclarationOrder) {
+  const RewardTerms a{
+      .reach = 1, .progress = 2, .step = 4, .fail = 8, .torque_balance = 16, .path = 32};
+  EXPECT_EQ(a.values(), (std::array<double, RewardTerms::kNumTerms>{1, 2, 4, 8, 16, 32}));
+  const std::array<std::string, RewardTerms::kNumTerms> names{"reach", "progress",       "step",
+                                                              "fail",  "torque_balance", "path"};
+  for (std::size_t k = 0; k < names.size(); ++k) EXPECT_EQ(RewardTerms::kNames[k], names[k]);
+  RewardTerms sum;
+  sum += a;
+  sum += a;
+  EXPECT_EQ(sum.values(), (std::array<double, RewardTerms::kNumTerms>{2, 4, 8, 16, 32, 64}));
+  EXPECT_EQ(sum.total(), 2 * a.total());
+}
+
 TEST(TrackingEnvTest, AStepCostsStepAndNothingElse) {
   Fixture f;
   f.env.Reset();
