@@ -10,7 +10,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
-# assert() stays on in every build type: a broken invariant aborts with file and line (STYLE §5).
+# Release and RelWithDebInfo leave NDEBUG undefined, as the numbers were measured with (third-party
+# headers' asserts, Box2D's inline b2Assert among them, change the code generated around them).
+# gaitlab's own checks do not depend on it: GAITLAB_DEMAND (base/demand.h) aborts with file and line
+# in every build type, MinSizeRel's NDEBUG included (STYLE §5).
 # Eigen's own bounds checks are off outside Debug, they cost more than they catch in the hot loop.
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DEIGEN_NO_DEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DEIGEN_NO_DEBUG")
