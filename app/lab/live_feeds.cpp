@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "hw/can_limb.h"
 #include "hw/mit_protocol.h"
 #include "sim2d/gait.h"
 #include "sim2d/kinematics.h"

@@ -12,7 +12,10 @@
 #include "app/lab/experiment.h"
 #include "app/live/live_server.h"
 #include "hw/can_bus.h"
-#include "hw/can_limb.h"
+
+namespace hw {
+class CanLimb;
+}  // namespace hw
 
 namespace app::lab {
 
