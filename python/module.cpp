@@ -177,10 +177,9 @@ class Env {
     info["step"] = s.step;
     info["ramp_appeared"] = s.ramp_appeared;
     // The reward's terms, named as eval.csv's columns; they sum to `reward`.
+    static const std::vector<std::string> names = app::lab::RewardColumns();
     const auto terms = s.terms.values();
-    for (std::size_t k = 0; k < terms.size(); ++k) {
-      info[py::str(std::string("reward_") + sim2d::RewardTerms::kNames[k])] = terms[k];
-    }
+    for (std::size_t k = 0; k < terms.size(); ++k) info[py::str(names[k])] = terms[k];
     return py::make_tuple(ToObservation(r.state), r.reward, r.terminal, r.truncated, info);
   }
 

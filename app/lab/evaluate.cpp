@@ -72,9 +72,16 @@ std::vector<std::string> EvalCsvHeader() {
       "q2_rad",     "q3_rad",  "w1_rad_s", "w2_rad_s",        "w3_rad_s",    "tau1_nm",
       "tau2_nm",    "tau3_nm", "contact",  "ramp_x0_m",       "ramp_base_m", "ramp_height_m",
       "ramp_run_m", "reached", "done",     "fail_cause"};
-  for (const char* term : sim2d::RewardTerms::kNames)
-    header.push_back(std::string("reward_") + term);
+  const std::vector<std::string> rewards = RewardColumns();
+  header.insert(header.end(), rewards.begin(), rewards.end());
   return header;
+}
+
+std::vector<std::string> RewardColumns() {
+  std::vector<std::string> columns;
+  for (const char* term : sim2d::RewardTerms::kNames)
+    columns.push_back(std::string("reward_") + term);
+  return columns;
 }
 
 std::vector<std::string> GaitCsvHeader() {

@@ -42,6 +42,9 @@ struct EvalLog {
 
 /// The column headers of eval.csv and gait.csv.
 std::vector<std::string> EvalCsvHeader();
+/// The reward terms' columns that close train.csv's and eval.csv's rows (and name them in Python's
+/// info dict): `reward_<term>` in sim2d::RewardTerms::kNames' order.
+std::vector<std::string> RewardColumns();
 std::vector<std::string> GaitCsvHeader();
 
 /// Runs `cycles` cycles: Reset, then ContinueNextCycle after each completed cycle and Reset after

@@ -100,8 +100,8 @@ void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::p
       "attempt",          "steps",     "total_steps", "points_reached",
       "points_per_cycle", "completed", "fail_cause",  "return",
       "epsilon",          "loss",      "wall_s",      "eval_completion"};
-  for (const char* term : sim2d::RewardTerms::kNames)
-    header.push_back(std::string("reward_") + term);
+  const std::vector<std::string> rewards = RewardColumns();
+  header.insert(header.end(), rewards.begin(), rewards.end());
   render::CsvWriter t(header);
   for (const AttemptRow& r : rows) {
     t.Row().Add(r.attempt).Add(r.steps).Add(r.total_steps).Add(r.points_reached);
