@@ -309,6 +309,25 @@ void WithField(Root& root, std::size_t index, F f) {
   root.Describe(at);
 }
 
+/// Reads the field WithField finds into `*out`. One type for every field, so that a root's
+/// Describe is instantiated for it once, not once per field type.
+struct ReadField {
+  Value* out;
+  template <class T>
+  void operator()(const T& field) const {
+    *out = ToValue(field);
+  }
+};
+
+/// Writes `*value` to the field WithField finds (one type for every field, as ReadField).
+struct WriteField {
+  const Value* value;
+  template <class T>
+  void operator()(T& field) const {
+    FromValue(*value, field);
+  }
+};
+
 /// Binds every field a root's Describe declares.
 template <class Root>
 class Binder : public base::FieldVisitor<Binder<Root>> {
@@ -332,18 +351,7 @@ class Binder : public base::FieldVisitor<Binder<Root>> {
       b.int_lo = std::numeric_limits<int>::min();
       b.int_hi = std::numeric_limits<int>::max();
     }
-    const std::size_t index = next_++;
-    // The core only reads through `get`, so casting const away never writes a const object.
-    b.get = [index](const void* root) {
-      Value out;
-      WithField(*const_cast<Root*>(static_cast<const Root*>(root)), index,
-                [&out](auto& field) { out = ToValue(field); });
-      return out;
-    };
-    b.set = [index](void* root, const Value& value) {
-      WithField(*static_cast<Root*>(root), index,
-                [&value](auto& field) { FromValue(value, field); });
-    };
+    Bind(b, next_++);
     core_.AddBinding(std::move(b));
   }
   void Renamed(std::string_view old_key, std::string_view new_key) {
@@ -351,6 +359,20 @@ class Binder : public base::FieldVisitor<Binder<Root>> {
   }
 
  private:
+  // The erased accessors of the index-th field, apart from Visit so that they are one type per
+  // root rather than one per field type (the compile time of a root with 200 keys).
+  static void Bind(Binding& b, std::size_t index) {
+    // The core only reads through `get`, so casting const away never writes a const object.
+    b.get = [index](const void* root) {
+      Value out;
+      WithField(*const_cast<Root*>(static_cast<const Root*>(root)), index, ReadField{&out});
+      return out;
+    };
+    b.set = [index](void* root, const Value& value) {
+      WithField(*static_cast<Root*>(root), index, WriteField{&value});
+    };
+  }
+
   SchemaCore& core_;
   std::size_t next_ = 0;
 };
