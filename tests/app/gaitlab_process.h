@@ -1,12 +1,14 @@
 #pragma once
 // Runs the real gaitlab binary for the end-to-end tests.
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <sys/wait.h>
 
@@ -49,6 +51,50 @@ inline Result Gaitlab(const std::string& args,
   r.err = Slurp(tmp / "err");
   std::filesystem::remove_all(tmp);
   return r;
+}
+
+/// A CSV file of a run folder (docs/run-folder.md: no quoting) as its header and rows.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+
+  const std::string& Cell(std::size_t row, const std::string& column) const {
+    const auto at = std::find(header.begin(), header.end(), column);
+    return rows.at(row).at(static_cast<std::size_t>(at - header.begin()));
+  }
+  double Number(std::size_t row, const std::string& column) const {
+    return std::stod(Cell(row, column));
+  }
+};
+
+inline Csv ReadCsv(const std::filesystem::path& path) {
+  std::istringstream in(Slurp(path));
+  Csv csv;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    if (csv.header.empty()) {
+      csv.header = cells;
+    } else {
+      csv.rows.push_back(cells);
+    }
+  }
+  return csv;
+}
+
+/// A run's train.csv without its wall_s column, the one number the wall clock decides.
+inline std::string TrainRowsWithoutWall(const std::filesystem::path& run) {
+  Csv csv = ReadCsv(run / "train.csv");
+  const auto wall = std::find(csv.header.begin(), csv.header.end(), "wall_s") - csv.header.begin();
+  csv.rows.insert(csv.rows.begin(), csv.header);
+  std::string out;
+  for (std::vector<std::string>& cells : csv.rows) {
+    cells.erase(cells.begin() + wall);
+    for (const auto& cell : cells) out += cell + ",";
+    out += "\n";
+  }
+  return out;
 }
 
 /// Writes `text` to `path`.

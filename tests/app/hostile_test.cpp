@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <thread>
 
@@ -162,17 +161,6 @@ TEST(Hostile, ResumeWithACorruptPolicyFailsBeforeTraining) {
   fs::remove_all(dir);
 }
 
-// The rows of train.csv without the wall-clock column.
-std::string TrainRows(const fs::path& run) {
-  std::istringstream in(Slurp(run / "train.csv"));
-  std::string out;
-  for (std::string line; std::getline(in, line);) {
-    const auto wall = line.rfind(',', line.rfind(',') - 1);
-    out += line.substr(0, wall) + line.substr(line.rfind(',')) + "\n";
-  }
-  return out;
-}
-
 TEST(Hostile, SigintEndsTheAttemptWritesLastCkptAndResumesExactly) {
   const auto dir = TempDir("sigint");
   WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
@@ -207,7 +195,8 @@ TEST(Hostile, SigintEndsTheAttemptWritesLastCkptAndResumesExactly) {
   EXPECT_FALSE(fs::exists(dir / "parts/tiny/summary.json"));
   const auto resumed = Gaitlab("run tiny.yaml --out parts" + set + " --resume", dir);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_EQ(TrainRows(dir / "whole/tiny"), TrainRows(dir / "parts/tiny"));
+  EXPECT_EQ(gaitlab_test::TrainRowsWithoutWall(dir / "whole/tiny"),
+            gaitlab_test::TrainRowsWithoutWall(dir / "parts/tiny"));
   EXPECT_EQ(Slurp(dir / "whole/tiny/eval.csv"), Slurp(dir / "parts/tiny/eval.csv"));
   fs::remove_all(dir);
 }

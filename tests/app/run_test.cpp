@@ -14,9 +14,12 @@
 namespace {
 
 namespace fs = std::filesystem;
+using gaitlab_test::Csv;
 using gaitlab_test::Gaitlab;
+using gaitlab_test::ReadCsv;
 using gaitlab_test::Slurp;
 using gaitlab_test::TempDir;
+using gaitlab_test::TrainRowsWithoutWall;
 using gaitlab_test::WriteText;
 
 nlohmann::json Summary(const fs::path& run) {
@@ -27,50 +30,6 @@ nlohmann::json Summary(const fs::path& run) {
 nlohmann::json Deterministic(nlohmann::json j) {
   for (const char* k : {"train_wall_s", "train_steps_per_s"}) j.erase(k);
   return j;
-}
-
-/// A CSV file of the run folder (docs/run-folder.md: no quoting) as its header and rows.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-
-  const std::string& Cell(std::size_t row, const std::string& column) const {
-    const auto at = std::find(header.begin(), header.end(), column);
-    return rows.at(row).at(static_cast<std::size_t>(at - header.begin()));
-  }
-  double Number(std::size_t row, const std::string& column) const {
-    return std::stod(Cell(row, column));
-  }
-};
-Csv ReadCsv(const fs::path& path) {
-  std::istringstream in(Slurp(path));
-  std::string line;
-  Csv csv;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cells.push_back(c);
-    if (csv.header.empty()) {
-      csv.header = cells;
-    } else {
-      csv.rows.push_back(cells);
-    }
-  }
-  return csv;
-}
-
-/// train.csv without the wall_s column.
-std::string TrainRowsWithoutWall(const fs::path& run) {
-  Csv csv = ReadCsv(run / "train.csv");
-  csv.rows.insert(csv.rows.begin(), csv.header);
-  std::string out;
-  for (std::vector<std::string>& cells : csv.rows) {
-    cells.erase(cells.begin() + 10);  // wall_s
-    for (const auto& cell : cells) out += cell + ",";
-    out += "\n";
-  }
-  return out;
 }
 
 const std::vector<std::string> kRewardColumns{"reward_reach",          "reward_progress",
