@@ -77,6 +77,9 @@ find_package(Threads REQUIRED)
 # cpp-httplib for --live; Debian builds it as a library with its flags in pkg-config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
+# Figures: cairo draws the PNG and the PDF (libcairo2-dev), fontconfig finds DejaVu Sans
+# (fonts-dejavu-core) for every back end.
+pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo cairo-ft cairo-pdf cairo-png fontconfig)
 
 add_subdirectory(base)
 add_subdirectory(sim2d)

@@ -6,6 +6,8 @@ packages=(g++ cmake ninja-build libbox2d-dev libeigen3-dev libopencv-core-dev li
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   nlohmann-json3-dev pkg-config libcpp-httplib-dev libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy
+  libcairo2-dev fonts-dejavu-core  # figures: PNG and PDF through cairo, text in DejaVu Sans
+  poppler-utils librsvg2-bin libxml2-utils  # render's tests: pdftoppm, pdftotext, rsvg-convert, xmllint
   chromium)  # chromium: the live page's browser test (skipped without it)
 missing=()
 for p in "${packages[@]}"; do

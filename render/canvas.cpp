@@ -7,28 +7,19 @@
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
-#include <system_error>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "base/files.h"
+#include "render/figure_common.h"
 
 namespace render::detail {
 namespace {
 
-constexpr int kShift = 4;  // sub-pixel bits for OpenCV drawing: coordinates × 16
-constexpr double kShiftScale = 1 << kShift;
-constexpr double kMaxCoord = 1e7;  // keeps shifted coordinates far inside int range
-constexpr int kBodyFont = cv::FONT_HERSHEY_SIMPLEX;
-constexpr int kTitleFont = cv::FONT_HERSHEY_DUPLEX;
-// Hershey stroke width per unit of font scale, in drawing pixels per k: 0.5 → one output pixel.
-constexpr double kStrokePerFontScale = 2.0;
-constexpr double kDashOn = 4.0;          // dash length in line widths
-constexpr double kDashOff = 3.0;         // gap length in line widths
+constexpr const char* kMinus = "\u2212";
+constexpr double kDashOn = 3.0;          // dash length in line widths
+constexpr double kDashOff = 2.0;         // gap length in line widths
 constexpr double kLegendSampleEm = 2.2;  // legend sample length in body text heights
 constexpr double kLegendGapPads = 2.0;   // space between legend entries, in paddings
-constexpr double kPatchInset = 0.1;      // legend patch inset, fraction of the text height
+constexpr double kPatchInset = 0.15;     // legend patch inset, fraction of the text height
 constexpr int kMaxLayoutPasses = 16;
 constexpr double kDegenerateSpan = 1.0;      // half-range for constant data at 0
 constexpr double kDegenerateRelative = 0.1;  // half-range for constant data, relative to |value|
@@ -37,10 +28,6 @@ constexpr double kMinLabelGapEm = 1.0;       // y tick labels need this many tex
 constexpr int kLinearLogDecades = 2;         // fewer decades than this: add 2 and 5 multiples
 constexpr double kPlainLogLo = 1e-3;         // log tick labels in plain notation from here …
 constexpr double kPlainLogHi = 1e4;          // … to here
-
-int Thickness(double px) {
-  return std::max(1, static_cast<int>(std::lround(px)));
-}
 
 }  // namespace
 
@@ -116,6 +103,7 @@ std::string FormatTick(double value, int decimals) {
   std::string s(buffer);
   // "-0" and "-0.00" read as a sign error.
   if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  if (s[0] == '-') s.replace(0, 1, kMinus);
   return s;
 }
 
@@ -123,22 +111,17 @@ std::string FormatLogTick(double value) {
   char buffer[64];
   if (value >= kPlainLogLo * (1 - kTickEpsilon) && value <= kPlainLogHi * (1 + kTickEpsilon)) {
     std::snprintf(buffer, sizeof buffer, "%g", value);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%.0e", value);
-    // "1e-05" → "1e-5"
-    std::string s(buffer);
-    const auto e = s.find('e');
-    std::string mant = s.substr(0, e), exp = s.substr(e + 1);
-    const bool neg = exp[0] == '-';
-    exp = exp.substr(exp[0] == '-' || exp[0] == '+' ? 1 : 0);
-    exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
-    return mant + "e" + (neg ? "-" : "") + exp;
+    return buffer;
   }
-  return buffer;
-}
-
-cv::Scalar ToBgr(Rgb c) {
-  return cv::Scalar(c.b, c.g, c.r);
+  // 10 with a superscript exponent; the mantissa, 1 on a decade tick, shown when it is not.
+  const int e = static_cast<int>(std::floor(std::log10(value) + kTickEpsilon));
+  const double mantissa = value / std::pow(10.0, e);
+  std::string s;
+  if (std::abs(mantissa - 1) > kTickEpsilon) {
+    std::snprintf(buffer, sizeof buffer, "%g\u00D7", mantissa);
+    s = buffer;
+  }
+  return s + "$10^{" + (e < 0 ? std::string(kMinus) : "") + std::to_string(std::abs(e)) + "}$";
 }
 
 Rgb Mix(Rgb a, Rgb b, double t) {
@@ -148,124 +131,191 @@ Rgb Mix(Rgb a, Rgb b, double t) {
   return {ch(a.r, b.r), ch(a.g, b.g), ch(a.b, b.b)};
 }
 
-std::string AsciiText(const std::string& text) {
-  static const std::pair<const char*, const char*> kReplacements[] = {
-      {"\u00B7", " "},    {"\u03B5", "eps"}, {"\u03C4", "tau"}, {"\u03C6", "phi"},
-      {"\u00B0", " deg"}, {"\u00B5", "u"},   {"\u03BC", "u"},   {"\u2013", "-"},
-      {"\u2014", "-"},    {"\u00D7", "x"},   {"\u2212", "-"},   {"\u00B1", "+/-"}};
-  std::string out;
-  for (size_t i = 0; i < text.size();) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c < 0x80) {
-      out += text[i++];
-      continue;
+std::vector<Format> FormatsOf(const PlotStyle& style) {
+  std::vector<Format> formats;
+  for (Format f : {Format::kPng, Format::kSvg, Format::kPdf}) {
+    const std::string name = Extension(f) + 1;
+    if (std::find(style.format.begin(), style.format.end(), name) != style.format.end()) {
+      formats.push_back(f);
     }
-    bool replaced = false;
-    for (const auto& [from, to] : kReplacements) {
-      const size_t n = std::char_traits<char>::length(from);
-      if (text.compare(i, n, from) == 0) {
-        out += to;
-        i += n;
-        replaced = true;
-        break;
-      }
-    }
-    if (!replaced) ++i;  // drop an unknown byte: a '?' glyph would look like a bug
   }
-  return out;
+  return formats;
+}
+
+const char* Extension(Format format) {
+  switch (format) {
+    case Format::kPng:
+      return ".png";
+    case Format::kSvg:
+      return ".svg";
+    case Format::kPdf:
+      return ".pdf";
+  }
+  return "";
 }
 
 // ---------------------------------------------------------------------------------------------
 // Figure
 
-Figure::Figure(int width_px, int height_px, const PlotStyle& style)
-    : style_(style), width_px_(width_px), height_px_(height_px) {
-  base::Check(style_, "render");
-  assert(style_.palette.size() >= 3 && "one palette colour per motor at least");
-  assert(width_px > 0 && height_px > 0);
-  k_ = style_.scale * style_.supersample;
-  const int w = static_cast<int>(std::lround(width_px * style_.scale)) * style_.supersample;
-  const int h = static_cast<int>(std::lround(height_px * style_.scale)) * style_.supersample;
-  image_ = cv::Mat(h, w, CV_8UC3, ToBgr(style_.background));
-}
-
 namespace {
 
-struct FontSpec {
-  int face;
-  double scale;
-  int thickness;
-};
-
-FontSpec Font(const PlotStyle& s, double k, TextRole role) {
-  double factor = 1.0;
-  int face = kBodyFont;
-  if (role == TextRole::kLabel) factor = s.label_font_factor;
-  if (role == TextRole::kTitle) {
-    factor = s.title_font_factor;
-    face = kTitleFont;
-  }
-  const double scale = s.font_scale * factor;
-  return {face, scale * k, Thickness(scale * kStrokePerFontScale * k)};
+// A length rounded to whole pixels at px_per_pt: every format's page is then the PNG's, pixel for
+// pixel (pdftoppm renders a page of 1293.4 px as 1294).
+double WholePixels(double length_pt, double px_per_pt) {
+  return PixelsFor(length_pt, px_per_pt) / px_per_pt;
 }
 
 }  // namespace
 
-cv::Size Figure::TextSize(const std::string& text, TextRole role) const {
-  const FontSpec f = Font(style_, k_, role);
-  int baseline = 0;
-  const cv::Size s = cv::getTextSize(AsciiText(text), f.face, f.scale, f.thickness, &baseline);
-  return {s.width + f.thickness, s.height + baseline + f.thickness};
-}
-
-cv::Rect Figure::DrawText(const std::string& raw, cv::Point2d anchor, HAlign h, VAlign v,
-                          TextRole role, Rgb color, bool vertical) {
-  const std::string text = AsciiText(raw);
-  if (text.empty()) return {};
-  const FontSpec f = Font(style_, k_, role);
-  int baseline = 0;
-  const cv::Size glyphs = cv::getTextSize(text, f.face, f.scale, f.thickness, &baseline);
-  const cv::Size box_h(glyphs.width + f.thickness, glyphs.height + baseline + f.thickness);
-  const cv::Size box = vertical ? cv::Size(box_h.height, box_h.width) : box_h;
-  double x = anchor.x, y = anchor.y;
-  if (h == HAlign::kCenter) x -= box.width / 2.0;
-  if (h == HAlign::kRight) x -= box.width;
-  if (v == VAlign::kCenter) y -= box.height / 2.0;
-  if (v == VAlign::kBottom) y -= box.height;
-  int x0 = static_cast<int>(std::lround(x)), y0 = static_cast<int>(std::lround(y));
-  x0 = std::clamp(x0, 0, std::max(0, image_.cols - box.width));
-  y0 = std::clamp(y0, 0, std::max(0, image_.rows - box.height));
-  const cv::Rect rect(x0, y0, std::min(box.width, image_.cols), std::min(box.height, image_.rows));
-  const cv::Point origin(f.thickness / 2, glyphs.height + f.thickness / 2);
-  if (!vertical) {
-    cv::putText(image_, text, origin + rect.tl(), f.face, f.scale, ToBgr(color), f.thickness,
-                cv::LINE_AA);
-    return rect;
-  }
-  // OpenCV cannot draw rotated text: draw it as coverage into a mask, rotate, blend.
-  cv::Mat mask(box_h, CV_8UC1, cv::Scalar(0));
-  cv::putText(mask, text, origin, f.face, f.scale, cv::Scalar(255), f.thickness, cv::LINE_AA);
-  cv::Mat rotated;
-  cv::rotate(mask, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-  cv::Mat target = image_(rect);
-  const cv::Vec3b c(color.b, color.g, color.r);
-  for (int r = 0; r < rect.height; ++r) {
-    for (int col = 0; col < rect.width; ++col) {
-      const double a = rotated.at<std::uint8_t>(r, col) / 255.0;
-      if (a <= 0) continue;
-      cv::Vec3b& p = target.at<cv::Vec3b>(r, col);
-      for (int ch = 0; ch < 3; ++ch)
-        p[ch] = cv::saturate_cast<std::uint8_t>(p[ch] * (1 - a) + c[ch] * a);
+Figure::Figure(double width_pt, double height_pt, const PlotStyle& style)
+    : style_(style),
+      width_pt_(WholePixels(width_pt, style.dpi / kPtPerInch)),
+      height_pt_(WholePixels(height_pt, style.dpi / kPtPerInch)) {
+  base::Check(style_, "render");
+  assert(style_.palette.size() >= 3 && "one palette colour per motor at least");
+  assert(width_pt > 0 && height_pt > 0);
+  width_pt = width_pt_;
+  height_pt = height_pt_;
+  formats_ = FormatsOf(style_);
+  for (Format f : formats_) {
+    switch (f) {
+      case Format::kPng: {
+        auto raster =
+            MakeRasterSurface(width_pt, height_pt, style_.dpi / kPtPerInch, style_.background);
+        raster_ = raster.get();
+        surfaces_.push_back(std::move(raster));
+        break;
+      }
+      case Format::kSvg:
+        surfaces_.push_back(MakeSvgSurface(width_pt, height_pt, style_.background));
+        break;
+      case Format::kPdf:
+        surfaces_.push_back(MakePdfSurface(width_pt, height_pt, style_.background));
+        break;
     }
   }
-  return rect;
+}
+
+Figure::Figure(double width_pt, double height_pt, const PlotStyle& style, double px_per_pt)
+    : style_(style), width_pt_(width_pt), height_pt_(height_pt), formats_{Format::kPng} {
+  base::Check(style_, "render");
+  assert(style_.palette.size() >= 3 && "one palette colour per motor at least");
+  assert(width_pt > 0 && height_pt > 0 && px_per_pt > 0);
+  auto raster = MakeRasterSurface(width_pt, height_pt, px_per_pt, style_.background);
+  raster_ = raster.get();
+  surfaces_.push_back(std::move(raster));
+}
+
+void Figure::DrawLine(const std::vector<Pt>& points, Rgb color, double width_pt, bool dashed,
+                      bool square) {
+  Stroke stroke{color, width_pt, {}, !square};
+  if (dashed) stroke.dash_pt = {kDashOn * width_pt, kDashOff * width_pt};
+  Paint paint;
+  paint.stroke = std::move(stroke);
+  Each([&](Surface& s) { s.DrawPath(points, false, paint); });
+}
+
+void Figure::FillPolygon(const std::vector<Pt>& points, Rgb color, double opacity) {
+  Paint paint;
+  paint.fill = color;
+  paint.fill_opacity = opacity;
+  Each([&](Surface& s) { s.DrawPath(points, true, paint); });
+}
+
+void Figure::FillRect(const Box& b, Rgb color, double opacity) {
+  FillPolygon({{b.x, b.y}, {b.right(), b.y}, {b.right(), b.bottom()}, {b.x, b.bottom()}}, color,
+              opacity);
+}
+
+void Figure::DrawRect(const Box& b, Rgb color, double width_pt) {
+  const std::vector<Pt> corners{
+      {b.x, b.y}, {b.right(), b.y}, {b.right(), b.bottom()}, {b.x, b.bottom()}};
+  Paint paint;
+  paint.stroke = Stroke{color, width_pt, {}, false};
+  Each([&](Surface& s) { s.DrawPath(corners, true, paint); });
+}
+
+void Figure::FillCircle(Pt centre, double radius_pt, Rgb color) {
+  Paint paint;
+  paint.fill = color;
+  Each([&](Surface& s) { s.DrawCircle(centre, radius_pt, paint); });
+}
+
+void Figure::DrawCircle(Pt centre, double radius_pt, Rgb color, double width_pt) {
+  Paint paint;
+  paint.stroke = Stroke{color, width_pt, {}, true};
+  Each([&](Surface& s) { s.DrawCircle(centre, radius_pt, paint); });
+}
+
+void Figure::PushClip(const Box& box) {
+  Each([&](Surface& s) { s.PushClip(box); });
+}
+
+void Figure::PopClip() {
+  Each([](Surface& s) { s.PopClip(); });
+}
+
+namespace {
+
+double FontSizeOf(const PlotStyle& style, TextRole role) {
+  switch (role) {
+    case TextRole::kBody:
+      return style.font_size_pt;
+    case TextRole::kLabel:
+      return style.label_font_size_pt;
+    case TextRole::kTitle:
+      return style.title_font_size_pt;
+  }
+  return style.font_size_pt;
+}
+
+}  // namespace
+
+Size MeasureText(const PlotStyle& style, const std::string& markup, TextRole role) {
+  const TextLine line = LayOutText(markup, FontSizeOf(style, role));
+  return {line.width_pt, line.height_pt()};
+}
+
+double Figure::FontSize(TextRole role) const {
+  return FontSizeOf(style_, role);
+}
+
+Size Figure::TextSize(const std::string& markup, TextRole role) const {
+  return MeasureText(style_, markup, role);
+}
+
+Box Figure::DrawText(const std::string& markup, Pt anchor, HAlign h, VAlign v, TextRole role,
+                     Rgb color, bool vertical) {
+  const TextLine line = LayOutText(markup, FontSize(role));
+  if (line.runs.empty()) return {anchor.x, anchor.y, 0, 0};
+  const Size box =
+      vertical ? Size{line.height_pt(), line.width_pt} : Size{line.width_pt, line.height_pt()};
+  double x = anchor.x, y = anchor.y;
+  if (h == HAlign::kCenter) x -= box.width / 2;
+  if (h == HAlign::kRight) x -= box.width;
+  if (v == VAlign::kCenter) y -= box.height / 2;
+  if (v == VAlign::kBottom) y -= box.height;
+  x = std::clamp(x, 0.0, std::max(0.0, width_pt_ - box.width));
+  y = std::clamp(y, 0.0, std::max(0.0, height_pt_ - box.height));
+  const Box drawn{x, y, box.width, box.height};
+  // The baseline's start: below the ascent; turned, the ascent lies to the left of the baseline,
+  // which starts at the box's bottom.
+  const Pt origin = vertical ? Pt{x + line.ascent_pt, y + box.height} : Pt{x, y + line.ascent_pt};
+  // The alignment a reader's viewer keeps: along the line, the horizontal one, or for vertical
+  // text the vertical one (bottom to top: the line's start is the box's bottom).
+  const HAlign along = !vertical              ? h
+                       : v == VAlign::kCenter ? HAlign::kCenter
+                       : v == VAlign::kTop    ? HAlign::kRight
+                                              : HAlign::kLeft;
+  Each([&](Surface& s) { s.DrawText(line, origin, along, vertical, color); });
+  return drawn;
 }
 
 double Figure::DrawTitle(const std::string& title) {
-  const double pad = ToDraw(style_.padding_px);
-  const cv::Rect r = DrawText(title, {image_.cols / 2.0, pad}, HAlign::kCenter, VAlign::kTop,
-                              TextRole::kTitle, style_.foreground);
-  return r.y + r.height;
+  const double pad = style_.padding_pt;
+  const Box r = DrawText(title, {width_pt_ / 2, pad}, HAlign::kCenter, VAlign::kTop,
+                         TextRole::kTitle, style_.foreground);
+  return r.bottom();
 }
 
 double Figure::LegendSampleWidth() const {
@@ -273,129 +323,114 @@ double Figure::LegendSampleWidth() const {
 }
 
 double Figure::LegendEntryWidth(const LegendEntry& entry) const {
-  return LegendSampleWidth() + ToDraw(style_.padding_px) / 2 +
-         TextSize(entry.label, TextRole::kBody).width;
-}
-
-double Figure::LegendWidth(const std::vector<LegendEntry>& entries, double max_width) const {
-  const double gap = kLegendGapPads * ToDraw(style_.padding_px);
-  double widest = 0;
-  for (const auto& row : LegendRows(entries, max_width)) {
-    double w = 0;
-    for (int i : row) w += (w > 0 ? gap : 0) + LegendEntryWidth(entries[i]);
-    widest = std::max(widest, w);
-  }
-  return widest;
+  return LegendSampleWidth() + style_.padding_pt / 2 + TextSize(entry.label, TextRole::kBody).width;
 }
 
 std::vector<std::vector<int>> Figure::LegendRows(const std::vector<LegendEntry>& entries,
                                                  double max_width) const {
-  const double pad = ToDraw(style_.padding_px);
-  const double gap = kLegendGapPads * pad;
+  const double gap = kLegendGapPads * style_.padding_pt;
+  std::vector<double> widths;
+  for (const LegendEntry& e : entries) widths.push_back(LegendEntryWidth(e));
+  // Greedy rows first: as few as fit.
   std::vector<std::vector<int>> rows;
   double width = 0;
   for (size_t i = 0; i < entries.size(); ++i) {
-    const double w = LegendEntryWidth(entries[i]);
-    if (rows.empty() || width + gap + w > max_width) {
+    if (rows.empty() || width + gap + widths[i] > max_width) {
       rows.emplace_back();
-      width = w;
+      width = widths[i];
     } else {
-      width += gap + w;
+      width += gap + widths[i];
     }
     rows.back().push_back(static_cast<int>(i));
   }
-  return rows;
+  if (rows.size() < 2) return rows;
+  // As many rows, their entries shared out evenly, when that fits: no entry left alone on a row.
+  const size_t per_row = (entries.size() + rows.size() - 1) / rows.size();
+  std::vector<std::vector<int>> even;
+  for (size_t i = 0; i < entries.size(); i += per_row) {
+    even.emplace_back();
+    double w = 0;
+    for (size_t j = i; j < std::min(entries.size(), i + per_row); ++j) {
+      w += (j > i ? gap : 0) + widths[j];
+      even.back().push_back(static_cast<int>(j));
+    }
+    if (w > max_width) return rows;
+  }
+  return even.size() == rows.size() ? even : rows;
 }
 
 double Figure::LegendHeight(const std::vector<LegendEntry>& entries, double max_width) const {
-  const double row_h = TextSize("0", TextRole::kBody).height + ToDraw(style_.padding_px) / 2;
+  const double row_h = TextSize("0", TextRole::kBody).height + style_.padding_pt / 2;
   return LegendRows(entries, max_width).size() * row_h;
 }
 
-double Figure::DrawLegend(const std::vector<LegendEntry>& entries, cv::Point2d top_left,
-                          double max_width) {
-  const double pad = ToDraw(style_.padding_px);
+double Figure::DrawLegend(const std::vector<LegendEntry>& entries, Pt top_left, double max_width,
+                          bool centred) {
+  const double pad = style_.padding_pt;
   const double body_h = TextSize("0", TextRole::kBody).height;
   const double sample_w = LegendSampleWidth();
   const double gap = kLegendGapPads * pad;
-  const int line_w = Thickness(ToDraw(style_.line_width_px));
-  const int thin = Thickness(ToDraw(style_.thin_line_px));
-  const auto fx = [](double v) { return static_cast<int>(std::lround(v * kShiftScale)); };
+  const double line_w = style_.line_width_pt;
   double y = top_left.y;
   for (const auto& row : LegendRows(entries, max_width)) {
-    double x = top_left.x;
+    double row_w = 0;
+    for (int idx : row) row_w += (row_w > 0 ? gap : 0) + LegendEntryWidth(entries[idx]);
+    double x = top_left.x + (centred ? std::max(0.0, (max_width - row_w) / 2) : 0.0);
     const double cy = y + body_h / 2;
     for (int idx : row) {
       const LegendEntry& e = entries[idx];
-      const cv::Scalar c = ToBgr(e.color);
       switch (e.kind) {
         case LegendKind::kLine:
-          cv::line(image_, {fx(x), fx(cy)}, {fx(x + sample_w), fx(cy)}, c,
-                   Thickness(line_w * e.width_factor), cv::LINE_AA, kShift);
+          DrawLine({{x, cy}, {x + sample_w, cy}}, e.color, line_w * e.width_factor, false, true);
           break;
-        case LegendKind::kDashed: {
-          const double on = kDashOn * line_w, off = kDashOff * line_w;
-          for (double s = 0; s < sample_w; s += on + off) {
-            cv::line(image_, {fx(x + s), fx(cy)}, {fx(x + std::min(s + on, sample_w)), fx(cy)}, c,
-                     line_w, cv::LINE_AA, kShift);
-          }
+        case LegendKind::kDashed:
+          DrawLine({{x, cy}, {x + sample_w, cy}}, e.color, line_w * e.width_factor, true, true);
           break;
-        }
         case LegendKind::kMarker:
-          cv::circle(image_, {fx(x + sample_w / 2), fx(cy)}, fx(ToDraw(style_.marker_radius_px)), c,
-                     cv::FILLED, cv::LINE_AA, kShift);
+          FillCircle({x + sample_w / 2, cy}, style_.marker_radius_pt * e.width_factor, e.color);
           break;
         case LegendKind::kPatch: {
-          const cv::Rect patch(static_cast<int>(x), static_cast<int>(y + body_h * kPatchInset),
-                               static_cast<int>(sample_w),
-                               static_cast<int>(body_h * (1 - 2 * kPatchInset)));
-          cv::rectangle(image_, patch, c, cv::FILLED);
-          cv::rectangle(image_, patch, ToBgr(style_.foreground), thin);
+          const Box patch{x, y + body_h * kPatchInset, sample_w, body_h * (1 - 2 * kPatchInset)};
+          FillRect(patch, e.color, e.opacity);
+          DrawRect(patch, style_.foreground, style_.thin_line_pt);
           break;
         }
       }
-      const cv::Rect r = DrawText(e.label, {x + sample_w + pad / 2, cy}, HAlign::kLeft,
-                                  VAlign::kCenter, TextRole::kBody, style_.foreground);
-      x = r.x + r.width + gap;
+      const Box r = DrawText(e.label, {x + sample_w + pad / 2, cy}, HAlign::kLeft, VAlign::kCenter,
+                             TextRole::kBody, style_.foreground);
+      x = r.right() + gap;
     }
     y += body_h + pad / 2;
   }
   return y - top_left.y;
 }
 
-cv::Mat Figure::Output() const {
-  if (style_.supersample == 1) return image_.clone();
-  cv::Mat out;
-  cv::resize(image_, out,
-             cv::Size(image_.cols / style_.supersample, image_.rows / style_.supersample), 0, 0,
-             cv::INTER_AREA);
-  return out;
-}
-
-void Figure::Save(const std::string& path) const {
-  WriteImageAtomic(Output(), path);
-}
-
-void WriteImageAtomic(const cv::Mat& image, const std::string& path) {
-  std::vector<std::uint8_t> encoded;
-  bool ok = false;
-  try {
-    ok = cv::imencode(std::filesystem::path(path).extension().string(), image, encoded);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": cannot encode the image: " + e.what());
+void Figure::Save(const std::string& path) {
+  EnsureParentFolder(path);
+  std::filesystem::path p(path);
+  for (size_t i = 0; i < surfaces_.size(); ++i) {
+    p.replace_extension(Extension(formats_[i]));
+    std::string bytes;
+    try {
+      bytes = surfaces_[i]->Encode();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(p.string() + ": " + e.what());
+    }
+    base::WriteFileAtomic(p, bytes);
   }
-  if (!ok) throw std::runtime_error(path + ": cannot encode the image (no encoder)");
-  base::WriteFileAtomic(
-      path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+}
+
+RasterSurface& Figure::raster() {
+  assert(raster_ != nullptr && "a figure without a PNG back end has no pixels");
+  return *raster_;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Panel
 
-Panel::Panel(Figure& figure, cv::Rect2d outer)
+Panel::Panel(Figure& figure, const detail::Box& outer)
     : fig_(figure),
-      outer_(figure.ToDraw(outer.x), figure.ToDraw(outer.y), figure.ToDraw(outer.width),
-             figure.ToDraw(outer.height)),
+      outer_(outer),
       data_x_lo_(std::numeric_limits<double>::infinity()),
       data_x_hi_(-std::numeric_limits<double>::infinity()),
       data_y_lo_(std::numeric_limits<double>::infinity()),
@@ -433,6 +468,69 @@ void Panel::Include(const std::vector<double>& x, const std::vector<double>& y) 
   for (double v : y) IncludeY(v);
 }
 
+void Panel::SetTopAxis(std::vector<double> x, std::vector<double> top, const std::string& label) {
+  assert(x.size() == top.size());
+  top_x_ = std::move(x);
+  top_values_ = std::move(top);
+  top_label_ = label;
+}
+
+double Panel::TopAxisHeight() const {
+  if (top_x_.size() < 2) return 0;
+  const PlotStyle& st = fig_.style();
+  return st.tick_length_pt + st.padding_pt / 2 + fig_.TextSize("0", TextRole::kBody).height +
+         (top_label_.empty() ? 0
+                             : st.padding_pt / 2 + fig_.TextSize("Ag", TextRole::kLabel).height);
+}
+
+double Panel::TopToX(double top) const {
+  const auto it = std::lower_bound(top_values_.begin(), top_values_.end(), top);
+  if (it == top_values_.begin()) return top_x_.front();
+  if (it == top_values_.end()) return top_x_.back();
+  const size_t i = it - top_values_.begin();
+  const double t0 = top_values_[i - 1], t1 = top_values_[i];
+  const double f = t1 > t0 ? (top - t0) / (t1 - t0) : 0.0;
+  return top_x_[i - 1] + f * (top_x_[i] - top_x_[i - 1]);
+}
+
+void Panel::DrawTopAxis() {
+  if (top_x_.size() < 2 || !(top_values_.front() < top_values_.back())) return;
+  const PlotStyle& st = fig_.style();
+  const double pad = st.padding_pt, tick = st.tick_length_pt;
+  // The most ticks whose labels do not touch: the mapping need not be linear.
+  for (int target = st.target_ticks; target >= 1; --target) {
+    const Ticks t = TicksInside(top_values_.front(), top_values_.back(),
+                                NiceStep((top_values_.back() - top_values_.front()) / target));
+    std::vector<std::pair<double, std::string>> placed;
+    bool apart = true;
+    double last_right = -1e300;
+    for (double v : t.values) {
+      const double x = TopToX(v);
+      if (x < x_lo_ || x > x_hi_) continue;
+      const double px = ToPoint(x, y_hi_).x;
+      const std::string label = FormatTick(v, t.decimals);
+      const double w = fig_.TextSize(label, TextRole::kBody).width;
+      apart = apart && px - w / 2 > last_right + pad;
+      last_right = px + w / 2;
+      placed.emplace_back(px, label);
+    }
+    if (!apart && target > 1) continue;
+    for (const auto& [px, label] : placed) {
+      fig_.DrawLine({{px, plot_.y - tick}, {px, plot_.y}}, st.foreground, st.thin_line_pt, false,
+                    true);
+      fig_.DrawText(label, {px, plot_.y - tick - pad / 2}, HAlign::kCenter, VAlign::kBottom,
+                    TextRole::kBody, st.foreground);
+    }
+    break;
+  }
+  if (!top_label_.empty()) {
+    const double y =
+        plot_.y - tick - pad / 2 - fig_.TextSize("0", TextRole::kBody).height - pad / 2;
+    fig_.DrawText(top_label_, {plot_.x + plot_.width / 2, y}, HAlign::kCenter, VAlign::kBottom,
+                  TextRole::kLabel, st.foreground);
+  }
+}
+
 void Panel::SetCategories(const std::vector<std::string>& categories) {
   categories_ = categories;
   SetXLimits(-0.5, std::max<double>(1, categories.size()) - 0.5);
@@ -451,10 +549,49 @@ std::pair<double, double> RawRange(double lo, double hi, bool log) {
 
 }  // namespace
 
+std::string Panel::YTickLabel(double v) const {
+  return log_y_ ? FormatLogTick(v) : FormatTick(v, y_ticks_.decimals);
+}
+
+std::string Panel::XTickLabel(size_t i) const {
+  return !categories_.empty() ? categories_[i] : FormatTick(x_ticks_.values[i], x_ticks_.decimals);
+}
+
 void Panel::Layout() {
+  Fit();
   const PlotStyle& st = fig_.style();
-  const double pad = fig_.ToDraw(st.padding_px);
-  const double tick = fig_.ToDraw(st.tick_length_px);
+  // Background and grid.
+  fig_.FillRect(plot_, st.background);
+  if (categories_.empty()) {  // bars need no vertical grid
+    for (double v : x_ticks_.values) {
+      const double px = ToPoint(v, y_lo_).x;
+      fig_.DrawLine({{px, plot_.y}, {px, plot_.bottom()}}, st.grid, st.thin_line_pt, false, true);
+    }
+  }
+  for (double v : y_ticks_.values) {
+    const double py = ToPoint(x_lo_, v).y;
+    fig_.DrawLine({{plot_.x, py}, {plot_.right(), py}}, st.grid, st.thin_line_pt, false, true);
+  }
+  laid_out_ = true;
+}
+
+void AlignPlots(const std::vector<Panel*>& panels) {
+  double left = 0, right = 0;
+  for (Panel* p : panels) {
+    p->Fit();
+    left = std::max(left, p->plot_.x - p->outer_.x);
+    right = std::max(right, p->outer_.right() - p->plot_.right());
+  }
+  for (Panel* p : panels) {
+    p->min_left_ = left;
+    p->min_right_ = right;
+  }
+}
+
+void Panel::Fit() {
+  const PlotStyle& st = fig_.style();
+  const double pad = st.padding_pt;
+  const double tick = st.tick_length_pt;
   const double body_h = fig_.TextSize("0", TextRole::kBody).height;
   const double label_h = fig_.TextSize("Ag", TextRole::kLabel).height;
   const double title_h = fig_.TextSize("Ag", TextRole::kTitle).height;
@@ -462,7 +599,7 @@ void Panel::Layout() {
   const auto [rx_lo, rx_hi] = RawRange(data_x_lo_, data_x_hi_, false);
   const auto [ry_lo, ry_hi] = RawRange(data_y_lo_, data_y_hi_, log_y_);
   int target_x = st.target_ticks, target_y = st.target_ticks;
-  double left = 0, right = pad, bottom = 0;
+  double left = min_left_, right = std::max(pad, min_right_), bottom = 0;
 
   for (int pass = 0; pass < kMaxLayoutPasses; ++pass) {
     // Ticks and limits from the data alone.
@@ -493,43 +630,33 @@ void Panel::Layout() {
     }
 
     // Margins from the text they hold; they only ever grow, so the passes settle.
-    auto y_label_text = [&](double v) {
-      return log_y_ ? FormatLogTick(v) : FormatTick(v, y_ticks_.decimals);
-    };
-    auto x_label_text = [&](size_t i) {
-      return !categories_.empty() ? categories_[i]
-                                  : FormatTick(x_ticks_.values[i], x_ticks_.decimals);
-    };
     double y_label_w = 0;
     for (double v : y_ticks_.values) {
-      y_label_w =
-          std::max<double>(y_label_w, fig_.TextSize(y_label_text(v), TextRole::kBody).width);
+      y_label_w = std::max(y_label_w, fig_.TextSize(YTickLabel(v), TextRole::kBody).width);
     }
     left =
         std::max(left, pad + (y_label_.empty() ? 0 : label_h + pad) + y_label_w + pad / 2 + tick);
     bottom = std::max(bottom, tick + pad / 2 + (show_x_tick_labels_ ? body_h : 0) +
-                                  (x_label_.empty() ? 0 : pad + label_h) + pad);
+                                  (x_label_.empty() ? 0 : pad / 2 + label_h) + pad);
     if (show_x_tick_labels_ && !x_ticks_.values.empty()) {
       right = std::max(
           right,
-          pad +
-              fig_.TextSize(x_label_text(x_ticks_.values.size() - 1), TextRole::kBody).width / 2.0);
+          pad + fig_.TextSize(XTickLabel(x_ticks_.values.size() - 1), TextRole::kBody).width / 2.0);
     }
     const double plot_w = outer_.width - left - right;
-    double top = pad + (title_.empty() ? 0 : title_h + pad);
+    double top = pad + (title_.empty() ? 0 : title_h + pad / 2);
     if (!legend_.empty()) top += fig_.LegendHeight(legend_, plot_w) + pad / 2;
+    top += TopAxisHeight();
     const double plot_h = outer_.height - top - bottom;
     if (plot_w < 1 || plot_h < 1) {
-      // Reachable from the config (a small panel, a large font): the user's to fix, not a bug.
+      // Reachable from the config (a narrow figure, a large font): the user's to fix, not a bug.
       throw std::runtime_error(
-          "render: a panel of " + std::to_string(int(outer_.width / fig_.k())) + " x " +
-          std::to_string(int(outer_.height / fig_.k())) +
-          " px is too small for its text; raise render.panel_width_px / render.panel_height_px "
-          "or lower render.font_scale");
+          "render: a panel of " + std::to_string(int(outer_.width / kPtPerMm)) + " x " +
+          std::to_string(int(outer_.height / kPtPerMm)) +
+          " mm is too small for its text; raise render.width_mm / render.panel_height_mm or "
+          "lower render.font_size_pt");
     }
-    plot_ = cv::Rect(static_cast<int>(std::lround(outer_.x + left)),
-                     static_cast<int>(std::lround(outer_.y + top)),
-                     static_cast<int>(std::lround(plot_w)), static_cast<int>(std::lround(plot_h)));
+    plot_ = {outer_.x + left, outer_.y + top, plot_w, plot_h};
 
     if (equal_aspect_ && !log_y_) {
       const double sx = plot_.width / (x_hi_ - x_lo_);
@@ -552,128 +679,69 @@ void Panel::Layout() {
     if (show_x_tick_labels_ && categories_.empty() && target_x > 1) {
       double total = 0;
       for (size_t i = 0; i < x_ticks_.values.size(); ++i) {
-        total += fig_.TextSize(x_label_text(i), TextRole::kBody).width + pad;
+        total += fig_.TextSize(XTickLabel(i), TextRole::kBody).width + pad;
       }
       if (total > plot_.width) {
         --target_x;
         crowded = true;
       }
     }
+    // Labels closer than they are tall: a coarser step, unless it leaves fewer than two ticks.
     if (!log_y_ && target_y > 1 &&
-        y_ticks_.values.size() * body_h * (1 + kMinLabelGapEm) > plot_.height) {
+        y_ticks_.step / (y_hi_ - y_lo_) * plot_.height < body_h * (1 + kMinLabelGapEm) &&
+        LinearAxis(ry_lo, ry_hi, target_y - 1, fixed_y_).ticks.values.size() >= 2) {
       --target_y;
       crowded = true;
     }
     double y_label_w_now = 0;
     for (double v : y_ticks_.values) {
-      y_label_w_now =
-          std::max<double>(y_label_w_now, fig_.TextSize(y_label_text(v), TextRole::kBody).width);
+      y_label_w_now = std::max(y_label_w_now, fig_.TextSize(YTickLabel(v), TextRole::kBody).width);
     }
     const bool margins_hold = y_label_w_now <= y_label_w;
     if (!crowded && margins_hold && pass > 0) break;
   }
-
-  // Background and grid.
-  roi_ = fig_.image()(plot_);
-  roi_.setTo(ToBgr(st.background));
-  const int thin = Thickness(fig_.ToDraw(st.thin_line_px));
-  for (double v : x_ticks_.values) {
-    if (!categories_.empty()) break;  // bars need no vertical grid
-    const double px = ToPixel(v, y_lo_).x - plot_.x;
-    cv::line(roi_, cv::Point(int(std::lround(px)), 0),
-             cv::Point(int(std::lround(px)), plot_.height), ToBgr(st.grid), thin, cv::LINE_8);
-  }
-  for (double v : y_ticks_.values) {
-    const double py = ToPixel(x_lo_, v).y - plot_.y;
-    cv::line(roi_, cv::Point(0, int(std::lround(py))), cv::Point(plot_.width, int(std::lround(py))),
-             ToBgr(st.grid), thin, cv::LINE_8);
-  }
-  laid_out_ = true;
 }
 
 double Panel::YValue(double y) const {
   return log_y_ ? std::log10(y) : y;
 }
 
-cv::Point2d Panel::ToPixel(double x, double y) const {
+Pt Panel::ToPoint(double x, double y) const {
   const double ylo = YValue(y_lo_), yhi = YValue(y_hi_);
-  const double px = plot_.x + (x - x_lo_) / (x_hi_ - x_lo_) * plot_.width;
-  const double py = plot_.y + (yhi - YValue(y)) / (yhi - ylo) * plot_.height;
-  return {px, py};
-}
-
-cv::Point Panel::Fixed(cv::Point2d p) const {
-  // Pixel centres: OpenCV's integer coordinate i is the centre of pixel i, the mapping's edge-based
-  // coordinate u lies in pixel floor(u), centre floor(u) + 0.5 → subtract half a pixel.
-  const double x = std::clamp((p.x - plot_.x - 0.5) * kShiftScale, -kMaxCoord, kMaxCoord);
-  const double y = std::clamp((p.y - plot_.y - 0.5) * kShiftScale, -kMaxCoord, kMaxCoord);
-  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))};
-}
-
-void Panel::Segments(const std::vector<cv::Point2d>& pts, Rgb color, double width_px, bool dashed) {
-  if (pts.empty()) return;
-  const int w = Thickness(fig_.ToDraw(width_px));
-  const cv::Scalar c = ToBgr(color);
-  if (pts.size() == 1) {
-    cv::circle(roi_, Fixed(pts[0]), static_cast<int>(w * kShiftScale / 2), c, cv::FILLED,
-               cv::LINE_AA, kShift);
-    return;
-  }
-  if (!dashed) {
-    std::vector<cv::Point> fixed;
-    fixed.reserve(pts.size());
-    for (const auto& p : pts) fixed.push_back(Fixed(p));
-    cv::polylines(roi_, fixed, false, c, w, cv::LINE_AA, kShift);
-    return;
-  }
-  const double on = kDashOn * w, off = kDashOff * w;
-  double phase = 0;  // distance into the current on+off period
-  for (size_t i = 1; i < pts.size(); ++i) {
-    const cv::Point2d a = pts[i - 1], d = pts[i] - pts[i - 1];
-    const double len = std::hypot(d.x, d.y);
-    double s = 0;
-    while (s < len) {
-      const bool drawing = phase < on;
-      const double step = std::min(len - s, drawing ? on - phase : on + off - phase);
-      if (drawing) {
-        cv::line(roi_, Fixed(a + d * (s / len)), Fixed(a + d * ((s + step) / len)), c, w,
-                 cv::LINE_AA, kShift);
-      }
-      s += step;
-      phase = std::fmod(phase + step, on + off);
-    }
-  }
+  return {plot_.x + (x - x_lo_) / (x_hi_ - x_lo_) * plot_.width,
+          plot_.y + (yhi - YValue(y)) / (yhi - ylo) * plot_.height};
 }
 
 void Panel::Line(const std::vector<double>& x, const std::vector<double>& y, Rgb color,
-                 double width_px, bool dashed) {
+                 double width_pt, bool dashed) {
   assert(laid_out_ && x.size() == y.size());
-  std::vector<cv::Point2d> run;
+  fig_.PushClip(plot_);
+  std::vector<Pt> run;
   for (size_t i = 0; i <= x.size(); ++i) {
     const bool ok =
         i < x.size() && std::isfinite(x[i]) && std::isfinite(y[i]) && (!log_y_ || y[i] > 0);
     if (ok) {
-      run.push_back(ToPixel(x[i], y[i]));
-    } else {
-      Segments(run, color, width_px, dashed);
+      run.push_back(ToPoint(x[i], y[i]));
+    } else if (run.size() == 1) {
+      fig_.FillCircle(run[0], width_pt / 2, color);  // a lone point still shows
+      run.clear();
+    } else if (!run.empty()) {
+      fig_.DrawLine(run, color, width_pt, dashed);
       run.clear();
     }
   }
+  fig_.PopClip();
 }
 
 void Panel::Markers(const std::vector<double>& x, const std::vector<double>& y, Rgb color,
-                    double radius_px, bool filled) {
+                    double radius_pt, bool filled) {
   assert(laid_out_ && x.size() == y.size());
-  const int r = static_cast<int>(std::lround(fig_.ToDraw(radius_px) * kShiftScale));
-  const int w = Thickness(fig_.ToDraw(fig_.style().thin_line_px));
+  const double w = fig_.style().thin_line_pt;
   // A marker on the plot's edge (a rate of 0 or 1, the last attempt) is drawn whole, over the
   // margin, rather than cut in half; markers outside the limits are not drawn.
-  const int reach = static_cast<int>(std::ceil(fig_.ToDraw(radius_px))) + w;
-  const cv::Rect grown = cv::Rect(plot_.x - reach, plot_.y - reach, plot_.width + 2 * reach,
-                                  plot_.height + 2 * reach) &
-                         cv::Rect(0, 0, fig_.image().cols, fig_.image().rows);
-  cv::Mat canvas = fig_.image()(grown);
-  const cv::Point offset((plot_.x - grown.x) * (1 << kShift), (plot_.y - grown.y) * (1 << kShift));
+  const double reach = radius_pt + w;
+  fig_.PushClip(
+      {plot_.x - reach, plot_.y - reach, plot_.width + 2 * reach, plot_.height + 2 * reach});
   const double eps = kTickEpsilon * (x_hi_ - x_lo_);
   for (size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || (log_y_ && y[i] <= 0)) continue;
@@ -682,41 +750,46 @@ void Panel::Markers(const std::vector<double>& x, const std::vector<double>& y, 
                : (y[i] >= std::min(y_lo_, y_hi_) - kTickEpsilon * std::abs(y_hi_ - y_lo_) &&
                   y[i] <= std::max(y_lo_, y_hi_) + kTickEpsilon * std::abs(y_hi_ - y_lo_));
     if (x[i] < x_lo_ - eps || x[i] > x_hi_ + eps || !inside_y) continue;
-    cv::circle(canvas, Fixed(ToPixel(x[i], y[i])) + offset, r, ToBgr(color),
-               filled ? cv::FILLED : w, cv::LINE_AA, kShift);
+    if (filled) {
+      fig_.FillCircle(ToPoint(x[i], y[i]), radius_pt, color);
+    } else {
+      fig_.DrawCircle(ToPoint(x[i], y[i]), radius_pt, color, w);
+    }
   }
+  fig_.PopClip();
 }
 
 void Panel::VSpan(double x0, double x1, Rgb color) {
   assert(laid_out_);
-  const double a = ToPixel(x0, y_lo_).x - plot_.x, b = ToPixel(x1, y_lo_).x - plot_.x;
-  const int l = static_cast<int>(std::lround(std::clamp(std::min(a, b), 0.0, double(plot_.width))));
-  const int r = static_cast<int>(std::lround(std::clamp(std::max(a, b), 0.0, double(plot_.width))));
-  if (r <= l) return;
-  roi_(cv::Rect(l, 0, r - l, plot_.height)).setTo(ToBgr(color));
+  const double a = std::clamp(ToPoint(x0, y_lo_).x, plot_.x, plot_.right());
+  const double b = std::clamp(ToPoint(x1, y_lo_).x, plot_.x, plot_.right());
+  if (std::abs(b - a) <= 0) return;
+  fig_.FillRect({std::min(a, b), plot_.y, std::abs(b - a), plot_.height}, color);
 }
 
-void Panel::HLine(double y, Rgb color, double width_px, bool dashed) {
-  Line({x_lo_, x_hi_}, {y, y}, color, width_px, dashed);
+void Panel::HLine(double y, Rgb color, double width_pt, bool dashed) {
+  Line({x_lo_, x_hi_}, {y, y}, color, width_pt, dashed);
 }
 
-void Panel::VLine(double x, Rgb color, double width_px, bool dashed) {
-  Line({x, x}, {y_lo_, y_hi_}, color, width_px, dashed);
+void Panel::VLine(double x, Rgb color, double width_pt, bool dashed) {
+  Line({x, x}, {y_lo_, y_hi_}, color, width_pt, dashed);
 }
 
-void Panel::FillPolygon(const std::vector<double>& x, const std::vector<double>& y, Rgb color) {
+void Panel::FillPolygon(const std::vector<double>& x, const std::vector<double>& y, Rgb color,
+                        double opacity) {
   assert(laid_out_ && x.size() == y.size());
-  std::vector<cv::Point> pts;
+  std::vector<Pt> pts;
   for (size_t i = 0; i < x.size(); ++i) {
-    if (std::isfinite(x[i]) && std::isfinite(y[i])) pts.push_back(Fixed(ToPixel(x[i], y[i])));
+    if (std::isfinite(x[i]) && std::isfinite(y[i])) pts.push_back(ToPoint(x[i], y[i]));
   }
   if (pts.size() < 3) return;
-  std::vector<std::vector<cv::Point>> polys{pts};
-  cv::fillPoly(roi_, polys, ToBgr(color), cv::LINE_AA, kShift);
+  fig_.PushClip(plot_);
+  fig_.FillPolygon(pts, color, opacity);
+  fig_.PopClip();
 }
 
 void Panel::Band(const std::vector<double>& x, const std::vector<double>& lo,
-                 const std::vector<double>& hi, Rgb color) {
+                 const std::vector<double>& hi, Rgb color, double opacity) {
   assert(x.size() == lo.size() && x.size() == hi.size());
   std::vector<double> px, py;
   auto flush = [&](size_t begin, size_t end) {
@@ -731,7 +804,7 @@ void Panel::Band(const std::vector<double>& x, const std::vector<double>& lo,
       px.push_back(x[i]);
       py.push_back(lo[i]);
     }
-    FillPolygon(px, py, color);
+    FillPolygon(px, py, color, opacity);
   };
   size_t begin = 0;
   for (size_t i = 0; i <= x.size(); ++i) {
@@ -744,77 +817,76 @@ void Panel::Band(const std::vector<double>& x, const std::vector<double>& lo,
   }
 }
 
-void Panel::Box(double x0, double y0, double x1, double y1, Rgb fill, Rgb outline,
-                double outline_px) {
+void Panel::Rect(double x0, double y0, double x1, double y1, Rgb fill, Rgb outline,
+                 double outline_pt) {
   FillPolygon({x0, x1, x1, x0}, {y0, y0, y1, y1}, fill);
-  if (outline_px > 0) Line({x0, x1, x1, x0, x0}, {y0, y0, y1, y1, y0}, outline, outline_px);
+  if (outline_pt > 0) Line({x0, x1, x1, x0, x0}, {y0, y0, y1, y1, y0}, outline, outline_pt);
 }
 
-void Panel::ErrorBar(double x, double lo, double hi, Rgb color, double width_px,
-                     double half_cap_px) {
+void Panel::ErrorBar(double x, double lo, double hi, Rgb color, double width_pt,
+                     double half_cap_pt) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) return;
-  const double cap = half_cap_px / (plot_.width / fig_.k()) * (x_hi_ - x_lo_);
-  Line({x, x}, {lo, hi}, color, width_px);
-  Line({x - cap, x + cap}, {lo, lo}, color, width_px);
-  Line({x - cap, x + cap}, {hi, hi}, color, width_px);
+  const double cap = half_cap_pt / plot_.width * (x_hi_ - x_lo_);
+  Line({x, x}, {lo, hi}, color, width_pt);
+  Line({x - cap, x + cap}, {lo, lo}, color, width_pt);
+  Line({x - cap, x + cap}, {hi, hi}, color, width_pt);
 }
 
 void Panel::Annotate(double x, double y, const std::string& text, HAlign h, VAlign v, Rgb color) {
-  const cv::Size s = fig_.TextSize(text, TextRole::kBody);
-  cv::Point2d p = ToPixel(x, y);
-  if (h == HAlign::kCenter) p.x -= s.width / 2.0;
+  const Size s = fig_.TextSize(text, TextRole::kBody);
+  Pt p = ToPoint(x, y);
+  if (h == HAlign::kCenter) p.x -= s.width / 2;
   if (h == HAlign::kRight) p.x -= s.width;
-  if (v == VAlign::kCenter) p.y -= s.height / 2.0;
+  if (v == VAlign::kCenter) p.y -= s.height / 2;
   if (v == VAlign::kBottom) p.y -= s.height;
-  p.x = std::clamp<double>(p.x, plot_.x, std::max(plot_.x, plot_.x + plot_.width - s.width));
-  p.y = std::clamp<double>(p.y, plot_.y, std::max(plot_.y, plot_.y + plot_.height - s.height));
+  p.x = std::clamp(p.x, plot_.x, std::max(plot_.x, plot_.right() - s.width));
+  p.y = std::clamp(p.y, plot_.y, std::max(plot_.y, plot_.bottom() - s.height));
   fig_.DrawText(text, p, HAlign::kLeft, VAlign::kTop, TextRole::kBody, color);
 }
 
 void Panel::Finish() {
   assert(laid_out_);
   const PlotStyle& st = fig_.style();
-  const double pad = fig_.ToDraw(st.padding_px);
-  const double tick = fig_.ToDraw(st.tick_length_px);
-  const int thin = Thickness(fig_.ToDraw(st.thin_line_px));
-  const cv::Scalar fg = ToBgr(st.foreground);
-  cv::Mat& img = fig_.image();
+  const double pad = st.padding_pt;
+  const double tick = st.tick_length_pt;
+  const double thin = st.thin_line_pt;
 
   // Frame and ticks, outward so they never hide data.
-  cv::rectangle(img, plot_, fg, thin, cv::LINE_8);
-  const int bottom = plot_.y + plot_.height;
+  fig_.DrawRect(plot_, st.foreground, thin);
+  const double bottom = plot_.bottom();
   double x_label_bottom = bottom + tick;
   for (size_t i = 0; i < x_ticks_.values.size(); ++i) {
-    const int px = static_cast<int>(std::lround(ToPixel(x_ticks_.values[i], y_lo_).x));
-    cv::line(img, {px, bottom}, {px, static_cast<int>(bottom + tick)}, fg, thin, cv::LINE_8);
+    const double px = ToPoint(x_ticks_.values[i], y_lo_).x;
+    fig_.DrawLine({{px, bottom}, {px, bottom + tick}}, st.foreground, thin, false, true);
     if (!show_x_tick_labels_) continue;
-    const std::string label =
-        !categories_.empty() ? categories_[i] : FormatTick(x_ticks_.values[i], x_ticks_.decimals);
-    const cv::Rect r = fig_.DrawText(label, {double(px), bottom + tick + pad / 2}, HAlign::kCenter,
-                                     VAlign::kTop, TextRole::kBody, st.foreground);
-    x_label_bottom = std::max<double>(x_label_bottom, r.y + r.height);
+    const detail::Box r =
+        fig_.DrawText(XTickLabel(i), {px, bottom + tick + pad / 2}, HAlign::kCenter, VAlign::kTop,
+                      TextRole::kBody, st.foreground);
+    x_label_bottom = std::max(x_label_bottom, r.bottom());
   }
   double y_label_left = plot_.x - tick;
   for (double v : y_ticks_.values) {
-    const int py = static_cast<int>(std::lround(ToPixel(x_lo_, v).y));
-    cv::line(img, {static_cast<int>(plot_.x - tick), py}, {plot_.x, py}, fg, thin, cv::LINE_8);
-    const std::string label = log_y_ ? FormatLogTick(v) : FormatTick(v, y_ticks_.decimals);
-    const cv::Rect r = fig_.DrawText(label, {plot_.x - tick - pad / 2, double(py)}, HAlign::kRight,
-                                     VAlign::kCenter, TextRole::kBody, st.foreground);
-    y_label_left = std::min<double>(y_label_left, r.x);
+    const double py = ToPoint(x_lo_, v).y;
+    fig_.DrawLine({{plot_.x - tick, py}, {plot_.x, py}}, st.foreground, thin, false, true);
+    const detail::Box r =
+        fig_.DrawText(YTickLabel(v), {plot_.x - tick - pad / 2, py}, HAlign::kRight,
+                      VAlign::kCenter, TextRole::kBody, st.foreground);
+    y_label_left = std::min(y_label_left, r.x);
   }
 
   // Axis titles.
   if (!x_label_.empty()) {
-    fig_.DrawText(x_label_, {plot_.x + plot_.width / 2.0, x_label_bottom + pad}, HAlign::kCenter,
+    fig_.DrawText(x_label_, {plot_.x + plot_.width / 2, x_label_bottom + pad / 2}, HAlign::kCenter,
                   VAlign::kTop, TextRole::kLabel, st.foreground);
   }
   if (!y_label_.empty()) {
-    fig_.DrawText(y_label_, {y_label_left - pad, plot_.y + plot_.height / 2.0}, HAlign::kRight,
+    fig_.DrawText(y_label_, {y_label_left - pad, plot_.y + plot_.height / 2}, HAlign::kRight,
                   VAlign::kCenter, TextRole::kLabel, st.foreground, /*vertical=*/true);
   }
 
-  // Title and legend above the plot.
+  DrawTopAxis();
+
+  // Title and legend above the plot (and above the top axis).
   double y = outer_.y + pad;
   if (!title_.empty()) {
     // A title wider than its panel steps down a text size, then stays inside the panel: it must
@@ -824,14 +896,13 @@ void Panel::Finish() {
     if (fig_.TextSize(title_, role).width > room) role = TextRole::kLabel;
     if (fig_.TextSize(title_, role).width > room) role = TextRole::kBody;
     const double w = fig_.TextSize(title_, role).width;
-    const double cx =
-        std::clamp(plot_.x + plot_.width / 2.0, outer_.x + pad + w / 2,
-                   std::max(outer_.x + pad + w / 2, outer_.x + outer_.width - pad - w / 2));
-    const cv::Rect r =
+    const double cx = std::clamp(plot_.x + plot_.width / 2, outer_.x + pad + w / 2,
+                                 std::max(outer_.x + pad + w / 2, outer_.right() - pad - w / 2));
+    const detail::Box r =
         fig_.DrawText(title_, {cx, y}, HAlign::kCenter, VAlign::kTop, role, st.foreground);
-    y = std::max<double>(r.y + r.height, y + fig_.TextSize("Ag", TextRole::kTitle).height) + pad;
+    y = std::max(r.bottom(), y + fig_.TextSize("Ag", TextRole::kTitle).height) + pad / 2;
   }
-  if (!legend_.empty()) fig_.DrawLegend(legend_, {double(plot_.x), y}, plot_.width);
+  if (!legend_.empty()) fig_.DrawLegend(legend_, {plot_.x, y}, plot_.width);
 }
 
 }  // namespace render::detail

@@ -6,19 +6,21 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 
-#include <opencv2/imgproc.hpp>
-
 #include "render/canvas.h"
 #include "render/figure_common.h"
+#include "render/text.h"
 
 namespace render {
 
+using detail::EscapeMarkup;
 using detail::Figure;
 using detail::HAlign;
 using detail::kMmPerM;
+using detail::kPtPerMm;
 using detail::LegendEntry;
 using detail::LegendKind;
 using detail::Mix;
@@ -29,18 +31,17 @@ using detail::VAlign;
 namespace {
 
 constexpr double kComparisonPanelFactor = 0.8;  // height of each stacked panel, in panel heights
-constexpr double kHeaderLines = 2;              // figure title and one legend row, in title heights
-constexpr double kHeaderPads = 3;               // paddings around them
 constexpr double kGroupWidth = 0.8;             // share of a group's slot the bars fill
-constexpr double kMaxBarWidth = 0.4;     // one bar alone would fill its slot: at most this share
-constexpr double kSeedSpread = 0.6;      // share of a bar's width the seed dots spread over
-constexpr double kSeedDotDarken = 0.55;  // seed dot colour: the bar colour toward black
-constexpr double kCapFactor = 2.0;       // error bar half cap, in marker radii
-constexpr double kBarsWidthPerGroupPx = 150.0;  // bar chart width per group, style px
-constexpr double kRowShadeAlpha = 0.35;         // alternating table row shade: grid colour share
-constexpr double kCellPadFactor = 1.5;          // table cell padding, in paddings
-constexpr double kGaitsHeightFactor = 1.4;      // gait figure height, in panel heights
-constexpr double kOverlapWiden = 1.5;           // extra line width per later gait, in line widths
+constexpr double kMaxBarWidth = 0.4;       // one bar alone would fill its slot: at most this share
+constexpr double kSeedSpread = 0.6;        // share of a bar's width the seed dots spread over
+constexpr double kSeedDotDarken = 0.55;    // seed dot colour: the bar colour toward black
+constexpr double kCapFactor = 2.0;         // error bar half cap, in marker radii
+constexpr double kBarsHeightFactor = 1.5;  // bar chart height, in panel heights
+constexpr double kBarsWidthPerGroupMm = 30.0;  // bar chart width per group at the least, mm
+constexpr double kRowShadeAlpha = 0.35;        // alternating table row shade: grid colour share
+constexpr double kCellPadFactor = 1.5;         // table cell padding, in paddings
+constexpr double kGaitsHeightFactor = 1.4;     // gait figure height, in panel heights
+constexpr double kOverlapWiden = 1.5;          // extra line width per later gait, in line widths
 constexpr Rgb kBlack{0, 0, 0};
 
 bool IsMissing(const std::string& s) {
@@ -75,48 +76,47 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
   }
 
   // One time and one torque scale for all panels.
-  double t_lo = 1e300, t_hi = -1e300, tau_lo = 0, tau_hi = 0;
+  double t_lo = 1e300, t_hi = -1e300;
+  std::vector<const std::vector<EvalStep>*> all;
   for (const auto& eval : runs) {
-    for (const auto& s : eval) {
-      t_lo = std::min(t_lo, s.t_s);
-      t_hi = std::max(t_hi, s.t_s);
-      for (double v : s.tau_nm) {
-        if (!std::isfinite(v)) continue;
-        tau_lo = std::min(tau_lo, v);
-        tau_hi = std::max(tau_hi, v);
-      }
-    }
-    const auto spans = detail::PhaseSpans(eval);
-    t_hi = std::max(t_hi, spans.back().first.second);
+    all.push_back(&eval);
+    t_lo = std::min(t_lo, eval.front().t_s);
+    t_hi = std::max(t_hi, detail::PhaseSpans(eval).back().first.second);
   }
   if (!(t_lo < t_hi)) t_hi = t_lo + 1;
-  if (!(tau_lo < tau_hi)) tau_hi = tau_lo + 1;
-  const auto yt = detail::NiceTicks(tau_lo, tau_hi, style.target_ticks);
+  const std::array<double, 3> no_limits{kNaN, kNaN, kNaN};
+  const detail::TorqueAxis axis = detail::FitTorqueAxis(all, no_limits);
 
-  const double panel_h = style.panel_height_px * kComparisonPanelFactor;
-  Figure measure(1, 1, style);
-  const double header_guess =
-      (measure.TextSize("Ag", TextRole::kTitle).height * kHeaderLines) / measure.k() +
-      style.padding_px * kHeaderPads;
-  const double height = header_guess + panel_h * runs.size();
-  Figure fig(style.panel_width_px, static_cast<int>(height), style);
-  const double top = detail::DrawHeader(fig, "Motor torques compared", detail::TorqueLegend(style));
-  const double each = (height - top) / runs.size();
+  const double width = style.width_mm * kPtPerMm;
+  const double panel_h = style.panel_height_mm * kPtPerMm * kComparisonPanelFactor;
+  const std::string title = "Motor torques compared";
+  const auto legend = detail::TorqueLegend(style, false);
+  const double top = detail::HeaderHeight(style, title, legend, width);
+  // The last panel also holds the time axis's labels: its plot is as tall as the others'.
+  const double axis_h = detail::XAxisTextHeight(style);
+  Figure fig(width, top + panel_h * runs.size() + axis_h, style);
+  detail::DrawHeader(fig, title, legend);
+  std::vector<std::unique_ptr<Panel>> panels;
   for (size_t r = 0; r < runs.size(); ++r) {
-    Panel p(fig, {0, top + r * each, double(style.panel_width_px), each});
-    p.SetTitle(labels[r]);
-    p.SetYLabel("torque (N·m)");
     const bool last = r + 1 == runs.size();
+    Panel& p = *panels.emplace_back(std::make_unique<Panel>(
+        fig, detail::Box{0, top + r * panel_h, width, panel_h + (last ? axis_h : 0)}));
+    p.SetTitle(EscapeMarkup(labels[r]));
+    p.SetYLabel("torque (N\u00B7m)");
     p.SetShowXTickLabels(last);
     if (last) p.SetXLabel("time (s)");
     // Time axes end where the data ends; nice ticks inside.
     p.SetXLimits(detail::TimeAxisStart(t_lo, t_hi), t_hi);
-    p.SetYLimits(yt.values.front(), yt.values.back());
-    p.Layout();
-    detail::DrawTorquePanel(p, runs[r], style);
-    p.Finish();
+    p.SetYLimits(axis.lo, axis.hi);
   }
-  detail::EnsureParentFolder(out_png);
+  std::vector<Panel*> column;
+  for (auto& p : panels) column.push_back(p.get());
+  detail::AlignPlots(column);
+  for (size_t r = 0; r < runs.size(); ++r) {
+    panels[r]->Layout();
+    detail::DrawTorquePanel(*panels[r], runs[r], style, no_limits, false);
+    panels[r]->Finish();
+  }
   fig.Save(out_png);
 }
 
@@ -157,19 +157,23 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
     }
   }
 
-  const double width = std::max<double>(style.panel_width_px * kComparisonPanelFactor,
-                                        kBarsWidthPerGroupPx * bars.groups.size());
-  Figure fig(static_cast<int>(width), style.panel_height_px, style);
-  Panel p(fig, {0, 0, width, double(style.panel_height_px)});
-  p.SetTitle(bars.title);
-  p.SetXLabel(bars.x_label);
-  p.SetYLabel(bars.y_label);
-  p.SetCategories(bars.groups);
+  const double width =
+      std::max(style.width_mm, kBarsWidthPerGroupMm * bars.groups.size()) * kPtPerMm;
+  const double height = style.panel_height_mm * kPtPerMm * kBarsHeightFactor;
+  Figure fig(width, height, style);
+  Panel p(fig, {0, 0, width, height});
+  p.SetTitle(EscapeMarkup(bars.title));
+  p.SetXLabel(EscapeMarkup(bars.x_label));
+  p.SetYLabel(EscapeMarkup(bars.y_label));
+  std::vector<std::string> groups;
+  for (const auto& g : bars.groups) groups.push_back(EscapeMarkup(g));
+  p.SetCategories(groups);
   for (size_t s = 0; s < bars.series.size(); ++s) {
-    p.AddLegend({bars.series[s], style.palette[s % style.palette.size()], LegendKind::kPatch});
+    p.AddLegend({EscapeMarkup(bars.series[s]), style.palette[s % style.palette.size()],
+                 LegendKind::kPatch});
   }
   p.AddLegend({"seed", style.foreground, LegendKind::kMarker});
-  p.AddLegend({"mean +/- 1 s.d.", style.foreground, LegendKind::kLine});
+  p.AddLegend({"mean \u00B1 1 s.d. (n \u2265 2)", style.foreground, LegendKind::kLine});
   p.IncludeY(0.0);
   for (const auto& group : stats) {
     for (const Stat& st : group) {
@@ -197,10 +201,13 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
       if (st.seeds.empty()) continue;
       const Rgb color = style.palette[s % style.palette.size()];
       const double x = g + (s - (bars.series.size() - 1) / 2.0) * bar_w;
-      p.Box(x - bar_w / 2, 0.0, x + bar_w / 2, st.mean, color, style.foreground,
-            style.thin_line_px);
-      p.ErrorBar(x, st.mean - st.sd, st.mean + st.sd, style.foreground, style.thin_line_px * 2,
-                 style.marker_radius_px * kCapFactor);
+      p.Rect(x - bar_w / 2, 0.0, x + bar_w / 2, st.mean, color, style.foreground,
+             style.thin_line_pt);
+      // One seed has no spread to show.
+      if (st.seeds.size() > 1) {
+        p.ErrorBar(x, st.mean - st.sd, st.mean + st.sd, style.foreground, style.thin_line_pt * 2,
+                   style.marker_radius_pt * kCapFactor);
+      }
       std::vector<double> dx, dy;
       for (size_t k = 0; k < st.seeds.size(); ++k) {
         const double spread = bar_w * kSeedSpread;
@@ -209,13 +216,12 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
         dy.push_back(st.seeds[k]);
       }
       // A background halo keeps a dot readable over the bar, the error bar and other dots.
-      p.Markers(dx, dy, style.background, style.marker_radius_px + style.thin_line_px);
-      p.Markers(dx, dy, Mix(color, kBlack, 1 - kSeedDotDarken), style.marker_radius_px);
+      p.Markers(dx, dy, style.background, style.marker_radius_pt + style.thin_line_pt);
+      p.Markers(dx, dy, Mix(color, kBlack, 1 - kSeedDotDarken), style.marker_radius_pt);
     }
   }
-  p.HLine(0.0, style.foreground, style.thin_line_px);
+  p.HLine(0.0, style.foreground, style.thin_line_pt);
   p.Finish();
-  detail::EnsureParentFolder(out_png);
   fig.Save(out_png);
 }
 
@@ -229,45 +235,35 @@ void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& 
   }
   if (table.header.empty()) throw std::invalid_argument(out_png + ": a table needs a header row");
   base::Check(style, "render");
-  Figure measure(1, 1, style);
-  const double k = measure.k();
-  const double cell_pad = style.padding_px * kCellPadFactor;
+  auto size = [&](const std::string& text, TextRole role) {
+    return detail::MeasureText(style, EscapeMarkup(text), role);
+  };
+  const double cell_pad = style.padding_pt * kCellPadFactor;
   const size_t cols = table.header.size();
   std::vector<double> col_w(cols, 0);
   for (size_t c = 0; c < cols; ++c) {
-    col_w[c] = measure.TextSize(table.header[c], TextRole::kLabel).width / k;
+    col_w[c] = size(table.header[c], TextRole::kLabel).width;
     for (const auto& row : table.rows) {
-      if (c < row.size())
-        col_w[c] = std::max(col_w[c], measure.TextSize(row[c], TextRole::kBody).width / k);
+      if (c < row.size()) col_w[c] = std::max(col_w[c], size(row[c], TextRole::kBody).width);
     }
     col_w[c] += 2 * cell_pad;
   }
-  const double header_h = measure.TextSize("Ag", TextRole::kLabel).height / k + 2 * cell_pad;
-  const double row_h = measure.TextSize("Ag", TextRole::kBody).height / k + 2 * cell_pad;
+  const double header_h = size("Ag", TextRole::kLabel).height + 2 * cell_pad;
+  const double row_h = size("Ag", TextRole::kBody).height + 2 * cell_pad;
   const double title_h =
-      table.title.empty()
-          ? 0
-          : measure.TextSize(table.title, TextRole::kTitle).height / k + 2 * style.padding_px;
+      table.title.empty() ? 0 : size(table.title, TextRole::kTitle).height + 2 * style.padding_pt;
   const double table_w = std::accumulate(col_w.begin(), col_w.end(), 0.0);
   const double width =
-      std::max(table_w, measure.TextSize(table.title, TextRole::kTitle).width / k) +
-      2 * style.padding_px;
-  const double height = title_h + header_h + row_h * table.rows.size() + 2 * style.padding_px;
-  Figure fig(static_cast<int>(std::ceil(width)), static_cast<int>(std::ceil(height)), style);
-  cv::Mat& img = fig.image();
-  if (!table.title.empty()) fig.DrawTitle(table.title);
+      std::max(table_w, size(table.title, TextRole::kTitle).width) + 2 * style.padding_pt;
+  const double height = title_h + header_h + row_h * table.rows.size() + 2 * style.padding_pt;
+  Figure fig(width, height, style);
+  if (!table.title.empty()) fig.DrawTitle(EscapeMarkup(table.title));
 
   const double x0 = (width - table_w) / 2;
-  const double y0 = title_h + style.padding_px;
-  const int thin = std::max(1, static_cast<int>(std::lround(fig.ToDraw(style.thin_line_px))));
-  auto px = [&](double v) { return static_cast<int>(std::lround(fig.ToDraw(v))); };
+  const double y0 = title_h + style.padding_pt;
   const Rgb shade = Mix(style.grid, style.background, kRowShadeAlpha);
   for (size_t r = 0; r < table.rows.size(); ++r) {
-    if (r % 2 == 1) {
-      const double y = y0 + header_h + r * row_h;
-      cv::rectangle(img, cv::Rect(px(x0), px(y), px(table_w), px(row_h)), detail::ToBgr(shade),
-                    cv::FILLED);
-    }
+    if (r % 2 == 1) fig.FillRect({x0, y0 + header_h + r * row_h, table_w, row_h}, shade);
   }
   // A column of numbers (missing values such as "n/a" allowed) is right-aligned, its header too,
   // so that digits line up; any other column is left-aligned.
@@ -284,11 +280,11 @@ void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& 
   auto draw_row = [&](const std::vector<std::string>& cells, double y, double h, TextRole role) {
     double x = x0;
     for (size_t c = 0; c < cols; ++c) {
-      const std::string text = c < cells.size() ? cells[c] : "";
+      const std::string text = c < cells.size() ? EscapeMarkup(cells[c]) : "";
       const bool right = numeric[c];
       const double tx = right ? x + col_w[c] - cell_pad : x + cell_pad;
-      fig.DrawText(text, {fig.ToDraw(tx), fig.ToDraw(y + h / 2)},
-                   right ? HAlign::kRight : HAlign::kLeft, VAlign::kCenter, role, style.foreground);
+      fig.DrawText(text, {tx, y + h / 2}, right ? HAlign::kRight : HAlign::kLeft, VAlign::kCenter,
+                   role, style.foreground);
       x += col_w[c];
     }
   };
@@ -296,12 +292,13 @@ void DrawTable(const Table& table, const std::string& out_png, const PlotStyle& 
   for (size_t r = 0; r < table.rows.size(); ++r) {
     draw_row(table.rows[r], y0 + header_h + r * row_h, row_h, TextRole::kBody);
   }
-  const cv::Scalar fg = detail::ToBgr(style.foreground);
-  cv::line(img, {px(x0), px(y0)}, {px(x0 + table_w), px(y0)}, fg, thin * 2);
-  cv::line(img, {px(x0), px(y0 + header_h)}, {px(x0 + table_w), px(y0 + header_h)}, fg, thin);
+  // Booktabs rules: heavy above and below, light under the header.
+  const double thin = style.thin_line_pt;
   const double y_end = y0 + header_h + row_h * table.rows.size();
-  cv::line(img, {px(x0), px(y_end)}, {px(x0 + table_w), px(y_end)}, fg, thin * 2);
-  detail::EnsureParentFolder(out_png);
+  fig.DrawLine({{x0, y0}, {x0 + table_w, y0}}, style.foreground, 2 * thin, false, true);
+  fig.DrawLine({{x0, y0 + header_h}, {x0 + table_w, y0 + header_h}}, style.foreground, thin, false,
+               true);
+  fig.DrawLine({{x0, y_end}, {x0 + table_w, y_end}}, style.foreground, 2 * thin, false, true);
   fig.Save(out_png);
 }
 
@@ -316,12 +313,13 @@ void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std:
   std::vector<std::vector<GaitPoint>> gaits;
   for (const auto& path : gait_csvs) gaits.push_back(ReadGaitCsv(path));
 
-  const double width = style.panel_width_px;
-  const double height = style.panel_height_px * kGaitsHeightFactor;
-  Figure fig(static_cast<int>(width), static_cast<int>(height), style);
+  const double width = style.width_mm * kPtPerMm;
+  const double height = style.panel_height_mm * kPtPerMm * kGaitsHeightFactor;
+  Figure fig(width, height, style);
   std::vector<LegendEntry> legend;
   for (size_t i = 0; i < gaits.size(); ++i) {
-    legend.push_back({labels[i], style.palette[i % style.palette.size()], LegendKind::kLine});
+    legend.push_back(
+        {EscapeMarkup(labels[i]), style.palette[i % style.palette.size()], LegendKind::kLine});
   }
   legend.push_back({"ground", style.terrain, LegendKind::kLine});
   std::vector<RampShape> all;
@@ -335,8 +333,8 @@ void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std:
   const double top =
       detail::DrawHeader(fig, "Gait: target endpoint path in the rig frame W", legend);
   Panel p(fig, {0, top, width, height - top});
-  p.SetXLabel("x_W (mm)");
-  p.SetYLabel("y (mm)");
+  p.SetXLabel("$x_W$ (mm)");
+  p.SetYLabel("$y$ (mm)");
   p.SetEqualAspect(true);
   p.IncludeY(0.0);
   for (const auto& g : gaits) {
@@ -348,7 +346,7 @@ void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std:
   for (const auto& r : ramps) detail::IncludeRamp(p, r, 0.0);
   p.Layout();
   for (const auto& r : ramps) detail::DrawRamp(p, r, 0.0, style);
-  p.HLine(0.0, style.terrain, style.line_width_px);
+  p.HLine(0.0, style.terrain, style.line_width_pt);
   for (size_t i = 0; i < gaits.size(); ++i) {
     const Rgb color = style.palette[i % style.palette.size()];
     for (const auto& [b, e] : detail::CycleRanges(gaits[i])) {
@@ -362,14 +360,13 @@ void DrawGaits(const std::vector<std::string>& gait_csvs, const std::vector<std:
       }
       // Earlier gaits wider, so a later gait that runs on top of one leaves it visible as a band.
       const double widen = 1 + kOverlapWiden * (gaits.size() - 1 - i);
-      p.Line(x, y, color, style.line_width_px * widen);
-      p.Markers(sx, sy, color, style.marker_radius_px);
-      p.Markers(wx, wy, style.background, style.marker_radius_px);
-      p.Markers(wx, wy, color, style.marker_radius_px, /*filled=*/false);
+      p.Line(x, y, color, style.line_width_pt * widen);
+      p.Markers(sx, sy, color, style.marker_radius_pt);
+      p.Markers(wx, wy, style.background, style.marker_radius_pt);
+      p.Markers(wx, wy, color, style.marker_radius_pt, /*filled=*/false);
     }
   }
   p.Finish();
-  detail::EnsureParentFolder(out_png);
   fig.Save(out_png);
 }
 

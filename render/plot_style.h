@@ -1,10 +1,12 @@
 #pragma once
-/// The one look every gaitlab figure shares (docs/design.md §6). Its lengths and sizes are keys of
+/// The one look every gaitlab figure shares (docs/design.md §6). Its sizes and formats are keys of
 /// the experiment file's `render` section (RunFigureOptions inlines them); the colours are not.
-/// Lengths are in output pixels at scale 1; `scale` multiplies all of them, like a DPI setting.
+/// A figure is sized as printed: its width in mm (a journal column), type and lines in points
+/// (1/72 in); `dpi` sets only the PNG's pixels. Video frames are sized in pixels.
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "base/fields.h"
@@ -40,61 +42,64 @@ struct PlotStyle {
   /// Ground line and ramp outline. Any colour.
   Rgb terrain{110, 90, 70};
 
-  /// A figure drawn at scale 2 is the same figure with twice the pixels.
-  double scale{1.0};
-  /// The image is drawn this many times larger and shrunk with area averaging, which smooths
-  /// Hershey text and thin lines.
-  int supersample{2};
-  double line_width_px{2.0};
-  double thin_line_px{1.0};
-  double marker_radius_px{3.0};
-  /// OpenCV units: 1.0 ≈ 22 px cap height.
-  double font_scale{0.5};
-  double label_font_factor{1.1};
-  double title_font_factor{1.3};
-  double padding_px{8.0};
-  double tick_length_px{5.0};
+  /// Which files a figure is written as, each beside the others (NAME.png, NAME.svg, NAME.pdf):
+  /// one drawing, three back ends (docs/design.md §6).
+  std::vector<std::string> format{"png", "svg", "pdf"};
+  /// A journal column: 85 mm for one, 180 mm for two. Fonts and lines keep their sizes in pt, so a
+  /// wider figure shows more, not bigger.
+  double width_mm{85.0};
+  /// The PNG's resolution (the SVG and the PDF have none); 300 px/in is a journal's minimum for
+  /// line art.
+  double dpi{300.0};
+  /// Height of one row of panels: at one column a torque strip of 2.1 : 1.
+  double panel_height_mm{40.0};
+  /// 7 pt at print size: a journal's smallest readable type.
+  double font_size_pt{7.0};
+  double label_font_size_pt{7.5};
+  double title_font_size_pt{8.0};
+  double line_width_pt{0.9};
+  double thin_line_pt{0.45};
+  double marker_radius_pt{1.3};
+  double padding_pt{3.0};
+  double tick_length_pt{2.5};
   /// 1-2-5 steps may give a few more or fewer.
-  int target_ticks{6};
+  int target_ticks{5};
   double posture_alpha{0.5};
   int postures_per_cycle{8};
-  int panel_width_px{900};
-  int panel_height_px{380};
   /// Made even for the encoder.
-  int video_width_px{1280};
-  int video_height_px{720};
+  int video_width_px{960};
+  int video_height_px{540};
 
-  /// The lengths and sizes (the colours are not keys).
+  /// The sizes and formats (the colours are not keys).
   template <class V>
   void Describe(V& v) {
     using base::Range;
-    v.Field("scale", scale, "1", Range::Closed(0.5, 4),
-            "DPI-like factor on every length and on the output size");
-    v.Field("supersample", supersample, "1", Range::Closed(1, 4),
-            "drawing resolution over output resolution (anti-aliasing)");
-    v.Field("line_width_px", line_width_px, "px", Range::LeftOpen(0, 20), "data line width");
-    v.Field("thin_line_px", thin_line_px, "px", Range::LeftOpen(0, 10),
+    v.Choice("format", format, {"png", "svg", "pdf"},
+             "files each figure is written as (NAME.png, .svg, .pdf)", base::Count{1, 3});
+    v.Field("width_mm", width_mm, "mm", Range::Closed(40, 400),
+            "figure width: 85 for one journal column, 180 for two");
+    v.Field("dpi", dpi, "px/in", Range::Closed(50, 1200), "resolution of the PNG figures");
+    v.Field("panel_height_mm", panel_height_mm, "mm", Range::Closed(15, 300),
+            "height of one row of panels");
+    v.Field("font_size_pt", font_size_pt, "pt", Range::Closed(4, 24),
+            "size of tick labels, legends and table cells");
+    v.Field("label_font_size_pt", label_font_size_pt, "pt", Range::Closed(4, 24),
+            "size of axis titles and table headers");
+    v.Field("title_font_size_pt", title_font_size_pt, "pt", Range::Closed(4, 30),
+            "size of figure and panel titles");
+    v.Field("line_width_pt", line_width_pt, "pt", Range::LeftOpen(0, 10), "data line width");
+    v.Field("thin_line_pt", thin_line_pt, "pt", Range::LeftOpen(0, 5),
             "frame, tick and grid line width");
-    v.Field("marker_radius_px", marker_radius_px, "px", Range::LeftOpen(0, 20), "marker radius");
-    v.Field("font_scale", font_scale, "1", Range::Closed(0.2, 3),
-            "font scale of tick labels and legends");
-    v.Field("label_font_factor", label_font_factor, "1", Range::Closed(0.5, 3),
-            "font scale of axis titles relative to font_scale");
-    v.Field("title_font_factor", title_font_factor, "1", Range::Closed(0.5, 3),
-            "font scale of panel and figure titles relative to font_scale");
-    v.Field("padding_px", padding_px, "px", Range::Closed(0, 100),
+    v.Field("marker_radius_pt", marker_radius_pt, "pt", Range::LeftOpen(0, 10), "marker radius");
+    v.Field("padding_pt", padding_pt, "pt", Range::Closed(0, 30),
             "space between text, frames and the figure edge");
-    v.Field("tick_length_px", tick_length_px, "px", Range::Closed(0, 30), "tick mark length");
+    v.Field("tick_length_pt", tick_length_pt, "pt", Range::Closed(0, 15), "tick mark length");
     v.Field("target_ticks", target_ticks, "1", Range::Closed(2, 20),
             "intervals between ticks an axis aims for");
     v.Field("posture_alpha", posture_alpha, "1", Range::LeftOpen(0, 1),
             "opacity of the faded limb postures in the trajectory figure");
     v.Field("postures_per_cycle", postures_per_cycle, "1", Range::Closed(0, 100),
             "limb postures drawn per evaluation cycle in the trajectory figure");
-    v.Field("panel_width_px", panel_width_px, "px", Range::Closed(200, 8000),
-            "width of a single-panel figure");
-    v.Field("panel_height_px", panel_height_px, "px", Range::Closed(150, 8000),
-            "height of a single panel");
     v.Field("video_width_px", video_width_px, "px", Range::Closed(160, 4000), "video frame width");
     v.Field("video_height_px", video_height_px, "px", Range::Closed(120, 4000),
             "video frame height");

@@ -5,42 +5,49 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <sstream>
+#include <memory>
 #include <stdexcept>
 
 #include "render/canvas.h"
 #include "render/figure_common.h"
+#include "render/text.h"
 #include "render/video.h"
 
 namespace render {
 
+using detail::Box;
 using detail::Figure;
 using detail::kMmPerM;
+using detail::kPtPerMm;
 using detail::LegendEntry;
 using detail::LegendKind;
+using detail::MeasureText;
 using detail::Mix;
 using detail::Panel;
+using detail::TextRole;
 
 namespace {
 
-constexpr double kTrajectoryHeightFactor = 1.6;  // trajectory figure height, in panel heights
-// Width a trajectory panel needs besides its plot area (axis labels, ticks), style px; generous
-// so that equal aspect widens x rather than the shared y range.
-constexpr double kGeometricMarginPx = 110.0;
-constexpr double kGeometricSlack = 1.08;  // extra plot width over the data's aspect
-constexpr double kGeometricTopPx = 70.0;  // panel title and bottom axis text, style px
-constexpr double kMinGeometricPanelPx = 260.0;
-constexpr double kLearningWidthFactor = 1.4;  // learning-curve figure width, in panel widths
-constexpr int kLearningRows = 2;
-constexpr int kLearningCols = 2;
+constexpr double kTwoColumnMm = 120.0;     // from this width on, figures lay panels side by side
+constexpr double kWPanelShare = 0.42;      // one column: the rig-frame panel's share of the width
+constexpr double kMaxGeometricRows = 2.5;  // a geometric panel's plot at most this many rows high
+constexpr double kDifferenceRows = 0.85;   // the torque-difference panel, in panel heights
+constexpr double kLearningRows = 0.75;     // one column: each learning panel, in panel heights
 constexpr double kCompletionPad = 0.03;  // completion axis [−pad, 1 + pad] so 0 and 1 stay visible
 constexpr double kPostureWidthFactor = 0.75;  // posture line width, in data line widths
 constexpr double kSmallMarkerFactor = 0.6;    // gait and attempt dots, in marker radii
-constexpr double kGaitWidthFactor = 2.5;      // target gait line width, in data line widths: a
+constexpr double kGaitWidthFactor = 3.0;      // target gait line width, in data line widths: a
                                               // light band the endpoint's path runs inside
 constexpr double kBelowGround = 0.5;          // view below the ground line, share of the margin
 constexpr double kHeadroom = 0.05;  // space above the highest point (the hip), share of its height
+constexpr double kReturnDotShade = 0.35;  // single attempts' returns: the line colour this faded
+constexpr double kStepsPerThousand = 1000.0;
+
+bool TwoColumns(const PlotStyle& style) {
+  return style.width_mm >= kTwoColumnMm;
+}
 
 // Postures: the foreground faded; thin and darker than the wide, light gait band.
 Rgb PostureColour(const PlotStyle& style) {
@@ -137,7 +144,7 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
 
   // Terrain under everything.
   for (const auto& [r, shift] : ramps) detail::DrawRamp(panel, r, shift, style);
-  panel.HLine(0.0, style.terrain, style.line_width_px);
+  panel.HLine(0.0, style.terrain, style.line_width_pt);
 
   // Target gait.
   for (const auto& [b, e] : detail::CycleRanges(gait)) {
@@ -146,7 +153,7 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
       x.push_back((gait[i].p_W.x + view.Shift(gait[i].ground_offset_m)) * kMmPerM);
       y.push_back(gait[i].p_W.y * kMmPerM);
     }
-    panel.Line(x, y, style.gait, style.line_width_px * kGaitWidthFactor);
+    panel.Line(x, y, style.gait, style.line_width_pt * kGaitWidthFactor);
   }
 
   // Faded postures, then the endpoint's path on top.
@@ -174,8 +181,8 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
         x.push_back((p.x + view.Shift(s.ground_offset_m)) * kMmPerM);
         y.push_back(p.y * kMmPerM);
       }
-      panel.Line(x, y, posture, style.line_width_px * kPostureWidthFactor);
-      panel.Markers(x, y, posture, style.marker_radius_px * kSmallMarkerFactor);
+      panel.Line(x, y, posture, style.line_width_pt * kPostureWidthFactor);
+      panel.Markers(x, y, posture, style.marker_radius_pt * kSmallMarkerFactor);
     }
   }
   for (const auto& [b, e] : detail::CycleRanges(eval)) {
@@ -185,27 +192,77 @@ void DrawGeometricPanel(Panel& panel, const std::vector<EvalStep>& eval,
       x.push_back((p.x + view.Shift(eval[i].ground_offset_m)) * kMmPerM);
       y.push_back(p.y * kMmPerM);
     }
-    panel.Line(x, y, style.palette[0], style.line_width_px);
+    panel.Line(x, y, style.palette[0], style.line_width_pt);
   }
   panel.Finish();
 }
 
-}  // namespace
-
-namespace {
+// The margins a panel of this style puts around its plot (as Panel::Layout does, for the widest
+// tick label `widest`), so that a figure can size equal-aspect panels before drawing them.
+struct Margins {
+  double left = 0, right = 0, top = 0, bottom = 0;
+};
+Margins PanelMargins(const PlotStyle& st, const std::string& widest) {
+  const double pad = st.padding_pt, tick = st.tick_length_pt;
+  const double body_h = MeasureText(st, "0", TextRole::kBody).height;
+  const double label_h = MeasureText(st, "Ag", TextRole::kLabel).height;
+  const double title_h = MeasureText(st, "Ag", TextRole::kTitle).height;
+  const double tick_w = MeasureText(st, widest, TextRole::kBody).width;
+  return {pad + label_h + pad + tick_w + pad / 2 + tick, pad + tick_w / 2, pad + title_h + pad / 2,
+          tick + pad / 2 + body_h + pad / 2 + label_h + pad};
+}
 
 void RequireEval(const std::vector<EvalStep>& eval, const std::string& out) {
   if (eval.empty())
     throw std::runtime_error(out + ": no evaluation steps to draw (eval.csv empty)");
 }
 
+// The time axis of an evaluation: from 0 (or its start) to the end of its last span.
+std::pair<double, double> TimeRange(const std::vector<EvalStep>& eval) {
+  const double t_end = detail::PhaseSpans(eval).back().first.second;
+  const double t0 = eval.front().t_s;
+  return {detail::TimeAxisStart(t0, t_end), t_end > t0 ? t_end : t0 + 1};
+}
+
+// The distance from the endpoint to the gait path over time, at the error's own scale.
+void DrawErrorPanel(Panel& p, const std::vector<EvalStep>& eval, const PlotStyle& style) {
+  std::vector<double> t, err;
+  double sum_sq = 0;
+  int n = 0;
+  for (const auto& s : eval) {
+    t.push_back(s.t_s);
+    err.push_back(s.path_err_m * kMmPerM);
+    if (std::isfinite(s.path_err_m)) {
+      sum_sq += err.back() * err.back();
+      ++n;
+    }
+  }
+  const double rms = n > 0 ? std::sqrt(sum_sq / n) : kNaN;
+  char rms_text[64];
+  std::snprintf(rms_text, sizeof rms_text, "rms %.2f mm", rms);
+  p.SetTitle("error along the path");
+  p.SetXLabel("time (s)");
+  p.SetYLabel("path error (mm)");
+  if (n > 0) p.AddLegend({rms_text, style.foreground, LegendKind::kDashed});
+  const auto [t_lo, t_hi] = TimeRange(eval);
+  p.SetXLimits(t_lo, t_hi);
+  p.IncludeY(0.0);
+  p.Include({}, err);
+  p.Layout();
+  detail::DrawPhaseSpans(p, eval, style);
+  p.Line(t, err, style.palette[0], style.line_width_pt);
+  if (n > 0) p.HLine(rms, style.foreground, style.thin_line_pt, /*dashed=*/true);
+  p.Finish();
+}
+
 }  // namespace
 
 void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                    const std::string& out_png, const PlotStyle& style) {
-  RequireEval(eval, out_png);
+                    const std::string& out, const PlotStyle& style) {
+  RequireEval(eval, out);
   base::Check(style, "render");
-  const double height = style.panel_height_px * kTrajectoryHeightFactor;
+  const double width = style.width_mm * kPtPerMm;
+  const double row_h = style.panel_height_mm * kPtPerMm;
 
   std::vector<LegendEntry> legend{{"target gait", style.gait, LegendKind::kLine, kGaitWidthFactor},
                                   {"endpoint path", style.palette[0], LegendKind::kLine},
@@ -215,172 +272,278 @@ void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoi
   for (const auto& g : gait) any_ramp = any_ramp || g.ramp.present();
   for (const auto& s : eval) any_ramp = any_ramp || s.ramp.present();
   if (any_ramp) legend.push_back({"ramp", detail::RampFill(style), LegendKind::kPatch});
+  legend.push_back({"stance", style.stance_shade, LegendKind::kPatch});
+  legend.push_back({"swing", style.swing_shade, LegendKind::kPatch});
+  const std::string title = "Endpoint trajectory and limb postures";
 
-  // Panel widths follow the data's aspect at the shared height.
+  // Sizes from the data's aspect: a panel's plot is as wide as its data at the panel's scale.
   const Limits lw = GeometricLimits(eval, gait, FrameView{false});
   const Limits lg = GeometricLimits(eval, gait, FrameView{true});
-  const double xw = lw.x_hi - lw.x_lo, yw = lw.y_hi - lw.y_lo;
-  const double xg = lg.x_hi - lg.x_lo, yg = lg.y_hi - lg.y_lo;
-  const double plot_h = height - kGeometricTopPx * 2;
-  const double width_w =
-      std::max(kMinGeometricPanelPx, kGeometricMarginPx + plot_h * xw / yw * kGeometricSlack);
-  const double width_g =
-      std::max(kMinGeometricPanelPx, kGeometricMarginPx + plot_h * xg / yg * kGeometricSlack);
+  const double aspect_w = (lw.x_hi - lw.x_lo) / (lw.y_hi - lw.y_lo);  // x over y
+  const double aspect_g = (lg.x_hi - lg.x_lo) / (lg.y_hi - lg.y_lo);
+  const Margins m = PanelMargins(style, "\u2212000");
+  const double margin_w = m.left + m.right, margin_h = m.top + m.bottom;
+  const double header = detail::HeaderHeight(style, title, legend, width);
 
-  Figure fig(static_cast<int>(std::ceil(width_w + width_g)), static_cast<int>(height), style);
-  const double top = detail::DrawHeader(fig, "Endpoint trajectory and limb postures", legend);
-  Panel w(fig, {0, top, width_w, height - top});
-  w.SetTitle("rig frame W");
-  w.SetXLabel("x_W (mm)");
-  w.SetYLabel("y (mm)");
-  DrawGeometricPanel(w, eval, gait, FrameView{false}, style);
-  Panel g(fig, {width_w, top, width_g, height - top});
-  g.SetTitle("ground frame G");
-  g.SetXLabel("x_G = x_W + ground offset (mm)");
-  g.SetYLabel("y (mm)");
-  DrawGeometricPanel(g, eval, gait, FrameView{true}, style);
-  detail::EnsureParentFolder(out_png);
-  fig.Save(out_png);
-}
-
-void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out_png,
-                const std::string& title, const PlotStyle& style) {
-  RequireEval(eval, out_png);
-  base::Check(style, "render");
-  Figure fig(style.panel_width_px, style.panel_height_px, style);
-  Panel p(fig, {0, 0, double(style.panel_width_px), double(style.panel_height_px)});
-  p.SetTitle(title);
-  p.SetXLabel("time (s)");
-  p.SetYLabel("torque (N·m)");
-  for (const auto& e : detail::TorqueLegend(style)) p.AddLegend(e);
-  for (const auto& s : eval) {
-    for (double v : s.tau_nm) p.IncludeY(v);
+  Box box_w, box_g, box_err;
+  if (TwoColumns(style)) {
+    // W and G side by side at one plot height, the error under them.
+    const double plot_h =
+        std::min(kMaxGeometricRows * row_h, (width - 2 * margin_w) / (aspect_w + aspect_g));
+    const double h = plot_h + margin_h;
+    const double w_w = plot_h * aspect_w + margin_w;
+    box_w = {0, header, w_w, h};
+    box_g = {w_w, header, width - w_w, h};
+    box_err = {0, header + h, width, row_h};
+  } else {
+    // G across the width; W and the error beside each other under it.
+    const double g_h =
+        std::min(kMaxGeometricRows * row_h, (width - margin_w) / aspect_g) + margin_h;
+    const double w_w = width * kWPanelShare;
+    const double w_h = std::min(kMaxGeometricRows * row_h, (w_w - margin_w) / aspect_w) + margin_h;
+    box_g = {0, header, width, g_h};
+    box_w = {0, header + g_h, w_w, w_h};
+    box_err = {w_w, header + g_h, width - w_w, w_h};
   }
-  // The time axis ends where the data ends (nice ticks inside): rounding out to a 1-2-5 tick
-  // can waste a fifth of the width.
-  const auto spans = detail::PhaseSpans(eval);
-  const double t_end = spans.back().first.second;
-  p.SetXLimits(detail::TimeAxisStart(eval.front().t_s, t_end),
-               t_end > eval.front().t_s ? t_end : eval.front().t_s + 1);
-  p.IncludeY(0.0);
-  p.Layout();
-  detail::DrawTorquePanel(p, eval, style);
-  p.Finish();
-  detail::EnsureParentFolder(out_png);
-  fig.Save(out_png);
+  const double height = std::max(box_err.bottom(), std::max(box_w.bottom(), box_g.bottom()));
+
+  Figure fig(width, height, style);
+  detail::DrawHeader(fig, title, legend);
+  Panel w(fig, box_w);
+  w.SetTitle("rig frame W");
+  w.SetXLabel("$x_W$ (mm)");
+  w.SetYLabel("$y$ (mm)");
+  DrawGeometricPanel(w, eval, gait, FrameView{false}, style);
+  Panel g(fig, box_g);
+  g.SetTitle("walked out in the ground frame G");
+  g.SetXLabel("$x_G = x_W$ + ground offset (mm)");
+  g.SetYLabel("$y$ (mm)");
+  DrawGeometricPanel(g, eval, gait, FrameView{true}, style);
+  Panel e(fig, box_err);
+  DrawErrorPanel(e, eval, style);
+  fig.Save(out);
 }
+
+void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out, const std::string& title,
+                const std::array<double, 3>& limit_nm, const PlotStyle& style) {
+  RequireEval(eval, out);
+  base::Check(style, "render");
+  const double width = style.width_mm * kPtPerMm;
+  const double row_h = style.panel_height_mm * kPtPerMm;
+  const detail::TorqueAxis axis = detail::FitTorqueAxis({&eval}, limit_nm);
+  const auto legend = detail::TorqueLegend(style, axis.limits_shown);
+  const double header = detail::HeaderHeight(style, title, legend, width);
+  const double height = header + row_h * (1 + kDifferenceRows);
+
+  Figure fig(width, height, style);
+  detail::DrawHeader(fig, title, legend);
+  const auto [t_lo, t_hi] = TimeRange(eval);
+
+  Panel p(fig, {0, header, width, row_h});
+  const std::string limit = detail::LimitText(limit_nm);
+  p.SetTitle(limit.empty()       ? "motor torques"
+             : axis.limits_shown ? "motor torques, " + limit
+                                 : "motor torques (" + limit + ", beyond the axis)");
+  p.SetYLabel("torque (N\u00B7m)");
+  p.SetShowXTickLabels(false);
+  p.SetXLimits(t_lo, t_hi);
+  p.SetYLimits(axis.lo, axis.hi);
+
+  Panel d(fig, {0, header + row_h, width, row_h * kDifferenceRows});
+  d.SetTitle("differences the torque term acts on");
+  d.SetXLabel("time (s)");
+  d.SetYLabel("$|\u03C4_i| \u2212 |\u03C4_j|$ (N\u00B7m)");
+  for (const auto& e : detail::DifferenceLegend(style)) d.AddLegend(e);
+  d.SetXLimits(t_lo, t_hi);
+  const auto [d_lo, d_hi] = detail::FitDifferenceAxis({&eval});
+  d.SetYLimits(d_lo, d_hi);
+
+  detail::AlignPlots({&p, &d});
+  p.Layout();
+  detail::DrawTorquePanel(p, eval, style, limit_nm, axis.limits_shown);
+  p.Finish();
+  d.Layout();
+  detail::DrawDifferencePanel(d, eval, style);
+  d.Finish();
+  fig.Save(out);
+}
+
+namespace {
+
+// The moving mean of the last `window` values (fewer at the start), NaN values skipped.
+std::vector<double> MovingMean(const std::vector<double>& v, int window) {
+  std::vector<double> out(v.size(), kNaN);
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (std::isfinite(v[i])) {
+      sum += v[i];
+      ++n;
+    }
+    if (i >= static_cast<size_t>(window) && std::isfinite(v[i - window])) {
+      sum -= v[i - window];
+      --n;
+    }
+    if (n > 0) out[i] = sum / n;
+  }
+  return out;
+}
+
+bool AnyFinite(const std::vector<double>& v) {
+  return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+}  // namespace
 
 void DrawLearningCurve(const std::vector<TrainAttempt>& train,
-                       std::optional<int> cycles_to_converge, int window,
-                       const std::string& out_png, const PlotStyle& style) {
-  if (train.empty()) throw std::runtime_error(out_png + ": no training attempts to draw");
+                       std::optional<int> cycles_to_converge, int window, const std::string& out,
+                       const PlotStyle& style) {
+  if (train.empty()) throw std::runtime_error(out + ": no training attempts to draw");
   if (window < 1) {
-    throw std::runtime_error(out_png + ": learning window " + std::to_string(window) +
+    throw std::runtime_error(out + ": learning window " + std::to_string(window) +
                              " must be at least 1");
   }
   base::Check(style, "render");
-  const double width = style.panel_width_px * kLearningWidthFactor;
-  const double height = style.panel_height_px * kLearningRows;
-  Figure fig(static_cast<int>(width), static_cast<int>(height), style);
 
-  std::vector<double> attempt, rate, eval, reached, epsilon, loss;
-  double completed_in_window = 0;
-  for (size_t i = 0; i < train.size(); ++i) {
-    const TrainAttempt& a = train[i];
+  std::vector<double> attempt, steps_k, completed, ret, eval, eval_rms, epsilon, loss;
+  for (const TrainAttempt& a : train) {
     attempt.push_back(a.attempt);
-    completed_in_window += a.completed ? 1 : 0;
-    if (i >= static_cast<size_t>(window))
-      completed_in_window -= train[i - window].completed ? 1 : 0;
-    rate.push_back(completed_in_window / std::min<double>(window, i + 1));
+    steps_k.push_back(a.total_steps / kStepsPerThousand);
+    completed.push_back(a.completed ? 1.0 : 0.0);
+    ret.push_back(a.episode_return);
     eval.push_back(a.eval_completion);
-    reached.push_back(a.points_reached);
+    eval_rms.push_back(a.eval_rms_mm);
     epsilon.push_back(a.epsilon);
     loss.push_back(a.loss);
   }
-  const Rgb converge_color = style.foreground;
+  const std::vector<double> rate = MovingMean(completed, window);
+  const std::vector<double> ret_mean = MovingMean(ret, window);
+  const bool any_eval = AnyFinite(eval), any_rms = AnyFinite(eval_rms);
+
+  // The panels, top to bottom (one column) or in reading order (two).
+  enum class Kind { kCompletion, kReturn, kTrackingRms, kLoss };
+  std::vector<Kind> kinds{Kind::kCompletion, Kind::kReturn};
+  if (any_rms) kinds.push_back(Kind::kTrackingRms);
+  kinds.push_back(Kind::kLoss);
+  const int cols = TwoColumns(style) ? 2 : 1;
+  const int rows = (static_cast<int>(kinds.size()) + cols - 1) / cols;
+
+  const double width = style.width_mm * kPtPerMm;
+  const double row_h = style.panel_height_mm * kPtPerMm * (cols == 1 ? kLearningRows : 1.0);
   const std::string title = cycles_to_converge ? "Learning curve (converged at attempt " +
                                                      std::to_string(*cycles_to_converge) + ")"
                                                : "Learning curve (did not converge)";
+  const Rgb converge_color = style.foreground;
   std::vector<LegendEntry> legend;
   if (cycles_to_converge) legend.push_back({"converged", converge_color, LegendKind::kDashed});
-  const double top = detail::DrawHeader(fig, title, legend);
-  const double cell_w = width / kLearningCols, cell_h = (height - top) / kLearningRows;
-  auto cell = [&](int r, int c) {
-    return cv::Rect2d(c * cell_w, top + r * cell_h, cell_w, cell_h);
-  };
-  auto mark = [&](Panel& p) {
-    if (cycles_to_converge) p.VLine(*cycles_to_converge, converge_color, style.thin_line_px, true);
-  };
-  // Every panel plots against the attempt, over all attempts.
-  auto titles = [&](Panel& p, const std::string& title, const std::string& y_label) {
-    p.SetTitle(title);
-    p.SetXLabel("attempt");
-    p.SetYLabel(y_label);
+  const double pad = style.padding_pt;
+  const double header = detail::HeaderHeight(style, title, legend, width);
+  // The top row also holds the environment-step axis.
+  const double top_axis = MeasureText(style, "0", TextRole::kBody).height +
+                          MeasureText(style, "Ag", TextRole::kLabel).height + style.tick_length_pt +
+                          pad;
+  const double axis_h = detail::XAxisTextHeight(style);  // under the bottom row's plots
+  const double height = header + top_axis + rows * row_h + axis_h;
+
+  Figure fig(width, height, style);
+  detail::DrawHeader(fig, title, legend);
+  const double cell_w = width / cols;
+  std::vector<std::unique_ptr<Panel>> panels;
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    const int r = static_cast<int>(k) / cols, c = static_cast<int>(k) % cols;
+    const bool top_row = r == 0, bottom_row = r == rows - 1 || k + cols >= kinds.size();
+    const double y0 = header + (top_row ? 0 : top_axis + r * row_h);
+    const double h = row_h + (top_row ? top_axis : 0) + (bottom_row ? axis_h : 0);
+    auto& p = *panels.emplace_back(std::make_unique<Panel>(fig, Box{c * cell_w, y0, cell_w, h}));
     p.IncludeX(attempt.front());
     p.IncludeX(attempt.back());
-  };
-  auto layout = [&](Panel& p) {
-    p.Layout();
-    mark(p);
-  };
-
-  // Completion rate.
-  Panel pc(fig, cell(0, 0));
-  titles(pc, "completion rate", "rate");
-  pc.AddLegend({"moving mean of " + std::to_string(window), style.palette[0], LegendKind::kLine});
-  const bool any_eval =
-      std::any_of(eval.begin(), eval.end(), [](double v) { return std::isfinite(v); });
-  if (any_eval) pc.AddLegend({"greedy evaluation", style.palette[1], LegendKind::kMarker});
-  pc.SetYLimits(-kCompletionPad, 1 + kCompletionPad);
-  layout(pc);
-  pc.Line(attempt, rate, style.palette[0], style.line_width_px);
-  pc.Markers(attempt, eval, style.palette[1], style.marker_radius_px);
-  pc.Finish();
-
-  // Points reached.
-  Panel pr(fig, cell(0, 1));
-  titles(pr, "gait points reached per attempt", "points");
-  pr.AddLegend({"attempt", style.palette[0], LegendKind::kMarker});
-  pr.AddLegend({"points per cycle", style.palette[1], LegendKind::kDashed});
-  pr.IncludeY(0.0);
-  pr.Include({}, reached);
-  pr.IncludeY(train.back().points_per_cycle * (1 + kHeadroom));
-  layout(pr);
-  pr.HLine(train.back().points_per_cycle, style.palette[1], style.line_width_px, true);
-  pr.Markers(attempt, reached, style.palette[0], style.marker_radius_px * kSmallMarkerFactor);
-  pr.Finish();
-
-  // Exploration.
-  Panel pe(fig, cell(1, 0));
-  titles(pe, "exploration rate", "epsilon");
-  pe.IncludeY(0.0);
-  pe.Include({}, epsilon);
-  layout(pe);
-  pe.Line(attempt, epsilon, style.palette[2], style.line_width_px);
-  pe.Finish();
-
-  // Loss.
-  Panel pl(fig, cell(1, 1));
-  titles(pl, "mean TD loss", "loss (log scale)");
-  pl.SetLogY(true);
-  pl.Include({}, loss);
-  layout(pl);
-  const bool any_loss =
-      std::any_of(loss.begin(), loss.end(), [](double v) { return std::isfinite(v) && v > 0; });
-  if (any_loss) {
-    pl.Line(attempt, loss, style.palette[3], style.line_width_px);
-  } else {
-    pl.Annotate((pl.x_lo() + pl.x_hi()) / 2, std::sqrt(pl.y_lo() * pl.y_hi()), "no learning steps",
-                detail::HAlign::kCenter, detail::VAlign::kCenter, style.foreground);
+    if (top_row) p.SetTopAxis(attempt, steps_k, "environment steps (thousands)");
+    p.SetShowXTickLabels(bottom_row);
+    if (bottom_row) p.SetXLabel("attempt");
+    switch (kinds[k]) {
+      case Kind::kCompletion:
+        p.SetTitle("completion and exploration");
+        p.SetYLabel("rate");
+        p.AddLegend(
+            {"last " + std::to_string(window) + " attempts", style.palette[0], LegendKind::kLine});
+        if (any_eval) p.AddLegend({"greedy evaluation", style.palette[1], LegendKind::kMarker});
+        p.AddLegend({"$\u03B5$", style.palette[2], LegendKind::kDashed});
+        p.SetYLimits(-kCompletionPad, 1 + kCompletionPad);
+        break;
+      case Kind::kReturn: {
+        p.SetTitle("return per attempt");
+        p.SetYLabel("return");
+        p.AddLegend({"attempt", Mix(style.palette[0], style.background, kReturnDotShade),
+                     LegendKind::kMarker});
+        p.AddLegend({"mean of " + std::to_string(window), style.palette[0], LegendKind::kLine});
+        const auto [lo, hi] = detail::FittedRange(ret, false);
+        p.SetYLimits(lo, hi);
+        break;
+      }
+      case Kind::kTrackingRms: {
+        p.SetTitle("greedy evaluation: tracking");
+        p.SetYLabel("rms (mm)");
+        const auto [lo, hi] = detail::FittedRange(eval_rms, true);
+        p.SetYLimits(lo, hi);
+        break;
+      }
+      case Kind::kLoss:
+        p.SetTitle("mean TD loss");
+        p.SetYLabel("loss (log scale)");
+        p.SetLogY(true);
+        p.Include({}, loss);
+        break;
+    }
   }
-  pl.Finish();
-
-  detail::EnsureParentFolder(out_png);
-  fig.Save(out_png);
+  // Each column shares its attempt axis: its plots line up.
+  for (int c = 0; c < cols; ++c) {
+    std::vector<Panel*> column;
+    for (size_t k = c; k < panels.size(); k += cols) column.push_back(panels[k].get());
+    detail::AlignPlots(column);
+  }
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    Panel& p = *panels[k];
+    p.Layout();
+    if (cycles_to_converge) p.VLine(*cycles_to_converge, converge_color, style.thin_line_pt, true);
+    switch (kinds[k]) {
+      case Kind::kCompletion:
+        p.Line(attempt, epsilon, style.palette[2], style.line_width_pt, /*dashed=*/true);
+        p.Line(attempt, rate, style.palette[0], style.line_width_pt);
+        p.Markers(attempt, eval, style.palette[1], style.marker_radius_pt);
+        break;
+      case Kind::kReturn:
+        p.Markers(attempt, ret, Mix(style.palette[0], style.background, kReturnDotShade),
+                  style.marker_radius_pt * kSmallMarkerFactor);
+        p.Line(attempt, ret_mean, style.palette[0], style.line_width_pt);
+        break;
+      case Kind::kTrackingRms: {
+        // Evaluations are sparse: join them, skipping the attempts between.
+        std::vector<double> x, y;
+        for (size_t i = 0; i < attempt.size(); ++i) {
+          if (!std::isfinite(eval_rms[i])) continue;
+          x.push_back(attempt[i]);
+          y.push_back(eval_rms[i]);
+        }
+        p.Line(x, y, style.palette[1], style.line_width_pt);
+        p.Markers(x, y, style.palette[1], style.marker_radius_pt);
+        break;
+      }
+      case Kind::kLoss:
+        if (AnyFinite(loss)) {
+          p.Line(attempt, loss, style.palette[3], style.line_width_pt);
+        } else {
+          p.Annotate((p.x_lo() + p.x_hi()) / 2, std::sqrt(p.y_lo() * p.y_hi()), "no learning steps",
+                     detail::HAlign::kCenter, detail::VAlign::kCenter, style.foreground);
+        }
+        break;
+    }
+    p.Finish();
+  }
+  fig.Save(out);
 }
 
 void DrawRunFigures(const std::string& run_dir, double control_period_s,
-                    const RunFigureOptions& options) {
+                    const RunFigureOptions& options, const RunContext& context) {
   base::Check(options, "render");
   const PlotStyle& style = options.style;
   namespace fs = std::filesystem;
@@ -391,20 +554,25 @@ void DrawRunFigures(const std::string& run_dir, double control_period_s,
   if (eval.empty()) throw std::runtime_error((dir / "eval.csv").string() + ": no data rows");
   const fs::path figures = dir / "figures";
 
-  std::string torque_title = "Motor torques";
   std::optional<RunSummary> summary;
   if (fs::exists(dir / "summary.json")) summary = ReadSummaryJson((dir / "summary.json").string());
-  if (summary && !summary->name.empty()) torque_title += ": " + summary->name;
+  std::string torque_title = "Motor torques";
+  std::string about;
+  if (summary && !summary->name.empty()) about = detail::EscapeMarkup(summary->name);
+  if (!context.source.empty()) {
+    about += (about.empty() ? "" : ", ") + detail::EscapeMarkup(context.source);
+  }
+  if (!about.empty()) torque_title += ": " + about;
 
-  DrawTrajectory(eval, gait, (figures / "trajectory.png").string(), style);
-  DrawTorque(eval, (figures / "torque.png").string(), torque_title, style);
+  DrawTrajectory(eval, gait, (figures / "trajectory").string(), style);
+  DrawTorque(eval, (figures / "torque").string(), torque_title, context.torque_limit_nm, style);
   if (fs::exists(dir / "train.csv")) {
     if (!summary)
       throw std::runtime_error((dir / "summary.json").string() + ": cannot open the file");
     const std::vector<TrainAttempt> train = ReadTrainCsv((dir / "train.csv").string());
     if (train.empty()) throw std::runtime_error((dir / "train.csv").string() + ": no data rows");
     DrawLearningCurve(train, summary->cycles_to_converge, options.learning_window,
-                      (figures / "learning_curve.png").string(), style);
+                      (figures / "learning_curve").string(), style);
   }
   if (options.video) {
     WriteRolloutVideo(eval, gait, (figures / "rollout.mp4").string(), options.video_every_n_steps,

@@ -58,6 +58,7 @@ std::vector<EvalStep> ReadEvalCsv(const std::string& path) {
                     .joints_W = Joints(r),
                     .ground_offset_m = r.Number("ground_offset_m"),
                     .tau_nm = {r.Number("tau1_nm"), r.Number("tau2_nm"), r.Number("tau3_nm")},
+                    .path_err_m = r.Number("path_err_m"),
                     .ramp = Ramp(r)};
   });
 }
@@ -74,16 +75,21 @@ std::vector<GaitPoint> ReadGaitCsv(const std::string& path) {
 }
 
 std::vector<TrainAttempt> ReadTrainCsv(const std::string& path) {
-  return CsvReader::Read(path).MapRows([](const Row& r) {
+  const CsvReader table = CsvReader::Read(path);
+  // Optional: a run folder written before the column existed draws without it.
+  const bool has_rms = table.Has("eval_rms_mm");
+  return table.MapRows([has_rms](const Row& r) {
     const double total = r.Number("total_steps");
     return TrainAttempt{.attempt = AsInt(r.Number("attempt")),
                         .total_steps = std::isfinite(total) ? std::llround(total) : 0,
                         .points_reached = AsInt(r.Number("points_reached")),
                         .points_per_cycle = AsInt(r.Number("points_per_cycle")),
                         .completed = r.Number("completed") > 0.5,
+                        .episode_return = r.Number("return"),
                         .epsilon = r.Number("epsilon"),
                         .loss = r.Number("loss"),
-                        .eval_completion = r.Number("eval_completion")};
+                        .eval_completion = r.Number("eval_completion"),
+                        .eval_rms_mm = has_rms ? r.Number("eval_rms_mm") : kNaN};
   });
 }
 

@@ -43,6 +43,7 @@ struct EvalStep {
   std::array<Point2, 4> joints_W{};  ///< hip, knee, ankle, endpoint in W, m
   double ground_offset_m = 0.0;      ///< x_G = x_W + ground_offset_m
   std::array<double, 3> tau_nm{};    ///< motor torques J1, J2, J3, N·m
+  double path_err_m = kNaN;          ///< distance from the endpoint to the gait path, m
   RampShape ramp;
 };
 
@@ -63,9 +64,13 @@ struct TrainAttempt {
   int points_reached = 0;
   int points_per_cycle = 0;
   bool completed = false;
+  double episode_return = kNaN;  ///< the attempt's summed reward (train.csv's `return`)
   double epsilon = 0.0;
   double loss = kNaN;             ///< NaN when no learning step ran
   double eval_completion = kNaN;  ///< NaN when no greedy evaluation ran
+  /// The greedy evaluation's tracking rms, mm (column `eval_rms_mm`; NaN when no evaluation ran
+  /// or the file has no such column).
+  double eval_rms_mm = kNaN;
 };
 
 /// The parts of summary.json the figures show.

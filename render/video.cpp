@@ -20,6 +20,7 @@ namespace render {
 
 using detail::Figure;
 using detail::kMmPerM;
+using detail::kPtPerMm;
 using detail::Panel;
 
 namespace {
@@ -34,7 +35,10 @@ constexpr double kBelowGround = 0.5;         // view below the ground line, shar
 constexpr double kMinTorqueScaleNm = 1e-3;   // torque bar scale when every torque is 0
 constexpr double kGaitWidthFactor = 2.5;     // gait band width, in data line widths
 constexpr double kCategoryRoom = 1.5;        // category label needs this share of its slot
-constexpr int kMinFramePx = 16;              // EncodeRolloutFrameJpeg's size bounds
+// A frame is laid out as a two-column figure this wide, whatever its pixels: text and lines keep
+// their proportions at every frame size.
+constexpr double kFrameWidthMm = 180.0;
+constexpr int kMinFramePx = 16;  // EncodeRolloutFrameJpeg's size bounds
 constexpr int kMaxFramePx = 4000;
 
 struct Codec {
@@ -92,12 +96,12 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   std::snprintf(stamp, sizeof stamp, "t = %.2f s    cycle %d    %s", s.t_s, s.cycle,
                 s.stance ? "stance" : "swing");
   const double top = detail::DrawHeader(fig, stamp, {});
-  const double w = fig.width_px(), h = fig.height_px();
+  const double w = fig.width_pt(), h = fig.height_pt();
 
   // The limb in W.
   Panel limb(fig, {0, top, w * kLimbViewFraction, h - top});
-  limb.SetXLabel("x_W (mm)");
-  limb.SetYLabel("y (mm)");
+  limb.SetXLabel("$x_W$ (mm)");
+  limb.SetYLabel("$y$ (mm)");
   limb.SetXLimits(view.x_lo_mm, view.x_hi_mm);
   limb.SetYLimits(view.y_lo_mm, view.y_hi_mm);
   limb.SetEqualAspect(true);
@@ -106,29 +110,29 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   limb.AddLegend({"target", st.palette[1], detail::LegendKind::kMarker});
   limb.Layout();
   detail::DrawRamp(limb, s.ramp, 0.0, st);
-  limb.HLine(0.0, st.terrain, st.line_width_px);
+  limb.HLine(0.0, st.terrain, st.line_width_pt);
   std::vector<double> gx, gy;
   for (const GaitPoint& g : gait) {
     if (g.cycle != s.cycle) continue;
     gx.push_back(g.p_W.x * kMmPerM);
     gy.push_back(g.p_W.y * kMmPerM);
   }
-  limb.Line(gx, gy, st.gait, st.line_width_px * kGaitWidthFactor);
+  limb.Line(gx, gy, st.gait, st.line_width_pt * kGaitWidthFactor);
   std::vector<double> tx, ty;
   for (size_t i = cycle_begin; i <= index; ++i) {
     tx.push_back(eval[i].joints_W[3].x * kMmPerM);
     ty.push_back(eval[i].joints_W[3].y * kMmPerM);
   }
-  limb.Line(tx, ty, st.palette[0], st.line_width_px);
+  limb.Line(tx, ty, st.palette[0], st.line_width_pt);
   std::vector<double> lx, ly;
   for (const Point2& p : s.joints_W) {
     lx.push_back(p.x * kMmPerM);
     ly.push_back(p.y * kMmPerM);
   }
-  limb.Line(lx, ly, st.foreground, st.line_width_px * kLimbWidthFactor);
-  limb.Markers(lx, ly, st.foreground, st.marker_radius_px * kJointRadiusFactor);
+  limb.Line(lx, ly, st.foreground, st.line_width_pt * kLimbWidthFactor);
+  limb.Markers(lx, ly, st.foreground, st.marker_radius_pt * kJointRadiusFactor);
   limb.Markers({s.target_W.x * kMmPerM}, {s.target_W.y * kMmPerM}, st.palette[1],
-               st.marker_radius_px * kTargetRadiusFactor, /*filled=*/false);
+               st.marker_radius_pt * kTargetRadiusFactor, /*filled=*/false);
   limb.Finish();
 
   // A torque bar per motor on one fixed scale.
@@ -136,7 +140,7 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   bars.SetTitle("motor torque");
   bars.SetYLabel("torque (N·m)");
   // Long motor names when there is room for them, else the joint numbers.
-  const double slot = fig.ToDraw(w * (1 - kLimbViewFraction)) / 3;
+  const double slot = w * (1 - kLimbViewFraction) / 3;
   const bool room = fig.TextSize("J3 ankle", detail::TextRole::kBody).width * kCategoryRoom < slot;
   bars.SetCategories(room ? std::vector<std::string>{"J1 hip", "J2 knee", "J3 ankle"}
                           : std::vector<std::string>{"J1", "J2", "J3"});
@@ -144,10 +148,10 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   bars.Layout();
   for (int j = 0; j < 3; ++j) {
     if (!std::isfinite(s.tau_nm[j])) continue;
-    bars.Box(j - kBarHalfWidth, 0.0, j + kBarHalfWidth, s.tau_nm[j], st.palette[j], st.foreground,
-             st.thin_line_px);
+    bars.Rect(j - kBarHalfWidth, 0.0, j + kBarHalfWidth, s.tau_nm[j], st.palette[j], st.foreground,
+              st.thin_line_pt);
   }
-  bars.HLine(0.0, st.foreground, st.thin_line_px);
+  bars.HLine(0.0, st.foreground, st.thin_line_pt);
   bars.Finish();
 }
 
@@ -155,15 +159,16 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
 cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                    size_t index, const RolloutView& view, size_t cycle_begin,
                    const PlotStyle& style, int width, int height) {
-  Figure fig(static_cast<int>(width / style.scale), static_cast<int>(height / style.scale), style);
+  const double width_pt = kFrameWidthMm * kPtPerMm;
+  Figure fig(width_pt, width_pt * height / width, style, width / width_pt);
   DrawFrame(fig, eval, gait, index, view, cycle_begin);
-  cv::Mat frame = fig.Output();
-  if (frame.cols != width || frame.rows != height) {
-    cv::Mat fitted(height, width, frame.type(), detail::ToBgr(style.background));
-    frame(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows)))
-        .copyTo(fitted(cv::Rect(0, 0, std::min(width, frame.cols), std::min(height, frame.rows))));
-    frame = fitted;
-  }
+  const detail::RasterSurface& raster = fig.raster();
+  const cv::Mat bgrx(raster.height_px(), raster.width_px(), CV_8UC4,
+                     const_cast<std::uint8_t*>(raster.bgrx()), raster.stride_bytes());
+  cv::Mat frame(height, width, CV_8UC3,
+                cv::Scalar(style.background.b, style.background.g, style.background.r));
+  const cv::Rect common(0, 0, std::min(width, bgrx.cols), std::min(height, bgrx.rows));
+  cv::cvtColor(bgrx(common), frame(common), cv::COLOR_BGRA2BGR);
   return frame;
 }
 
@@ -171,20 +176,16 @@ cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoin
 
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                               const std::string& out_mp4, int every_n_steps,
-                              double control_period_s, const PlotStyle& style_in) {
+                              double control_period_s, const PlotStyle& style) {
   if (eval.empty()) throw std::runtime_error(out_mp4 + ": no evaluation steps to draw");
   if (every_n_steps < 1 || !(control_period_s > 0)) {
     throw std::invalid_argument(out_mp4 + ": every_n_steps = " + std::to_string(every_n_steps) +
                                 " and control_period_s = " + std::to_string(control_period_s) +
                                 ": expected at least 1 and above 0");
   }
-  // Frames are drawn at output resolution: supersampling every frame would cost several times the
-  // encoding, and motion hides the jaggies that it removes.
-  PlotStyle style = style_in;
-  style.supersample = 1;
   base::Check(style, "render");
-  const int width = Even(style.video_width_px * style.scale);
-  const int height = Even(style.video_height_px * style.scale);
+  const int width = Even(style.video_width_px);
+  const int height = Even(style.video_height_px);
   const double fps = 1.0 / (every_n_steps * control_period_s);
   detail::EnsureParentFolder(out_mp4);
 
@@ -236,7 +237,7 @@ std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& ev
                                                  std::size_t index, std::size_t trail_begin,
                                                  const RolloutView& view, int width_px,
                                                  int height_px, int quality,
-                                                 const PlotStyle& style_in) {
+                                                 const PlotStyle& style) {
   if (index >= eval.size() || trail_begin > index) {
     throw std::invalid_argument("rollout frame: step " + std::to_string(index) + " from " +
                                 std::to_string(trail_begin) + " of " + std::to_string(eval.size()) +
@@ -248,9 +249,6 @@ std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& ev
                                 std::to_string(height_px) + " px at quality " +
                                 std::to_string(quality) + ": expected 16-4000 px and 1-100");
   }
-  // As the video: drawn at output resolution.
-  PlotStyle style = style_in;
-  style.supersample = 1;
   base::Check(style, "render");
   const cv::Mat frame =
       FrameImage(eval, gait, index, view, trail_begin, style, width_px, height_px);
@@ -262,17 +260,15 @@ std::vector<std::uint8_t> EncodeRolloutFrameJpeg(const std::vector<EvalStep>& ev
 }
 
 RgbImage DrawRolloutFrame(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                          size_t index, const PlotStyle& style_in) {
+                          size_t index, const PlotStyle& style) {
   if (index >= eval.size()) {
     throw std::invalid_argument("rollout frame: step " + std::to_string(index) + " of " +
                                 std::to_string(eval.size()) + " evaluation steps");
   }
-  // As the video draws it: at output resolution, the view fitted to every step given.
-  PlotStyle style = style_in;
-  style.supersample = 1;
+  // As the video draws it: the view fitted to every step given.
   base::Check(style, "render");
-  const int width = Even(style.video_width_px * style.scale);
-  const int height = Even(style.video_height_px * style.scale);
+  const int width = Even(style.video_width_px);
+  const int height = Even(style.video_height_px);
   size_t cycle_begin = index;
   while (cycle_begin > 0 && eval[cycle_begin - 1].cycle == eval[index].cycle) --cycle_begin;
   const cv::Mat bgr = FrameImage(eval, gait, index, ComputeView(eval, gait, style.target_ticks),

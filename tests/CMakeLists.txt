@@ -14,8 +14,9 @@ foreach(module base sim2d agent render hw)
   endif()
 endforeach()
 if(TARGET render_tests)
-  # The video test reads rollout.mp4 back with cv::VideoCapture.
-  target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::videoio)
+  # The video test reads rollout.mp4 back with cv::VideoCapture; figures are read back and compared.
+  target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
+    OpenCV::videoio)
 endif()
 
 # End-to-end tests run the real gaitlab binary (app is an executable, nothing links it).

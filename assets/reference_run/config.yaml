@@ -25,25 +25,25 @@ output:
   eval_log_cycles: 3
 render:
   video: true
-  video_every_n_steps: 2
+  video_every_n_steps: 4
   learning_window: 20
-  scale: 1
-  supersample: 2
-  line_width_px: 2
-  thin_line_px: 1
-  marker_radius_px: 3
-  font_scale: 0.5
-  label_font_factor: 1.1
-  title_font_factor: 1.3
-  padding_px: 8
-  tick_length_px: 5
-  target_ticks: 6
+  format: [png, svg, pdf]
+  width_mm: 85
+  dpi: 300
+  panel_height_mm: 40
+  font_size_pt: 7
+  label_font_size_pt: 7.5
+  title_font_size_pt: 8
+  line_width_pt: 0.9
+  thin_line_pt: 0.45
+  marker_radius_pt: 1.3
+  padding_pt: 3
+  tick_length_pt: 2.5
+  target_ticks: 5
   posture_alpha: 0.5
   postures_per_cycle: 8
-  panel_width_px: 900
-  panel_height_px: 380
-  video_width_px: 1280
-  video_height_px: 720
+  video_width_px: 960
+  video_height_px: 540
 limb:
   link_length_m: [0.2, 0.2, 0.08]
   link_mass_kg: [0.6, 0.4, 0.2]

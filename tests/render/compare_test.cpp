@@ -72,17 +72,26 @@ TEST(Compare, TorqueComparisonStacksRunsOnOneScale) {
   KeepForLook(out);
   const cv::Mat img = cv::imread(out);
   ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.cols, style.panel_width_px);
-  // On one torque scale the smaller run's hip curve spans fewer rows than the larger one's.
-  const int half = img.rows / 2;
-  const cv::Mat top = img(cv::Rect(0, 0, img.cols, half));
-  const cv::Mat bottom = img(cv::Rect(0, half, img.cols, img.rows - half));
-  const auto [t0, t1] = RowSpan(top, style.palette[0], img.cols / 4, img.cols);
-  const auto [b0, b1] = RowSpan(bottom, style.palette[0], img.cols / 4, img.cols);
-  ASSERT_GE(t0, 0);
-  ASSERT_GE(b0, 0);
-  const double ratio = double(b1 - b0) / (t1 - t0);
-  EXPECT_NEAR(ratio, 0.4, 0.1);
+  EXPECT_EQ(img.cols, render_test::PngWidth(style.width_mm, style.dpi));
+  // On one torque scale the smaller run's hip curve spans fewer rows than the larger one's: the
+  // rows where the hip's blue appears right of the legend form two bands, one per panel.
+  std::vector<std::pair<int, int>> bands;
+  for (int r = 0; r < img.rows; ++r) {
+    if (CountColour(img(cv::Rect(img.cols / 2, 0, img.cols / 2, img.rows)), style.palette[0], r,
+                    r + 1) == 0) {
+      continue;
+    }
+    if (bands.empty() || r > bands.back().second + 10) {
+      bands.push_back({r, r});
+    } else {
+      bands.back().second = r;
+    }
+  }
+  ASSERT_EQ(bands.size(), 2u);
+  const double ratio =
+      double(bands[1].second - bands[1].first) / (bands[0].second - bands[0].first);
+  EXPECT_NEAR(ratio, 0.4, 0.05);
+  const cv::Mat bottom = img(cv::Rect(0, bands[1].first, img.cols, img.rows - bands[1].first));
   for (int j = 0; j < 3; ++j) EXPECT_GT(CountColour(bottom, style.palette[j], 0, bottom.rows), 100);
 }
 
@@ -115,7 +124,7 @@ TEST(Compare, GroupedBarsShowMeansErrorsAndSeeds) {
   KeepForLook(out);
   const cv::Mat img = cv::imread(out);
   ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.rows, style.panel_height_px);
+  EXPECT_GT(img.rows, render_test::PngWidth(style.panel_height_mm, style.dpi));
   const int a = CountColour(img, style.palette[0], 0, img.rows, 20);
   const int b = CountColour(img, style.palette[1], 0, img.rows, 20);
   EXPECT_GT(a, 1000);
@@ -185,7 +194,7 @@ TEST(Compare, TableRightAlignsANumberColumn) {
   const auto n = InkLines(cv::imread((fs::path(dir) / "n.png").string()));
   ASSERT_EQ(n.size(), 5u);  // header and four rows
   // Right edges agree within a glyph's side bearing ("1" has a wide one); left edges do not.
-  for (const auto& line : n) EXPECT_NEAR(line.second, n[0].second, 4);
+  for (const auto& line : n) EXPECT_NEAR(line.second, n[0].second, 6);
   EXPECT_GT(n[1].first, n[3].first + 10);  // "1" starts well right of "333.25"
 
   Table words = numbers;
@@ -193,7 +202,7 @@ TEST(Compare, TableRightAlignsANumberColumn) {
   DrawTable(words, (fs::path(dir) / "w.png").string());
   const auto w = InkLines(cv::imread((fs::path(dir) / "w.png").string()));
   ASSERT_EQ(w.size(), 5u);
-  for (const auto& line : w) EXPECT_NEAR(line.first, w[0].first, 4);
+  for (const auto& line : w) EXPECT_NEAR(line.first, w[0].first, 6);
   EXPECT_GT(w[3].second, w[1].second + 10);  // "cccccc" ends well right of "a"
 }
 

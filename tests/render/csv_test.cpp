@@ -87,8 +87,11 @@ TEST(Csv, WrittenTablesReadBack) {
 TEST(PlotStyle, CheckNamesTheKey) {
   PlotStyle s;
   EXPECT_NO_THROW(base::Check(s, "render"));
-  s.scale = 10;
-  EXPECT_NE(ErrorOf([&] { base::Check(s, "render"); }).find("render.scale"), std::string::npos);
+  s.dpi = 10;
+  EXPECT_NE(ErrorOf([&] { base::Check(s, "render"); }).find("render.dpi"), std::string::npos);
+  s = {};
+  s.format = {"png", "jpg"};
+  EXPECT_NE(ErrorOf([&] { base::Check(s, "render"); }).find("render.format"), std::string::npos);
 }
 
 }  // namespace

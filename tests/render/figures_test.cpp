@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "render/figure_common.h"
 #include "render/run_figures.h"
 #include "render/video.h"
 
@@ -28,6 +29,7 @@ constexpr double kPeriod_s = 0.01;
 namespace fs = std::filesystem;
 
 using render_test::KeepForLook;
+using render_test::PngWidth;
 using render_test::TempDir;
 
 // Fraction of pixels within tol (per channel) of an RGB colour.
@@ -76,27 +78,34 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
   const PlotStyle& style = options.style;
 
   const fs::path figures = fs::path(dir) / "figures";
-  for (const char* name : {"trajectory.png", "torque.png", "learning_curve.png", "rollout.mp4"}) {
-    ASSERT_TRUE(fs::exists(figures / name)) << name;
-    KeepForLook((figures / name).string(), name);
+  for (const char* name : {"trajectory", "torque", "learning_curve"}) {
+    for (const char* ext : {".png", ".svg", ".pdf"}) {
+      const fs::path file = figures / (std::string(name) + ext);
+      ASSERT_TRUE(fs::exists(file)) << file;
+      KeepForLook(file.string());
+    }
   }
+  ASSERT_TRUE(fs::exists(figures / "rollout.mp4"));
   EXPECT_TRUE(NoTemporaryFiles(figures.string()));
+  const int width_px = PngWidth(style.width_mm, style.dpi);
 
-  // Torque: the figure size, the three motor colours, the stance shade, a sane amount of ink.
+  // Torque: one column wide, the three motor colours, the three pairs' colours, both shades.
   const cv::Mat torque = cv::imread((figures / "torque.png").string());
   ASSERT_FALSE(torque.empty());
-  EXPECT_EQ(torque.cols, style.panel_width_px);
-  EXPECT_EQ(torque.rows, style.panel_height_px);
+  EXPECT_EQ(torque.cols, width_px);
+  EXPECT_GT(torque.rows, PngWidth(style.panel_height_mm, style.dpi) * 1.8);  // two panels
   for (int j = 0; j < 3; ++j) EXPECT_GT(ColourFraction(torque, style.palette[j]), 1e-3) << j;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(ColourFraction(torque, detail::PairColour(style, k), 20), 1e-3) << k;
+  }
   EXPECT_GT(ColourFraction(torque, style.stance_shade, 2), 0.05);
   EXPECT_GT(ColourFraction(torque, style.swing_shade, 2), 0.05);
-  EXPECT_LT(ColourFraction(torque, style.palette[3]), 1e-4);  // no fourth series
+  EXPECT_LT(ColourFraction(torque, style.palette[7], 20), 1e-4);  // no series beyond those
 
-  // Trajectory: its height, wider than tall (W and a three-cycle walk in G), gait grey, path blue.
+  // Trajectory: one column wide, gait grey, path blue, a sane amount of ink.
   const cv::Mat traj = cv::imread((figures / "trajectory.png").string());
   ASSERT_FALSE(traj.empty());
-  EXPECT_EQ(traj.rows, static_cast<int>(style.panel_height_px * 1.6));
-  EXPECT_GT(traj.cols, traj.rows);
+  EXPECT_EQ(traj.cols, width_px);
   EXPECT_GT(ColourFraction(traj, style.gait, 12), 1e-3);
   EXPECT_GT(ColourFraction(traj, style.palette[0]), 1e-3);
   const double ink = NonBackgroundFraction(traj);
@@ -105,8 +114,9 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
 
   const cv::Mat learning = cv::imread((figures / "learning_curve.png").string());
   ASSERT_FALSE(learning.empty());
-  EXPECT_EQ(learning.rows, style.panel_height_px * 2);
+  EXPECT_EQ(learning.cols, width_px);
   EXPECT_GT(ColourFraction(learning, style.palette[0]), 1e-3);
+  EXPECT_GT(ColourFraction(learning, style.palette[1]), 1e-4);  // greedy evaluations
   EXPECT_GT(ColourFraction(learning, style.palette[2]), 1e-4);  // epsilon
   EXPECT_GT(ColourFraction(learning, style.palette[3]), 1e-4);  // loss
 
@@ -246,21 +256,73 @@ TEST(RunFigures, MalformedNumberNamesColumn) {
   EXPECT_NE(msg.find("'attempt'"), std::string::npos) << msg;
 }
 
-TEST(RunFigures, ScaleMultipliesTheFigureSize) {
-  const std::string dir = TempDir("scale");
+TEST(RunFigures, DpiSetsThePixelsNotTheLayout) {
+  const std::string dir = TempDir("dpi");
   render_test::FixtureOptions o;
   o.cycles = 1;
   render_test::WriteFixtureRun(dir, o);
   const auto eval = ReadEvalCsv((fs::path(dir) / "eval.csv").string());
   PlotStyle style;
-  style.scale = 2.0;
-  const std::string out = (fs::path(dir) / "torque_x2.png").string();
-  DrawTorque(eval, out, "Motor torques at scale 2", style);
-  KeepForLook(out, "torque_x2.png");
-  const cv::Mat img = cv::imread(out);
-  EXPECT_EQ(img.cols, 2 * style.panel_width_px);
-  EXPECT_EQ(img.rows, 2 * style.panel_height_px);
-  for (int j = 0; j < 3; ++j) EXPECT_GT(ColourFraction(img, style.palette[j]), 1e-3) << j;
+  style.format = {"png"};
+  DrawTorque(eval, (fs::path(dir) / "torque_300").string(), "Motor torques", {}, style);
+  style.dpi = 600;
+  DrawTorque(eval, (fs::path(dir) / "torque_600").string(), "Motor torques", {}, style);
+  KeepForLook((fs::path(dir) / "torque_600.png").string());
+  const cv::Mat a = cv::imread((fs::path(dir) / "torque_300.png").string());
+  const cv::Mat b = cv::imread((fs::path(dir) / "torque_600.png").string());
+  EXPECT_EQ(b.cols, 2 * a.cols);
+  EXPECT_NEAR(b.rows, 2 * a.rows, 1);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "torque_600.svg"));  // render.format: png only
+  for (int j = 0; j < 3; ++j) EXPECT_GT(ColourFraction(b, style.palette[j]), 1e-3) << j;
+}
+
+// At two columns the trajectory's W and G panels share a row: the figure is wider than tall.
+TEST(RunFigures, TwoColumnsLayPanelsSideBySide) {
+  const std::string dir = TempDir("two_columns");
+  render_test::FixtureOptions o;
+  o.cycles = 3;
+  render_test::WriteFixtureRun(dir, o);
+  const auto eval = ReadEvalCsv((fs::path(dir) / "eval.csv").string());
+  const auto gait = ReadGaitCsv((fs::path(dir) / "gait.csv").string());
+  PlotStyle style;
+  style.format = {"png"};
+  style.width_mm = 180;
+  DrawTrajectory(eval, gait, (fs::path(dir) / "trajectory_180").string(), style);
+  style.width_mm = 85;
+  DrawTrajectory(eval, gait, (fs::path(dir) / "trajectory_85").string(), style);
+  KeepForLook((fs::path(dir) / "trajectory_180.png").string());
+  const cv::Mat wide = cv::imread((fs::path(dir) / "trajectory_180.png").string());
+  const cv::Mat narrow = cv::imread((fs::path(dir) / "trajectory_85.png").string());
+  EXPECT_EQ(wide.cols, PngWidth(180, style.dpi));
+  EXPECT_GT(wide.cols, wide.rows);
+  EXPECT_LT(narrow.cols, narrow.rows);
+}
+
+TEST(TorqueAxis, FitsTheDataAndShowsALimitJustBeyondIt) {
+  std::vector<EvalStep> eval(2);
+  eval[0].tau_nm = {5.0, -2.0, 1.0};
+  eval[1].tau_nm = {-4.0, 3.0, 0.5};
+  const std::array<double, 3> none{kNaN, kNaN, kNaN};
+  const auto fitted = detail::FitTorqueAxis({&eval}, none);
+  EXPECT_FALSE(fitted.limits_shown);
+  EXPECT_LT(fitted.lo, -4.0);
+  EXPECT_GT(fitted.lo, -5.0);  // fitted, not rounded out to −10
+  EXPECT_GT(fitted.hi, 5.0);
+  EXPECT_LT(fitted.hi, 6.0);
+  const auto near = detail::FitTorqueAxis({&eval}, {6.0, 6.0, 6.0});
+  EXPECT_TRUE(near.limits_shown);
+  EXPECT_LT(near.lo, -6.0);
+  EXPECT_GT(near.hi, 6.0);
+  const auto far = detail::FitTorqueAxis({&eval}, {18.0, 18.0, 18.0});
+  EXPECT_FALSE(far.limits_shown);
+  EXPECT_LT(far.hi, 6.0);
+  EXPECT_EQ(detail::LimitText({18.0, 18.0, 18.0}), "limit \u00B118 N\u00B7m");
+  EXPECT_EQ(detail::LimitText({18.0, 18.0, 9.0}), "limits \u00B118, 18, 9 N\u00B7m");
+  EXPECT_EQ(detail::LimitText(none), "");
+  // |τ1| − |τ2| of the two steps.
+  const auto d = detail::TorqueDifference(eval, {0, 1});
+  EXPECT_DOUBLE_EQ(d[0], 3.0);
+  EXPECT_DOUBLE_EQ(d[1], 1.0);
 }
 
 TEST(RunFigures, OptionsAreChecked) {

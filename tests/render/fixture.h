@@ -1,7 +1,8 @@
 #pragma once
 // A synthetic run folder in the documented columns (docs/run-folder.md): the paper's cycloid gait
-// (docs/design.md §4), an endpoint that follows it with a small known error, the limb's joints by inverse
-// kinematics, smooth torques, and a training log whose completion rises with the attempt number.
+// (docs/design.md §4), an endpoint that follows it with a small known error, the limb's joints by
+// inverse kinematics, smooth torques, and a training log whose completion rises with the attempt
+// number.
 
 #include <cmath>
 #include <cstdio>
@@ -50,6 +51,11 @@ inline void KeepForLook(const std::string& path, const std::string& as = {}) {
   fs::create_directories(dir);
   fs::copy_file(path, fs::path(dir) / (as.empty() ? fs::path(path).filename() : fs::path(as)),
                 fs::copy_options::overwrite_existing);
+}
+
+// A figure's PNG width for a style: its width in mm at its dpi.
+inline int PngWidth(double width_mm, double dpi) {
+  return static_cast<int>(std::lround(width_mm / 25.4 * dpi));
 }
 
 struct FixtureOptions {
