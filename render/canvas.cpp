@@ -575,6 +575,11 @@ void Panel::Layout() {
   laid_out_ = true;
 }
 
+void Panel::Place() {
+  Fit();
+  laid_out_ = true;
+}
+
 void AlignPlots(const std::vector<Panel*>& panels) {
   double left = 0, right = 0;
   for (Panel* p : panels) {

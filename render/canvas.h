@@ -93,6 +93,8 @@ class Figure {
 
   Figure(const Figure&) = delete;
   Figure& operator=(const Figure&) = delete;
+  Figure(Figure&&) = default;  // the back ends move with their owners: raster_ stays valid
+  Figure& operator=(Figure&&) = default;
 
   const PlotStyle& style() const { return style_; }
   double width_pt() const { return width_pt_; }
@@ -188,6 +190,9 @@ class Panel {
   /// Fixes limits, ticks, margins and the mapping; fills the plot area and draws the grid.
   /// @throws std::runtime_error when the panel is too small for its text (a config's to fix).
   void Layout();
+  /// Layout() without drawing: the mapping for a layer drawn over a background that already has
+  /// the grid (the video's moving parts).
+  void Place();
   /// Lines up the plot areas of panels in one column (a shared x axis): each gets the widest left
   /// and right margins among them. Call after setting their data and text, before Layout().
   friend void AlignPlots(const std::vector<Panel*>& panels);

@@ -1,7 +1,8 @@
 #pragma once
 /// The figures that compare runs (docs/design.md §6): torques side by side, grouped bars over
-/// seeds, tables as images and gaits; PNG, each written atomically (a temporary name in the same
-/// folder, then rename).
+/// seeds, tables and gaits (sweep_figures.h: across seeds). Each is written
+/// in every render.format (the path's extension replaced by .png, .svg, .pdf), each file atomically
+/// (a temporary name in the same folder, then rename). Labels from the caller are shown verbatim.
 
 #include <string>
 #include <vector>

@@ -205,6 +205,28 @@ std::pair<double, double> FittedRange(const std::vector<double>& values, bool in
   return WithMargin(lo, hi);
 }
 
+std::vector<double> MovingMean(const std::vector<double>& v, int window) {
+  std::vector<double> out(v.size(), kNaN);
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (std::isfinite(v[i])) {
+      sum += v[i];
+      ++n;
+    }
+    if (i >= static_cast<size_t>(window) && std::isfinite(v[i - window])) {
+      sum -= v[i - window];
+      --n;
+    }
+    if (n > 0) out[i] = sum / n;
+  }
+  return out;
+}
+
+bool AnyFinite(const std::vector<double>& v) {
+  return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
 TorqueAxis FitTorqueAxis(const std::vector<const std::vector<EvalStep>*>& runs,
                          const std::array<double, 3>& limit_nm) {
   auto [lo, hi] = DataRange(runs, [](const EvalStep& s, std::vector<double>& out) {

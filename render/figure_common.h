@@ -58,6 +58,12 @@ double TimeAxisStart(double t0, double t_end);
 /// include_zero); a unit range when there is none.
 std::pair<double, double> FittedRange(const std::vector<double>& values, bool include_zero);
 
+/// The moving mean of the last `window` values (fewer at the start), NaN values skipped; NaN
+/// where the window holds none.
+std::vector<double> MovingMean(const std::vector<double>& values, int window);
+/// Whether any value is finite.
+bool AnyFinite(const std::vector<double>& values);
+
 /// The motor pairs whose torque difference the reward's torque term acts on (docs/design.md §5),
 /// in summary.json's order: J1J2, J2J3, J1J3 (motor indices 0–2).
 inline constexpr std::array<std::pair<int, int>, 3> kTorquePairs{{{0, 1}, {1, 2}, {0, 2}}};

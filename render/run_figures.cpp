@@ -368,33 +368,6 @@ void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out, const
   fig.Save(out);
 }
 
-namespace {
-
-// The moving mean of the last `window` values (fewer at the start), NaN values skipped.
-std::vector<double> MovingMean(const std::vector<double>& v, int window) {
-  std::vector<double> out(v.size(), kNaN);
-  double sum = 0;
-  int n = 0;
-  for (size_t i = 0; i < v.size(); ++i) {
-    if (std::isfinite(v[i])) {
-      sum += v[i];
-      ++n;
-    }
-    if (i >= static_cast<size_t>(window) && std::isfinite(v[i - window])) {
-      sum -= v[i - window];
-      --n;
-    }
-    if (n > 0) out[i] = sum / n;
-  }
-  return out;
-}
-
-bool AnyFinite(const std::vector<double>& v) {
-  return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-}
-
-}  // namespace
-
 void DrawLearningCurve(const std::vector<TrainAttempt>& train,
                        std::optional<int> cycles_to_converge, int window, const std::string& out,
                        const PlotStyle& style) {
@@ -416,9 +389,9 @@ void DrawLearningCurve(const std::vector<TrainAttempt>& train,
     epsilon.push_back(a.epsilon);
     loss.push_back(a.loss);
   }
-  const std::vector<double> rate = MovingMean(completed, window);
-  const std::vector<double> ret_mean = MovingMean(ret, window);
-  const bool any_eval = AnyFinite(eval), any_rms = AnyFinite(eval_rms);
+  const std::vector<double> rate = detail::MovingMean(completed, window);
+  const std::vector<double> ret_mean = detail::MovingMean(ret, window);
+  const bool any_eval = detail::AnyFinite(eval), any_rms = detail::AnyFinite(eval_rms);
 
   // The panels, top to bottom (one column) or in reading order (two).
   enum class Kind { kCompletion, kReturn, kTrackingRms, kLoss };
@@ -529,7 +502,7 @@ void DrawLearningCurve(const std::vector<TrainAttempt>& train,
         break;
       }
       case Kind::kLoss:
-        if (AnyFinite(loss)) {
+        if (detail::AnyFinite(loss)) {
           p.Line(attempt, loss, style.palette[3], style.line_width_pt);
         } else {
           p.Annotate((p.x_lo() + p.x_hi()) / 2, std::sqrt(p.y_lo() * p.y_hi()), "no learning steps",

@@ -88,15 +88,24 @@ RolloutView ComputeView(const std::vector<EvalStep>& eval, const std::vector<Gai
           (y_hi + margin) * kMmPerM, tt.values.back()};
 }
 
+// What DrawFrame draws: the parts that stay through a cycle (text, axes, the gait, the terrain),
+// the parts that move, or both. A video draws the first once a cycle and copies it under each
+// frame's moving parts: most of a frame's drawing is its text.
+enum class Layer { kStill, kMoving, kBoth };
+
 void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-               size_t index, const RolloutView& view, size_t cycle_begin) {
+               size_t index, const RolloutView& view, size_t cycle_begin, Layer layer) {
+  const bool still = layer != Layer::kMoving, moving = layer != Layer::kStill;
   const PlotStyle& st = fig.style();
   const EvalStep& s = eval[index];
-  char stamp[128];
-  std::snprintf(stamp, sizeof stamp, "t = %.2f s    cycle %d    %s", s.t_s, s.cycle,
-                s.stance ? "stance" : "swing");
-  const double top = detail::DrawHeader(fig, stamp, {});
   const double w = fig.width_pt(), h = fig.height_pt();
+  const double top = detail::HeaderHeight(st, "t", {}, w);
+  if (moving) {
+    char stamp[128];
+    std::snprintf(stamp, sizeof stamp, "t = %.2f s    cycle %d    %s", s.t_s, s.cycle,
+                  s.stance ? "stance" : "swing");
+    fig.DrawTitle(stamp);
+  }
 
   // The limb in W.
   Panel limb(fig, {0, top, w * kLimbViewFraction, h - top});
@@ -108,60 +117,73 @@ void DrawFrame(Figure& fig, const std::vector<EvalStep>& eval, const std::vector
   limb.AddLegend({"gait", st.gait, detail::LegendKind::kLine, kGaitWidthFactor});
   limb.AddLegend({"endpoint path", st.palette[0], detail::LegendKind::kLine});
   limb.AddLegend({"target", st.palette[1], detail::LegendKind::kMarker});
-  limb.Layout();
-  detail::DrawRamp(limb, s.ramp, 0.0, st);
-  limb.HLine(0.0, st.terrain, st.line_width_pt);
-  std::vector<double> gx, gy;
-  for (const GaitPoint& g : gait) {
-    if (g.cycle != s.cycle) continue;
-    gx.push_back(g.p_W.x * kMmPerM);
-    gy.push_back(g.p_W.y * kMmPerM);
+  if (still) {
+    limb.Layout();
+    detail::DrawRamp(limb, s.ramp, 0.0, st);
+    limb.HLine(0.0, st.terrain, st.line_width_pt);
+    std::vector<double> gx, gy;
+    for (const GaitPoint& g : gait) {
+      if (g.cycle != s.cycle) continue;
+      gx.push_back(g.p_W.x * kMmPerM);
+      gy.push_back(g.p_W.y * kMmPerM);
+    }
+    limb.Line(gx, gy, st.gait, st.line_width_pt * kGaitWidthFactor);
+  } else {
+    limb.Place();
   }
-  limb.Line(gx, gy, st.gait, st.line_width_pt * kGaitWidthFactor);
-  std::vector<double> tx, ty;
-  for (size_t i = cycle_begin; i <= index; ++i) {
-    tx.push_back(eval[i].joints_W[3].x * kMmPerM);
-    ty.push_back(eval[i].joints_W[3].y * kMmPerM);
+  if (moving) {
+    std::vector<double> tx, ty;
+    for (size_t i = cycle_begin; i <= index; ++i) {
+      tx.push_back(eval[i].joints_W[3].x * kMmPerM);
+      ty.push_back(eval[i].joints_W[3].y * kMmPerM);
+    }
+    limb.Line(tx, ty, st.palette[0], st.line_width_pt);
+    std::vector<double> lx, ly;
+    for (const Point2& p : s.joints_W) {
+      lx.push_back(p.x * kMmPerM);
+      ly.push_back(p.y * kMmPerM);
+    }
+    limb.Line(lx, ly, st.foreground, st.line_width_pt * kLimbWidthFactor);
+    limb.Markers(lx, ly, st.foreground, st.marker_radius_pt * kJointRadiusFactor);
+    limb.Markers({s.target_W.x * kMmPerM}, {s.target_W.y * kMmPerM}, st.palette[1],
+                 st.marker_radius_pt * kTargetRadiusFactor, /*filled=*/false);
   }
-  limb.Line(tx, ty, st.palette[0], st.line_width_pt);
-  std::vector<double> lx, ly;
-  for (const Point2& p : s.joints_W) {
-    lx.push_back(p.x * kMmPerM);
-    ly.push_back(p.y * kMmPerM);
-  }
-  limb.Line(lx, ly, st.foreground, st.line_width_pt * kLimbWidthFactor);
-  limb.Markers(lx, ly, st.foreground, st.marker_radius_pt * kJointRadiusFactor);
-  limb.Markers({s.target_W.x * kMmPerM}, {s.target_W.y * kMmPerM}, st.palette[1],
-               st.marker_radius_pt * kTargetRadiusFactor, /*filled=*/false);
-  limb.Finish();
+  if (still) limb.Finish();
 
   // A torque bar per motor on one fixed scale.
   Panel bars(fig, {w * kLimbViewFraction, top, w * (1 - kLimbViewFraction), h - top});
   bars.SetTitle("motor torque");
-  bars.SetYLabel("torque (N·m)");
+  bars.SetYLabel("torque (N\u00B7m)");
   // Long motor names when there is room for them, else the joint numbers.
   const double slot = w * (1 - kLimbViewFraction) / 3;
   const bool room = fig.TextSize("J3 ankle", detail::TextRole::kBody).width * kCategoryRoom < slot;
   bars.SetCategories(room ? std::vector<std::string>{"J1 hip", "J2 knee", "J3 ankle"}
                           : std::vector<std::string>{"J1", "J2", "J3"});
   bars.SetYLimits(-view.tau_max_nm, view.tau_max_nm);
-  bars.Layout();
-  for (int j = 0; j < 3; ++j) {
-    if (!std::isfinite(s.tau_nm[j])) continue;
-    bars.Rect(j - kBarHalfWidth, 0.0, j + kBarHalfWidth, s.tau_nm[j], st.palette[j], st.foreground,
-              st.thin_line_pt);
+  if (still) {
+    bars.Layout();
+  } else {
+    bars.Place();
+  }
+  if (moving) {
+    for (int j = 0; j < 3; ++j) {
+      if (!std::isfinite(s.tau_nm[j])) continue;
+      bars.Rect(j - kBarHalfWidth, 0.0, j + kBarHalfWidth, s.tau_nm[j], st.palette[j],
+                st.foreground, st.thin_line_pt);
+    }
   }
   bars.HLine(0.0, st.foreground, st.thin_line_pt);
-  bars.Finish();
+  if (still) bars.Finish();
 }
 
-// The frame of step `index` at exactly width × height pixels (BGR), the view fixed by `view`.
-cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                   size_t index, const RolloutView& view, size_t cycle_begin,
-                   const PlotStyle& style, int width, int height) {
+// A frame's page: laid out as a two-column figure, at width × height pixels.
+Figure FramePage(const PlotStyle& style, int width, int height) {
   const double width_pt = kFrameWidthMm * kPtPerMm;
-  Figure fig(width_pt, width_pt * height / width, style, width / width_pt);
-  DrawFrame(fig, eval, gait, index, view, cycle_begin);
+  return Figure(width_pt, width_pt * height / width, style, width / width_pt);
+}
+
+// The frame's pixels (BGR), exactly width × height.
+cv::Mat FramePixels(Figure& fig, const PlotStyle& style, int width, int height) {
   const detail::RasterSurface& raster = fig.raster();
   const cv::Mat bgrx(raster.height_px(), raster.width_px(), CV_8UC4,
                      const_cast<std::uint8_t*>(raster.bgrx()), raster.stride_bytes());
@@ -170,6 +192,15 @@ cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoin
   const cv::Rect common(0, 0, std::min(width, bgrx.cols), std::min(height, bgrx.rows));
   cv::cvtColor(bgrx(common), frame(common), cv::COLOR_BGRA2BGR);
   return frame;
+}
+
+// The frame of step `index` at exactly width × height pixels (BGR), the view fixed by `view`.
+cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                   size_t index, const RolloutView& view, size_t cycle_begin,
+                   const PlotStyle& style, int width, int height) {
+  Figure fig = FramePage(style, width, height);
+  DrawFrame(fig, eval, gait, index, view, cycle_begin, Layer::kBoth);
+  return FramePixels(fig, style, width, height);
 }
 
 }  // namespace
@@ -211,10 +242,18 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
 
   const auto cycles = detail::CycleRanges(eval);
   const RolloutView view = ComputeView(eval, gait, style.target_ticks);
-  size_t cycle = 0;
+  Figure still = FramePage(style, width, height), frame = FramePage(style, width, height);
+  size_t cycle = 0, still_cycle = cycles.size();
   for (size_t i = 0; i < eval.size(); i += every_n_steps) {
     while (cycle + 1 < cycles.size() && i >= cycles[cycle].second) ++cycle;
-    writer.write(FrameImage(eval, gait, i, view, cycles[cycle].first, style, width, height));
+    if (still_cycle != cycle) {  // a new cycle: its gait, its ramp
+      still = FramePage(style, width, height);
+      DrawFrame(still, eval, gait, i, view, cycles[cycle].first, Layer::kStill);
+      still_cycle = cycle;
+    }
+    frame.raster().CopyPixelsFrom(still.raster());
+    DrawFrame(frame, eval, gait, i, view, cycles[cycle].first, Layer::kMoving);
+    writer.write(FramePixels(frame, style, width, height));
   }
   writer.release();
   base::CommitFile(tmp, path);
