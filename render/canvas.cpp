@@ -50,10 +50,16 @@ int DecimalsFor(double step) {
 
 }  // namespace
 
+double StepFor(double span, int target_intervals) {
+  // One interval more than asked for, at most: the smallest step not below span / target would
+  // give 0–1 in steps of 0.5 for 5 intervals asked, where 0.2 is as near.
+  return NiceStep(span / (target_intervals + 1));
+}
+
 Ticks NiceTicks(double lo, double hi, int target_intervals) {
   assert(std::isfinite(lo) && std::isfinite(hi) && lo < hi && target_intervals >= 1);
   Ticks t;
-  t.step = NiceStep((hi - lo) / target_intervals);
+  t.step = StepFor(hi - lo, target_intervals);
   const double first = std::floor(lo / t.step + kTickEpsilon);
   const double last = std::ceil(hi / t.step - kTickEpsilon);
   for (double i = first; i <= last + kTickEpsilon; i += 1.0) t.values.push_back(i * t.step);
@@ -73,7 +79,7 @@ Ticks TicksInside(double lo, double hi, double step) {
 }
 
 AxisLayout LinearAxis(double lo, double hi, int target_intervals, bool fixed) {
-  if (fixed) return {TicksInside(lo, hi, NiceStep((hi - lo) / target_intervals)), lo, hi};
+  if (fixed) return {TicksInside(lo, hi, StepFor(hi - lo, target_intervals)), lo, hi};
   Ticks ticks = NiceTicks(lo, hi, target_intervals);
   const double first = ticks.values.front();
   const double last = ticks.values.back();
@@ -500,7 +506,7 @@ void Panel::DrawTopAxis() {
   // The most ticks whose labels do not touch: the mapping need not be linear.
   for (int target = st.target_ticks; target >= 1; --target) {
     const Ticks t = TicksInside(top_values_.front(), top_values_.back(),
-                                NiceStep((top_values_.back() - top_values_.front()) / target));
+                                StepFor(top_values_.back() - top_values_.front(), target));
     std::vector<std::pair<double, std::string>> placed;
     bool apart = true;
     double last_right = -1e300;

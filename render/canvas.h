@@ -30,6 +30,8 @@ struct Ticks {
 
 /// The smallest 1-2-5 × 10^k step not below raw (raw > 0).
 double NiceStep(double raw);
+/// The 1-2-5 step that splits span into target_intervals + 1 intervals or fewer, the most of them.
+double StepFor(double span, int target_intervals);
 /// Linear ticks on a 1-2-5 step, about target_intervals apart, whose first tick is ≤ lo and last ≥
 /// hi (lo < hi, both finite).
 Ticks NiceTicks(double lo, double hi, int target_intervals);

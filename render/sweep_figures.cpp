@@ -224,13 +224,16 @@ void DrawSweepLearningCurves(const std::vector<SweepCondition>& conditions, int 
         p.IncludeY(0.0);
         break;
     }
-    p.IncludeX(0.0);
+    double steps_end = 0;
     for (const auto& c : conditions) {
       Curve curve = CurveOf(c, kinds[k], window);
-      p.Include(curve.steps_k, curve.mean);
+      p.Include({}, curve.mean);
+      if (!curve.steps_k.empty()) steps_end = std::max(steps_end, curve.steps_k.back());
       if (kinds[k] == Series::kEvalRms) p.Include({}, curve.hi);
       curves[k].push_back(std::move(curve));
     }
+    // The step axis ends where the longest curve does: rounding out to a tick wastes width.
+    p.SetXLimits(0.0, steps_end > 0 ? steps_end : 1.0);
   }
   std::vector<Panel*> column;
   for (auto& p : panels) column.push_back(p.get());

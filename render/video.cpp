@@ -37,7 +37,7 @@ constexpr double kGaitWidthFactor = 2.5;     // gait band width, in data line wi
 constexpr double kCategoryRoom = 1.5;        // category label needs this share of its slot
 // A frame is laid out as a two-column figure this wide, whatever its pixels: text and lines keep
 // their proportions at every frame size.
-constexpr double kFrameWidthMm = 180.0;
+constexpr double kFrameWidthMm = 140.0;
 constexpr int kMinFramePx = 16;  // EncodeRolloutFrameJpeg's size bounds
 constexpr int kMaxFramePx = 4000;
 
