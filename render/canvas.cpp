@@ -382,6 +382,8 @@ double Figure::DrawLegend(const std::vector<LegendEntry>& entries, Pt top_left, 
     double row_w = 0;
     for (int idx : row) row_w += (row_w > 0 ? gap : 0) + LegendEntryWidth(entries[idx]);
     double x = top_left.x + (centred ? std::max(0.0, (max_width - row_w) / 2) : 0.0);
+    // An entry wider than the room reaches left, over the margin, not into the page's edge.
+    if (row_w > max_width) x = std::max(pad, top_left.x + max_width - row_w);
     const double cy = y + body_h / 2;
     for (int idx : row) {
       const LegendEntry& e = entries[idx];
