@@ -246,8 +246,8 @@ void DrawErrorPanel(Panel& p, const std::vector<EvalStep>& eval, const PlotStyle
   if (n > 0) p.AddLegend({rms_text, style.foreground, LegendKind::kDashed});
   const auto [t_lo, t_hi] = TimeRange(eval);
   p.SetXLimits(t_lo, t_hi);
-  p.IncludeY(0.0);
-  p.Include({}, err);
+  const auto [e_lo, e_hi] = detail::FittedRange(err, /*include_zero=*/true);
+  p.SetYLimits(std::max(e_lo, 0.0), e_hi);  // a distance: nothing below 0 to show
   p.Layout();
   detail::DrawPhaseSpans(p, eval, style);
   p.Line(t, err, style.palette[0], style.line_width_pt);
