@@ -119,6 +119,14 @@ TEST(RunFigures, DrawsEveryFigureOfARunFolder) {
   EXPECT_GT(ColourFraction(learning, style.palette[1]), 1e-4);  // greedy evaluations
   EXPECT_GT(ColourFraction(learning, style.palette[2]), 1e-4);  // epsilon
   EXPECT_GT(ColourFraction(learning, style.palette[3]), 1e-4);  // loss
+  // Without the eval_rms_mm column there is no tracking panel: a shorter figure.
+  render_test::FixtureOptions no_rms = o;
+  no_rms.eval_rms = false;
+  const std::string dir2 = TempDir("run_no_rms");
+  render_test::WriteFixtureRun(dir2, no_rms);
+  DrawLearningCurve(ReadTrainCsv(dir2 + "/train.csv"), 168, 20, dir2 + "/learning", style);
+  const cv::Mat shorter = cv::imread(dir2 + "/learning.png");
+  EXPECT_LT(shorter.rows + PngWidth(style.panel_height_mm * 0.5, style.dpi), learning.rows);
 
   // Video: every 3rd of the eval rows, at the frame size asked for, at real time.
   cv::VideoCapture video((figures / "rollout.mp4").string());

@@ -65,6 +65,7 @@ struct FixtureOptions {
   bool train = true;          // write train.csv
   int attempts = 240;         // training attempts
   bool converged = true;      // summary.json's cycles_to_converge is a number (else null)
+  bool eval_rms = true;       // train.csv has the greedy evaluations' eval_rms_mm column
   double torque_scale = 1.0;  // multiplies the synthetic torques (for comparisons)
 };
 
@@ -169,7 +170,8 @@ inline void WriteFixtureRun(const std::string& dir, const FixtureOptions& o = {}
   if (o.train) {
     std::ofstream train(fs::path(dir) / "train.csv");
     train << "attempt,steps,total_steps,points_reached,points_per_cycle,completed,fail_cause,"
-             "return,epsilon,loss,wall_s,eval_completion\n";
+             "return,epsilon,loss,wall_s,eval_completion"
+          << (o.eval_rms ? ",eval_rms_mm\n" : "\n");
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(0, 1);
     long long total = 0;
@@ -186,7 +188,13 @@ inline void WriteFixtureRun(const std::string& dir, const FixtureOptions& o = {}
       std::snprintf(line, sizeof line, "%d,%d,%lld,%d,%d,%d,%s,%.9g,%.9g,%.9g,%.9g,%s\n", a, steps,
                     total, reached, kPointsPerCycle, done ? 1 : 0, done ? "none" : "too_far",
                     reached * 1.0 - 5, eps, loss, a * 0.1, ev ? (done ? "1" : "0.5") : "nan");
-      train << line;
+      std::string row = line;
+      if (o.eval_rms) {
+        // The greedy evaluations' rms falls from 3 mm as learning goes on.
+        row.pop_back();
+        row += ev ? "," + std::to_string(0.6 + 2.4 * (1 - p)) + "\n" : ",nan\n";
+      }
+      train << row;
     }
   }
   std::ofstream summary(fs::path(dir) / "summary.json");
