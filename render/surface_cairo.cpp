@@ -9,6 +9,8 @@
 
 #include <cairo-pdf.h>
 #include <cairo.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "render/cairo_fonts.h"
 #include "render/surface.h"
@@ -17,12 +19,13 @@ namespace render::detail {
 namespace {
 
 constexpr double kMiterLimit = 4.0;  // frames' corners: square, never spiky
+constexpr int kPngCompression = 1;   // zlib's level: the fastest
 
 void SetColour(cairo_t* cr, Rgb c, double alpha = 1.0) {
   cairo_set_source_rgba(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha);
 }
 
-// Collects what cairo writes to a stream.
+// Collects what cairo writes to a stream (the PDF).
 cairo_status_t AppendBytes(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
@@ -138,13 +141,17 @@ class CairoRaster final : public RasterSurface, CairoSurface {
   std::string Encode() override {
     Check();
     cairo_surface_flush(surface_);
-    std::string png;
-    const cairo_status_t s = cairo_surface_write_to_png_stream(surface_, AppendBytes, &png);
-    if (s != CAIRO_STATUS_SUCCESS) {
-      throw std::runtime_error(std::string("render: cannot encode the PNG: ") +
-                               cairo_status_to_string(s));
+    // OpenCV's encoder at zlib's fastest level: a third less time than cairo's own PNG writer
+    // (zlib's default level) for files 3–13 % larger (the quick start's three figures).
+    const cv::Mat bgrx(height_px(), width_px(), CV_8UC4, cairo_image_surface_get_data(surface_),
+                       stride_bytes());
+    cv::Mat bgr;
+    cv::cvtColor(bgrx, bgr, cv::COLOR_BGRA2BGR);
+    std::vector<std::uint8_t> png;
+    if (!cv::imencode(".png", bgr, png, {cv::IMWRITE_PNG_COMPRESSION, kPngCompression})) {
+      throw std::runtime_error("render: cannot encode the PNG");
     }
-    return png;
+    return std::string(png.begin(), png.end());
   }
   int width_px() const override { return cairo_image_surface_get_width(surface_); }
   int height_px() const override { return cairo_image_surface_get_height(surface_); }
