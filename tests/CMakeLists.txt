@@ -17,8 +17,9 @@ endforeach()
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/base/demand_test.cpp PROPERTIES
   COMPILE_DEFINITIONS NDEBUG)
 if(TARGET render_tests)
-  # The video test reads rollout.mp4 back with cv::VideoCapture.
-  target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::videoio)
+  # The video test reads rollout.mp4 back with cv::VideoCapture; figures are read back and compared.
+  target_link_libraries(render_tests PRIVATE OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
+    OpenCV::videoio)
 endif()
 
 # End-to-end tests run the real gaitlab binary.
