@@ -31,7 +31,21 @@ cairo_status_t AppendBytes(void* closure, const unsigned char* data, unsigned in
   return CAIRO_STATUS_SUCCESS;
 }
 
-class CairoSurface {
+// What both cairo back ends draw with: `Interface` is Surface or RasterSurface, and the drawing
+// calls are cairo's whatever the target.
+template <class Interface>
+class CairoSurface : public Interface {
+ public:
+  void DrawPath(std::span<const Pt> p, bool closed, const Paint& paint) override {
+    Path(p, closed, paint);
+  }
+  void DrawCircle(Pt c, double r, const Paint& paint) override { Circle(c, r, paint); }
+  void DrawText(const TextLine& line, Pt origin, HAlign, bool vertical, Rgb color) override {
+    Text(line, origin, vertical, color);
+  }
+  void PushClip(const Box& box) override { Clip(box); }
+  void PopClip() override { Unclip(); }
+
  protected:
   void Begin(cairo_surface_t* surface, double scale, double width_pt, double height_pt,
              Rgb background) {
@@ -122,22 +136,13 @@ class CairoSurface {
   }
 };
 
-class CairoRaster final : public RasterSurface, CairoSurface {
+class CairoRaster final : public CairoSurface<RasterSurface> {
  public:
   CairoRaster(double width_pt, double height_pt, double px_per_pt, Rgb background) {
     const int w = PixelsFor(width_pt, px_per_pt), h = PixelsFor(height_pt, px_per_pt);
     Begin(cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h), px_per_pt, width_pt, height_pt,
           background);
   }
-  void DrawPath(std::span<const Pt> p, bool closed, const Paint& paint) override {
-    Path(p, closed, paint);
-  }
-  void DrawCircle(Pt c, double r, const Paint& paint) override { Circle(c, r, paint); }
-  void DrawText(const TextLine& line, Pt origin, HAlign, bool vertical, Rgb color) override {
-    Text(line, origin, vertical, color);
-  }
-  void PushClip(const Box& box) override { Clip(box); }
-  void PopClip() override { Unclip(); }
   std::string Encode() override {
     Check();
     cairo_surface_flush(surface_);
@@ -172,7 +177,7 @@ class CairoRaster final : public RasterSurface, CairoSurface {
   }
 };
 
-class CairoPdf final : public Surface, CairoSurface {
+class CairoPdf final : public CairoSurface<Surface> {
  public:
   CairoPdf(double width_pt, double height_pt, Rgb background) {
     Begin(cairo_pdf_surface_create_for_stream(AppendBytes, &pdf_, width_pt, height_pt), 1.0,
@@ -181,15 +186,6 @@ class CairoPdf final : public Surface, CairoSurface {
   }
   // The surface goes first: destroying an unfinished one writes into pdf_.
   ~CairoPdf() override { Release(); }
-  void DrawPath(std::span<const Pt> p, bool closed, const Paint& paint) override {
-    Path(p, closed, paint);
-  }
-  void DrawCircle(Pt c, double r, const Paint& paint) override { Circle(c, r, paint); }
-  void DrawText(const TextLine& line, Pt origin, HAlign, bool vertical, Rgb color) override {
-    Text(line, origin, vertical, color);
-  }
-  void PushClip(const Box& box) override { Clip(box); }
-  void PopClip() override { Unclip(); }
   std::string Encode() override {
     Check();
     cairo_surface_finish(surface_);
