@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "base/demand.h"
 
@@ -17,6 +18,11 @@ constexpr uint8_t kZeroMarker = 0xFE;
 // A reply's temperature byte is a signed °C value.
 constexpr int kTemperatureMin = -128;
 constexpr int kTemperatureMax = 127;
+// A garbled reply gets one of: a flipped payload bit, a cut length, a wrong motor id.
+constexpr int kGarbleModes = 3;
+constexpr uint8_t kWrongIdBit = 0x80;  // motor ids are < 128 in practice, so this names no motor
+constexpr int kBitsPerByte = 8;
+
 uint8_t Hi(uint32_t v, int shift) {
   return static_cast<uint8_t>((v >> shift) & 0xFF);
 }
@@ -163,6 +169,133 @@ std::optional<MitReply> UnpackReply(std::span<const uint8_t> d, const sim2d::Mot
     r.error_code = d[7];
   }
   return r;
+}
+
+MitProtocol::MitProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor)
+    : bus_(bus), motor_(motor) {}
+
+CanFrame MitProtocol::FrameTo(int joint, std::span<const uint8_t, kMitCommandLen> bytes) const {
+  CanFrame frame;
+  frame.id = static_cast<uint32_t>(bus_.can_id[joint]);
+  frame.len = kMitCommandLen;
+  std::copy(bytes.begin(), bytes.end(), frame.data.begin());
+  return frame;
+}
+
+int MitProtocol::JointOf(uint32_t id) const {
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (static_cast<uint32_t>(bus_.can_id[j]) == id) return j;
+  }
+  return -1;
+}
+
+std::vector<CanFrame> MitProtocol::EnableFrames(int joint) const {
+  return {FrameTo(joint, SpecialFrameBytes(MitSpecial::kEnterMotorMode))};
+}
+
+std::vector<CanFrame> MitProtocol::DisableFrames(int joint) const {
+  return {FrameTo(joint, SpecialFrameBytes(MitSpecial::kExitMotorMode))};
+}
+
+CanFrame MitProtocol::CommandFrame(int joint, const sim2d::ImpedanceCommand& command,
+                                   bool* adjusted) const {
+  return FrameTo(joint, PackCommand(sim2d::MotorCommandFromJoint(motor_.mount(joint), command),
+                                    motor_.ranges, adjusted));
+}
+
+Feedback MitProtocol::Decode(const CanFrame& frame) const {
+  Feedback feedback;
+  if (frame.remote() || frame.extended() || frame.fd ||
+      frame.can_id() != static_cast<uint32_t>(bus_.master_can_id)) {
+    return feedback;
+  }
+  feedback.kind = Feedback::Kind::kRejected;
+  const std::optional<MitReply> reply =
+      UnpackReply(std::span(frame.data.data(), frame.len), motor_.ranges);
+  if (!reply) return feedback;
+  const int j = JointOf(reply->motor_id);
+  if (j < 0) return feedback;
+  const sim2d::JointMount mount = motor_.mount(j);
+  feedback.kind = Feedback::Kind::kReading;
+  feedback.joint = j;
+  MotorReading& r = feedback.reading;
+  r.q_rad = sim2d::JointAngleFromMotor(mount, reply->p_rad);
+  r.omega_rad_s = mount.direction * reply->v_rad_s / mount.gear_ratio;
+  r.tau_nm = mount.direction * mount.gear_ratio * reply->tau_nm;
+  r.temperature_c = reply->temperature_c;
+  if (reply->error_code) r.fault_code = *reply->error_code;
+  return feedback;
+}
+
+std::string MitProtocol::FaultName(uint32_t code) const {
+  return code <= std::numeric_limits<uint8_t>::max()
+             ? DescribeMotorError(static_cast<uint8_t>(code))
+             : "an error code the AK manual does not define";
+}
+
+MotorRequest MitProtocol::DecodeRequest(const CanFrame& frame) const {
+  MotorRequest request;
+  if (frame.error() || frame.remote() || frame.extended() || frame.fd) return request;
+  request.joint = JointOf(frame.can_id());
+  if (request.joint < 0) return request;
+  if (frame.len != kMitCommandLen) {
+    request.kind = MotorRequest::Kind::kMalformed;
+    return request;
+  }
+  const std::span<const uint8_t> data(frame.data.data(), kMitCommandLen);
+  if (const std::optional<MitSpecial> special = ClassifySpecial(data)) {
+    switch (*special) {
+      case MitSpecial::kEnterMotorMode:
+        request.kind = MotorRequest::Kind::kEnable;
+        break;
+      case MitSpecial::kExitMotorMode:
+        request.kind = MotorRequest::Kind::kDisable;
+        break;
+      case MitSpecial::kSetZero:
+        request.kind = MotorRequest::Kind::kSetZero;
+        break;
+    }
+    return request;
+  }
+  request.kind = MotorRequest::Kind::kCommand;
+  request.command =
+      sim2d::JointCommandFromMotor(motor_.mount(request.joint), UnpackCommand(data, motor_.ranges));
+  return request;
+}
+
+CanFrame MitProtocol::EncodeReading(int joint, const MotorReading& reading) const {
+  const sim2d::JointMount mount = motor_.mount(joint);
+  MitReply reply;
+  reply.motor_id = static_cast<uint8_t>(bus_.can_id[joint]);
+  reply.p_rad = sim2d::MotorPositionFromJoint(mount, reading.q_rad);
+  reply.v_rad_s = mount.direction * mount.gear_ratio * reading.omega_rad_s;
+  reply.tau_nm = mount.direction * reading.tau_nm / mount.gear_ratio;
+  reply.temperature_c = reading.temperature_c;
+  if (reading.fault_code) reply.error_code = static_cast<uint8_t>(*reading.fault_code);
+  const bool long_form = reading.temperature_c.has_value() || reading.fault_code.has_value();
+  CanFrame frame;
+  frame.id = static_cast<uint32_t>(bus_.master_can_id);
+  frame.len = static_cast<uint8_t>(
+      PackReply(reply, motor_.ranges, long_form,
+                std::span<uint8_t, kMitLongReplyLen>(frame.data.data(), kMitLongReplyLen)));
+  return frame;
+}
+
+void MitProtocol::Garble(CanFrame* frame, std::mt19937_64& rng) const {
+  switch (static_cast<int>(rng() % kGarbleModes)) {
+    case 0: {  // one flipped bit in the position, speed or torque bytes
+      const int bit = static_cast<int>(rng() % ((kMitReplyLen - 1) * kBitsPerByte));
+      frame->data[1 + bit / kBitsPerByte] ^= static_cast<uint8_t>(1u << (bit % kBitsPerByte));
+      break;
+    }
+    case 1:  // cut short
+      frame->len = static_cast<uint8_t>(rng() % kMitReplyLen);
+      std::fill(frame->data.begin() + frame->len, frame->data.end(), 0);
+      break;
+    default:  // the wrong motor id
+      frame->data[0] ^= kWrongIdBit;
+      break;
+  }
 }
 
 }  // namespace hw

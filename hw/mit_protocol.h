@@ -21,6 +21,9 @@
 ///
 /// Fixed point is sim2d::FloatToUint/UintToFloat (the reference firmware's, bit for bit) over the
 /// motor's ranges (sim2d::MotorRanges, the experiment file's motor section).
+///
+/// The codec functions below are the frames' bytes; MitProtocol puts them behind the
+/// hw::MotorProtocol seam, with the bus's ids and the motors' mounting.
 
 #include <array>
 #include <cstdint>
@@ -28,6 +31,8 @@
 #include <span>
 #include <string>
 
+#include "hw/motor_bus.h"
+#include "hw/motor_protocol.h"
 #include "sim2d/motor.h"
 
 namespace hw {
@@ -82,5 +87,41 @@ int PackReply(const MitReply& reply, const sim2d::MotorRanges& ranges, bool long
 /// shorter payload.
 std::optional<MitReply> UnpackReply(std::span<const uint8_t> data,
                                     const sim2d::MotorRanges& ranges);
+
+/// The MIT protocol behind the seam: commands to each motor's CAN id, replies to the master id
+/// carrying the motor's id in byte 0, a reply to every frame (kReplyPerCommand).
+class MitProtocol final : public MotorProtocol {
+ public:
+  MitProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor);
+
+  const char* name() const override { return "MIT"; }
+  FeedbackMode feedback_mode() const override { return FeedbackMode::kReplyPerCommand; }
+  /// "Enter motor mode".
+  std::vector<CanFrame> EnableFrames(int joint) const override;
+  /// "Exit motor mode".
+  std::vector<CanFrame> DisableFrames(int joint) const override;
+  /// PackCommand of the command in the motor's terms; `*adjusted` is PackCommand's `nudged`.
+  CanFrame CommandFrame(int joint, const sim2d::ImpedanceCommand& command,
+                        bool* adjusted = nullptr) const override;
+  /// A standard data frame to the master id is a reply: shorter than 6 bytes or naming no motor
+  /// of the bus it is rejected; anything else is ignored.
+  Feedback Decode(const CanFrame& frame) const override;
+  /// DescribeMotorError.
+  std::string FaultName(uint32_t code) const override;
+  int lowest_temperature_c() const override { return kMinMotorTemperature_c; }
+  MotorRequest DecodeRequest(const CanFrame& frame) const override;
+  /// The 8-byte reply when the reading has a temperature or a fault code, else the 6-byte one.
+  CanFrame EncodeReading(int joint, const MotorReading& reading) const override;
+  /// One of: a flipped bit in the position, speed or torque bytes; a cut length; a wrong motor id.
+  void Garble(CanFrame* frame, std::mt19937_64& rng) const override;
+
+ private:
+  CanFrame FrameTo(int joint, std::span<const uint8_t, kMitCommandLen> bytes) const;
+  // The joint whose motor has CAN id `id`, or −1.
+  int JointOf(uint32_t id) const;
+
+  MotorBusConfig bus_;
+  sim2d::MotorConfig motor_;
+};
 
 }  // namespace hw

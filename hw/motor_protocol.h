@@ -1,0 +1,113 @@
+#pragma once
+/// The seam between the limb and its motors' wire format (docs/design.md §8): what a drive family's
+/// frames mean, apart from the bus that carries them (hw/can_bus.h) and from the safety, schedule
+/// and lifecycle of the limb that sends them (hw/can_limb.h). A protocol speaks for both ends: the
+/// host (CanLimb) encodes commands and decodes readings; the motor side (the emulator, the live
+/// feed) decodes requests and encodes readings. Every value crosses the interface joint side: the
+/// protocol owns the mounting (sim2d::JointMount) and the wire's units and resolutions.
+///
+/// MitProtocol (hw/mit_protocol.h) is the MIT format of T-Motor AK and CubeMars actuators. A new
+/// drive family is a new implementation in hw/ and one line in MakeMotorProtocol.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "hw/can_frame.h"
+#include "hw/motor_bus.h"
+#include "sim2d/motor.h"
+
+namespace hw {
+
+/// How a drive reports its state.
+enum class FeedbackMode {
+  /// Every frame addressed to a motor is answered with its state (MIT): the host polls.
+  kReplyPerCommand,
+  /// The drive sends its state on its own schedule (ODrive CANSimple, CANopen TPDOs) while enabled.
+  kCyclic,
+};
+
+/// One motor's state as a frame reports it, joint side, as quantised on the wire.
+struct MotorReading {
+  double q_rad = 0.0;
+  double omega_rad_s = 0.0;
+  double tau_nm = 0.0;
+  std::optional<int> temperature_c;    ///< when the frame carries one, °C
+  std::optional<uint32_t> fault_code;  ///< when the frame carries one; 0 = no fault
+};
+
+/// What a frame on the bus is to the host.
+struct Feedback {
+  enum class Kind {
+    kIgnored,   ///< not a motor's feedback (another node's traffic, a command echo)
+    kRejected,  ///< meant as feedback but unreadable: too short, an unknown motor
+    kReading,   ///< one motor's state
+  };
+  Kind kind = Kind::kIgnored;
+  int joint = -1;  ///< kReading: the joint, 0-based
+  MotorReading reading;
+};
+
+/// What a frame on the bus asks of a motor (the motor side's view).
+struct MotorRequest {
+  enum class Kind {
+    kNone,       ///< addressed to no motor
+    kMalformed,  ///< addressed to `joint` but not a request the protocol defines
+    kEnable,     ///< enter the closed loop (MIT: motor mode)
+    kDisable,    ///< leave it: the motor goes limp
+    kSetZero,    ///< the current position becomes the encoder's zero
+    kCommand,    ///< put the joint under `command`
+  };
+  Kind kind = Kind::kNone;
+  int joint = -1;                   ///< all but kNone: the joint, 0-based
+  sim2d::ImpedanceCommand command;  ///< kCommand: as the motor decodes it, joint side
+};
+
+class MotorProtocol {
+ public:
+  virtual ~MotorProtocol() = default;
+
+  /// The protocol's name for logs, e.g. "MIT".
+  virtual const char* name() const = 0;
+  virtual FeedbackMode feedback_mode() const = 0;
+
+  // The host's side.
+
+  /// The frames that put `joint`'s motor in its closed loop, in order.
+  virtual std::vector<CanFrame> EnableFrames(int joint) const = 0;
+  /// The frames that take `joint`'s motor out of it (the motor goes limp), in order. With the
+  /// zero-velocity commands, what the emergency stop sends pre-encoded.
+  virtual std::vector<CanFrame> DisableFrames(int joint) const = 0;
+  /// The frame of one joint-side impedance command to `joint`'s motor, every field clamped to the
+  /// wire's range. `*adjusted` (when given) says whether the protocol had to move the command off a
+  /// reserved bit pattern (MIT: a special frame's bytes).
+  virtual CanFrame CommandFrame(int joint, const sim2d::ImpedanceCommand& command,
+                                bool* adjusted = nullptr) const = 0;
+  /// What `frame` (not an error frame) is to the host.
+  virtual Feedback Decode(const CanFrame& frame) const = 0;
+  /// The fault a reading's non-zero fault code means, e.g. "over-temperature".
+  virtual std::string FaultName(uint32_t code) const = 0;
+  /// The lowest temperature the drive's sensor reports, °C: a lower reading is a sensor fault.
+  virtual int lowest_temperature_c() const = 0;
+
+  // The motors' side (the emulator, the live feed).
+
+  /// What `frame` asks of a motor.
+  virtual MotorRequest DecodeRequest(const CanFrame& frame) const = 0;
+  /// The frame that reports `reading` of `joint`'s motor. The reading's temperature and fault code
+  /// go on the wire when present (MIT: the 8-byte reply).
+  virtual CanFrame EncodeReading(int joint, const MotorReading& reading) const = 0;
+  /// The emulator's garble fault: corrupts a reading's frame in one of the ways a noisy bus would
+  /// and the host must catch, drawing from `rng`.
+  virtual void Garble(CanFrame* frame, std::mt19937_64& rng) const = 0;
+};
+
+/// The protocol the motors on `bus` speak, over the motor section's mounting and ranges. The one
+/// place that names each implementation.
+std::unique_ptr<MotorProtocol> MakeMotorProtocol(const MotorBusConfig& bus,
+                                                 const sim2d::MotorConfig& motor);
+
+}  // namespace hw
