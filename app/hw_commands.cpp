@@ -110,8 +110,8 @@ std::string Schedule(int priority) {
 /// temperatures and the frame log.
 nlohmann::json LimbSummary(const hw::CanLimb& limb) {
   nlohmann::json j;
-  j["loop_jitter_ms"] = ToJson(limb.jitter_s(), 1e3);
-  j["reply_latency_ms"] = ToJson(limb.latency_s(), 1e3);
+  j["loop_jitter_ms"] = ToJson(limb.timing().jitter_s(), 1e3);
+  j["reply_latency_ms"] = ToJson(limb.timing().latency_s(), 1e3);
   nlohmann::json temperatures = nlohmann::json::array();
   for (const std::optional<int>& t : limb.max_temperatures_c()) temperatures.push_back(OrNull(t));
   j["motor_temperature_max_c"] = temperatures;

@@ -34,6 +34,12 @@ const char* ToString(StopCause cause) {
   return kNames[static_cast<std::size_t>(cause)];
 }
 
+const char* ToString(LimbLifecycle lifecycle) {
+  static constexpr std::array<const char*, 5> kNames{"unconfigured", "enabled", "running",
+                                                     "stopping", "stopped"};
+  return kNames[static_cast<std::size_t>(lifecycle)];
+}
+
 // ---------------------------------------------------------------------------------------------
 // CanLimb
 
@@ -68,11 +74,12 @@ const CanLimbConfig& Checked(const CanLimbConfig& config, const LimbModel& model
 }  // namespace
 
 CanLimb::CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bus,
-                 const std::atomic<bool>* stop_flag)
+                 const std::atomic<bool>* stop_flag, std::unique_ptr<const MotorProtocol> protocol)
     : config_(Checked(config, model)),
       model_(model),
       bus_(bus),
       stop_flag_(stop_flag),
+      protocol_(protocol ? std::move(protocol) : MakeMotorProtocol(config.bus, model.motor)),
       dynamics_(model.limb, model.load, model.gravity_m_s2),
       period_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(model.control_period_s))),
@@ -81,10 +88,6 @@ CanLimb::CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bu
     lower_rad_[j] = config_.soft_lower_deg[j] * kRadPerDeg;
     upper_rad_[j] = config_.soft_upper_deg[j] * kRadPerDeg;
   }
-  // A run of a few minutes at 100 Hz without reallocating in the loop.
-  constexpr size_t kReservedSamples = 1 << 16;
-  jitter_samples_s_.reserve(kReservedSamples);
-  latency_samples_s_.reserve(kReservedSamples * sim2d::kNumJoints);
 }
 
 CanLimb::~CanLimb() {
@@ -94,8 +97,13 @@ CanLimb::~CanLimb() {
   DisarmEmergencyStop(this);
 }
 
+bool CanLimb::in_motor_mode() const {
+  return lifecycle_ == LimbLifecycle::kEnabled || lifecycle_ == LimbLifecycle::kRunning ||
+         lifecycle_ == LimbLifecycle::kStopping;
+}
+
 void CanLimb::Shutdown() {
-  if (!in_motor_mode_) return;
+  if (!in_motor_mode()) return;
   try {
     SendZeroVelocityAndExit();
   } catch (...) {
@@ -112,56 +120,35 @@ void CanLimb::Stop(StopCause cause, int joint, const std::string& detail) {
   std::string message = std::string("limb stopped (") + ToString(cause) + ")";
   if (joint >= 0) message += ": " + JointName(joint);
   message += ": " + detail + " [bus " + bus_.name() + "]";
-  if (in_motor_mode_) {
+  if (in_motor_mode()) {
     message += SendZeroVelocityAndExit()
                    ? "; sent zero velocity and exit motor mode"
                    : "; tried to send zero velocity and exit motor mode, but the bus refused (" +
                          bus_.last_error() + ")";
   }
-  started_ = false;
-  homing_ = false;
+  lifecycle_ = LimbLifecycle::kStopped;
   stopped_.emplace(cause, joint, message);
   throw *stopped_;
 }
 
-CanFrame CanLimb::SpecialFrame(int joint, MitSpecial special) const {
-  const auto bytes = SpecialFrameBytes(special);
-  CanFrame frame;
-  frame.id = static_cast<uint32_t>(config_.bus.can_id[joint]);
-  frame.len = kMitCommandLen;
-  std::copy(bytes.begin(), bytes.end(), frame.data.begin());
-  return frame;
-}
-
-std::array<CanFrame, sim2d::kNumJoints> CanLimb::SpecialFrames(MitSpecial special) const {
-  std::array<CanFrame, sim2d::kNumJoints> frames;
-  for (int j = 0; j < sim2d::kNumJoints; ++j) frames[j] = SpecialFrame(j, special);
+std::vector<CanFrame> CanLimb::DisableFrames() const {
+  std::vector<CanFrame> frames;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const std::vector<CanFrame> joint = protocol_->DisableFrames(j);
+    frames.insert(frames.end(), joint.begin(), joint.end());
+  }
   return frames;
-}
-
-bool CanLimb::SendSpecialToAll(MitSpecial special) {
-  return bus_.SendBatch(SpecialFrames(special));
-}
-
-CanFrame CanLimb::CommandFrame(int joint, const sim2d::MitCommand& command, bool* nudged) const {
-  const auto bytes = PackCommand(command, model_.motor.ranges, nudged);
-  CanFrame frame;
-  frame.id = static_cast<uint32_t>(config_.bus.can_id[joint]);
-  frame.len = kMitCommandLen;
-  std::copy(bytes.begin(), bytes.end(), frame.data.begin());
-  return frame;
 }
 
 std::array<CanFrame, sim2d::kNumJoints> CanLimb::ZeroVelocityFrames(
     const sim2d::JointVector& q, const sim2d::JointVector& bias,
-    std::array<sim2d::MitCommand, sim2d::kNumJoints>* commands) const {
+    sim2d::ImpedanceCommands* commands) const {
   std::array<CanFrame, sim2d::kNumJoints> frames;
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     // Damping alone (kp = 0: the angle in the frame does not matter) and the feed-forward.
     const sim2d::ImpedanceCommand hold{q[j], 0.0, 0.0, model_.motor.kd_nm_s_per_rad[j], bias[j]};
-    const sim2d::MitCommand command = sim2d::MotorCommandFromJoint(model_.motor.mount(j), hold);
-    if (commands != nullptr) (*commands)[j] = command;
-    frames[j] = CommandFrame(j, command);
+    if (commands != nullptr) (*commands)[j] = hold;
+    frames[j] = protocol_->CommandFrame(j, hold);
   }
   return frames;
 }
@@ -179,6 +166,7 @@ bool CanLimb::SendZeroVelocityAndExit() {
       model_.motor.bias_feedforward && q.allFinite() && omega.allFinite()
           ? dynamics_.BiasTorques(q, omega)
           : sim2d::JointVector::Zero();
+  lifecycle_ = LimbLifecycle::kStopping;
   safe_omega_.setZero();
   const bool zero_sent = bus_.SendBatch(ZeroVelocityFrames(q, bias, &last_sent_));
   const Clock::time_point hold_end =
@@ -187,8 +175,8 @@ bool CanLimb::SendZeroVelocityAndExit() {
   for (Clock::time_point now = Clock::now(); now < hold_end; now = Clock::now()) {
     bus_.Receive(hold_end - now);
   }
-  const bool exit_sent = SendSpecialToAll(MitSpecial::kExitMotorMode);
-  in_motor_mode_ = false;
+  const bool exit_sent = bus_.SendBatch(DisableFrames());
+  lifecycle_ = LimbLifecycle::kStopped;
   DisarmEmergencyStop(this);
   return zero_sent && exit_sent;
 }
@@ -202,73 +190,65 @@ void CanLimb::CheckStopFlag() {
   Stop(StopCause::kStopRequest, -1, what);
 }
 
-void CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point now) {
+std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point now) {
   if (frame.error()) {
     const bool bus_off = (frame.id & kCanErrBusOff) || bus_.state() == BusState::kBusOff;
     Stop(bus_off ? StopCause::kBusOff : StopCause::kErrorFrame, -1,
          "error frame: " + DescribeErrorFrame(frame));
   }
-  if (frame.remote() || frame.extended() || frame.fd ||
-      frame.can_id() != static_cast<uint32_t>(config_.bus.master_can_id)) {
-    ++counters_.frames_ignored;
-    return;
+  const Feedback feedback = protocol_->Decode(frame);
+  switch (feedback.kind) {
+    case Feedback::Kind::kIgnored:
+      ++counters_.frames_ignored;
+      return std::nullopt;
+    case Feedback::Kind::kRejected:
+      ++counters_.replies_rejected;
+      return std::nullopt;
+    case Feedback::Kind::kReading:
+      break;
   }
-  if (frame.len < kMitReplyLen) {
-    ++counters_.replies_rejected;
-    return;
-  }
-  int j = 0;
-  while (j < sim2d::kNumJoints && config_.bus.can_id[j] != frame.data[0]) ++j;
-  if (j == sim2d::kNumJoints) {
-    ++counters_.replies_rejected;
-    return;
-  }
-  const sim2d::JointMount joint = model_.motor.mount(j);
-  const std::optional<MitReply> reply =
-      UnpackReply(std::span(frame.data.data(), frame.len), model_.motor.ranges);
-  GAITLAB_DEMAND(reply.has_value());
-  const double q = sim2d::JointAngleFromMotor(joint, reply->p_rad);
+  const int j = feedback.joint;
+  const MotorReading& reading = feedback.reading;
   JointFeedback& fb = feedback_[j];
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
     // frame (the protocol's speed range, ±50 rad/s for an AK80-9, would let 0.5 rad per 10 ms by).
     const double v_max = config_.velocity_limit_rad_s + config_.reply_speed_margin_rad_s;
     const double bound = v_max * Seconds(now - fb.time) + config_.reply_jump_margin_rad;
-    if (std::abs(q - fb.q_rad) > bound) {
+    if (std::abs(reading.q_rad - fb.q_rad) > bound) {
       ++counters_.replies_rejected;
-      return;
+      return std::nullopt;
     }
   }
   fb.valid = true;
   fb.time = now;
-  fb.q_rad = q;
-  fb.omega_rad_s = joint.direction * reply->v_rad_s / joint.gear_ratio;
-  fb.tau_nm = joint.direction * joint.gear_ratio * reply->tau_nm;
+  fb.q_rad = reading.q_rad;
+  fb.omega_rad_s = reading.omega_rad_s;
+  fb.tau_nm = reading.tau_nm;
   ++counters_.replies;
   if (awaiting_reply_[j]) {
-    latency_samples_s_.push_back(Seconds(now - step_send_time_));
+    timing_.AddLatency(Seconds(now - step_send_time_));
     awaiting_reply_[j] = false;
   }
   fresh_this_step_[j] = true;
   // Every fault code stops the limb: the AK driver cuts or limits its torque on each of them.
-  if (reply->error_code.value_or(0) != 0) {
+  if (reading.fault_code.value_or(0) != 0) {
     Stop(StopCause::kMotorFault, j,
-         "the motor reports error code " + std::to_string(*reply->error_code) + ": " +
-             DescribeMotorError(*reply->error_code));
+         "the motor reports error code " + std::to_string(*reading.fault_code) + ": " +
+             protocol_->FaultName(*reading.fault_code));
   }
-  if (reply->temperature_c) CheckTemperature(j, *reply->temperature_c);
-  // At startup Start itself judges the first angles (kOutOfLimits, with no tolerance).
-  if (started_) CheckSoftLimits(j);
+  if (reading.temperature_c) CheckTemperature(j, *reading.temperature_c);
+  return j;
 }
 
 void CanLimb::CheckTemperature(int j, int temperature_c) {
   temperature_c_[j] = temperature_c;
   max_temperature_c_[j] = std::max(max_temperature_c_[j].value_or(temperature_c), temperature_c);
   const std::string reading = "the motor reports " + std::to_string(temperature_c) + " °C";
-  if (temperature_c < kMinMotorTemperature_c) {
+  if (temperature_c < protocol_->lowest_temperature_c()) {
     Stop(StopCause::kTemperature, j,
          reading + ", below the driver's sensor range (from " +
-             std::to_string(kMinMotorTemperature_c) + " °C): a sensor fault");
+             std::to_string(protocol_->lowest_temperature_c()) + " °C): a sensor fault");
   }
   if (temperature_c >= config_.temperature_limit_c) {
     Stop(StopCause::kTemperature, j,
@@ -297,7 +277,7 @@ void CanLimb::CheckSoftLimits(int j) {
        "measured at " + base::FormatFixed(q * kDegPerRad, 1) + " deg, past its soft " +
            (over ? "upper" : "lower") + " limit of " + base::FormatFixed(limit_deg, 1) +
            " deg by more than " + base::FormatFixed(config_.soft_limit_tolerance_deg, 1) + " deg" +
-           (homing_ ? " while homing" : ""));
+           (lifecycle_ == LimbLifecycle::kEnabled ? " while homing" : ""));
 }
 
 void CanLimb::Pump(Clock::time_point until) {
@@ -308,7 +288,13 @@ void CanLimb::Pump(Clock::time_point until) {
     const std::optional<CanFrame> frame = bus_.Receive(until - now);
     if (bus_.state() == BusState::kBusOff)
       Stop(StopCause::kBusOff, -1, "the controller is bus-off");
-    if (frame) HandleFrame(*frame, Clock::now());
+    // At startup Start itself judges the first angles (kOutOfLimits, with no tolerance); from
+    // then on every reading is.
+    if (frame) {
+      if (const std::optional<int> joint = HandleFrame(*frame, Clock::now())) {
+        CheckSoftLimits(*joint);
+      }
+    }
   }
 }
 
@@ -380,19 +366,23 @@ void CanLimb::UpdateState() {
 
 void CanLimb::Start() {
   if (stopped_) throw *stopped_;
-  if (started_) return;
+  if (lifecycle_ != LimbLifecycle::kUnconfigured) return;
   CheckStopFlag();
   feedback_ = {};
   awaiting_reply_.fill(false);
   // From here a stop must take the motors out of motor mode again, even a crash's: zero velocity
   // (kp = 0, so the angle in the frames does not matter) held as an orderly stop would, then exit.
-  in_motor_mode_ = true;
+  lifecycle_ = LimbLifecycle::kEnabled;
   ArmEmergencyStop(this,
                    bus_.PrepareRawWrites(
                        ZeroVelocityFrames(sim2d::JointVector::Zero(), sim2d::JointVector::Zero())),
-                   config_.stop_hold_s,
-                   bus_.PrepareRawWrites(SpecialFrames(MitSpecial::kExitMotorMode)));
-  if (!SendSpecialToAll(MitSpecial::kEnterMotorMode)) {
+                   config_.stop_hold_s, bus_.PrepareRawWrites(DisableFrames()));
+  std::vector<CanFrame> enable;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const std::vector<CanFrame> joint = protocol_->EnableFrames(j);
+    enable.insert(enable.end(), joint.begin(), joint.end());
+  }
+  if (!bus_.SendBatch(enable)) {
     Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
   }
   const Clock::time_point give_up =
@@ -408,7 +398,7 @@ void CanLimb::Start() {
     if (now >= resend) {
       // A lost frame must not fail the start: ask the silent motors again every period.
       for (int j = 0; j < sim2d::kNumJoints; ++j) {
-        if (!feedback_[j].valid && !bus_.Send(SpecialFrame(j, MitSpecial::kEnterMotorMode))) {
+        if (!feedback_[j].valid && !bus_.SendBatch(protocol_->EnableFrames(j))) {
           Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
         }
       }
@@ -438,7 +428,6 @@ void CanLimb::Start() {
                "] deg; move it inside by hand and start again");
     }
   }
-  started_ = true;
   omega_cmd_.setZero();
   for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
   missed_in_a_row_.fill(0);
@@ -459,8 +448,9 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
     }
   }
   Start();
+  GAITLAB_DEMAND(lifecycle_ != LimbLifecycle::kStopped && "CanLimb::Reset after Shutdown");
   // Homing: a proportional move, capped in speed, through the normal (safe) control step.
-  homing_ = true;
+  lifecycle_ = LimbLifecycle::kEnabled;
   const double tolerance = config_.homing_tolerance_deg * kRadPerDeg;
   const Clock::time_point give_up =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -479,7 +469,7 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
     Command((config_.homing_gain_1_s * error).cwiseMax(-cap).cwiseMin(cap));
     Advance();
   }
-  homing_ = false;
+  lifecycle_ = LimbLifecycle::kRunning;
   omega_cmd_.setZero();
   state_.t_s = 0.0;
 }
@@ -498,22 +488,13 @@ void CanLimb::HoldUntil(const std::atomic<bool>& release) {
 }
 
 std::string CanLimb::TimingSummary() const {
-  const Percentiles j = jitter_s();
-  const Percentiles l = latency_s();
-  constexpr double kUsPerS = 1e6;
-  auto us = [&](double s) { return base::FormatFixed(s * kUsPerS, 0); };
-  return "loop jitter p50/p95/p99/max " + us(j.p50) + "/" + us(j.p95) + "/" + us(j.p99) + "/" +
-         us(j.max) + " us over " + std::to_string(j.count) +
-         " steps; command-to-reply latency p50/p95/p99/max " + us(l.p50) + "/" + us(l.p95) + "/" +
-         us(l.p99) + "/" + us(l.max) + " us over " + std::to_string(l.count) + " replies; " +
-         std::to_string(counters_.replies_missed) + " replies missed, " +
-         std::to_string(counters_.replies_rejected) + " rejected, " +
-         std::to_string(counters_.overruns) + " overruns";
+  return timing_.Summary(counters_.replies_missed, counters_.replies_rejected, counters_.overruns);
 }
 
 void CanLimb::Advance() {
   if (stopped_) throw *stopped_;
-  GAITLAB_DEMAND(started_ && "CanLimb::Advance before Start/Reset");
+  GAITLAB_DEMAND((lifecycle_ == LimbLifecycle::kEnabled || lifecycle_ == LimbLifecycle::kRunning) &&
+                 "CanLimb::Advance before Start/Reset or after Shutdown");
   CheckStopFlag();
 
   // Schedule: absolute deadlines one period apart. A caller more than a period late (a pause, a
@@ -538,9 +519,9 @@ void CanLimb::Advance() {
   const sim2d::ImpedanceCommands laws = controller_.Step(
       safe_omega_, q, dynamics_.BiasTorques(state_.q_rad, state_.omega_rad_s), lower, upper);
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    last_sent_[j] = sim2d::MotorCommandFromJoint(model_.motor.mount(j), laws[j]);
+    last_sent_[j] = laws[j];
     bool nudged = false;
-    last_frames_[j] = CommandFrame(j, last_sent_[j], &nudged);
+    last_frames_[j] = protocol_->CommandFrame(j, laws[j], &nudged);
     if (nudged) ++counters_.nudged_commands;
   }
   step_send_time_ = Clock::now();
@@ -549,14 +530,15 @@ void CanLimb::Advance() {
   fresh_this_step_.fill(false);
 
   // Collect the replies until the poll, poll (the same command again: its replies are the next
-  // command's readings), collect until the deadline; then the step's feedback is judged.
-  if (config_.poll_lead_s > 0) {
+  // command's readings), collect until the deadline; then the step's feedback is judged. A drive
+  // with cyclic feedback needs no poll: its readings come on their own.
+  if (config_.poll_lead_s > 0 && protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) {
     Pump(deadline_ - std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(config_.poll_lead_s)));
     if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
   }
   Pump(deadline_);
-  jitter_samples_s_.push_back(Seconds(Clock::now() - deadline_));
+  timing_.AddJitter(Seconds(Clock::now() - deadline_));
   ++counters_.steps;
   CheckStale();
   UpdateState();

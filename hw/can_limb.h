@@ -1,13 +1,16 @@
 #pragma once
-/// The real limb (docs/design.md §8): three MIT-protocol motors on a CAN bus behind the
-/// `sim2d::Limb` interface, with the safety layer always on.
+/// The real limb (docs/design.md §8): three motors on a CAN bus behind the `sim2d::Limb`
+/// interface, with the safety layer always on. What the frames mean is the motors' protocol
+/// (hw::MotorProtocol; MIT by default); CanLimb keeps the safety rules, the real-time schedule and
+/// the lifecycle.
 ///
 /// The motors, their mounting on the joints and the velocity law are the motor section's
 /// (sim2d::MotorConfig), the very ones SimLimb simulates: each control step the host's law
 /// (sim2d::MotorController, the reference kept within the soft limits) turns the speed command into
-/// the MIT command (p_ref, ω_cmd, kp, kd, τ_ff), τ_ff the controller model's bias torque. The
-/// command answers fresh readings: poll_lead_s before each command the previous one is sent again,
-/// and its replies are the state the new command is computed from (what motor.latency_s models).
+/// impedance command (p_ref, ω_cmd, kp, kd, τ_ff), τ_ff the controller model's bias torque. The
+/// command answers fresh readings: poll_lead_s before each command the previous one is sent again
+/// (to a protocol that replies per command), and its replies are the state the new command is
+/// computed from (what motor.latency_s models).
 ///
 /// Safety: every speed is clamped to velocity_limit_rad_s; a joint is never commanded further into
 /// a soft limit (at or over one it may only move away); a reply whose angle jumped further than the
@@ -17,15 +20,17 @@
 /// write, any non-zero error code of a motor, a motor temperature at temperature_limit_c or below
 /// the sensor's range, a joint measured past a soft limit by more than soft_limit_tolerance_deg
 /// (homing included), or a stop request (the signals of InstallStopSignalHandlers) stops the limb:
-/// zero velocity is sent, held for stop_hold_s, motor mode is exited, and hw::LimbStopped is thrown
-/// naming the cause and joint. From entering motor mode to exiting it, the same stop is armed as
-/// the process's emergency stop (hw/emergency_stop.h), for a crash.
+/// zero velocity is sent, held for stop_hold_s, motor mode is exited (the protocol's disable
+/// frames), and hw::LimbStopped is thrown naming the cause and joint. From entering motor mode to
+/// exiting it, the same stop is armed as the process's emergency stop (hw/emergency_stop.h), for a
+/// crash.
 
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -34,9 +39,9 @@
 #include "base/fields.h"
 #include "hw/can_bus.h"
 #include "hw/can_limb_config.h"
-#include "hw/mit_protocol.h"
+#include "hw/loop_timing.h"
 #include "hw/motor_bus.h"
-#include "hw/percentiles.h"
+#include "hw/motor_protocol.h"
 #include "hw/stop_signal.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/limb.h"
@@ -78,6 +83,20 @@ class LimbStopped : public std::runtime_error {
   int joint_;
 };
 
+/// Where a CanLimb is in its life, named as ros2_control names a hardware component's states.
+/// Unconfigured → enabled (Start) → running (Reset's homing done) → stopping → stopped; Reset
+/// homes again from running through enabled.
+enum class LimbLifecycle {
+  kUnconfigured,  ///< built, no frame sent: the motors are as they were
+  kEnabled,       ///< the motors in their closed loop, the emergency stop armed: the startup
+                  ///< checks and the homing move, the caller's commands not yet in control
+  kRunning,       ///< homed: the caller's commands drive the limb
+  kStopping,      ///< zero velocity sent and held, the disable frames next
+  kStopped,       ///< the motors disabled, by a stop (LimbStopped) or by Shutdown
+};
+
+const char* ToString(LimbLifecycle lifecycle);
+
 /// What the control loop has counted.
 struct CanLimbCounters {
   uint64_t steps{0};               ///< control steps (Advance calls, homing included)
@@ -102,26 +121,30 @@ class CanLimb final : public sim2d::Limb {
 
   /// Checks the config and the model (base::Check; a control period within [kMinControlPeriod_s,
   /// kMaxControlPeriod_s] and longer than the poll lead); does no I/O. `stop_flag` is checked at
-  /// every step and while waiting (default: the signal-driven StopRequested()).
+  /// every step and while waiting (default: the signal-driven StopRequested()). `protocol` is what
+  /// the motors speak (default: MakeMotorProtocol(config.bus, model.motor)).
   /// @throws base::InvalidField or std::invalid_argument for a bad config.
   CanLimb(const CanLimbConfig& config, const LimbModel& model, CanBus& bus,
-          const std::atomic<bool>* stop_flag = &StopRequested());
+          const std::atomic<bool>* stop_flag = &StopRequested(),
+          std::unique_ptr<const MotorProtocol> protocol = nullptr);
   /// Sends zero velocity and exits motor mode if still in motor mode (never throws).
   ~CanLimb() override;
   CanLimb(const CanLimb&) = delete;
   CanLimb& operator=(const CanLimb&) = delete;
 
-  /// Enters motor mode on every motor, waits for each one's reply and checks the measured angles
-  /// against the soft limits. Reset calls it when needed.
+  /// Unconfigured → enabled: enters motor mode on every motor, waits for each one's reply and
+  /// checks the measured angles against the soft limits. Reset calls it when needed; once the limb
+  /// has left the unconfigured state it does nothing (a stop's LimbStopped is thrown again).
   /// @throws LimbStopped (kSilentMotor naming the joint and CAN id, kOutOfLimits, …).
   void Start();
-  /// Starts if needed, then moves to q_home at no more than homing_speed_rad_s and restarts time.
+  /// Starts if needed, then (enabled) moves to q_home at no more than homing_speed_rad_s, restarts
+  /// time and is running.
   /// @throws std::runtime_error if q_home is outside the soft limits; LimbStopped on any stop.
   void Reset(const sim2d::JointVector& q_home_rad) override;
   /// The joint speeds (rad/s) for the next Advance; the safety layer filters them there.
   void Command(const sim2d::JointVector& omega_cmd_rad_s) override;
   /// Sends one command per motor and waits for the control step's absolute deadline, collecting
-  /// replies. @throws LimbStopped on any stop condition.
+  /// replies. Enabled or running only (demanded). @throws LimbStopped on any stop condition.
   void Advance() override;
   const sim2d::LimbState& state() const override { return state_; }
   double control_period_s() const override { return model_.control_period_s; }
@@ -134,20 +157,21 @@ class CanLimb final : public sim2d::Limb {
   /// firmware that goes limp without commands does not drop the limb. The state's time and the
   /// speed command are left as they were. @throws LimbStopped as Advance.
   void HoldUntil(const std::atomic<bool>& release);
-  /// Stops the limb on the caller's behalf (zero velocity, exit motor mode); no throw.
+  /// Stops the limb on the caller's behalf (zero velocity, exit motor mode: stopped); no throw.
   void Shutdown();
   /// Sends warnings to `sink` (by default they are only counted).
   void SetWarningSink(WarningSink sink) { warn_ = std::move(sink); }
 
-  bool in_motor_mode() const { return in_motor_mode_; }
+  LimbLifecycle lifecycle() const { return lifecycle_; }
+  /// Enabled, running or stopping: the motors may be in their closed loop.
+  bool in_motor_mode() const;
+  const MotorProtocol& protocol() const { return *protocol_; }
   const CanLimbConfig& config() const { return config_; }
   /// The limb model it was built with (the motor section: ranges and mounting).
   const LimbModel& model() const { return model_; }
   const CanLimbCounters& counters() const { return counters_; }
-  /// The last MIT command sent to each motor (motor side, before quantisation).
-  const std::array<sim2d::MitCommand, sim2d::kNumJoints>& last_commands() const {
-    return last_sent_;
-  }
+  /// The last command sent to each motor (joint side, before the wire's quantisation).
+  const sim2d::ImpedanceCommands& last_commands() const { return last_sent_; }
   /// The speed command after the safety layer, as last sent, rad/s.
   const sim2d::JointVector& safe_omega_rad_s() const { return safe_omega_; }
   /// Latest temperature each motor reported (8-byte replies), °C.
@@ -158,14 +182,11 @@ class CanLimb final : public sim2d::Limb {
   const std::array<std::optional<int>, sim2d::kNumJoints>& max_temperatures_c() const {
     return max_temperature_c_;
   }
-  /// Loop jitter: how late each step's wait ended after its deadline, s.
-  Percentiles jitter_s() const { return ComputePercentiles(jitter_samples_s_); }
-  /// Command-to-reply latency, s: the first reply of each motor after each command.
-  Percentiles latency_s() const { return ComputePercentiles(latency_samples_s_); }
+  /// Loop jitter (how late each step's wait ended after its deadline) and command-to-reply
+  /// latency (the first reply of each motor after each command).
+  const LoopTiming& timing() const { return timing_; }
   /// One line for the log: jitter and latency percentiles, missed and rejected replies.
   std::string TimingSummary() const;
-  const std::vector<double>& jitter_samples_s() const { return jitter_samples_s_; }
-  const std::vector<double>& latency_samples_s() const { return latency_samples_s_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -177,24 +198,22 @@ class CanLimb final : public sim2d::Limb {
   };
 
   [[noreturn]] void Stop(StopCause cause, int joint, const std::string& detail);
-  // Returns false if the bus refused a frame.
+  // Enabled/running/stopping → stopped. Returns false if the bus refused a frame.
   bool SendZeroVelocityAndExit();
   // Zero velocity under the normal law at the joints' angles `q` with feed-forward `bias`; the
-  // motor commands go to `*commands` when given.
+  // joint-side commands go to `*commands` when given.
   std::array<CanFrame, sim2d::kNumJoints> ZeroVelocityFrames(
       const sim2d::JointVector& q, const sim2d::JointVector& bias,
-      std::array<sim2d::MitCommand, sim2d::kNumJoints>* commands = nullptr) const;
-  // The frame of one MIT command to one joint's motor.
-  CanFrame CommandFrame(int joint, const sim2d::MitCommand& command, bool* nudged = nullptr) const;
-  std::array<CanFrame, sim2d::kNumJoints> SpecialFrames(MitSpecial special) const;
-  CanFrame SpecialFrame(int joint, MitSpecial special) const;
-  bool SendSpecialToAll(MitSpecial special);
+      sim2d::ImpedanceCommands* commands = nullptr) const;
+  // Every motor's disable frames, joint by joint.
+  std::vector<CanFrame> DisableFrames() const;
   void CheckStopFlag();
-  // Receives and handles frames until `until`.
+  // Receives and handles frames until `until`, with the soft limits checked on every reading.
   void Pump(Clock::time_point until);
   // Stops the limb if a motor has left stale_periods commands in a row unanswered.
   void CheckStale();
-  void HandleFrame(const CanFrame& frame, Clock::time_point now);
+  // Handles one frame; returns the joint whose reading it accepted, if any.
+  std::optional<int> HandleFrame(const CanFrame& frame, Clock::time_point now);
   void CheckTemperature(int joint, int temperature_c);
   void CheckSoftLimits(int joint);
   sim2d::JointVector SafeOmega(const sim2d::JointVector& omega_cmd);
@@ -205,14 +224,13 @@ class CanLimb final : public sim2d::Limb {
   LimbModel model_;
   CanBus& bus_;
   const std::atomic<bool>* stop_flag_;
+  std::unique_ptr<const MotorProtocol> protocol_;
   sim2d::LimbDynamics dynamics_;
   Clock::duration period_;
   std::array<double, sim2d::kNumJoints> lower_rad_{}, upper_rad_{};
 
-  bool started_{false};
-  bool in_motor_mode_{false};
-  bool homing_{false};
-  std::optional<LimbStopped> stopped_;
+  LimbLifecycle lifecycle_{LimbLifecycle::kUnconfigured};
+  std::optional<LimbStopped> stopped_;  // why the limb stopped, when a stop condition did it
   Clock::time_point deadline_{};
   Clock::time_point step_send_time_{};
   std::array<bool, sim2d::kNumJoints> awaiting_reply_{};
@@ -227,12 +245,11 @@ class CanLimb final : public sim2d::Limb {
   sim2d::JointVector safe_omega_ = sim2d::JointVector::Zero();
   sim2d::MotorController controller_;
   std::array<CanFrame, sim2d::kNumJoints> last_frames_{};
-  std::array<sim2d::MitCommand, sim2d::kNumJoints> last_sent_{};
+  sim2d::ImpedanceCommands last_sent_{};
   sim2d::LimbState state_;
   std::optional<sim2d::RampPlacement> ramp_;
   CanLimbCounters counters_;
-  std::vector<double> jitter_samples_s_;
-  std::vector<double> latency_samples_s_;
+  LoopTiming timing_;
 };
 
 }  // namespace hw

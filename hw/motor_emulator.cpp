@@ -9,18 +9,15 @@ namespace hw {
 namespace {
 
 constexpr double kMsPerS = 1000.0;
-// A garbled reply gets one of: a flipped payload bit, a cut length, a wrong motor id.
-constexpr int kGarbleModes = 3;
-constexpr uint8_t kWrongIdBit = 0x80;  // motor ids are < 128 in practice, so this names no motor
-constexpr int kBitsPerByte = 8;
 
 }  // namespace
 
 MotorEmulator::MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus,
-                             sim2d::SimLimb& limb)
+                             sim2d::SimLimb& limb, std::unique_ptr<const MotorProtocol> protocol)
     : config_((base::Check(config, "emulator"), config)),
       bus_((base::Check(bus, "real"), bus)),
       limb_(limb),
+      protocol_(protocol ? std::move(protocol) : MakeMotorProtocol(bus, limb.motor())),
       rng_(config.seed) {}
 
 EmulatorCounters MotorEmulator::counters() const {
@@ -80,7 +77,7 @@ void MotorEmulator::Run(CanBus& bus, const std::atomic<bool>& stop) {
       std::lock_guard lock(mutex_);
       // The limb rests where it was posed until the first frame: how long the emulator waited
       // for its peer does not change what the peer finds.
-      if (seen_first_frame_) Tick(now);
+      if (seen_first_frame_) Tick(bus, now);
       next_tick += period;
       if (now - next_tick > period) {
         // Far behind real time (a loaded machine): skip ahead rather than race to catch up.
@@ -108,7 +105,7 @@ void MotorEmulator::Run(CanBus& bus, const std::atomic<bool>& stop) {
   }
 }
 
-void MotorEmulator::Tick(Clock::time_point now) {
+void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     const double idle = std::chrono::duration<double>(now - last_command_[j]).count();
     if (motor_mode_[j] && !limp_[j] && idle > config_.limp_timeout_s) {
@@ -119,21 +116,21 @@ void MotorEmulator::Tick(Clock::time_point now) {
   limb_.Advance();
   last_tick_ = now;
   ++counters_.ticks;
+  if (protocol_->feedback_mode() != FeedbackMode::kCyclic) return;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (motor_mode_[j] && !Silent(j, now)) Reply(bus, j, now);
+  }
 }
 
 void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_point now) {
   if (config_.record_wire) wire_.push_back(WireEvent{now, false, frame});
   ++counters_.frames_received;
-  if (frame.error() || frame.remote() || frame.extended() || frame.fd) {
+  const MotorRequest request = protocol_->DecodeRequest(frame);
+  if (request.kind == MotorRequest::Kind::kNone) {
     ++counters_.frames_ignored;
     return;
   }
-  int j = 0;
-  while (j < sim2d::kNumJoints && static_cast<uint32_t>(bus_.can_id[j]) != frame.can_id()) ++j;
-  if (j == sim2d::kNumJoints) {
-    ++counters_.frames_ignored;
-    return;
-  }
+  const int j = request.joint;
   if (!seen_first_frame_) {
     seen_first_frame_ = true;
     first_frame_ = now;
@@ -146,44 +143,42 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
     ++counters_.silenced;
     return;
   }
-  if (frame.len != kMitCommandLen) {
-    ++counters_.frames_ignored;
-    return;
+  switch (request.kind) {
+    case MotorRequest::Kind::kNone:
+    case MotorRequest::Kind::kMalformed:
+      ++counters_.frames_ignored;
+      return;
+    case MotorRequest::Kind::kEnable:
+      // The firmware starts motor mode with a zero command: limp until the first command.
+      ++counters_.specials;
+      motor_mode_[j] = true;
+      GoLimp(j);
+      last_command_[j] = now;
+      break;
+    case MotorRequest::Kind::kDisable:
+      ++counters_.specials;
+      motor_mode_[j] = false;
+      GoLimp(j);
+      break;
+    case MotorRequest::Kind::kSetZero:
+      ++counters_.specials;
+      encoder_shift_rad_[j] = limb_.state().q_rad[j] - limb_.motor().zero_offset_rad[j];
+      break;
+    case MotorRequest::Kind::kCommand:
+      if (!motor_mode_[j]) break;
+      commands_[j] = request.command;
+      // The command's position is in the motor's (possibly re-zeroed) encoder frame.
+      commands_[j].p_ref_rad += encoder_shift_rad_[j];
+      limb_.SetImpedance(j, commands_[j]);
+      limp_[j] = false;
+      last_command_[j] = now;
+      ++counters_.commands_applied;
+      break;
   }
-  const sim2d::JointMount joint = limb_.motor().mount(j);
-  const std::span<const uint8_t> data(frame.data.data(), kMitCommandLen);
-  if (const std::optional<MitSpecial> special = ClassifySpecial(data)) {
-    ++counters_.specials;
-    switch (*special) {
-      case MitSpecial::kEnterMotorMode:
-        // The firmware starts motor mode with a zero command: limp until the first command.
-        motor_mode_[j] = true;
-        GoLimp(j);
-        last_command_[j] = now;
-        break;
-      case MitSpecial::kExitMotorMode:
-        motor_mode_[j] = false;
-        GoLimp(j);
-        break;
-      case MitSpecial::kSetZero:
-        encoder_zero_rad_[j] = sim2d::MotorPositionFromJoint(joint, limb_.state().q_rad[j]);
-        break;
-    }
-  } else if (motor_mode_[j]) {
-    sim2d::MitCommand command = UnpackCommand(data, limb_.motor().ranges);
-    // The command's position is in the motor's (possibly re-zeroed) encoder frame.
-    command.p_rad += encoder_zero_rad_[j];
-    commands_[j] = sim2d::JointCommandFromMotor(joint, command);
-    limb_.SetImpedance(j, commands_[j]);
-    limp_[j] = false;
-    last_command_[j] = now;
-    ++counters_.commands_applied;
-  }
-  Reply(bus, j, now);
+  if (protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) Reply(bus, j, now);
 }
 
 void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
-  const sim2d::JointMount joint = limb_.motor().mount(j);
   const sim2d::LimbState& s = limb_.state();
   // The limb's state is from the last tick; extrapolate the angle to now, as a motor reading its
   // encoder between the simulator's steps would see it.
@@ -197,21 +192,18 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     temperature_c += config_.fault_heating_c_per_s * *faulty_s;
     error_code = static_cast<uint8_t>(config_.fault_error_code);
   }
-  MitReply reply;
-  reply.motor_id = static_cast<uint8_t>(bus_.can_id[j]);
-  reply.p_rad = sim2d::MotorPositionFromJoint(joint, q) - encoder_zero_rad_[j];
-  reply.v_rad_s = joint.direction * joint.gear_ratio * s.omega_rad_s[j];
-  reply.tau_nm = joint.direction * s.tau_nm[j] / joint.gear_ratio;
-  // The reply's signed byte holds −128…127 °C.
-  reply.temperature_c = static_cast<int>(std::lround(std::clamp(temperature_c, -128.0, 127.0)));
-  reply.error_code = error_code;
-  CanFrame frame;
-  frame.id = static_cast<uint32_t>(bus_.master_can_id);
-  frame.len = static_cast<uint8_t>(
-      PackReply(reply, limb_.motor().ranges, config_.long_replies,
-                std::span<uint8_t, kMitLongReplyLen>(frame.data.data(), kMitLongReplyLen)));
+  MotorReading reading;
+  reading.q_rad = q - encoder_shift_rad_[j];
+  reading.omega_rad_s = s.omega_rad_s[j];
+  reading.tau_nm = s.tau_nm[j];
+  if (config_.long_replies) {
+    // The reply's signed byte holds −128…127 °C.
+    reading.temperature_c = static_cast<int>(std::lround(std::clamp(temperature_c, -128.0, 127.0)));
+    reading.fault_code = error_code;
+  }
+  CanFrame frame = protocol_->EncodeReading(j, reading);
   if (unit_(rng_) < config_.garble_probability) {
-    Garble(&frame);
+    protocol_->Garble(&frame, rng_);
     ++counters_.garbled;
   }
   if (config_.delay_ms > 0) {
@@ -220,23 +212,6 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     pending_.push_back(PendingReply{now + delay, frame});
   } else {
     SendNow(bus, frame);
-  }
-}
-
-void MotorEmulator::Garble(CanFrame* frame) {
-  switch (static_cast<int>(rng_() % kGarbleModes)) {
-    case 0: {  // one flipped bit in the position, speed or torque bytes
-      const int bit = static_cast<int>(rng_() % ((kMitReplyLen - 1) * kBitsPerByte));
-      frame->data[1 + bit / kBitsPerByte] ^= static_cast<uint8_t>(1u << (bit % kBitsPerByte));
-      break;
-    }
-    case 1:  // cut short
-      frame->len = static_cast<uint8_t>(rng_() % kMitReplyLen);
-      std::fill(frame->data.begin() + frame->len, frame->data.end(), 0);
-      break;
-    default:  // the wrong motor id
-      frame->data[0] ^= kWrongIdBit;
-      break;
   }
 }
 

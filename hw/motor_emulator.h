@@ -1,10 +1,12 @@
 #pragma once
-/// The motor emulator (docs/design.md §8): three MIT motors on a bus whose shafts are a simulated
-/// limb's joints. Each command frame, decoded over the limb's motor ranges, puts its joint under
-/// the motor's law τ = kp(p − θ) + kd(v − ω) + τff (SimLimb::SetImpedance: the motor section's
-/// model, saturation, rotor inertia and friction included, as in training); every frame addressed
-/// to a motor is answered at once with its position, speed and torque, quantised on the wire; a
-/// motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
+/// The motor emulator (docs/design.md §8): three motors on a bus whose shafts are a simulated
+/// limb's joints, speaking the motors' protocol (hw::MotorProtocol, MIT by default). Each command
+/// frame, decoded by the protocol, puts its joint under the motor's law τ = kp(p − θ) + kd(v − ω) +
+/// τff (SimLimb::SetImpedance: the motor section's model, saturation, rotor inertia and friction
+/// included, as in training); a protocol that replies per command has every frame addressed to a
+/// motor answered at once with its position, speed and torque, quantised on the wire, and one with
+/// cyclic feedback has every enabled motor report them each tick; a motor with no command for
+/// limp_timeout_s goes limp (zero torque) as the firmware does. The
 /// simulated limb advances in real time, one of its control periods per tick (EmulatorSimConfig:
 /// the simulation's sub-step), from the first frame on (it rests where it was posed until then).
 /// Faults on request: dropped, delayed and garbled frames, motors that fall silent, and a motor
@@ -27,8 +29,8 @@
 #include "hw/can_bus.h"
 #include "hw/can_log.h"
 #include "hw/emulator_config.h"
-#include "hw/mit_protocol.h"
 #include "hw/motor_bus.h"
+#include "hw/motor_protocol.h"
 #include "sim2d/sim_limb.h"
 
 namespace hw {
@@ -37,9 +39,9 @@ namespace hw {
 struct EmulatorCounters {
   uint64_t frames_received{0};   ///< frames read from the bus
   uint64_t frames_ignored{0};    ///< not for any motor, or not 8 bytes
-  uint64_t commands_applied{0};  ///< MIT commands applied to a joint
-  uint64_t specials{0};          ///< enter/exit/zero frames handled
-  uint64_t replies_sent{0};      ///< replies put on the bus
+  uint64_t commands_applied{0};  ///< commands applied to a joint
+  uint64_t specials{0};          ///< enable/disable/zero frames handled
+  uint64_t replies_sent{0};      ///< replies (readings) put on the bus
   uint64_t dropped{0};           ///< frames dropped by the drop fault
   uint64_t garbled{0};           ///< replies corrupted by the garble fault
   uint64_t silenced{0};          ///< frames ignored because the motor fell silent
@@ -58,8 +60,10 @@ struct WireEvent {
 class MotorEmulator {
  public:
   /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
-  /// Run runs. @throws base::InvalidField for a bad config.
-  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& limb);
+  /// Run runs. `protocol` is what the motors speak (default: MakeMotorProtocol(bus,
+  /// limb.motor())). @throws base::InvalidField for a bad config.
+  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& limb,
+                std::unique_ptr<const MotorProtocol> protocol = nullptr);
 
   /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
   /// least once per control period). The motors start outside motor mode, limp.
@@ -75,6 +79,7 @@ class MotorEmulator {
 
   const EmulatorConfig& config() const { return config_; }
   const MotorBusConfig& bus() const { return bus_; }
+  const MotorProtocol& protocol() const { return *protocol_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -86,9 +91,8 @@ class MotorEmulator {
   void HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_point now);
   void Reply(CanBus& bus, int joint, Clock::time_point now);
   void SendNow(CanBus& bus, const CanFrame& frame);
-  void Tick(Clock::time_point now);
+  void Tick(CanBus& bus, Clock::time_point now);
   void GoLimp(int joint);
-  void Garble(CanFrame* frame);
   // Seconds since `onset_s` after the first frame, if that time has come and `which` (1–3, or 0
   // for every joint) names `joint`.
   std::optional<double> SecondsInto(double onset_s, int which, int joint,
@@ -98,6 +102,7 @@ class MotorEmulator {
   EmulatorConfig config_;
   MotorBusConfig bus_;
   sim2d::SimLimb& limb_;
+  std::unique_ptr<const MotorProtocol> protocol_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
 
@@ -109,7 +114,9 @@ class MotorEmulator {
 
   std::array<Clock::time_point, sim2d::kNumJoints> last_command_{};
   std::array<bool, sim2d::kNumJoints> limp_{};
-  std::array<double, sim2d::kNumJoints> encoder_zero_rad_{};  // set by "set zero", motor side
+  // Set by "set zero": the joint angle the motor reads as its mounting's zero offset, less that
+  // offset (what the re-zeroed encoder subtracts, joint side).
+  std::array<double, sim2d::kNumJoints> encoder_shift_rad_{};
   bool seen_first_frame_{false};
   Clock::time_point first_frame_{};
   Clock::time_point last_tick_{};
@@ -148,7 +155,7 @@ class EmulatorThread {
 class DryRunBus final : public CanBus {
  public:
   /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
-  /// alone after.
+  /// alone after. The emulated motors speak MakeMotorProtocol(bus, sim.motor()).
   DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
             CanLog& out);
   ~DryRunBus() override;

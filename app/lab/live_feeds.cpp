@@ -5,7 +5,7 @@
 #include <string>
 
 #include "hw/can_limb.h"
-#include "hw/mit_protocol.h"
+#include "hw/motor_protocol.h"
 #include "sim2d/gait.h"
 #include "sim2d/kinematics.h"
 #include "sim2d/motor.h"
@@ -89,18 +89,16 @@ ControllerStep WatchRealLimb(live::LiveServer& live, const hw::CanLimb& limb, Co
     for (int j = 0; j < 3; ++j) {
       sample.omega_cmd_rad_s[j] = limb.safe_omega_rad_s()[j];
       sample.omega_rad_s[j] = m.omega_rad_s[j];
-      sample.q_cmd_rad[j] =
-          sim2d::JointCommandFromMotor(limb.model().motor.mount(j), limb.last_commands()[j])
-              .p_ref_rad;
+      sample.q_cmd_rad[j] = limb.last_commands()[j].p_ref_rad;
       sample.q_rad[j] = m.q_rad[j];
       sample.tau_nm[j] = m.tau_nm[j];
       if (c.limit_suppressions[j] > s.suppressed[j]) sample.joints |= 1 << j;
       s.suppressed[j] = c.limit_suppressions[j];
     }
-    const std::vector<double>& jitter = limb.jitter_samples_s();
+    const std::vector<double>& jitter = limb.timing().jitter_samples_s();
     if (jitter.size() > s.jitter) sample.jitter_ms = jitter.back() * kMs;
     s.jitter = jitter.size();
-    const std::vector<double>& latency = limb.latency_samples_s();
+    const std::vector<double>& latency = limb.timing().latency_samples_s();
     if (latency.size() > s.latency) {
       sample.latency_ms =
           *std::max_element(latency.begin() + static_cast<long>(s.latency), latency.end()) * kMs;
@@ -122,7 +120,10 @@ ControllerStep WatchRealLimb(live::LiveServer& live, const hw::CanLimb& limb, Co
 
 LiveBus::LiveBus(std::unique_ptr<hw::CanBus> inner, live::LiveServer& live,
                  const ExperimentConfig& config)
-    : inner_(std::move(inner)), live_(live), config_(config) {
+    : inner_(std::move(inner)),
+      live_(live),
+      config_(config),
+      protocol_(hw::MakeMotorProtocol(config.real.bus, config.motor)) {
   // The gait the limb will be driven along, drawn under the measured posture.
   const sim2d::Gait gait(config.task.gait);
   for (std::size_t i = 0; i < gait.points().size(); ++i) {
@@ -132,13 +133,6 @@ LiveBus::LiveBus(std::unique_ptr<hw::CanBus> inner, live::LiveServer& live,
     g.stance = gait.points()[i].phase == sim2d::Phase::kStance;
     gait_.push_back(g);
   }
-}
-
-int LiveBus::JointOf(uint32_t can_id) const {
-  for (int j = 0; j < 3; ++j) {
-    if (static_cast<uint32_t>(config_.real.bus.can_id[j]) == can_id) return j;
-  }
-  return -1;
 }
 
 std::optional<hw::CanFrame> LiveBus::Receive(std::chrono::nanoseconds timeout) {
@@ -177,21 +171,21 @@ bool LiveBus::SendBatch(std::span<const hw::CanFrame> frames) {
 }
 
 void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
-  const int j = JointOf(frame.can_id());
-  if (j < 0 || frame.len != hw::kMitCommandLen) return;
+  const hw::MotorRequest request = protocol_->DecodeRequest(frame);
+  using Kind = hw::MotorRequest::Kind;
+  if (request.kind == Kind::kNone || request.kind == Kind::kMalformed) return;
+  const int j = request.joint;
   if (!first_frame_) first_frame_ = now;
-  const std::span<const uint8_t> data(frame.data.data(), hw::kMitCommandLen);
-  if (const std::optional<hw::MitSpecial> special = hw::ClassifySpecial(data)) {
-    if (*special == hw::MitSpecial::kEnterMotorMode) {
+  if (request.kind != Kind::kCommand) {
+    if (request.kind == Kind::kEnable) {
       sample_.motor_mode |= 1 << j;
       new_trail_ = true;
     }
-    if (*special == hw::MitSpecial::kExitMotorMode) sample_.motor_mode &= ~(1 << j);
+    if (request.kind == Kind::kDisable) sample_.motor_mode &= ~(1 << j);
     PublishMotorState();
     return;
   }
-  const sim2d::ImpedanceCommand c = sim2d::JointCommandFromMotor(
-      config_.motor.mount(j), hw::UnpackCommand(data, config_.motor.ranges));
+  const sim2d::ImpedanceCommand& c = request.command;
   // A command to a motor already commanded this round begins the next round.
   if (!round_open_ || awaiting_[j] || replied_[j]) {
     if (round_open_) PublishRound();
@@ -212,16 +206,12 @@ void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
 }
 
 void LiveBus::SeeReply(const hw::CanFrame& frame, Clock::time_point now) {
-  if (frame.can_id() != static_cast<uint32_t>(config_.real.bus.master_can_id)) return;
-  const std::optional<hw::MitReply> reply =
-      hw::UnpackReply(std::span<const uint8_t>(frame.data.data(), frame.len), config_.motor.ranges);
-  if (!reply) return;
-  const int j = JointOf(reply->motor_id);
-  if (j < 0) return;
-  const sim2d::JointMount mount = config_.motor.mount(j);
-  sample_.q_rad[j] = sim2d::JointAngleFromMotor(mount, reply->p_rad);
-  sample_.omega_rad_s[j] = mount.direction * reply->v_rad_s / mount.gear_ratio;
-  sample_.tau_nm[j] = mount.direction * mount.gear_ratio * reply->tau_nm;
+  const hw::Feedback feedback = protocol_->Decode(frame);
+  if (feedback.kind != hw::Feedback::Kind::kReading) return;
+  const int j = feedback.joint;
+  sample_.q_rad[j] = feedback.reading.q_rad;
+  sample_.omega_rad_s[j] = feedback.reading.omega_rad_s;
+  sample_.tau_nm[j] = feedback.reading.tau_nm;
   if (awaiting_[j]) {
     latency_ms_[j] = std::chrono::duration<double, std::milli>(now - command_time_[j]).count();
     awaiting_[j] = false;

@@ -12,6 +12,7 @@
 #include "app/lab/experiment.h"
 #include "app/live/live_server.h"
 #include "hw/can_bus.h"
+#include "hw/motor_protocol.h"
 
 namespace hw {
 class CanLimb;
@@ -29,8 +30,9 @@ ControllerStep WatchRealLimb(live::LiveServer& live, const hw::CanLimb& limb, Co
                              bool step_mode);
 
 /// A bus decorator for `gaitlab emulate --live`: the commands the motors receive and the replies
-/// they send, joint side, as the page's samples (one per round of commands, when every motor
-/// answered or a period passed), and the measured posture as its frame.
+/// they send, decoded by the motors' protocol (hw::MakeMotorProtocol), joint side, as the page's
+/// samples (one per round of commands, when every motor answered or a period passed), and the
+/// measured posture as its frame.
 class LiveBus final : public hw::CanBus {
  public:
   /// `live` must outlive the bus.
@@ -50,7 +52,6 @@ class LiveBus final : public hw::CanBus {
 
  private:
   using Clock = std::chrono::steady_clock;
-  int JointOf(uint32_t can_id) const;
   void SeeCommand(const hw::CanFrame& frame, Clock::time_point now);
   void SeeReply(const hw::CanFrame& frame, Clock::time_point now);
   void PublishRound();
@@ -60,6 +61,7 @@ class LiveBus final : public hw::CanBus {
   std::unique_ptr<hw::CanBus> inner_;
   live::LiveServer& live_;
   ExperimentConfig config_;
+  std::unique_ptr<const hw::MotorProtocol> protocol_;  // what the frames seen mean
   std::vector<render::GaitPoint> gait_;
   std::optional<Clock::time_point> first_frame_;
   bool round_open_ = false;

@@ -153,7 +153,7 @@ TEST(RealtimeTest, ControlLoopTimingUnderFifo) {
   });
   loop.join();
   std::printf("[realtime] udp, SCHED_FIFO both ends: %s\n", limb.TimingSummary().c_str());
-  EXPECT_GE(limb.jitter_s().count, 100u);
+  EXPECT_GE(limb.timing().jitter_s().count, 100u);
 }
 
 TEST(PercentilesTest, NearestRank) {
@@ -467,7 +467,7 @@ TEST(CanLimbFaultTest, DelayedRepliesShowInTheMeasuredLatency) {
       limb.Command(JointVector(0.1, 0.1, -0.1));
       limb.Advance();
     }
-    const Percentiles latency = limb.latency_s();
+    const Percentiles latency = limb.timing().latency_s();
     testing::PrintTiming("delay 4 ms (udp)", limb);
     // Under SCHED_FIFO each reply arrives within its own step; under a loaded default scheduler a
     // late wake-up can pair a reply with the next command, so only the median is checked.

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "hw/mit_protocol.h"
+
 #include "tests/hw/rig.h"
 
 namespace hw::testing {

@@ -90,8 +90,8 @@ struct Rig {
 };
 
 inline void PrintTiming(const char* what, const CanLimb& limb) {
-  const Percentiles j = limb.jitter_s();
-  const Percentiles l = limb.latency_s();
+  const Percentiles j = limb.timing().jitter_s();
+  const Percentiles l = limb.timing().latency_s();
   std::printf(
       "[timing] %s: jitter p50/p95/p99/max = %.0f/%.0f/%.0f/%.0f us (n=%zu); latency "
       "p50/p95/p99/max = %.0f/%.0f/%.0f/%.0f us (n=%zu)\n",
