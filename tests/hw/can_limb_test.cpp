@@ -31,6 +31,18 @@ double QuantisedSpeed(double omega) {
       m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
 }
 
+// The limb's safety tests, run against MIT and against the test protocol (a reply per command, and
+// cyclic feedback): every stop cause holds whatever the motors speak.
+class CanLimbSafetyTest : public ::testing::TestWithParam<ProtocolKind> {
+ protected:
+  // The emulated motors on the default bus, speaking the parameter's protocol.
+  Rig MakeRig(const EmulatorConfig& config, Rig::Transport transport = Rig::Transport::kMemory,
+              const MotorBusConfig& mount = {}) const {
+    return Rig(config, transport, ClearPose(), kTestRealtimePriority, mount, GetParam());
+  }
+  std::unique_ptr<const MotorProtocol> Protocol() const { return MakeProtocol(GetParam()); }
+};
+
 void ExpectInvalid(const CanLimbConfig& config, const std::string& key) {
   try {
     base::Check(config, "real");
@@ -282,14 +294,14 @@ TEST(CanLimbTest, HoldKeepsTheLimbUpWhileWaiting) {
   });
 }
 
-TEST(CanLimbTest, SilentMotorAtStartupIsNamed) {
+TEST_P(CanLimbSafetyTest, SilentMotorAtStartupIsNamed) {
   MotorBusConfig emulated;
   emulated.can_id[1] = 9;  // nothing answers as CAN id 2
-  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority, emulated);
+  Rig rig = MakeRig(EmulatorConfig{}, Rig::Transport::kMemory, emulated);
   std::atomic<bool> stop{false};
   CanLimbConfig config;
   config.startup_timeout_s = 0.1;
-  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop);
+  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop, Protocol());
   try {
     limb.Reset(ClearPose());
     FAIL() << "expected LimbStopped";
@@ -303,12 +315,12 @@ TEST(CanLimbTest, SilentMotorAtStartupIsNamed) {
   EXPECT_FALSE(limb.in_motor_mode());
 }
 
-TEST(CanLimbTest, StartupRefusesAJointOutsideItsSoftLimits) {
-  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+TEST_P(CanLimbSafetyTest, StartupRefusesAJointOutsideItsSoftLimits) {
+  Rig rig = MakeRig(EmulatorConfig{});
   std::atomic<bool> stop{false};
   CanLimbConfig config;
   config.soft_upper_deg[2] = 20.0;  // the limb stands at 45°
-  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop);
+  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop, Protocol());
   try {
     limb.Start();
     FAIL() << "expected LimbStopped";
@@ -318,13 +330,16 @@ TEST(CanLimbTest, StartupRefusesAJointOutsideItsSoftLimits) {
     EXPECT_NE(std::string(e.what()).find("joint J3 (CAN id 3)"), std::string::npos) << e.what();
   }
   // Nothing moved: the only commands on the wire are the stop's zero-velocity frames.
+  int commands = 0;
   for (const WireEvent& e : rig.emulator->wire()) {
-    if (e.sent || ClassifySpecial(std::span(e.frame.data.data(), 8))) continue;
-    EXPECT_NEAR(UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{}).v_rad_s, 0.0,
-                kSpeedStep);
+    const MotorRequest request = rig.emulator->protocol().DecodeRequest(e.frame);
+    if (e.sent || request.kind != MotorRequest::Kind::kCommand) continue;
+    EXPECT_NEAR(request.command.omega_ref_rad_s, 0.0, kSpeedStep);
+    ++commands;
   }
+  EXPECT_EQ(commands, 3);
   // A home posture outside the soft limits is refused before any I/O.
-  CanLimb other(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop);
+  CanLimb other(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
   EXPECT_THROW(other.Reset(JointVector(0, 10 * kDeg, 0)), std::runtime_error);
 }
 
@@ -477,13 +492,13 @@ TEST(CanLimbFaultTest, DelayedRepliesShowInTheMeasuredLatency) {
 }
 
 // Near a soft limit the command into the limit is cut back; away from it passes.
-TEST(CanLimbFaultTest, CommandsIntoASoftLimitAreSuppressed) {
+TEST_P(CanLimbSafetyTest, CommandsIntoASoftLimitAreSuppressed) {
   testing::RunRealtime([&] {
-    Rig rig(EmulatorConfig{});
+    Rig rig = MakeRig(EmulatorConfig{}, Rig::Transport::kUdp);
     std::atomic<bool> stop{false};
     CanLimbConfig config;
     config.soft_upper_deg[0] = 50.0;  // J1 homes to 45°, 5° below it
-    CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop);
+    CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop, Protocol());
     limb.Reset(ClearPose());
     double highest = -1e9;
     for (int k = 0; k < 60; ++k) {  // 0.6 s at 1 rad/s would carry J1 34° past the limit
@@ -513,20 +528,20 @@ TEST(CanLimbFaultTest, CommandsIntoASoftLimitAreSuppressed) {
 
 // Checks that after `since` the emulator received, for every motor, a zero-velocity command and
 // then "exit motor mode", and nothing after the exit.
-void ExpectZeroVelocityThenExit(const std::vector<WireEvent>& wire, Clock::time_point since) {
+void ExpectZeroVelocityThenExit(const MotorEmulator& emulator, Clock::time_point since) {
   std::vector<CanFrame> received;
-  for (const WireEvent& e : wire) {
+  for (const WireEvent& e : emulator.wire()) {
     if (!e.sent && e.time >= since) received.push_back(e.frame);
   }
-  testing::ExpectZeroVelocityThenExit(received);
+  testing::ExpectZeroVelocityThenExit(received, emulator.protocol());
 }
 
 // A stop request ends the run with zero velocity and exit motor mode on the wire before return.
-TEST(CanLimbFaultTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
+TEST_P(CanLimbSafetyTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
   testing::RunRealtime([&] {
-    Rig rig(EmulatorConfig{});
+    Rig rig = MakeRig(EmulatorConfig{}, Rig::Transport::kUdp);
     std::atomic<bool> stop{false};
-    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop);
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
     limb.Reset(ClearPose());
     Clock::time_point requested{}, returned{};
     try {
@@ -545,13 +560,13 @@ TEST(CanLimbFaultTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
       EXPECT_EQ(e.joint(), -1);
     }
     EXPECT_FALSE(limb.in_motor_mode());
+    EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kStopped);
     rig.StopEmulator();
-    const std::vector<WireEvent> wire = rig.emulator->wire();
-    ExpectZeroVelocityThenExit(wire, requested);
+    ExpectZeroVelocityThenExit(*rig.emulator, requested);
     Clock::time_point last_exit{};
-    for (const WireEvent& e : wire) {
+    for (const WireEvent& e : rig.emulator->wire()) {
       if (!e.sent &&
-          ClassifySpecial(std::span(e.frame.data.data(), 8)) == MitSpecial::kExitMotorMode)
+          rig.emulator->protocol().DecodeRequest(e.frame).kind == MotorRequest::Kind::kDisable)
         last_exit = e.time;
     }
     std::printf(
@@ -569,11 +584,12 @@ TEST(CanLimbFaultTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
 }
 
 // SIGTERM through the installed handler does the same.
-TEST(CanLimbFaultTest, SigtermStopsTheLimb) {
-  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+TEST_P(CanLimbSafetyTest, SigtermStopsTheLimb) {
+  Rig rig = MakeRig(EmulatorConfig{});
   ClearStopRequest();
   InstallStopSignalHandlers();
-  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus);  // the global, signal-driven flag
+  // The global, signal-driven flag.
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &StopRequested(), Protocol());
   limb.Reset(ClearPose());
   const Clock::time_point raised = Clock::now();
   try {
@@ -591,14 +607,14 @@ TEST(CanLimbFaultTest, SigtermStopsTheLimb) {
   ClearStopRequest();
   std::signal(SIGTERM, SIG_DFL);
   rig.StopEmulator();
-  ExpectZeroVelocityThenExit(rig.emulator->wire(), raised);
+  ExpectZeroVelocityThenExit(*rig.emulator, raised);
 }
 
 // A limb against motors with `emulated`'s faults, over the in-memory bus.
 struct FaultRig {
-  explicit FaultRig(const EmulatorConfig& emulated)
-      : rig(emulated, Rig::Transport::kMemory),
-        limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop) {}
+  FaultRig(const EmulatorConfig& emulated, ProtocolKind protocol)
+      : rig(emulated, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority, {}, protocol),
+        limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, rig.LimbProtocol()) {}
 
   // Homes to `home` and runs at `omega` (at most `steps` steps) until the limb stops; checks that
   // the stop came and that zero velocity, then exit motor mode, reached every motor.
@@ -612,7 +628,7 @@ struct FaultRig {
       }
     } catch (const LimbStopped& e) {
       rig.StopEmulator();
-      ExpectZeroVelocityThenExit(rig.emulator->wire(), began);
+      ExpectZeroVelocityThenExit(*rig.emulator, began);
       return e;
     }
     ADD_FAILURE() << "the limb did not stop";
@@ -625,18 +641,23 @@ struct FaultRig {
 };
 
 // Every error code of the AK driver stops the limb, naming the code's meaning and the motor.
-TEST(CanLimbFaultTest, MotorErrorCodesStopTheLimbNamingTheFault) {
+TEST_P(CanLimbSafetyTest, MotorErrorCodesStopTheLimbNamingTheFault) {
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.3;
   emulated.fault_joint = 2;
   emulated.fault_error_code = 2;
-  FaultRig f(emulated);
+  FaultRig f(emulated, GetParam());
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector(0.1, 0.1, 0.1), 200);
   EXPECT_EQ(stop.cause(), StopCause::kMotorFault);
   EXPECT_EQ(stop.joint(), 1);
   const std::string what = stop.what();
-  EXPECT_NE(what.find("error code 2: over-current"), std::string::npos) << what;
+  EXPECT_NE(what.find("error code 2: " + f.limb.protocol().FaultName(2)), std::string::npos)
+      << what;
   EXPECT_NE(what.find("J2 (CAN id 2)"), std::string::npos) << what;
+}
+
+TEST(MitProtocolFaultTest, AkErrorCodesAreNamed) {
+  EXPECT_STREQ(DescribeMotorError(2), "over-current");
   EXPECT_STREQ(DescribeMotorError(1), "over-temperature");
   EXPECT_STREQ(DescribeMotorError(5), "encoder fault");
   EXPECT_NE(std::string(DescribeMotorError(77)).find("does not define"), std::string::npos);
@@ -644,12 +665,12 @@ TEST(CanLimbFaultTest, MotorErrorCodesStopTheLimbNamingTheFault) {
 
 // A motor that heats up is warned about once, at the warning temperature, and stops the limb at
 // the limit.
-TEST(CanLimbFaultTest, AHotMotorIsWarnedAboutThenStopsTheLimb) {
+TEST_P(CanLimbSafetyTest, AHotMotorIsWarnedAboutThenStopsTheLimb) {
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.2;
   emulated.fault_joint = 3;
   emulated.fault_heating_c_per_s = 150.0;  // 30 °C, then 65 °C after 0.23 s, 80 °C after 0.33 s
-  FaultRig f(emulated);
+  FaultRig f(emulated, GetParam());
   std::vector<std::string> warnings;
   f.limb.SetWarningSink([&](const std::string& w) { warnings.push_back(w); });
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector(0.1, 0.1, 0.1), 300);
@@ -666,12 +687,12 @@ TEST(CanLimbFaultTest, AHotMotorIsWarnedAboutThenStopsTheLimb) {
 }
 
 // A reading below the sensor's range (−128 °C: a broken sensor) stops the limb too.
-TEST(CanLimbFaultTest, AnImpossibleTemperatureStopsTheLimb) {
+TEST_P(CanLimbSafetyTest, AnImpossibleTemperatureStopsTheLimb) {
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.2;
   emulated.fault_joint = 1;
   emulated.fault_heating_c_per_s = -1000.0;
-  FaultRig f(emulated);
+  FaultRig f(emulated, GetParam());
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector::Zero(), 200);
   EXPECT_EQ(stop.cause(), StopCause::kTemperature);
   EXPECT_EQ(stop.joint(), 0);
@@ -680,11 +701,11 @@ TEST(CanLimbFaultTest, AnImpossibleTemperatureStopsTheLimb) {
 
 // Feedback that drifts past a soft limit stops the limb, homing included: suppressing the
 // commands into the limit is not enough when the measurement itself runs away.
-TEST(CanLimbFaultTest, AJointMeasuredPastItsSoftLimitStopsTheLimbEvenWhileHoming) {
+TEST_P(CanLimbSafetyTest, AJointMeasuredPastItsSoftLimitStopsTheLimbEvenWhileHoming) {
   EmulatorConfig emulated;
   emulated.fault_joint = 1;
   emulated.fault_drift_rad_s = 2.0;  // faster than homing (0.5 rad/s) can follow
-  FaultRig f(emulated);
+  FaultRig f(emulated, GetParam());
   const Clock::time_point began = Clock::now();
   const LimbStopped stop =
       f.RunUntilStopped(ClearPose() + JointVector(-10, 0, 0) * kDeg, JointVector::Zero(), 1);
@@ -702,12 +723,12 @@ TEST(CanLimbFaultTest, AJointMeasuredPastItsSoftLimitStopsTheLimbEvenWhileHoming
 // A reply that implies a joint turning faster than the limb can (velocity limit + margin) is
 // dropped as garbled, although the protocol's ±50 rad/s range would allow it: replies that keep
 // doing so leave the limb without feedback, and it stops.
-TEST(CanLimbFaultTest, RepliesFasterThanTheLimbCanTurnAreDropped) {
+TEST_P(CanLimbSafetyTest, RepliesFasterThanTheLimbCanTurnAreDropped) {
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.3;
   emulated.fault_joint = 2;
   emulated.fault_drift_rad_s = 20.0;  // over 5 + 5 rad/s, well under 50 rad/s
-  FaultRig f(emulated);
+  FaultRig f(emulated, GetParam());
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector::Zero(), 200);
   EXPECT_EQ(stop.cause(), StopCause::kStaleFeedback) << stop.what();
   EXPECT_EQ(stop.joint(), 1);
@@ -757,7 +778,7 @@ struct BusFault {
   std::function<void(FaultyBus&)> apply;
 };
 
-TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
+TEST_P(CanLimbSafetyTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
   CanFrame crtl;
   crtl.id = kCanErrFlag | kCanErrCrtl;
   crtl.len = 8;
@@ -772,10 +793,10 @@ TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
   };
   for (const BusFault& fault : faults) {
     SCOPED_TRACE(fault.name);
-    Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+    Rig rig = MakeRig(EmulatorConfig{});
     FaultyBus bus(*rig.limb_bus);
     std::atomic<bool> stop{false};
-    CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop);
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
     limb.Reset(ClearPose());
     Clock::time_point injected{};
     try {
@@ -795,7 +816,7 @@ TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
     EXPECT_EQ(limb.counters().steps, limb.counters().steps);  // reached
     EXPECT_LE(limb.counters().steps, 60u + 11u);              // stopped at once (homing + 10)
     rig.StopEmulator();
-    ExpectZeroVelocityThenExit(rig.emulator->wire(), injected);
+    ExpectZeroVelocityThenExit(*rig.emulator, injected);
     // After a stop the limb stays stopped.
     EXPECT_THROW(limb.Advance(), LimbStopped);
   }
@@ -840,6 +861,13 @@ TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
   }
   std::filesystem::remove(path);
 }
+
+INSTANTIATE_TEST_SUITE_P(Protocols, CanLimbSafetyTest,
+                         ::testing::Values(ProtocolKind::kMit, ProtocolKind::kTestReplies,
+                                           ProtocolKind::kTestCyclic),
+                         [](const ::testing::TestParamInfo<ProtocolKind>& info) {
+                           return std::string(ToString(info.param));
+                         });
 
 }  // namespace
 }  // namespace hw::testing

@@ -16,6 +16,7 @@
 #include "sim2d/sim_limb.h"
 
 #include "tests/hw/test_ports.h"
+#include "tests/hw/test_protocol.h"
 
 namespace hw::testing {
 
@@ -55,14 +56,18 @@ void RunRealtime(Body&& body) {
 struct Rig {
   enum class Transport { kUdp, kMemory };
 
+  /// The emulated motors sit on `mount` and speak `protocol`.
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
                const sim2d::JointVector& start = ClearPose(),
-               int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {})
+               int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {},
+               ProtocolKind protocol = ProtocolKind::kMit)
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
-            sim2d::MotorConfig{}) {
+            sim2d::MotorConfig{}),
+        kind(protocol) {
     sim.Reset(start);
     config.record_wire = true;
-    emulator = std::make_unique<MotorEmulator>(config, mount, sim);
+    emulator = std::make_unique<MotorEmulator>(config, mount, sim,
+                                               MakeProtocol(protocol, mount, sim.motor()));
     if (transport == Transport::kUdp) {
       UdpPair pair = MakeUdpPair();
       limb_bus = std::move(pair.a);
@@ -83,7 +88,11 @@ struct Rig {
     thread.reset();
   }
 
+  /// The protocol for the limb's side, on the default bus and motors.
+  std::unique_ptr<const MotorProtocol> LimbProtocol() const { return MakeProtocol(kind); }
+
   sim2d::SimLimb sim;
+  ProtocolKind kind;
   std::unique_ptr<MotorEmulator> emulator;
   std::unique_ptr<CanBus> limb_bus, motor_bus;
   std::unique_ptr<EmulatorThread> thread;  // last: stops first
