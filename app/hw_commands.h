@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/lab/real_options.h"
 #include "app/live/live_options.h"
 
 namespace app {
@@ -25,16 +26,8 @@ struct EmulateOptions {
 };
 int EmulateCommand(const EmulateOptions& options);
 
-struct RealOptions {
-  std::string run_dir;
-  std::string bus;
-  bool dry_run = false;
-  bool step = false;
-  int cycles = 1;
-  std::string out_dir;
-  std::vector<std::string> sets;
-  live::LiveOptions live;
-};
+using RealOptions = lab::RealOptions;
+/// Runs lab::RealRun's steps in order.
 int RealCommand(const RealOptions& options);
 
 }  // namespace app

@@ -22,20 +22,6 @@ nlohmann::json OrNull(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
 }
 
-/// summary.json: the evaluation metrics of `m` and the training part of `train` (docs/design.md
-/// §5).
-nlohmann::json Summary(const std::string& name, const ExperimentConfig& config,
-                       const EvalMetrics& m, const nlohmann::json& train_part) {
-  nlohmann::json j = train_part;
-  j["name"] = name;
-  j["seed"] = config.seed;
-  j["controller"] = config.controller;
-  j["load_kg"] = config.load.mass_kg;
-  j["gaitlab_version"] = GAITLAB_VERSION;
-  j.update(EvalMetricsJson(m));
-  return j;
-}
-
 }  // namespace
 
 nlohmann::json EvalMetricsJson(const EvalMetrics& m) {
@@ -111,9 +97,20 @@ LoadedController LoadController(const ExperimentConfig& config, const fs::path& 
   return c;
 }
 
-EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
-                            const std::string& name, const ExperimentConfig& config,
-                            const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
+nlohmann::json EvalSummary(const std::string& name, const ExperimentConfig& config,
+                           const EvalMetrics& m, const nlohmann::json& extra) {
+  nlohmann::json j = extra;
+  j["name"] = name;
+  j["seed"] = config.seed;
+  j["controller"] = config.controller;
+  j["load_kg"] = config.load.mass_kg;
+  j["gaitlab_version"] = GAITLAB_VERSION;
+  j.update(EvalMetricsJson(m));
+  return j;
+}
+
+EvalMetrics EvaluateToCsv(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
+                          const ExperimentConfig& config, const fs::path& out_dir) {
   render::CsvWriter eval_csv(EvalCsvHeader());
   render::CsvWriter gait_csv(GaitCsvHeader());
   auto write_logs = [&] {
@@ -135,11 +132,19 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
     throw;
   }
   write_logs();
-  base::WriteFileAtomic(out_dir / "summary.json", Summary(name, config, m, extra).dump(2) + "\n");
   spdlog::info(
       "evaluation over {} cycles: completion {:.3f}, tracking rms {:.3f} mm, max {:.3f} mm, "
       "torque difference {:.3f} N·m",
       m.cycles, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm, m.torque_diff_nm);
+  return m;
+}
+
+EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
+                            const std::string& name, const ExperimentConfig& config,
+                            const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
+  const EvalMetrics m = EvaluateToCsv(env, controller, cycles, config, out_dir);
+  base::WriteFileAtomic(out_dir / "summary.json",
+                        EvalSummary(name, config, m, extra).dump(2) + "\n");
   if (figures) {
     render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render);
     spdlog::info("figures in {}", (out_dir / "figures").string());

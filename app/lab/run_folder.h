@@ -46,10 +46,18 @@ LoadedController LoadController(const ExperimentConfig& config,
 void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
                      const std::filesystem::path& checkpoint);
 
-/// Evaluates `controller` on `env` for `cycles` cycles and writes OUT/eval.csv, gait.csv,
-/// summary.json (with `extra`'s keys: the training part, or the real limb's timing) and the
-/// figures. When the evaluation throws (the real limb stopped), eval.csv and gait.csv keep the
-/// steps run so far and the exception goes on.
+/// Evaluates `controller` on `env` for `cycles` cycles and writes OUT/eval.csv and gait.csv. When
+/// the evaluation throws (the real limb stopped), they keep the steps run so far and the exception
+/// goes on.
+EvalMetrics EvaluateToCsv(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
+                          const ExperimentConfig& config, const std::filesystem::path& out_dir);
+
+/// What summary.json says of an evaluation: `extra`'s keys (the training part, or the real limb's),
+/// the run's name, seed, controller, load and version, and the metrics.
+nlohmann::json EvalSummary(const std::string& name, const ExperimentConfig& config,
+                           const EvalMetrics& m, const nlohmann::json& extra);
+
+/// EvaluateToCsv, then OUT/summary.json (EvalSummary with `extra`) and the figures.
 EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
                             const std::string& name, const ExperimentConfig& config,
                             const std::filesystem::path& out_dir, const nlohmann::json& extra,
