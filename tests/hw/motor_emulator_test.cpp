@@ -192,5 +192,37 @@ TEST(MotorEmulatorTest, FaultsAreDeterministicForASeed) {
   EXPECT_NE(a, dropped_pattern(4));
 }
 
+// A protocol with cyclic feedback answers no frame: each enabled motor reports its reading once
+// per tick on its own, a disabled one stays quiet.
+TEST(MotorEmulatorTest, CyclicFeedbackComesFromEnabledMotorsOnly) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority, {},
+          ProtocolKind::kTestCyclic);
+  CanBus& bus = *rig.limb_bus;
+  const MotorProtocol& protocol = rig.emulator->protocol();
+  ASSERT_EQ(protocol.feedback_mode(), FeedbackMode::kCyclic);
+  bus.SendBatch(protocol.EnableFrames(1));  // J2 only
+  std::array<int, 3> readings{};
+  const Clock::time_point end = Clock::now() + milliseconds(200);
+  while (Clock::now() < end) {
+    const std::optional<CanFrame> frame = bus.Receive(milliseconds(20));
+    if (!frame) continue;
+    const Feedback feedback = protocol.Decode(*frame);
+    ASSERT_EQ(feedback.kind, Feedback::Kind::kReading);
+    // Limp (no command yet), the joint sags from where it was posed.
+    if (readings[feedback.joint]++ == 0) {
+      EXPECT_NEAR(feedback.reading.q_rad, ClearPose()[feedback.joint], 2 * kDeg);
+    }
+  }
+  rig.StopEmulator();
+  // 200 ms of 10 ms ticks (the rig's simulation period): fewer on a loaded machine, and a tick
+  // or two more where the schedule catches up.
+  EXPECT_GE(readings[1], 10);
+  EXPECT_LE(readings[1], 22);
+  EXPECT_EQ(readings[0], 0);
+  EXPECT_EQ(readings[2], 0);
+  // The emulator went on reporting until it stopped.
+  EXPECT_GE(rig.emulator->counters().replies_sent, static_cast<uint64_t>(readings[1]));
+}
+
 }  // namespace
 }  // namespace hw::testing
