@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hw/emergency_stop.h"
 #include "hw/motor_emulator.h"
 #include "sim2d/motor.h"
 
@@ -292,6 +293,37 @@ TEST(CanLimbTest, HoldKeepsTheLimbUpWhileWaiting) {
     EXPECT_GE(limb.counters().steps, 10u);
     EXPECT_EQ(rig.emulator->counters().limp_events, 0u);
   });
+}
+
+// The lifecycle is one named state: unconfigured until Start, enabled through the startup checks
+// and the homing move, running once homed, stopped after Shutdown (a stop's stopping state lies
+// inside Stop). Homing again passes through enabled.
+TEST_P(CanLimbSafetyTest, TheLifecycleRunsThroughItsNamedStates) {
+  Rig rig = MakeRig(EmulatorConfig{});
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kUnconfigured);
+  EXPECT_FALSE(limb.in_motor_mode());
+  EXPECT_TRUE(rig.emulator->wire().empty());
+  limb.Start();
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kEnabled);
+  EXPECT_TRUE(limb.in_motor_mode());
+  EXPECT_TRUE(EmergencyStopArmed());
+  limb.Reset(ClearPose());
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kRunning);
+  limb.Command(JointVector(0.1, 0.0, 0.0));
+  limb.Advance();
+  limb.Reset(ClearPose());  // homes back, through enabled, and runs again
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kRunning);
+  limb.Shutdown();
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kStopped);
+  EXPECT_FALSE(limb.in_motor_mode());
+  EXPECT_FALSE(EmergencyStopArmed());
+  limb.Start();  // a limb once stopped does not start again
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kStopped);
+  EXPECT_STREQ(ToString(LimbLifecycle::kStopping), "stopping");
+  rig.StopEmulator();
+  for (bool on : rig.emulator->motor_mode()) EXPECT_FALSE(on);
 }
 
 TEST_P(CanLimbSafetyTest, SilentMotorAtStartupIsNamed) {
