@@ -42,6 +42,11 @@ class CanLimbSafetyTest : public ::testing::TestWithParam<ProtocolKind> {
     return Rig(config, transport, ClearPose(), kTestRealtimePriority, mount, GetParam());
   }
   std::unique_ptr<const MotorProtocol> Protocol() const { return MakeProtocol(GetParam()); }
+  // MIT end to end over UDP on 127.0.0.1 as on the robot; the test protocol, which proves the
+  // seam and not the transport, over the in-memory pair (less exposed to a loaded machine).
+  Rig::Transport EndToEnd() const {
+    return GetParam() == ProtocolKind::kMit ? Rig::Transport::kUdp : Rig::Transport::kMemory;
+  }
 };
 
 void ExpectInvalid(const CanLimbConfig& config, const std::string& key) {
@@ -526,7 +531,7 @@ TEST(CanLimbFaultTest, DelayedRepliesShowInTheMeasuredLatency) {
 // Near a soft limit the command into the limit is cut back; away from it passes.
 TEST_P(CanLimbSafetyTest, CommandsIntoASoftLimitAreSuppressed) {
   testing::RunRealtime([&] {
-    Rig rig = MakeRig(EmulatorConfig{}, Rig::Transport::kUdp);
+    Rig rig = MakeRig(EmulatorConfig{}, EndToEnd());
     std::atomic<bool> stop{false};
     CanLimbConfig config;
     config.soft_upper_deg[0] = 50.0;  // J1 homes to 45°, 5° below it
@@ -571,7 +576,7 @@ void ExpectZeroVelocityThenExit(const MotorEmulator& emulator, Clock::time_point
 // A stop request ends the run with zero velocity and exit motor mode on the wire before return.
 TEST_P(CanLimbSafetyTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
   testing::RunRealtime([&] {
-    Rig rig = MakeRig(EmulatorConfig{}, Rig::Transport::kUdp);
+    Rig rig = MakeRig(EmulatorConfig{}, EndToEnd());
     std::atomic<bool> stop{false};
     CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
     limb.Reset(ClearPose());
