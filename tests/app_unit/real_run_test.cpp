@@ -43,7 +43,9 @@ struct DryRun {
     options.run_dir = (dir / "run").string();
     options.dry_run = true;
     options.bus = "socketcan:can0";  // unused by a dry run but for the frame log's interface
-    options.sets = {"output.figures=false"};
+    // These tests drive the steps, not the loop's timing: a loaded machine's late wake-ups must
+    // not stop the limb for stale feedback here (CanLimb's own tests judge that).
+    options.sets = {"output.figures=false", "real.stale_periods=20"};
     io.dry_run_frames_fd = null_fd;
     hw::ClearStopRequest();
   }
