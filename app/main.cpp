@@ -13,9 +13,11 @@
 #include "app/hw_commands.h"
 #include "app/lab/usage_error.h"
 #include "app/live/live_options.h"
+#include "app/live/view_server.h"
 #include "app/pose_command.h"
 #include "app/run_command.h"
 #include "app/schema/config_schema.h"
+#include "app/view_command.h"
 
 namespace {
 
@@ -189,6 +191,24 @@ int main(int argc, char** argv) {
   AddSet(real_cmd, &real.sets);
   AddLive(real_cmd, &real.live);
 
+  app::ViewOptions view;
+  CLI::App* view_cmd = cli.add_subcommand(
+      "view",
+      "Browse run folders in a browser: pick runs, overlay their learning curves and evaluation "
+      "cycles, read values under the pointer, smooth; see each run's figures, summary and config "
+      "diff. Serves http://127.0.0.1:PORT/ (loopback only) and prints the URL; runs still being "
+      "written are re-read whenever the page asks. Ctrl-C ends it");
+  view_cmd
+      ->add_option("runs_dirs", view.runs_dirs,
+                   "Run folders, or folders with run folders below them (runs/, a sweep)")
+      ->required()
+      ->type_name("RUNS_DIR...");
+  view_cmd
+      ->add_option("--port", view.port,
+                   "Listen on this port (default " + std::to_string(app::live::kDefaultViewPort) +
+                       " or the next free one; 0: any free port)")
+      ->type_name("PORT");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -209,6 +229,7 @@ int main(int argc, char** argv) {
     if (pose_cmd->parsed()) return app::PoseCommand(pose);
     if (emulate_cmd->parsed()) return app::EmulateCommand(emulate);
     if (real_cmd->parsed()) return app::RealCommand(real);
+    if (view_cmd->parsed()) return app::ViewCommand(view);
   } catch (const std::bad_alloc&) {
     std::cerr
         << "error: out of memory (see dqn.replay_capacity, eval.cycles and the sweep's size)\n";

@@ -16,10 +16,10 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
-#include <sys/socket.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "app/live/http_guard.h"
 #include "hw/stop_signal.h"
 #include "render/video.h"
 
@@ -27,6 +27,8 @@ namespace app::live {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using internal::SetError;
+using internal::SetJson;
 using nlohmann::json;
 
 // Frames go over at most this often (the page asks for about as many).
@@ -47,8 +49,6 @@ constexpr std::size_t kMaxTrail = 3000;
 // Event streams at once, and the HTTP threads (streams, frames and the JSON endpoints).
 constexpr int kMaxStreams = 4;
 constexpr int kServerThreads = 8;
-constexpr time_t kKeepAliveTimeout_s = 2;
-constexpr time_t kSocketTimeout_s = 5;
 // The frame: the rollout video's drawing at a size a browser shows beside the charts.
 constexpr int kFrameWidthPx = 800;
 constexpr int kFrameHeightPx = 450;
@@ -56,17 +56,11 @@ constexpr int kFrameQuality = 80;
 constexpr int kTokenBytes = 16;
 constexpr const char* kTokenHeader = "X-Gaitlab-Token";
 constexpr const char* kTokenPlaceholder = "{{TOKEN}}";
-constexpr int kMaxPort = 65535;
+constexpr const char* kHistoryPlaceholder = "{{HISTORY}}";
 // The server threads' nice value (the loops run at the process's, 0 by default).
 constexpr int kServerNice = 10;
 // How many milliseconds Serve waits for the listening thread to run.
 constexpr int kStartWaits = 5000;
-
-// The page loads nothing from anywhere else, and no other page may frame it (a framed page could
-// be clicked on blindly).
-constexpr const char* kContentSecurityPolicy =
-    "default-src 'none'; img-src 'self'; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
-    "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'";
 
 json Number(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
@@ -146,27 +140,6 @@ bool SameToken(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
-// "" → nullopt (the default port); digits 0–65535 → the port.
-std::optional<int> ParsePort(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  const bool digits = text.size() <= 5 && std::all_of(text.begin(), text.end(),
-                                                      [](char c) { return c >= '0' && c <= '9'; });
-  const int port = digits ? std::stoi(text) : -1;
-  if (port < 0 || port > kMaxPort) {
-    throw std::invalid_argument("--live: expected a port number 0-65535 (0: any free port), got '" +
-                                text + "'");
-  }
-  return port;
-}
-
-void SetJson(httplib::Response& res, const json& j) {
-  res.set_content(j.dump(), "application/json");
-}
-void SetError(httplib::Response& res, int status, const std::string& message) {
-  res.status = status;
-  res.set_content(message + "\n", "text/plain; charset=utf-8");
-}
-
 // A record's number in its list, rising: the attempt, the cycle, the sample's sequence number.
 long long NumberOf(const LiveAttempt& a) {
   return a.attempt;
@@ -195,11 +168,11 @@ json ToJsonArray(const Records& records) {
   return j;
 }
 
-// The `since` parameter of a request (0 when absent or malformed: everything).
-long long SinceOf(const httplib::Request& req) {
-  if (!req.has_param("since")) return 0;
+// A number parameter of a request, `since` by default (0 when absent or malformed: everything).
+long long SinceOf(const httplib::Request& req, const char* name = "since") {
+  if (!req.has_param(name)) return 0;
   try {
-    return std::stoll(req.get_param_value("since"));
+    return std::max(0LL, std::stoll(req.get_param_value(name)));
   } catch (const std::exception&) {
     return 0;
   }
@@ -350,12 +323,6 @@ struct LiveServer::Impl {
     changed.notify_all();
   }
 
-  bool HostAllowed(const std::string& host) const {
-    if (any_host) return true;
-    const std::string p = ":" + std::to_string(port);
-    return host == address + p || host == "127.0.0.1" + p || host == "localhost" + p;
-  }
-
   bool TokenOk(const httplib::Request& req) const {
     return SameToken(req.get_header_value(kTokenHeader), token);
   }
@@ -374,6 +341,28 @@ struct LiveServer::Impl {
             {"cycles", shared.cycles.size()},
             {"samples", shared.sample_seq},
             {"frames", shared.frame_version}};
+  }
+
+  // What the page shows at once, before its event stream brings anything: the stream's hello
+  // and status, every record so far, and where the stream is to go on from.
+  json History() {
+    std::lock_guard<std::mutex> lock(mutex);
+    const Shared& s = shared;
+    return {{"hello", {{"mode", ToString(mode)}, {"name", name}}},
+            {"status",
+             {{"state", s.state},
+              {"detail", s.detail},
+              {"stop", stop_enabled.load()},
+              {"step", step_release.load() != nullptr}}},
+            {"attempts", ToJsonArray(s.attempts)},
+            {"evals", ToJsonArray(s.evals)},
+            {"cycles", ToJsonArray(s.cycles)},
+            {"samples", ToJsonArray(s.samples)},
+            {"cursor",
+             {{"attempt", s.attempts.empty() ? 0 : s.attempts.back().attempt},
+              {"evals", s.evals.size()},
+              {"cycle", s.cycles.empty() ? 0 : s.cycles.back().cycle},
+              {"sample", s.samples.empty() ? 0 : s.samples.back().first}}}};
   }
 
   void ServeFrame(httplib::Response& res) {
@@ -493,20 +482,15 @@ struct LiveServer::Impl {
   }
 
   void Routes() {
-    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-      // A page of another site whose name resolves to this machine (DNS rebinding) would be
-      // same-origin with this one: only the names this server answers to are served.
-      if (!HostAllowed(req.get_header_value("Host"))) {
-        SetError(res, 403, "forbidden: this server answers to " + url + " only");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-      return httplib::Server::HandlerResponse::Unhandled;
-    });
     http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
       std::string page = kLivePage;
-      const std::size_t at = page.find(kTokenPlaceholder);
-      if (at != std::string::npos) page.replace(at, std::string(kTokenPlaceholder).size(), token);
-      res.set_content(page, "text/html; charset=utf-8");
+      for (const auto& [placeholder, text] :
+           {std::pair<std::string, std::string>{kTokenPlaceholder, token},
+            {kHistoryPlaceholder, internal::JsonForScript(History())}}) {
+        const std::size_t at = page.find(placeholder);
+        if (at != std::string::npos) page.replace(at, placeholder.size(), text);
+      }
+      internal::SetBody(res, std::move(page), "text/html; charset=utf-8");
     });
     http.Get("/api/status",
              [this](const httplib::Request&, httplib::Response& res) { SetJson(res, Status()); });
@@ -525,8 +509,12 @@ struct LiveServer::Impl {
         SetError(res, 503, "too many event streams (at most " + std::to_string(kMaxStreams) + ")");
         return;
       }
+      // A page goes on from the history it came with (History's cursor).
       auto cursor = std::make_shared<Cursor>();
       cursor->attempt = SinceOf(req);
+      cursor->evals = static_cast<std::size_t>(SinceOf(req, "evals"));
+      cursor->cycle = SinceOf(req, "cycle");
+      cursor->sample_seq = static_cast<std::uint64_t>(SinceOf(req, "sample"));
       res.set_chunked_content_provider(
           "text/event-stream",
           [this, cursor](std::size_t, httplib::DataSink& sink) {
@@ -568,44 +556,11 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
   }
   const bool loopback = (ntohl(parsed.s_addr) >> 24) == 127;
   m.any_host = !loopback;
-  const std::optional<int> port = ParsePort(options.port.value_or(""));
-
-  m.http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
-  // SO_REUSEADDR (a restart may bind a port in TIME_WAIT) but not httplib's SO_REUSEPORT, with
-  // which a second gaitlab could bind the same port and be handed half of the first one's pages.
-  m.http.set_socket_options([](socket_t sock) {
-    const int yes = 1;
-    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-  });
-  m.http.set_keep_alive_timeout(kKeepAliveTimeout_s);
-  m.http.set_read_timeout(kSocketTimeout_s);
-  m.http.set_write_timeout(kSocketTimeout_s);
-  m.http.set_default_headers({{"Cache-Control", "no-store"},
-                              {"X-Content-Type-Options", "nosniff"},
-                              {"X-Frame-Options", "DENY"},
-                              {"Referrer-Policy", "no-referrer"},
-                              {"Content-Security-Policy", kContentSecurityPolicy}});
-  if (!port) {
-    for (int p = kDefaultLivePort; p < kDefaultLivePort + kLivePortsTried && m.port == 0; ++p) {
-      if (m.http.bind_to_port(m.address, p)) m.port = p;
-    }
-    if (m.port == 0) {
-      throw std::runtime_error("--live: ports " + std::to_string(kDefaultLivePort) + "-" +
-                               std::to_string(kDefaultLivePort + kLivePortsTried - 1) + " on " +
-                               m.address + " are all in use (give --live PORT, or --live 0)");
-    }
-  } else if (*port == 0) {
-    m.port = m.http.bind_to_any_port(m.address);
-    if (m.port <= 0) throw std::runtime_error("--live: cannot listen on " + m.address);
-  } else {
-    if (!m.http.bind_to_port(m.address, *port)) {
-      throw std::runtime_error("--live: cannot listen on " + m.address + ":" +
-                               std::to_string(*port) +
-                               " (in use? give another port, or --live 0 for any free one)");
-    }
-    m.port = *port;
-  }
+  const std::optional<int> port = internal::ParsePort(options.port.value_or(""), "--live");
+  internal::ConfigureServer(m.http, kServerThreads);
+  m.port = internal::BindPort(m.http, m.address, port, kDefaultLivePort, kLivePortsTried, "--live");
   m.url = "http://" + m.address + ":" + std::to_string(m.port) + "/";
+  internal::GuardHost(m.http, m.address, m.port, m.any_host);
   m.Routes();
 }
 

@@ -151,6 +151,12 @@ class Chromium {
     return r["result"].value("value", nlohmann::json(nullptr));
   }
 
+  /// Moves the mouse to (x, y) CSS pixels of the viewport, as a person's pointer would: the
+  /// page gets a real mousemove there.
+  void MoveMouse(double x, double y) {
+    Call("Input.dispatchMouseEvent", {{"type", "mouseMoved"}, {"x", x}, {"y", y}}, session_);
+  }
+
   /// A PNG of the page as shown now.
   std::vector<unsigned char> Screenshot() {
     const nlohmann::json r = Call("Page.captureScreenshot", {{"format", "png"}}, session_);

@@ -1,86 +1,40 @@
 // The live page in a real browser: headless Chromium (Debian's `chromium`) opens the page of a
 // short training run, and two screenshots a few seconds apart show the learning curve and the
 // limb's frame drawn (not blank) and moving on (they differ); the page's own STOP button then ends
-// the run. Skipped where Chromium is not installed. Set GAITLAB_LIVE_LOOK_DIR to keep the
-// screenshots for a look.
+// the run. A page opened in the middle of a run draws the history so far as it loads, before any
+// event arrives, every chart with its axis titles. Skipped where Chromium is not installed. Set
+// GAITLAB_LIVE_LOOK_DIR to keep the screenshots for a look.
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "tests/app/chromium.h"
 #include "tests/app/gaitlab_process.h"
 #include "tests/app/live_client.h"
 #include "tests/app/real_rig.h"
+#include "tests/app/screenshot.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using gaitlab_test::Background;
+using gaitlab_test::Changed;
+using gaitlab_test::CountColour;
+using gaitlab_test::Drawn;
+using gaitlab_test::KeepForLook;
 using gaitlab_test::Slurp;
 using gaitlab_test::WaitUntil;
 
 constexpr int kWidth = 1280;
 constexpr int kHeight = 900;
 
-cv::Mat Decode(const std::vector<unsigned char>& png) {
-  if (png.empty()) return {};
-  return cv::imdecode(
-      cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<unsigned char*>(png.data())),
-      cv::IMREAD_COLOR);
-}
-
-/// An element's box in the screenshot, from the page's own layout.
 cv::Rect Box(gaitlab_test::Chromium& browser, const std::string& id) {
-  const nlohmann::json r =
-      browser.Evaluate("(() => { const b = document.getElementById('" + id +
-                       "').getBoundingClientRect(); return [b.x, b.y, b.width, b.height]; })()");
-  if (!r.is_array()) return {};
-  return cv::Rect(static_cast<int>(r[0]), static_cast<int>(r[1]), static_cast<int>(r[2]),
-                  static_cast<int>(r[3])) &
-         cv::Rect(0, 0, kWidth, kHeight);
-}
-
-/// Pixels of `region` within 40 per channel of an sRGB colour.
-int CountColour(const cv::Mat& region, int r, int g, int b) {
-  int n = 0;
-  for (int y = 0; y < region.rows; ++y) {
-    for (int x = 0; x < region.cols; ++x) {
-      const cv::Vec3b p = region.at<cv::Vec3b>(y, x);
-      if (std::abs(p[2] - r) <= 40 && std::abs(p[1] - g) <= 40 && std::abs(p[0] - b) <= 40) ++n;
-    }
-  }
-  return n;
-}
-
-/// Pixels that are not the white of a background.
-int Drawn(const cv::Mat& region) {
-  cv::Mat gray;
-  cv::cvtColor(region, gray, cv::COLOR_BGR2GRAY);
-  return cv::countNonZero(gray < 235);
-}
-
-int Changed(const cv::Mat& a, const cv::Mat& b) {
-  cv::Mat diff, gray;
-  cv::absdiff(a, b, diff);
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  return cv::countNonZero(gray > 40);
-}
-
-void KeepForLook(const std::vector<unsigned char>& png, const std::string& name) {
-  const char* dir = std::getenv("GAITLAB_LIVE_LOOK_DIR");
-  if (dir == nullptr) return;
-  fs::create_directories(dir);
-  std::ofstream(fs::path(dir) / name, std::ios::binary)
-      .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  return gaitlab_test::Box(browser, id, cv::Size(kWidth, kHeight));
 }
 
 TEST(LiveBrowser, ChromiumShowsTheCurveAndTheFrameDrawnAndMovingAndItsStopEndsTheRun) {
@@ -124,7 +78,8 @@ TEST(LiveBrowser, ChromiumShowsTheCurveAndTheFrameDrawnAndMovingAndItsStopEndsTh
   KeepForLook(first_png, "live_1.png");
   KeepForLook(second_png, "live_2.png");
 
-  const cv::Mat first = Decode(first_png), second = Decode(second_png);
+  const cv::Mat first = gaitlab_test::DecodePng(first_png),
+                second = gaitlab_test::DecodePng(second_png);
   ASSERT_FALSE(first.empty());
   ASSERT_EQ(first.size(), cv::Size(kWidth, kHeight));
   ASSERT_EQ(second.size(), first.size());
@@ -148,6 +103,85 @@ TEST(LiveBrowser, ChromiumShowsTheCurveAndTheFrameDrawnAndMovingAndItsStopEndsTh
   browser.Evaluate("document.getElementById('stop').click()");
   EXPECT_EQ(run.Wait(), 1) << Slurp(dir / "err");
   EXPECT_NE(Slurp(dir / "err").find("live page: STOP pressed"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(LiveBrowser, APageOpenedDuringARunDrawsTheHistoryItCameWithAndAxisTitles) {
+  const std::optional<fs::path> chromium = gaitlab_test::FindChromium();
+  if (!chromium) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
+
+  const fs::path dir = gaitlab_test::TempDir("live_history");
+  gaitlab_test::WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  Background run(
+      "run tiny.yaml --out runs --live 0 --set train.max_attempts=100000 "
+      "--set train.max_wall_s=120 --set train.eval_every_attempts=5",
+      dir, dir / "out", dir / "err");
+  const int port = gaitlab_test::WaitForLivePort(dir / "err", run);
+  ASSERT_GT(port, 0) << Slurp(dir / "err");
+  // A run with a history: attempts and greedy evaluations before any page was open.
+  constexpr int kAttemptsBefore = 15;
+  auto client = gaitlab_test::LiveClient(port);
+  ASSERT_TRUE(WaitUntil([&] {
+    const nlohmann::json s = gaitlab_test::GetJson(*client, "/api/status");
+    return s.is_object() && s["attempts"].get<int>() >= kAttemptsBefore && s["evals"] >= 2;
+  }));
+
+  gaitlab_test::Chromium browser(*chromium, dir, kWidth, kHeight);
+  ASSERT_TRUE(browser.ok()) << Slurp(dir / "chromium.log");
+  // A browser that is already running, as a person's is: its network service started (a fresh
+  // headless Chromium starts it on its first navigation, seconds on a loaded machine).
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
+  browser.Navigate(url + "api/status");
+  ASSERT_TRUE(WaitUntil([&] {
+    return browser.Evaluate("document.body && document.body.textContent.includes('attempts')") ==
+           true;
+  }));
+  browser.Navigate(url);
+  // The page draws what it came with while it loads, before its event stream brings anything:
+  // no wait for a stream, a timer or another request. (How soon that is depends on the machine,
+  // measured, not asserted: rules say no timed tests; see the property first_draw_ms.)
+  auto first_draw = [&] {
+    return browser.Evaluate("typeof firstDraw === 'undefined' ? null : firstDraw");
+  };
+  ASSERT_TRUE(WaitUntil([&] { return first_draw().is_object(); }, std::chrono::seconds(20)));
+  const std::vector<unsigned char> png = browser.Screenshot();
+  KeepForLook(png, "live_history.png");
+  const nlohmann::json first = first_draw();
+  EXPECT_EQ(first["events"], 0) << first.dump();
+  EXPECT_EQ(first["duringLoad"], true) << first.dump();
+  EXPECT_GE(browser.Evaluate("history.attempts.length").get<int>(), kAttemptsBefore);
+  EXPECT_GE(browser.Evaluate("history.evals.length").get<int>(), 2);
+  ::testing::Test::RecordProperty("first_draw_ms", std::to_string(first["ms"].get<double>()));
+  std::printf("first draw %.0f ms after the page was opened\n", first["ms"].get<double>());
+
+  const cv::Mat shot = gaitlab_test::DecodePng(png);
+  ASSERT_EQ(shot.size(), cv::Size(kWidth, kHeight));
+  const cv::Rect completion = Box(browser, "completion");
+  ASSERT_GT(completion.area(), 100 * 100);
+  EXPECT_GT(CountColour(shot(completion), 0, 114, 178), 100);  // the training curve
+  EXPECT_GT(CountColour(shot(completion), 213, 94, 0), 30);    // the greedy evaluations' dots
+  // Every chart names both axes, and the names are drawn: dark text in the strip left of the
+  // tick labels (the turned y title) and in the strip below them (the x title).
+  const nlohmann::json charts = browser.Evaluate(
+      "[...document.querySelectorAll('#charts canvas')].map((c) => [c.id, c.chartOpt.xlabel, "
+      "c.chartOpt.ylabel])");
+  ASSERT_EQ(charts.size(), 6u) << charts.dump();
+  for (const nlohmann::json& chart : charts) {
+    const std::string id = chart[0];
+    EXPECT_TRUE(chart[1].is_string() && !chart[1].get<std::string>().empty()) << id;
+    EXPECT_TRUE(chart[2].is_string() && !chart[2].get<std::string>().empty()) << id;
+    const cv::Rect box = Box(browser, id);
+    ASSERT_GT(box.area(), 100 * 100) << id;
+    constexpr int kStripPx = 14;
+    const cv::Rect y_title(box.x + 1, box.y + box.height / 4, kStripPx, box.height / 2);
+    const cv::Rect x_title(box.x + box.width / 4, box.y + box.height - kStripPx - 1, box.width / 2,
+                           kStripPx);
+    EXPECT_GT(Drawn(shot(y_title), 150), 20) << id << ": no y axis title drawn";
+    EXPECT_GT(Drawn(shot(x_title), 150), 20) << id << ": no x axis title drawn";
+  }
+
+  run.Signal(SIGINT);
+  EXPECT_EQ(run.Wait(), 1) << Slurp(dir / "err");
   fs::remove_all(dir);
 }
 
