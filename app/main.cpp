@@ -208,6 +208,12 @@ int main(int argc, char** argv) {
                    "Listen on this port (default " + std::to_string(app::live::kDefaultViewPort) +
                        " or the next free one; 0: any free port)")
       ->type_name("PORT");
+  view_cmd
+      ->add_option("--live-port", view.live_ports,
+                   "Show the run that a `--live` page on 127.0.0.1:PORT serves beside the others, "
+                   "every attempt as it ends (repeatable)")
+      ->type_name("PORT")
+      ->check(CLI::Range(1, 65535));
 
   try {
     cli.parse(argc, argv);

@@ -22,6 +22,7 @@ int ViewCommand(const ViewOptions& options) {
   live::ViewOptions view;
   view.runs_dirs.assign(options.runs_dirs.begin(), options.runs_dirs.end());
   view.port = options.port;
+  view.live_ports = options.live_ports;
   live::ViewServer server(view);
   // The console log goes to stderr, as every command's does; stdout has the URL alone.
   spdlog::set_default_logger(std::make_shared<spdlog::logger>(

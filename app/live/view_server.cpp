@@ -58,6 +58,10 @@ constexpr std::array<ServedType, 8> kServedTypes{{{".png", "image/png"},
                                                   {".csv", "text/plain; charset=utf-8"},
                                                   {".md", "text/plain; charset=utf-8"},
                                                   {".txt", "text/plain; charset=utf-8"}}};
+// How long the server waits for a --live page it asks for records.
+constexpr time_t kLiveTimeout_s = 2;
+// What a --live page is asked for: its endpoints that the view page draws.
+constexpr std::array<const char*, 3> kLiveEndpoints{"status", "attempts", "evals"};
 // An SVG opened by itself is a document of this origin: none of its scripts may run.
 constexpr const char* kSvgPolicy = "default-src 'none'; style-src 'unsafe-inline'";
 
@@ -225,6 +229,7 @@ bool IsRunFolder(const fs::path& dir) {
 
 struct ViewServer::Impl {
   std::vector<Root> roots;
+  std::vector<int> live_ports;
   httplib::Server http;
   std::thread thread;
   int port = 0;
@@ -320,6 +325,46 @@ struct ViewServer::Impl {
     }
   }
 
+  // GET /api/ENDPOINT of the --live page at `port` (one given on the command line), or nullopt
+  // with `refusal` set.
+  std::optional<json> AskLive(int port, const std::string& endpoint, Refusal* refusal) const {
+    if (std::find(live_ports.begin(), live_ports.end(), port) == live_ports.end() ||
+        std::find(kLiveEndpoints.begin(), kLiveEndpoints.end(), endpoint) == kLiveEndpoints.end()) {
+      *refusal = {403,
+                  "refused: gaitlab view asks only the --live ports it was given, for "
+                  "status, attempts or evals"};
+      return std::nullopt;
+    }
+    httplib::Client client(kAddress, port);
+    client.set_connection_timeout(kLiveTimeout_s);
+    client.set_read_timeout(kLiveTimeout_s);
+    const httplib::Result r = client.Get(("/api/" + endpoint).c_str());
+    json j = r && r->status == 200 ? json::parse(r->body, nullptr, false) : json();
+    if (!r || r->status != 200 || j.is_discarded()) {
+      *refusal = {502, "the live page on port " + std::to_string(port) + " does not answer"};
+      return std::nullopt;
+    }
+    return j;
+  }
+
+  // A --live page as a run: its name and state from its status, its records asked for by the page.
+  json LiveRunJson(int port) const {
+    Refusal refusal;
+    const std::optional<json> status = AskLive(port, "status", &refusal);
+    const std::string where = "live :" + std::to_string(port);
+    return {{"id", "live/" + std::to_string(port)},
+            {"name", status ? status->value("name", "?") + " (" + where + ")" : where},
+            {"live", port},
+            {"answering", status.has_value()},
+            {"state", status ? status->value("state", "") : "not answering"},
+            {"finished", false},
+            {"summary", nullptr},
+            {"config", json::object()},
+            {"figures", json::array()},
+            {"train", false},
+            {"eval", false}};
+  }
+
   json RunJson(const Run& run) const {
     json j = {{"id", run.id}, {"name", run.name}};
     Refusal refusal;
@@ -385,7 +430,22 @@ struct ViewServer::Impl {
       json roots_json = json::array(), runs = json::array();
       for (const Root& r : roots) roots_json.push_back(r.label);
       for (const Run& run : FindRuns()) runs.push_back(RunJson(run));
+      for (const int port : live_ports) runs.push_back(LiveRunJson(port));
       SetJson(res, {{"roots", roots_json}, {"runs", runs}});
+    });
+    http.Get("/api/live", [this](const httplib::Request& req, httplib::Response& res) {
+      Refusal refusal;
+      std::optional<json> j;
+      try {
+        j = AskLive(std::stoi(req.get_param_value("port")), req.get_param_value("what"), &refusal);
+      } catch (const std::exception&) {
+        refusal = {400, "expected /api/live?port=PORT&what=status|attempts|evals"};
+      }
+      if (j) {
+        SetJson(res, *j);
+      } else {
+        SetError(res, refusal.status, refusal.message);
+      }
     });
     ServeCsv("/api/train", "train.csv", Columns);
     ServeCsv("/api/eval", "eval.csv", EvalCycles);
@@ -438,6 +498,13 @@ ViewServer::ViewServer(const ViewOptions& options) : impl_(std::make_unique<Impl
     }
   }
   m.runs_found = static_cast<int>(runs.size());
+  for (const int p : options.live_ports) {
+    if (p <= 0 || p > 65535) {
+      throw std::invalid_argument("--live-port: expected a port number 1-65535, got " +
+                                  std::to_string(p));
+    }
+  }
+  m.live_ports = options.live_ports;
   const std::optional<int> port = internal::ParsePort(options.port, "--port");
   internal::ConfigureServer(m.http, kServerThreads);
   m.port = internal::BindPort(m.http, kAddress, port, kDefaultViewPort, kViewPortsTried, "--port");

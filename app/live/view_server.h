@@ -19,6 +19,9 @@ struct ViewOptions {
   std::vector<std::filesystem::path> runs_dirs;
   /// --port: "" for the default (kDefaultViewPort or the next free one), 0 for any free port.
   std::string port;
+  /// --live-port: ports of `--live` pages on 127.0.0.1 whose runs appear beside the folders' (the
+  /// server asks them for their records; only these ports, only loopback).
+  std::vector<int> live_ports;
 };
 
 /// `gaitlab view` without --port listens here, or on the next free port of the following

@@ -1,9 +1,10 @@
 // `gaitlab view` over HTTP: it listens on 127.0.0.1 only, serves no file outside the folders it
 // was given (`..`, encoded or not, absolute paths, symlinks out, other roots), refuses a foreign
 // Host, reads a run being written anew on each request, computes the logged cycles' tracking
-// error as docs/design.md §5 defines it, and exits 2 with a clear message for a RUNS_DIR that
-// does not exist or holds no run. The run folders here are written by hand (the browser test
-// trains real ones): each file as docs/run-folder.md describes it.
+// error as docs/design.md §5 defines it, shows a --live page's run beside them (asking that port
+// only), and exits 2 with a clear message for a RUNS_DIR that does not exist or holds no run. The
+// run folders here are written by hand (the browser test trains real ones): each file as
+// docs/run-folder.md describes it.
 
 #include <cmath>
 #include <filesystem>
@@ -253,6 +254,51 @@ TEST(View, ReadsARunBeingWrittenAnewOnEachRequestAndItsCyclesAsDefined) {
   fs::remove_all(dir);
 }
 
+TEST(View, ALivePageItWasGivenAppearsBesideTheFoldersRunsAndNoOtherPortIsAsked) {
+  const fs::path dir = gaitlab_test::TempDir("view_live");
+  WriteRun(dir / "runs/a", 3, true);
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  Background run(
+      "run tiny.yaml --out training --live 0 --set train.max_attempts=100000 "
+      "--set train.max_wall_s=120",
+      dir, dir / "run.out", dir / "run.err");
+  const int live_port = gaitlab_test::WaitForLivePort(dir / "run.err", run);
+  ASSERT_GT(live_port, 0) << Slurp(dir / "run.err");
+  const std::string live = std::to_string(live_port);
+  View view("runs --port 0 --live-port " + live, dir);
+  ASSERT_GT(view.port, 0) << Slurp(dir / "view.err");
+  auto client = gaitlab_test::LiveClient(view.port);
+
+  const json runs = gaitlab_test::GetJson(*client, "/api/runs");
+  ASSERT_EQ(runs["runs"].size(), 2u) << runs.dump();
+  EXPECT_EQ(runs["runs"][1]["id"], "live/" + live);
+  EXPECT_EQ(runs["runs"][1]["name"], "tiny (live :" + live + ")");
+  EXPECT_TRUE(runs["runs"][1]["answering"]);
+  // Its attempts as the live page serves them, and more of them later.
+  json attempts;
+  ASSERT_TRUE(WaitUntil([&] {
+    attempts = gaitlab_test::GetJson(*client, "/api/live?port=" + live + "&what=attempts");
+    return attempts.is_array() && attempts.size() >= 3;
+  }));
+  EXPECT_EQ(attempts[0]["attempt"], 1);
+  EXPECT_TRUE(attempts[0].contains("return"));
+  // Only the port it was given, only the endpoints it draws.
+  EXPECT_EQ(client->Get(("/api/live?port=" + std::to_string(view.port) + "&what=attempts").c_str())
+                ->status,
+            403);
+  EXPECT_EQ(client->Get(("/api/live?port=" + live + "&what=stop").c_str())->status, 403);
+  EXPECT_EQ(client->Get(("/api/live?port=" + live + "&what=..%2fframe.jpg").c_str())->status, 403);
+  EXPECT_EQ(client->Get("/api/live?port=x&what=attempts")->status, 400);
+
+  run.Signal(SIGINT);
+  EXPECT_EQ(run.Wait(), 1) << Slurp(dir / "run.err");
+  // A page that went away: still listed, as not answering.
+  const json after = gaitlab_test::GetJson(*client, "/api/runs");
+  EXPECT_FALSE(after["runs"][1]["answering"]);
+  EXPECT_EQ(client->Get(("/api/live?port=" + live + "&what=attempts").c_str())->status, 502);
+  fs::remove_all(dir);
+}
+
 TEST(View, ARunsDirThatDoesNotExistOrHoldsNoRunIsAUsageError) {
   const fs::path dir = gaitlab_test::TempDir("view_usage");
   fs::create_directories(dir / "empty/deeper");
@@ -269,6 +315,7 @@ TEST(View, ARunsDirThatDoesNotExistOrHoldsNoRunIsAUsageError) {
         Case{"view '" + (dir / "runs").string() + "' '" + (dir / "empty").string() + "'",
              "holds no run folder"},
         Case{"view '" + (dir / "runs").string() + "' --port 70000", "--port: expected a port"},
+        Case{"view '" + (dir / "runs").string() + "' --live-port 0", "--live-port"},
         Case{"view", "RUNS_DIR"}}) {
     const gaitlab_test::Result r = gaitlab_test::Gaitlab(c.args, dir);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
