@@ -26,6 +26,8 @@
 ///   Section(name, sub)                              sub's fields under `name.`
 ///   Inline(sub)                                     sub's fields at this level
 ///   Renamed(old_key, new_key)                       a key that moved (the loader says so)
+///   Retired(old_key, instead)                       a key that no longer acts: a file that has it
+///                                                   still loads, with a warning saying `instead`
 /// A `name` may be dotted (`task.reach_threshold_m`) to file a field under another section.
 /// Field types: double, int, std::int64_t, std::uint64_t, bool, std::string, and std::vector or
 /// std::array of double or int, std::vector<std::string>. Units are SI (`1` for a dimensionless
@@ -103,7 +105,7 @@ concept StringOrList =
 /// `derived.Visit(name, field, spec)`, and walks sections; `Key(name)` is the field's dotted key
 /// (built only by visitors that need it; one that never does declares `static constexpr bool
 /// kNoKeys = true`). A visitor may hide `Enter(sub)` (called for sections and inlined structs) and
-/// `Renamed`.
+/// `Renamed` and `Retired`.
 template <class Derived>
 class FieldVisitor {
  public:
@@ -139,6 +141,7 @@ class FieldVisitor {
     self().Enter(sub);
   }
   void Renamed(std::string_view /*old_key*/, std::string_view /*new_key*/) {}
+  void Retired(std::string_view /*old_key*/, std::string_view /*instead*/) {}
 
   /// Visits `sub`'s fields; a visitor hides it to act before or after.
   template <class S>

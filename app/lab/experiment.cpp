@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <spdlog/spdlog.h>
+
 #include "agent/replay_memory.h"
 
 namespace app::lab {
@@ -55,7 +57,9 @@ const schema::Schema<ExperimentConfig>& ExperimentSchema() {
 
 schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
                                                     const std::vector<std::string>& overrides) {
-  return ExperimentSchema().Load(path, overrides);
+  schema::Experiment<ExperimentConfig> experiment = ExperimentSchema().Load(path, overrides);
+  for (const std::string& warning : experiment.warnings) spdlog::warn("{}", warning);
+  return experiment;
 }
 
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,

@@ -4,7 +4,9 @@
 /// places the sections. `gaitlab run --list-keys` prints them all.
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/dqn_config.h"
@@ -182,6 +184,24 @@ struct ExperimentConfig {
     for (const char* key : {"name", "p_min_rad", "p_max_rad", "v_min_rad_s", "v_max_rad_s",
                             "kp_min", "kp_max", "kd_min", "kd_max", "t_min_nm", "t_max_nm"}) {
       v.Renamed(std::string("real.motor.") + key, std::string("motor.") + key);
+    }
+    // The pixel sizes of the figures before they were sized as printed (mm and pt, docs/design.md
+    // §6). A run folder's config.yaml from then still loads for `gaitlab eval` and `compare`:
+    // these keys are ignored with a warning naming what sizes the figures now.
+    for (const auto& [key, instead] : std::initializer_list<std::pair<const char*, const char*>>{
+             {"scale", "render.width_mm and render.dpi size a figure"},
+             {"supersample", "the figures are drawn anti-aliased"},
+             {"line_width_px", "use render.line_width_pt"},
+             {"thin_line_px", "use render.thin_line_pt"},
+             {"marker_radius_px", "use render.marker_radius_pt"},
+             {"font_scale", "use render.font_size_pt"},
+             {"label_font_factor", "use render.label_font_size_pt"},
+             {"title_font_factor", "use render.title_font_size_pt"},
+             {"padding_px", "use render.padding_pt"},
+             {"tick_length_px", "use render.tick_length_pt"},
+             {"panel_width_px", "use render.width_mm"},
+             {"panel_height_px", "use render.panel_height_mm"}}) {
+      v.Retired(std::string("render.") + key, instead);
     }
   }
   /// Rules across sections: the sim's capsules and the task fit the limb, the commands fit the

@@ -747,6 +747,9 @@ struct SchemaCore::Impl {
     if (const auto it = core.renamed_.find(key); it != core.renamed_.end()) {
       return "unknown key: it was renamed, did you mean '" + it->second + "'?";
     }
+    if (const auto it = core.retired_.find(key); it != core.retired_.end()) {
+      return "retired key: it no longer acts (" + it->second + ")";
+    }
     // Past the report's limit the message is not shown: skip the search for a suggestion.
     if (issues.size() >= kMaxReportedIssues) return "unknown key";
     const std::string suggestion = core.Suggest(key);
@@ -785,6 +788,10 @@ struct SchemaCore::Impl {
             prefix.empty() ? entry.first.Scalar() : prefix + "." + entry.first.Scalar();
         Flatten(core, entry.second, key, file, entry_line, out, seen, issues);
       }
+      return;
+    }
+    if (binding == core.index_.end() && core.retired_.count(prefix) != 0) {
+      out->Put(prefix, Leaf{node, file, line});  // ignored, with a warning, by Load
       return;
     }
     if (binding == core.index_.end()) {
@@ -995,7 +1002,7 @@ struct SchemaCore::Impl {
           const Leaf& leaf = added.leaves.at(k);
           Value parsed;
           std::string message;
-          if (k != kSuite &&
+          if (k != kSuite && core.retired_.count(k) == 0 &&
               !ParseValue(core.bindings_[core.index_.at(k)], leaf.value, &parsed, &message)) {
             issues->push_back({kOverrideFile, 0, k, message});
           }
@@ -1274,6 +1281,12 @@ void SchemaCore::AddRename(std::string old_key, std::string new_key) {
   renamed_.emplace(std::move(old_key), std::move(new_key));
 }
 
+void SchemaCore::AddRetired(std::string old_key, std::string instead) {
+  GAITLAB_DEMAND(index_.count(old_key) == 0 && "a retired key is still a key");
+  GAITLAB_DEMAND(!IsSection(old_key) && "a retired key is still a section");
+  retired_.emplace(std::move(old_key), std::move(instead));
+}
+
 bool SchemaCore::IsSection(const std::string& prefix) const {
   return Impl::IsSection(*this, prefix);
 }
@@ -1312,9 +1325,16 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
     merged.values.Erase(kSuite);
   }
 
-  // Every field leaf, checked and applied.
+  // Every field leaf, checked and applied; a retired key's value is ignored.
+  ExperimentInfo info;
   for (const auto& key : merged.values.order) {
     const Leaf& leaf = merged.values.leaves.at(key);
+    if (const auto retired = retired_.find(key); retired != retired_.end()) {
+      const std::string where =
+          leaf.file == kOverrideFile ? leaf.file : leaf.file + ":" + std::to_string(leaf.line);
+      info.warnings.push_back(where + ": " + key + " is retired and ignored: " + retired->second);
+      continue;
+    }
     const Binding& b = bindings_[index_.at(key)];
     Value value;
     std::string message;
@@ -1327,7 +1347,6 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
     b.set(root, value);
   }
 
-  ExperimentInfo info;
   info.files = merged.files;
   info.name = path.empty() ? kDefaultName : FilesystemSafe(fs::path(path).stem().string());
   if (const Leaf* leaf = merged.reserved.Find(kName)) {

@@ -135,6 +135,9 @@ struct ExperimentInfo {
   /// `eval.suite:` the test suite's named conditions, each a set of key overrides (checked like a
   /// sweep variant), in the file's order; empty when the file has none.
   std::vector<SweepVariant> suite;
+  /// What the load accepted but ignored: each retired key found, as `FILE:LINE: KEY ...` (the
+  /// caller logs them).
+  std::vector<std::string> warnings;
 };
 
 /// An experiment file loaded into a root config struct.
@@ -203,6 +206,9 @@ class SchemaCore {
   void AddBinding(Binding binding);
   /// `old_key` is no longer a key: a file that uses it is told to use `new_key`.
   void AddRename(std::string old_key, std::string new_key);
+  /// `old_key` no longer acts: a file (or --set) that has it loads, and is told `instead`; a sweep
+  /// or a suite condition that sets it is refused (its variants would not differ).
+  void AddRetired(std::string old_key, std::string instead);
   bool HasKey(const std::string& key) const { return index_.count(key) != 0; }
   std::string Suggest(const std::string& key) const;
 
@@ -223,6 +229,7 @@ class SchemaCore {
   std::vector<Binding> bindings_;
   std::map<std::string, std::size_t> index_;
   std::map<std::string, std::string> renamed_;
+  std::map<std::string, std::string> retired_;
 };
 
 /// The core's kind of a field type; nullopt for a type the schema does not bind.
@@ -356,6 +363,9 @@ class Binder : public base::FieldVisitor<Binder<Root>> {
   }
   void Renamed(std::string_view old_key, std::string_view new_key) {
     core_.AddRename(std::string(old_key), std::string(new_key));
+  }
+  void Retired(std::string_view old_key, std::string_view instead) {
+    core_.AddRetired(std::string(old_key), std::string(instead));
   }
 
  private:

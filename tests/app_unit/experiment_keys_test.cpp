@@ -287,6 +287,51 @@ TEST(ExperimentKeysTest, MovedMotorKeysNameTheirNewKey) {
   }
 }
 
+// A run folder's config.yaml written before the figures were sized in mm and pt (the reference
+// run's, as it was) still loads for `gaitlab eval` and `compare`: each pixel-size key is ignored
+// with a warning naming its file, line and what to use instead; every other key keeps its value.
+TEST(ExperimentKeysTest, AConfigYamlWithThePixelSizeKeysStillLoads) {
+  const std::string path =
+      std::string(GAITLAB_SOURCE_DIR) + "/tests/app_unit/fixtures/config_before_pt_sizes.yaml";
+  const schema::Experiment<ExperimentConfig> old = LoadExperiment(path, {});
+  const std::vector<std::string> retired{"scale",
+                                         "supersample",
+                                         "line_width_px",
+                                         "thin_line_px",
+                                         "marker_radius_px",
+                                         "font_scale",
+                                         "label_font_factor",
+                                         "title_font_factor",
+                                         "padding_px",
+                                         "tick_length_px",
+                                         "panel_width_px",
+                                         "panel_height_px"};
+  ASSERT_EQ(old.warnings.size(), retired.size());
+  for (std::size_t i = 0; i < retired.size(); ++i) {
+    EXPECT_EQ(old.warnings[i].rfind(path + ":", 0), 0u) << old.warnings[i];
+    EXPECT_NE(old.warnings[i].find("render." + retired[i] + " is retired and ignored"),
+              std::string::npos)
+        << old.warnings[i];
+  }
+  EXPECT_NE(old.warnings[2].find("use render.line_width_pt"), std::string::npos) << old.warnings[2];
+  EXPECT_NE(old.warnings[10].find("use render.width_mm"), std::string::npos) << old.warnings[10];
+  // The keys that still act keep the file's values (video_every_n_steps 2, not the default 4), the
+  // retired ones leave the new sizes at their defaults.
+  EXPECT_EQ(old.config.render.video_every_n_steps, 2);
+  EXPECT_EQ(old.config.render.style.video_width_px, 1280);
+  EXPECT_EQ(old.config.render.style.line_width_pt, render::PlotStyle{}.line_width_pt);
+  EXPECT_EQ(old.name, "quickstart");
+  // From the command line too; but a sweep over a retired key would run identical variants.
+  EXPECT_EQ(ExperimentSchema().LoadDefaults({"render.scale=2"}).warnings.size(), 1u);
+  try {
+    ExperimentSchema().LoadDefaults({"sweep.render.scale=[1, 2]"});
+    ADD_FAILURE() << "a sweep over a retired key was accepted";
+  } catch (const schema::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot sweep: retired key"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ExperimentKeysTest, EveryExperimentFileLoads) {
   int files = 0;
   for (const auto& entry :
