@@ -78,6 +78,17 @@ std::string LogInterfaceName(const std::string& bus_uri) {
   return uri.kind == hw::BusUri::Kind::kSocketCan ? uri.interface_name : "can0";
 }
 
+/// Where `gaitlab real` ran, for the torque figure's title. A dry run drives the emulator; a
+/// SocketCAN interface other than a virtual one (vcan) is the real limb; over UDP (cannelloni to
+/// the robot, or `gaitlab emulate`) or on a vcan it could be either, so the title names the bus.
+std::string RealRunSource(const RealOptions& options) {
+  if (options.dry_run) return "emulator (dry run)";
+  const hw::BusUri uri = hw::ParseBusUri(options.bus);
+  if (uri.kind == hw::BusUri::Kind::kSocketCan && uri.interface_name.rfind("vcan", 0) != 0)
+    return "real limb on " + uri.interface_name;
+  return "limb or emulator on " + options.bus;
+}
+
 /// Writes `message` to the run folder's log.txt only (main prints it on the console).
 void LogErrorToRunFolder(const std::string& message) {
   for (const spdlog::sink_ptr& sink : spdlog::default_logger()->sinks()) {
@@ -345,7 +356,8 @@ int RealCommand(const RealOptions& options) {
   if (config.output.figures) {
     render::RunFigureOptions figure_options = config.render;
     figure_options.video = false;
-    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, figure_options);
+    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, figure_options,
+                           lab::FigureContext(config, RealRunSource(options)));
   }
   return 0;
 }

@@ -11,7 +11,6 @@
 #include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "render/csv.h"
-#include "render/run_figures.h"
 
 namespace app::lab {
 namespace {
@@ -111,6 +110,13 @@ LoadedController LoadController(const ExperimentConfig& config, const fs::path& 
   return c;
 }
 
+render::RunContext FigureContext(const ExperimentConfig& config, const std::string& source) {
+  render::RunContext context{source, {}};
+  for (int j = 0; j < sim2d::kNumJoints; ++j)
+    context.torque_limit_nm[j] = config.motor.joint_torque_limit_nm(j);
+  return context;
+}
+
 EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
                             const std::string& name, const ExperimentConfig& config,
                             const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
@@ -141,7 +147,8 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
       "torque difference {:.3f} N·m",
       m.cycles, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm, m.torque_diff_nm);
   if (figures) {
-    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render);
+    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render,
+                           FigureContext(config, "simulation"));
     spdlog::info("figures in {}", (out_dir / "figures").string());
   }
   return m;

@@ -13,6 +13,7 @@
 #include "app/lab/evaluate.h"
 #include "app/lab/experiment.h"
 #include "app/lab/trainer.h"
+#include "render/run_figures.h"
 
 namespace app::lab {
 
@@ -46,10 +47,15 @@ LoadedController LoadController(const ExperimentConfig& config,
 void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
                      const std::filesystem::path& checkpoint);
 
+/// What the run folder's figures say of where the evaluation ran: `source` ("simulation",
+/// "emulator", "real limb") in the torque figure's title, and each joint's torque limit (the
+/// motor's limit times its gear ratio, motor.*) drawn as ± lines.
+render::RunContext FigureContext(const ExperimentConfig& config, const std::string& source);
+
 /// Evaluates `controller` on `env` for `cycles` cycles and writes OUT/eval.csv, gait.csv,
 /// summary.json (with `extra`'s keys: the training part, or the real limb's timing) and the
-/// figures. When the evaluation throws (the real limb stopped), eval.csv and gait.csv keep the
-/// steps run so far and the exception goes on.
+/// figures (FigureContext(config, "simulation")). When the evaluation throws (the real limb
+/// stopped), eval.csv and gait.csv keep the steps run so far and the exception goes on.
 EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
                             const std::string& name, const ExperimentConfig& config,
                             const std::filesystem::path& out_dir, const nlohmann::json& extra,

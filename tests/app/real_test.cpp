@@ -249,6 +249,22 @@ TEST(Real, MismatchedPolicyIsRefusedBeforeMotorMode) {
   EXPECT_TRUE(rig.ReceivedByTheMotors().empty());
 }
 
+// The torque figure of a dry run says the emulator drove the motors, and draws or names their
+// limit (the AK80-9's 18 N·m at the joint: gear ratio 1); the SVG's text is text, so it is read
+// here.
+TEST(Real, DryRunTorqueFigureSaysTheEmulatorRanAndNamesTheLimit) {
+  const auto dir = TempDir("real_dry_figure");
+  fs::copy(kReference, dir / "run", fs::copy_options::recursive);
+  const auto r = Gaitlab(
+      "real run --bus socketcan:can0 --dry-run --cycles 1 --set 'render.format=[svg]'", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = Slurp(dir / "run/real/figures/torque.svg");
+  EXPECT_NE(svg.find("Motor torques: quickstart, emulator (dry run)"), std::string::npos)
+      << svg.substr(0, 2000);
+  EXPECT_NE(svg.find("18 N\u00B7m"), std::string::npos) << svg.substr(0, 2000);
+  fs::remove_all(dir);
+}
+
 TEST(Real, DryRunPrintsCandumpLogFramesAndBadBusIsUsageError) {
   const auto dir = TempDir("real_dry");
   fs::copy(kReference, dir / "run", fs::copy_options::recursive);

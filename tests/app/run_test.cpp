@@ -50,6 +50,10 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
     EXPECT_TRUE(fs::exists(run / f)) << f;
   }
   EXPECT_TRUE(fs::exists(run / "figures/rollout.mp4") || fs::exists(run / "figures/rollout.avi"));
+  // The torque figure says where the evaluation ran and names the motors' limit at the joints.
+  const std::string torque_svg = Slurp(run / "figures/torque.svg");
+  EXPECT_NE(torque_svg.find("Motor torques: tiny, simulation"), std::string::npos);
+  EXPECT_NE(torque_svg.find("18 N\u00B7m"), std::string::npos);
   const auto s = Summary(run);
   for (const char* k : {"tracking_rms_mm", "tracking_max_mm", "completion_rate", "torque_diff_nm",
                         "torque_diff_pairs_nm", "cycles_to_converge", "train_cycles", "train_steps",
