@@ -177,7 +177,7 @@ def main():
             best.update(completion=m["completion_rate"], rms_mm=m["tracking_rms_mm"],
                         state={k: v.clone() for k, v in q.state_dict().items()})
             torch.save(best["state"], out_dir / "policy.pt")
-        return m["completion_rate"]
+        return m
 
     rows, streak, converged_at, total_steps, updates = [], 0, None, 0, 0
     fail_causes = dict.fromkeys(FAIL_CAUSES, 0)
@@ -254,10 +254,12 @@ def main():
         epsilon = epsilon_at(total_steps, c["dqn.epsilon_start"], c["dqn.epsilon_end"],
                              c["dqn.epsilon_decay_steps"], c["dqn.epsilon_decay"])
         row.update(total_steps=total_steps, points_per_cycle=env.points_per_cycle, epsilon=epsilon, loss=loss_sum / loss_count if loss_count else math.nan,
-                   eval_completion=math.nan)
+                   eval_completion=math.nan, eval_rms_mm=math.nan)
         # Greedy evaluation keeps the best policy
         if c["train.eval_every_attempts"] > 0 and attempt % c["train.eval_every_attempts"] == 0:
-            last_eval = row["eval_completion"] = evaluate_and_keep_best()
+            m = evaluate_and_keep_best()
+            last_eval = row["eval_completion"] = m["completion_rate"]
+            row["eval_rms_mm"] = m["tracking_rms_mm"]
             window = rows[-c["train.converge_window"] + 1:] + [row]
             say(f"attempt {attempt}: {total_steps} steps, completion "
                 f"{np.mean([r['completed'] for r in window]):.2f}, eps {epsilon:.3f}, "
@@ -277,7 +279,8 @@ def main():
 
     # The run folder: train.csv, then gaitlab's final evaluation of the best policy
     columns = ["attempt", "steps", "total_steps", "points_reached", "points_per_cycle",
-               "completed", "fail_cause", "return", "epsilon", "loss", "wall_s", "eval_completion"]
+               "completed", "fail_cause", "return", "epsilon", "loss", "wall_s", "eval_completion",
+               "eval_rms_mm"]
     columns += [k for k in (rows[0] if rows else {}) if k.startswith("reward_")]
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")

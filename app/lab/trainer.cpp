@@ -48,6 +48,9 @@ struct AttemptRow {
   double loss = kNaN;
   double wall_s = 0.0;
   double eval_completion = kNaN;
+  /// The greedy evaluation's tracking rms, mm (NaN when none ran, and in the rows of a last.ckpt
+  /// written before train.csv had it).
+  double eval_rms_mm = kNaN;
   /// Each reward term summed over the attempt's steps, in sim2d::RewardTerms::kNames' order; NaN in
   /// the rows of a last.ckpt written before train.csv had them.
   std::array<double, sim2d::RewardTerms::kNumTerms> reward = NaNs<sim2d::RewardTerms::kNumTerms>();
@@ -55,7 +58,7 @@ struct AttemptRow {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttemptRow, attempt, steps, total_steps,
                                                 points_reached, points_per_cycle, completed,
                                                 fail_cause, ret, epsilon, loss, wall_s,
-                                                eval_completion, reward)
+                                                eval_completion, eval_rms_mm, reward)
 
 /// Everything the loop carries across attempts; stored in last.ckpt for --resume.
 struct LoopState {
@@ -96,17 +99,17 @@ nlohmann::json NullToNan(nlohmann::json j) {
 }
 
 void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::path& path) {
-  std::vector<std::string> header{
-      "attempt",          "steps",     "total_steps", "points_reached",
-      "points_per_cycle", "completed", "fail_cause",  "return",
-      "epsilon",          "loss",      "wall_s",      "eval_completion"};
+  std::vector<std::string> header{"attempt",          "steps",     "total_steps", "points_reached",
+                                  "points_per_cycle", "completed", "fail_cause",  "return",
+                                  "epsilon",          "loss",      "wall_s",      "eval_completion",
+                                  "eval_rms_mm"};
   const std::vector<std::string> rewards = RewardColumns();
   header.insert(header.end(), rewards.begin(), rewards.end());
   render::CsvWriter t(header);
   for (const AttemptRow& r : rows) {
     t.Row().Add(r.attempt).Add(r.steps).Add(r.total_steps).Add(r.points_reached);
     t.Add(r.points_per_cycle).Add(r.completed ? 1 : 0).Add(r.fail_cause).Add(r.ret);
-    t.Add(r.epsilon).Add(r.loss).Add(r.wall_s).Add(r.eval_completion);
+    t.Add(r.epsilon).Add(r.loss).Add(r.wall_s).Add(r.eval_completion).Add(r.eval_rms_mm);
     for (const double sum : r.reward) t.Add(sum);
   }
   t.Write(path.string());
@@ -173,7 +176,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       s.best_rms_mm = m.tracking_rms_mm;
       dqn.Save(best_ckpt.string(), false);
     }
-    return m.completion_rate;
+    return m;
   };
 
   Progress progress("train", tc.max_attempts, "attempts");
@@ -249,7 +252,9 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
 
     // Greedy evaluation keeps the best policy
     if (tc.eval_every_attempts > 0 && s.attempt % tc.eval_every_attempts == 0) {
-      row.eval_completion = evaluate_and_keep_best();
+      const EvalMetrics m = evaluate_and_keep_best();
+      row.eval_completion = m.completion_rate;
+      row.eval_rms_mm = m.tracking_rms_mm;
     }
     row.wall_s = wall_now();
     s.wall_s = row.wall_s;

@@ -84,6 +84,14 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
     EXPECT_NEAR(sum, ret, 1e-7 * (1.0 + std::abs(ret))) << "attempt " << i + 1;
     EXPECT_NEAR(attempts.Number(i, "reward_step"), -0.1 * attempts.Number(i, "steps"), 1e-6);
   }
+  // The greedy evaluations (after attempts 6 and 12: train.eval_every_attempts) leave their
+  // completion and tracking rms in their attempt's row, and nan elsewhere.
+  for (std::size_t i = 0; i < attempts.rows.size(); ++i) {
+    const bool evaluated = (i + 1) % 6 == 0;
+    EXPECT_EQ(std::isnan(attempts.Number(i, "eval_completion")), !evaluated) << "attempt " << i + 1;
+    EXPECT_EQ(std::isnan(attempts.Number(i, "eval_rms_mm")), !evaluated) << "attempt " << i + 1;
+    if (evaluated) EXPECT_GT(attempts.Number(i, "eval_rms_mm"), 0.0) << "attempt " << i + 1;
+  }
   const Csv steps = ReadCsv(run / "eval.csv");
   EXPECT_EQ(
       std::vector<std::string>(steps.header.end() - kRewardColumns.size(), steps.header.end()),

@@ -45,6 +45,8 @@ class TorchDqnTest(unittest.TestCase):
             self.assertEqual(int(rows[-1]["total_steps"]), summary["train_steps"])
             self.assertTrue(any(r["loss"] != "nan" for r in rows))  # it learned
             self.assertNotEqual(rows[1]["eval_completion"], "nan")  # the evaluation after attempt 2
+            self.assertNotEqual(rows[1]["eval_rms_mm"], "nan")  # and its tracking rms
+            self.assertEqual(rows[0]["eval_rms_mm"], "nan")
             # The reward's terms close the row, as in gaitlab's own train.csv.
             self.assertEqual(list(rows[0])[-6:], ["reward_reach", "reward_progress", "reward_step",
                                                   "reward_fail", "reward_torque_balance",
