@@ -134,7 +134,8 @@ int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const
   }
   EvaluateIntoRunFolder(name, config, controller, config.eval.cycles, run_dir,
                         lab::TrainingSummary(trained), config.output.figures && !no_figures);
-  if (config.eval.run_suite) lab::WriteSuite(lab::RunSuite(experiment, run_dir), run_dir);
+  if (config.eval.run_suite)
+    lab::WriteSuite(lab::RunSuite(experiment, run_dir), experiment.config, run_dir);
   if (live) live->PublishStatus("done", (run_dir / "summary.json").string());
   std::cout << (run_dir / "summary.json").string() << "\n";
   return 0;
@@ -228,7 +229,7 @@ int EvalCommand(const EvalOptions& options) {
       throw lab::UsageError(run_dir.string() +
                             ": no summary.json (run gaitlab eval RUN_DIR first)");
     }
-    lab::WriteSuite(lab::RunSuite(experiment, run_dir), run_dir);
+    lab::WriteSuite(lab::RunSuite(experiment, run_dir), experiment.config, run_dir);
     std::cout << (run_dir / "suite.md").string() << "\n";
     return 0;
   }

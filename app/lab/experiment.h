@@ -78,6 +78,25 @@ struct TrainConfig {
   void Validate() const;
 };
 
+/// What a test-suite condition must reach to pass (`eval.suite_pass`): suite.md's pass/FAIL
+/// column, one verdict per condition and policy.
+struct SuitePassConfig {
+  /// 9 of the default 10 cycles: one failed cycle under a perturbation is tolerated, two are not.
+  double min_completion_rate{0.9};
+  /// The nominal accuracy bar (train.accurate_rms_mm, 1.5 mm) with a margin for the perturbed
+  /// conditions (the quick start's policies track the nominal gait at about 0.5 mm rms).
+  double max_tracking_rms_mm{2.0};
+
+  template <class V>
+  void Describe(V& v) {
+    using base::Range;
+    v.Field("min_completion_rate", min_completion_rate, "1", Range::Closed(0, 1),
+            "a suite condition passes with at least this share of its cycles completed");
+    v.Field("max_tracking_rms_mm", max_tracking_rms_mm, "mm", Range::LeftOpen(0, 1000),
+            "and a tracking error of at most this rms");
+  }
+};
+
 /// The greedy evaluations (`eval` section): the validation episodes that choose the best policy
 /// during training, the final evaluation, and the test suite (`eval.suite`, named sets of key
 /// overrides; docs/design.md §5). Each has a seed stream of its own, so no episode both picks and
@@ -93,6 +112,7 @@ struct EvalConfig {
   int suite_cycles{10};
   /// Run the test suite after training too (`gaitlab eval RUN --suite` runs it on demand).
   bool run_suite{false};
+  SuitePassConfig suite_pass;
 
   template <class V>
   void Describe(V& v) {
@@ -105,6 +125,7 @@ struct EvalConfig {
     v.Field("suite_cycles", suite_cycles, "1", base::Range::Closed(1, 100000),
             "cycles of each test-suite condition");
     v.Flag("run_suite", run_suite, "run the test suite (eval.suite) after training too");
+    v.Section("suite_pass", suite_pass);
   }
 };
 

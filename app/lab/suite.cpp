@@ -1,6 +1,7 @@
 #include "app/lab/suite.h"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -20,6 +21,8 @@ constexpr double kPayloadError = 0.3;
 constexpr int kExtraLatencyPeriods = 2;
 constexpr double kAngleNoise_rad = 2e-4;
 constexpr double kVelocityNoise_rad_s = 0.05;
+constexpr double kPercent = 100.0;
+constexpr double kMsPerS = 1000.0;
 
 // The metrics a suite reports, with their summary.json names.
 const std::vector<std::string> kMetrics = {"completion_rate", "tracking_rms_mm", "tracking_max_mm",
@@ -30,98 +33,176 @@ std::vector<double> MetricValues(const EvalMetrics& m) {
           m.torque_ripple_nm};
 }
 
-nlohmann::json MetricsJson(const EvalMetrics& m) {
+nlohmann::json MetricsJson(const EvalMetrics& m, const SuitePassConfig& pass) {
   nlohmann::json j;
   const std::vector<double> values = MetricValues(m);
   for (std::size_t k = 0; k < kMetrics.size(); ++k) j[kMetrics[k]] = values[k];
+  j["pass"] = SuitePasses(m, pass);
   return j;
+}
+
+/// 9 significant digits, as the CSV files write numbers: 1.3 × 3 kg reads 3.9, not
+/// 3.9000000000000004, in the overrides and in the words.
+std::string Number(double x) { return fmt::format("{:.9g}", x); }
+
+/// A condition of the experiment file in words: each override as its key's doc, value and unit.
+std::string DefineByKeys(const std::vector<schema::Assignment>& overrides) {
+  if (overrides.empty()) return "the experiment as it is";
+  std::map<std::string, schema::KeyInfo> keys;
+  for (const schema::KeyInfo& k : ExperimentSchema().Keys()) keys.emplace(k.key, k);
+  std::string words;
+  for (const schema::Assignment& a : overrides) {
+    const schema::KeyInfo& k = keys.at(a.key);  // checked when the suite was loaded
+    const bool unit = !k.unit.empty() && k.unit != "1";
+    words += (words.empty() ? "" : "; ") + k.doc + ": " + a.value + (unit ? " " + k.unit : "");
+  }
+  return words;
+}
+
+std::string Overrides(const std::vector<schema::Assignment>& overrides) {
+  if (overrides.empty()) return "none";
+  std::string text;
+  for (const schema::Assignment& a : overrides)
+    text += (text.empty() ? "" : ", ") + ("`" + a.key + "=" + a.value + "`");
+  return text;
 }
 
 }  // namespace
 
-std::vector<schema::SweepVariant> SuiteConditions(
+std::vector<SuiteCondition> SuiteConditions(
     const schema::Experiment<ExperimentConfig>& experiment) {
-  if (!experiment.suite.empty()) return experiment.suite;
+  if (!experiment.suite.empty()) {
+    std::vector<SuiteCondition> conditions;
+    for (const schema::SweepVariant& v : experiment.suite)
+      conditions.push_back({v.name, DefineByKeys(v.assignments), v.assignments});
+    return conditions;
+  }
   const ExperimentConfig& c = experiment.config;
   const double model_kg = c.load.Modelled().mass_kg;
-  auto number = [](double x) { return base::FormatNumber(x); };
+  const double heavier_kg = (1 + kPayloadError) * model_kg;
+  const double lighter_kg = (1 - kPayloadError) * model_kg;
+  const double latency_s = c.motor.latency_s + kExtraLatencyPeriods * c.sim.control_period_s;
+  const std::string percent = Number(kPayloadError * kPercent) + " %";
   return {
-      {"nominal", {}},
+      {"nominal", "the experiment as trained and evaluated", {}},
       {"heavier",
-       {{"load.mass_kg", number((1 + kPayloadError) * model_kg)},
-        {"load.model_mass_kg", number(model_kg)}}},
+       "payload " + percent + " heavier than the controllers' model (" + Number(heavier_kg) +
+           " kg against " + Number(model_kg) + " kg)",
+       {{"load.mass_kg", Number(heavier_kg)}, {"load.model_mass_kg", Number(model_kg)}}},
       {"lighter",
-       {{"load.mass_kg", number((1 - kPayloadError) * model_kg)},
-        {"load.model_mass_kg", number(model_kg)}}},
+       "payload " + percent + " lighter than the controllers' model (" + Number(lighter_kg) +
+           " kg against " + Number(model_kg) + " kg)",
+       {{"load.mass_kg", Number(lighter_kg)}, {"load.model_mass_kg", Number(model_kg)}}},
       {"latency",
-       {{"motor.latency_s",
-         number(c.motor.latency_s + kExtraLatencyPeriods * c.sim.control_period_s)}}},
+       "command latency " + std::to_string(kExtraLatencyPeriods) + " control periods longer (" +
+           Number(latency_s * kMsPerS) + " ms against " + Number(c.motor.latency_s * kMsPerS) +
+           " ms)",
+       {{"motor.latency_s", Number(latency_s)}}},
       {"noise",
-       {{"sensor.angle_noise_rad", number(kAngleNoise_rad)},
-        {"sensor.velocity_noise_rad_s", number(kVelocityNoise_rad_s)}}},
-      {"ramp", {{"ramp.enabled", "true"}}},
+       "sensor noise a real rig shows: " + Number(kAngleNoise_rad) + " rad on the angles, " +
+           Number(kVelocityNoise_rad_s) + " rad/s on the speeds (standard deviations)",
+       {{"sensor.angle_noise_rad", Number(kAngleNoise_rad)},
+        {"sensor.velocity_noise_rad_s", Number(kVelocityNoise_rad_s)}}},
+      {"ramp", "the ramp obstacle on, drawn per episode from ramp.*", {{"ramp.enabled", "true"}}},
   };
 }
 
 std::vector<SuiteResult> RunSuite(const schema::Experiment<ExperimentConfig>& experiment,
                                   const fs::path& run_dir) {
-  const std::vector<schema::SweepVariant> conditions = SuiteConditions(experiment);
+  const std::vector<SuiteCondition> conditions = SuiteConditions(experiment);
   const bool has_last = fs::exists(run_dir / "last.ckpt");
   std::vector<SuiteResult> results;
   for (std::size_t i = 0; i < conditions.size(); ++i) {
     ExperimentConfig config = experiment.config;
-    ExperimentSchema().ApplyAssignments(config, conditions[i].assignments,
+    ExperimentSchema().ApplyAssignments(config, conditions[i].overrides,
                                         "eval.suite." + conditions[i].name);
-    const std::uint64_t seed = SuiteSeed(experiment.config, static_cast<int>(i));
+    SuiteResult r{conditions[i], SuiteSeed(experiment.config, static_cast<int>(i)), {}, {}};
     const int cycles = experiment.config.eval.suite_cycles;
-    SuiteResult r{conditions[i].name, {}, std::nullopt};
-    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, seed);
+    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, r.seed);
     if (has_last && config.controller == "dqn") {
       const LoadedController last = LoadController(config, run_dir, "last.ckpt");
-      r.last = EvaluateFresh(config, last.step, cycles, seed);
+      r.last = EvaluateFresh(config, last.step, cycles, r.seed);
     }
     results.push_back(std::move(r));
   }
   return results;
 }
 
-void WriteSuite(const std::vector<SuiteResult>& results, const fs::path& run_dir) {
-  std::vector<std::string> header = {"condition", "policy"};
-  header.insert(header.end(), kMetrics.begin(), kMetrics.end());
-  render::CsvWriter csv(header);
+bool SuitePasses(const EvalMetrics& m, const SuitePassConfig& pass) {
+  return m.completion_rate >= pass.min_completion_rate &&
+         m.tracking_rms_mm <= pass.max_tracking_rms_mm;
+}
+
+std::string SuiteMarkdown(const std::vector<SuiteResult>& results, const ExperimentConfig& config) {
+  const SuitePassConfig& pass = config.eval.suite_pass;
   std::ostringstream md;
-  md << "| condition | policy |";
+  md << "# Test suite\n\n"
+     << "Each condition evaluates the policy greedily for `eval.suite_cycles` cycles (chained "
+        "while they complete) on episodes of its own seed (SuiteSeed of the experiment's seed "
+     << config.seed << "). Policy `best` is policy.ckpt (the best validation), `last` is "
+     << "last.ckpt. A row passes when `completion_rate` ≥ " << Number(pass.min_completion_rate)
+     << " and `tracking_rms_mm` ≤ " << Number(pass.max_tracking_rms_mm)
+     << " mm (`eval.suite_pass`).\n\n";
+  md << "| condition | policy | cycles | seed |";
   for (const std::string& m : kMetrics) md << " " << m << " |";
-  md << "\n|---|---|";
+  md << " pass |\n|---|---|---:|---:|";
   for (std::size_t k = 0; k < kMetrics.size(); ++k) md << "---:|";
-  md << "\n";
+  md << "---|\n";
+  int passed = 0, rows = 0;
+  auto row = [&](const SuiteResult& r, const char* policy, const EvalMetrics& m) {
+    md << "| " << r.condition.name << " | " << policy << " | " << m.cycles << " | " << r.seed
+       << " |";
+    for (const double v : MetricValues(m)) md << " " << Number(std::round(v * 1000) / 1000) << " |";
+    const bool ok = SuitePasses(m, pass);
+    md << " " << (ok ? "pass" : "FAIL") << " |\n";
+    passed += ok ? 1 : 0;
+    ++rows;
+  };
+  for (const SuiteResult& r : results) {
+    row(r, "best", r.best);
+    if (r.last) row(r, "last", *r.last);
+  }
+  md << "\n"
+     << passed << " of " << rows << " rows pass.\n\n## Conditions\n\n"
+     << "| condition | definition | overrides |\n|---|---|---|\n";
+  for (const SuiteResult& r : results) {
+    md << "| " << r.condition.name << " | " << r.condition.definition << " | "
+       << Overrides(r.condition.overrides) << " |\n";
+  }
+  return md.str();
+}
+
+void WriteSuite(const std::vector<SuiteResult>& results, const ExperimentConfig& config,
+                const fs::path& run_dir) {
+  const SuitePassConfig& pass = config.eval.suite_pass;
+  std::vector<std::string> header = {"condition", "policy", "cycles", "seed"};
+  header.insert(header.end(), kMetrics.begin(), kMetrics.end());
+  header.push_back("pass");
+  render::CsvWriter csv(header);
   nlohmann::json summary = nlohmann::json::parse(
       base::ReadFileBounded(run_dir / "summary.json", kMaxRunFileBytes, "summary"));
   nlohmann::json best, last;
-  auto row = [&](const std::string& condition, const char* policy, const EvalMetrics& m) {
-    csv.Row().Add(condition).Add(policy);
-    md << "| " << condition << " | " << policy << " |";
-    for (const double v : MetricValues(m)) {
-      csv.Add(v);
-      md << " " << base::FormatNumber(std::round(v * 1000) / 1000) << " |";
-    }
-    md << "\n";
+  auto row = [&](const SuiteResult& r, const char* policy, const EvalMetrics& m) {
+    csv.Row().Add(r.condition.name).Add(policy).Add(m.cycles).Add(std::to_string(r.seed));
+    for (const double v : MetricValues(m)) csv.Add(v);
+    csv.Add(SuitePasses(m, pass) ? 1 : 0);
   };
   for (const SuiteResult& r : results) {
-    row(r.condition, "best", r.best);
-    best[r.condition] = MetricsJson(r.best);
+    row(r, "best", r.best);
+    best[r.condition.name] = MetricsJson(r.best, pass);
     if (r.last) {
-      row(r.condition, "last", *r.last);
-      last[r.condition] = MetricsJson(*r.last);
+      row(r, "last", *r.last);
+      last[r.condition.name] = MetricsJson(*r.last, pass);
     }
   }
   summary["suite"] = best;
   if (!last.is_null()) summary["suite_last"] = last;
+  const std::string md = SuiteMarkdown(results, config);
   csv.Write((run_dir / "suite.csv").string());
-  base::WriteFileAtomic(run_dir / "suite.md", md.str());
+  base::WriteFileAtomic(run_dir / "suite.md", md);
   base::WriteFileAtomic(run_dir / "summary.json", summary.dump(2) + "\n");
   spdlog::info("test suite ({} conditions) → {}\n{}", results.size(),
-               (run_dir / "suite.md").string(), md.str());
+               (run_dir / "suite.md").string(), md);
 }
 
 }  // namespace app::lab
