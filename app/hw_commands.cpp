@@ -78,15 +78,16 @@ std::string LogInterfaceName(const std::string& bus_uri) {
   return uri.kind == hw::BusUri::Kind::kSocketCan ? uri.interface_name : "can0";
 }
 
-/// Where `gaitlab real` ran, for the torque figure's title. A dry run drives the emulator; a
-/// SocketCAN interface other than a virtual one (vcan) is the real limb; over UDP (cannelloni to
-/// the robot, or `gaitlab emulate`) or on a vcan it could be either, so the title names the bus.
+/// Where `gaitlab real` ran, for the torque figure's title (short: it must fit one column). A dry
+/// run drives the emulator; a SocketCAN interface other than a virtual one (vcan) is the real
+/// limb; over UDP (cannelloni to the robot, or `gaitlab emulate`) or on a vcan it may be either.
 std::string RealRunSource(const RealOptions& options) {
   if (options.dry_run) return "emulator (dry run)";
   const hw::BusUri uri = hw::ParseBusUri(options.bus);
-  if (uri.kind == hw::BusUri::Kind::kSocketCan && uri.interface_name.rfind("vcan", 0) != 0)
-    return "real limb on " + uri.interface_name;
-  return "limb or emulator on " + options.bus;
+  if (uri.kind == hw::BusUri::Kind::kUdp) return "emulator or limb (UDP)";
+  if (uri.interface_name.rfind("vcan", 0) == 0)
+    return "emulator or limb (" + uri.interface_name + ")";
+  return "real limb on " + uri.interface_name;
 }
 
 /// Writes `message` to the run folder's log.txt only (main prints it on the console).
