@@ -120,8 +120,11 @@ int main(int argc, char** argv) {
   AddLive(eval_cmd, &eval.live);
 
   app::CompareOptions compare;
-  CLI::App* compare_cmd =
-      cli.add_subcommand("compare", "Tables and plots across run folders (mean ± sd over seeds)");
+  CLI::App* compare_cmd = cli.add_subcommand(
+      "compare",
+      "Tables and plots across run folders: the mean over seeds ± its 95 % confidence "
+      "interval, learning curves and the performance profile; warns when the runs differ in "
+      "keys other than --by and --against");
   compare_cmd->add_option("run_dirs", compare.run_dirs, "Run folders (or sweep folders)")
       ->required()
       ->check(CLI::ExistingDirectory);

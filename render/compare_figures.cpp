@@ -12,6 +12,7 @@
 
 #include "render/canvas.h"
 #include "render/figure_common.h"
+#include "render/sweep_figures.h"
 #include "render/text.h"
 
 namespace render {
@@ -31,6 +32,7 @@ using detail::VAlign;
 namespace {
 
 constexpr double kComparisonPanelFactor = 0.8;  // height of each stacked panel, in panel heights
+constexpr double kComparisonDiffFactor = 0.6;   // height of each run's difference panel, likewise
 constexpr double kGroupWidth = 0.8;             // share of a group's slot the bars fill
 constexpr double kMaxBarWidth = 0.4;       // one bar alone would fill its slot: at most this share
 constexpr double kSeedSpread = 0.6;        // share of a bar's width the seed dots spread over
@@ -61,7 +63,7 @@ bool IsNumber(const std::string& s) {
 
 void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
                           const std::vector<std::string>& labels, const std::string& out_png,
-                          const PlotStyle& style) {
+                          const std::array<double, 3>& limit_nm, const PlotStyle& style) {
   if (run_dirs.size() != labels.size()) {
     throw std::invalid_argument(out_png + ": " + std::to_string(run_dirs.size()) + " runs but " +
                                 std::to_string(labels.size()) + " labels");
@@ -84,38 +86,59 @@ void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
     t_hi = std::max(t_hi, detail::PhaseSpans(eval).back().first.second);
   }
   if (!(t_lo < t_hi)) t_hi = t_lo + 1;
-  const std::array<double, 3> no_limits{kNaN, kNaN, kNaN};
-  const detail::TorqueAxis axis = detail::FitTorqueAxis(all, no_limits);
+  const detail::TorqueAxis axis = detail::FitTorqueAxis(all, limit_nm);
+  const auto [d_lo, d_hi] = detail::FitDifferenceAxis(all);
 
   const double width = style.width_mm * kPtPerMm;
   const double panel_h = style.panel_height_mm * kPtPerMm * kComparisonPanelFactor;
-  const std::string title = "Motor torques compared";
-  const auto legend = detail::TorqueLegend(style, false);
+  const double diff_h = style.panel_height_mm * kPtPerMm * kComparisonDiffFactor;
+  // The limit is the motors', the same for every run: the figure's title names it.
+  const std::string limit = detail::LimitText(limit_nm);
+  const std::string title =
+      "Motor torques compared" + (limit.empty()       ? ""
+                                  : axis.limits_shown ? ", " + limit
+                                                      : " (" + limit + ", beyond the axis)");
+  auto legend = detail::TorqueLegend(style, axis.limits_shown);
+  for (const auto& e : detail::DifferenceLegend(style)) legend.push_back(e);
   const double top = detail::HeaderHeight(style, title, legend, width);
   // The last panel also holds the time axis's labels: its plot is as tall as the others'.
   const double axis_h = detail::XAxisTextHeight(style);
-  Figure fig(width, top + panel_h * runs.size() + axis_h, style);
+  Figure fig(width, top + (panel_h + diff_h) * runs.size() + axis_h, style);
   detail::DrawHeader(fig, title, legend);
+  // Each run: its torques, then the differences |τi| − |τj| the torque term acts on; every run on
+  // the same two scales.
   std::vector<std::unique_ptr<Panel>> panels;
   for (size_t r = 0; r < runs.size(); ++r) {
     const bool last = r + 1 == runs.size();
-    Panel& p = *panels.emplace_back(std::make_unique<Panel>(
-        fig, detail::Box{0, top + r * panel_h, width, panel_h + (last ? axis_h : 0)}));
+    const double y = top + r * (panel_h + diff_h);
+    Panel& p =
+        *panels.emplace_back(std::make_unique<Panel>(fig, detail::Box{0, y, width, panel_h}));
     p.SetTitle(EscapeMarkup(labels[r]));
     p.SetYLabel("torque (N\u00B7m)");
-    p.SetShowXTickLabels(last);
-    if (last) p.SetXLabel("time (s)");
+    p.SetShowXTickLabels(false);
     // Time axes end where the data ends; nice ticks inside.
     p.SetXLimits(detail::TimeAxisStart(t_lo, t_hi), t_hi);
     p.SetYLimits(axis.lo, axis.hi);
+    Panel& d = *panels.emplace_back(std::make_unique<Panel>(
+        fig, detail::Box{0, y + panel_h, width, diff_h + (last ? axis_h : 0)}));
+    d.SetYLabel("$|\u03C4_i| \u2212 |\u03C4_j|$ (N\u00B7m)");
+    d.SetShowXTickLabels(last);
+    if (last) d.SetXLabel("time (s)");
+    d.SetXLimits(detail::TimeAxisStart(t_lo, t_hi), t_hi);
+    d.SetYLimits(d_lo, d_hi);
   }
   std::vector<Panel*> column;
   for (auto& p : panels) column.push_back(p.get());
   detail::AlignPlots(column);
   for (size_t r = 0; r < runs.size(); ++r) {
-    panels[r]->Layout();
-    detail::DrawTorquePanel(*panels[r], runs[r], style, no_limits, false);
-    panels[r]->Finish();
+    Panel& p = *panels[2 * r];
+    p.Layout();
+    detail::DrawTorquePanel(p, runs[r], style, limit_nm, axis.limits_shown);
+    p.Finish();
+    Panel& d = *panels[2 * r + 1];
+    d.Layout();
+    detail::DrawDifferencePanel(d, runs[r], style);
+    d.Finish();
   }
   fig.Save(out_png);
 }
@@ -138,7 +161,7 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
   base::Check(style, "render");
 
   struct Stat {
-    double mean = 0, sd = 0;
+    MeanInterval interval;
     std::vector<double> seeds;
   };
   std::vector<std::vector<Stat>> stats(bars.groups.size(), std::vector<Stat>(bars.series.size()));
@@ -148,12 +171,8 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
       for (double v : bars.values[g][s]) {
         if (std::isfinite(v)) st.seeds.push_back(v);
       }
-      if (st.seeds.empty()) continue;
-      st.mean = std::accumulate(st.seeds.begin(), st.seeds.end(), 0.0) / st.seeds.size();
-      double ss = 0;
-      for (double v : st.seeds) ss += (v - st.mean) * (v - st.mean);
-      // Sample standard deviation: the seeds are a sample of the runs one could make.
-      st.sd = st.seeds.size() > 1 ? std::sqrt(ss / (st.seeds.size() - 1)) : 0;
+      // The seeds are a sample of the runs one could make: the interval is their mean's.
+      st.interval = MeanWithInterval(st.seeds);
     }
   }
 
@@ -173,14 +192,14 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
                  LegendKind::kPatch});
   }
   p.AddLegend({"seed", style.foreground, LegendKind::kMarker});
-  p.AddLegend({"mean \u00B1 1 s.d. (n \u2265 2)", style.foreground, LegendKind::kLine});
+  p.AddLegend({"mean, 95 % interval (n \u2265 2)", style.foreground, LegendKind::kLine});
   p.IncludeY(0.0);
   for (const auto& group : stats) {
     for (const Stat& st : group) {
       for (double v : st.seeds) p.IncludeY(v);
-      if (!st.seeds.empty()) {
-        p.IncludeY(st.mean + st.sd);
-        p.IncludeY(st.mean - st.sd);
+      if (st.seeds.size() > 1) {
+        p.IncludeY(st.interval.lo);
+        p.IncludeY(st.interval.hi);
       }
     }
   }
@@ -201,11 +220,11 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
       if (st.seeds.empty()) continue;
       const Rgb color = style.palette[s % style.palette.size()];
       const double x = g + (s - (bars.series.size() - 1) / 2.0) * bar_w;
-      p.Rect(x - bar_w / 2, 0.0, x + bar_w / 2, st.mean, color, style.foreground,
+      p.Rect(x - bar_w / 2, 0.0, x + bar_w / 2, st.interval.mean, color, style.foreground,
              style.thin_line_pt);
       // One seed has no spread to show.
       if (st.seeds.size() > 1) {
-        p.ErrorBar(x, st.mean - st.sd, st.mean + st.sd, style.foreground, style.thin_line_pt * 2,
+        p.ErrorBar(x, st.interval.lo, st.interval.hi, style.foreground, style.thin_line_pt * 2,
                    style.marker_radius_pt * kCapFactor);
       }
       std::vector<double> dx, dy;

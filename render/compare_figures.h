@@ -4,22 +4,28 @@
 /// in every render.format (the path's extension replaced by .png, .svg, .pdf), each file atomically
 /// (a temporary name in the same folder, then rename). Labels from the caller are shown verbatim.
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "render/plot_style.h"
+#include "render/run_records.h"
 
 namespace render {
 
-/// Two or more runs' torques stacked with one shared time axis, each panel titled with its label
-/// and all on one torque scale, so the panels compare by eye (the paper's Figures 5 vs 6).
+/// Two or more runs' torques stacked with one shared time axis, each run's panel titled with its
+/// label and followed by its differences |τi| − |τj| (as the run's torque figure), all on one
+/// torque scale and one difference scale, so the panels compare by eye (the paper's Figures 5 vs
+/// 6). The motors' ± limits are drawn as in DrawTorque (NaN: not drawn).
 /// @throws std::runtime_error when the counts differ, a run's eval.csv is bad, or on a write error.
 void DrawTorqueComparison(const std::vector<std::string>& run_dirs,
                           const std::vector<std::string>& labels, const std::string& out_png,
+                          const std::array<double, 3>& limit_nm = {kNaN, kNaN, kNaN},
                           const PlotStyle& style = {});
 
 /// A grouped bar chart: for each group (x category) one bar per series, the mean over seeds with an
-/// error bar of ± one standard deviation, and every seed's value as a dot.
+/// error bar of the 95 % interval of that mean (MeanWithInterval: Student's t, n − 1 degrees of
+/// freedom; none for one seed), and every seed's value as a dot.
 struct GroupedBars {
   std::string title;
   std::string x_label;

@@ -15,6 +15,8 @@
 #include "base/files.h"
 #include "render/compare_figures.h"
 #include "render/csv.h"
+#include "render/run_figures.h"
+#include "render/sweep_figures.h"
 
 namespace app::lab {
 namespace {
@@ -46,9 +48,49 @@ std::string FormatNumber(double v, int digits = 3) {
   return s.str();
 }
 
-std::string MeanSd(const Stats& s) {
-  if (s.n == 0) return "n/a";
-  return FormatNumber(s.mean) + " ± " + FormatNumber(s.sd) + " (" + std::to_string(s.n) + ")";
+/// Every scalar of `node` under its dotted key (lists and empty maps as flow-style YAML).
+void FlattenConfig(const YAML::Node& node, const std::string& prefix,
+                   std::map<std::string, std::string>* out) {
+  if (node.IsMap() && node.size() > 0) {
+    for (const auto& entry : node) {
+      const std::string key = entry.first.as<std::string>();
+      FlattenConfig(entry.second, prefix.empty() ? key : prefix + "." + key, out);
+    }
+    return;
+  }
+  if (node.IsScalar()) {
+    (*out)[prefix] = node.Scalar();
+    return;
+  }
+  YAML::Emitter text;
+  text << YAML::Flow << node;
+  (*out)[prefix] = text.c_str();
+}
+
+/// Keys that cannot change a run's numbers or differ between the runs of a group by design.
+bool IgnoredInDifferences(const std::string& key) {
+  for (const char* section : {"render.", "output."}) {
+    if (key.rfind(section, 0) == 0) return true;
+  }
+  return key == "seed" || key == "name" || key == "description";
+}
+
+/// Each joint's torque limit from a config.yaml's motor section, N·m (NaN where absent).
+std::array<double, 3> JointTorqueLimits(const YAML::Node& config) {
+  std::array<double, 3> limit{kNaN, kNaN, kNaN};
+  try {
+    const YAML::Node motor = config["motor"];
+    if (!motor || !motor["torque_limit_nm"]) return limit;
+    const double limit_nm = motor["torque_limit_nm"].as<double>();
+    const YAML::Node gear = motor["gear_ratio"];
+    for (std::size_t j = 0; j < limit.size(); ++j)
+      limit[j] =
+          limit_nm *
+          (gear && gear.IsSequence() && gear.size() == limit.size() ? gear[j].as<double>() : 1.0);
+  } catch (const YAML::Exception&) {
+    return {kNaN, kNaN, kNaN};  // not drawn: the table and the warning still name the keys
+  }
+  return limit;
 }
 
 /// The rows of the comparison: one per combination of the `by` keys, in order of appearance.
@@ -76,7 +118,7 @@ std::string MetricLabel(const std::string& metric) {
       {"tracking_rms_mm", "tracking error, rms (mm)"},
       {"tracking_max_mm", "tracking error, max (mm)"},
       {"completion_rate", "completion rate"},
-      {"torque_diff_nm", "torque difference (N m)"},
+      {"torque_diff_nm", "torque difference (N·m)"},
       {"cycles_to_converge", "attempts to converge"},
       {"train_wall_s", "training wall time (s)"},
       {"train_steps_per_s", "training speed (steps/s)"},
@@ -91,6 +133,61 @@ std::string GroupName(const RunRecord& r, const std::vector<std::string>& by) {
   std::string name;
   for (const std::string& k : by) name += (name.empty() ? "" : ", ") + k + "=" + r.keys.at(k);
   return name.empty() ? "all runs" : name;
+}
+
+/// "300 (runs/a, runs/b), 100 (runs/c)": each value of a differing key and its runs.
+std::string ValuesText(const KeyDifference& d) {
+  constexpr std::size_t kRunsNamed = 3;  // per value; more are counted
+  std::string text;
+  for (std::size_t v = 0; v < d.values.size(); ++v) {
+    const auto& [value, dirs] = d.values[v];
+    text += (v > 0 ? ", " : "") + value + " (";
+    for (std::size_t i = 0; i < dirs.size() && i < kRunsNamed; ++i)
+      text += (i > 0 ? ", " : "") + dirs[i].string();
+    if (dirs.size() > kRunsNamed)
+      text += " and " + std::to_string(dirs.size() - kRunsNamed) + " more";
+    text += ")";
+  }
+  return text;
+}
+
+std::string DifferenceHeadline(const std::vector<KeyDifference>& differences) {
+  return "the compared runs differ in " + std::to_string(differences.size()) +
+         (differences.size() == 1 ? " key" : " keys") +
+         " besides the compared ones, so their difference is not the compared keys' alone";
+}
+
+/// The learning curves across seeds and the performance profile of completion, one condition per
+/// group and `against` value (the runs of a condition are its seeds; against seed, per group).
+void WriteSweepFigures(const std::vector<RunRecord>& runs, const CompareSpec& spec,
+                       const std::vector<std::string>& groups,
+                       const std::vector<std::string>& columns, const fs::path& out) {
+  const bool by_seed = spec.against == "seed";
+  std::vector<render::SweepCondition> curves;
+  std::vector<render::ProfileSeries> profile;
+  for (const std::string& g : groups) {
+    for (const std::string& c : by_seed ? std::vector<std::string>{""} : columns) {
+      const std::string label = c.empty() ? g : g + ", " + spec.against + "=" + c;
+      render::SweepCondition condition{label, {}};
+      render::ProfileSeries series{label, {}};
+      for (const RunRecord& r : runs) {
+        if (GroupName(r, spec.by) != g) continue;
+        if (!c.empty() && r.keys.at(spec.against) != c) continue;
+        series.completions.push_back(r.completion_rate);
+        if (!fs::exists(r.dir / "train.csv")) continue;
+        std::vector<render::TrainAttempt> log =
+            render::ReadTrainCsv((r.dir / "train.csv").string());
+        if (!log.empty()) condition.seeds.push_back(std::move(log));
+      }
+      if (!condition.seeds.empty()) curves.push_back(std::move(condition));
+      profile.push_back(std::move(series));
+    }
+  }
+  if (!curves.empty()) {
+    render::DrawSweepLearningCurves(curves, render::RunFigureOptions{}.learning_window,
+                                    (out / "learning_curves.png").string());
+  }
+  render::DrawPerformanceProfile(profile, (out / "performance_profile.png").string());
 }
 
 }  // namespace
@@ -166,6 +263,9 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
       }
       r.metrics[m] = v.is_null() ? kNaN : v.get<double>();
     }
+    const auto completion = summary.find("completion_rate");
+    r.completion_rate =
+        completion != summary.end() && completion->is_number() ? completion->get<double>() : kNaN;
     const fs::path config_path = dir / "config.yaml";
     YAML::Node config;
     try {
@@ -173,6 +273,8 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
     } catch (const YAML::Exception& e) {
       throw std::runtime_error(config_path.string() + ": " + e.what());
     }
+    FlattenConfig(config, "", &r.config);
+    r.joint_torque_limit_nm = JointTorqueLimits(config);
     for (const std::string& k : keys) {
       r.keys[k] = Lookup(config, k);
       if (r.keys[k].empty()) {
@@ -184,11 +286,58 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
   return records;
 }
 
+std::vector<KeyDifference> DifferingKeys(const std::vector<RunRecord>& runs,
+                                         const CompareSpec& spec) {
+  std::set<std::string> compared(spec.by.begin(), spec.by.end());
+  if (!spec.against.empty()) compared.insert(spec.against);
+  std::set<std::string> all;
+  for (const RunRecord& r : runs) {
+    for (const auto& [key, value] : r.config) all.insert(key);
+  }
+  std::vector<KeyDifference> differences;
+  for (const std::string& key : all) {
+    if (compared.count(key) != 0 || IgnoredInDifferences(key)) continue;
+    // A compared key's sub-keys (by: eval.suite) are compared too.
+    if (std::any_of(compared.begin(), compared.end(),
+                    [&](const std::string& c) { return key.rfind(c + ".", 0) == 0; }))
+      continue;
+    KeyDifference d{key, {}};
+    for (const RunRecord& r : runs) {
+      const auto it = r.config.find(key);
+      if (it == r.config.end()) continue;
+      auto v = std::find_if(d.values.begin(), d.values.end(),
+                            [&](const auto& entry) { return entry.first == it->second; });
+      if (v == d.values.end()) v = d.values.insert(d.values.end(), {it->second, {}});
+      v->second.push_back(r.dir);
+    }
+    if (d.values.size() > 1) differences.push_back(std::move(d));
+  }
+  return differences;
+}
+
+std::string DifferenceWarning(const std::vector<KeyDifference>& differences) {
+  if (differences.empty()) return {};
+  std::string text = DifferenceHeadline(differences) + ":\n";
+  for (const KeyDifference& d : differences) text += "  " + d.key + ": " + ValuesText(d) + "\n";
+  return text;
+}
+
+std::string MeanIntervalCell(const std::vector<double>& values) {
+  const render::MeanInterval m = render::MeanWithInterval(values);
+  if (m.n == 0) return "n/a";
+  if (m.n == 1) return FormatNumber(m.mean) + " (1)";
+  return FormatNumber(m.mean) + " ± " + FormatNumber(m.hi - m.mean) + " (" + std::to_string(m.n) +
+         ")";
+}
+
 void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec,
                      const fs::path& out, bool no_figures) {
   if (runs.empty())
     throw UsageError("compare: no run folders (folders holding summary.json) found");
   fs::create_directories(out);
+  const std::vector<KeyDifference> differences = DifferingKeys(runs, spec);
+  const std::string warning = DifferenceWarning(differences);
+  if (!warning.empty()) std::cerr << "warning: " << warning << std::flush;
   const std::vector<std::string> columns =
       spec.against.empty() ? std::vector<std::string>{""} : Values(runs, spec.against);
 
@@ -220,13 +369,14 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
   };
 
   // table.csv: one row per group × column × metric (long form, easy to re-plot).
-  render::CsvWriter csv({"group", "against", "metric", "mean", "sd", "n", "change_pct"});
+  render::CsvWriter csv(
+      {"group", "against", "metric", "mean", "sd", "n", "ci95_lo", "ci95_hi", "change_pct"});
   // table.md / table.png: one row per group × metric, a column per `against` value and the change.
   render::Table table;
   table.title = "gaitlab comparison" + (spec.against.empty() ? "" : " against " + spec.against);
   table.header = {"group", "metric"};
   for (const std::string& c : columns)
-    table.header.push_back(c.empty() ? "mean ± sd (n)" : spec.against + "=" + c);
+    table.header.push_back(c.empty() ? "mean ± 95 % CI (n)" : spec.against + "=" + c);
   const bool with_change = columns.size() >= 2;
   for (std::size_t c = 1; with_change && c < columns.size(); ++c) {
     table.header.push_back("change " + columns[c] + " vs " + columns[0] + " (%)");
@@ -235,9 +385,12 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
     for (const std::string& m : spec.metrics) {
       std::vector<std::string> row{g, m};
       std::vector<Stats> stats;
+      std::vector<render::MeanInterval> intervals;
       for (const std::string& c : columns) {
-        stats.push_back(ComputeStats(values_of(g, c, m)));
-        row.push_back(MeanSd(stats.back()));
+        const std::vector<double> values = values_of(g, c, m);
+        stats.push_back(ComputeStats(values));
+        intervals.push_back(render::MeanWithInterval(values));
+        row.push_back(MeanIntervalCell(values));
       }
       for (std::size_t c = 0; c < columns.size(); ++c) {
         const double change = c > 0 ? RelativeChangePercent(stats[0].mean, stats[c].mean) : kNaN;
@@ -248,6 +401,8 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
             .Add(stats[c].mean)
             .Add(stats[c].sd)
             .Add(stats[c].n)
+            .Add(intervals[c].lo)
+            .Add(intervals[c].hi)
             .Add(change);
         if (c > 0) row.push_back(FormatNumber(change, 1));
       }
@@ -258,7 +413,16 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
 
   std::ostringstream md;
   md << "# " << table.title << "\n\n";
-  md << "Mean ± sample standard deviation (number of runs) over the runs of each group.";
+  if (!differences.empty()) {
+    md << "**Warning:** " << DifferenceHeadline(differences) << ":\n\n";
+    for (const KeyDifference& d : differences)
+      md << "- `" << d.key << "`: " << ValuesText(d) << "\n";
+    md << "\n";
+  }
+  md << "Each cell: the mean over the runs of the group ± the half-width of the 95 % confidence "
+        "interval of that mean (Student's t with n − 1 degrees of freedom), and the number of "
+        "runs n. One run has no interval: its value stands alone. Bars in the figures show the "
+        "same interval.";
   if (with_change)
     md << " Change: (value − " << spec.against << "=" << columns[0] << ") / that, in %.";
   md << "\n\n|";
@@ -306,15 +470,25 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
       for (const RunRecord& r : runs) {
         if (r.keys.at(spec.against) == c && fs::exists(r.dir / "eval.csv")) {
           dirs.push_back(r.dir.string());
-          labels.push_back(spec.against + "=" + c + "  (" + r.dir.filename().string() + ")");
+          // A sweep's folder name holds the compared value already.
+          const std::string value = spec.against + "=" + c, folder = r.dir.filename().string();
+          labels.push_back(folder.find(value) != std::string::npos ? folder
+                                                                   : value + "  (" + folder + ")");
           break;
         }
       }
     }
     if (dirs.size() == columns.size()) {
-      render::DrawTorqueComparison(dirs, labels, (out / "torque_comparison.png").string());
+      // The limits are drawn when every run has the same ones (else the warning names them).
+      std::array<double, 3> limit_nm = runs.front().joint_torque_limit_nm;
+      for (const RunRecord& r : runs) {
+        if (r.joint_torque_limit_nm != limit_nm) limit_nm = {kNaN, kNaN, kNaN};
+      }
+      render::DrawTorqueComparison(dirs, labels, (out / "torque_comparison.png").string(),
+                                   limit_nm);
     }
   }
+  WriteSweepFigures(runs, spec, groups, columns, out);
   // Figure 2: the gaits of the runs (one per group), when they logged them.
   std::vector<std::string> gaits;
   std::vector<std::string> gait_labels;

@@ -1,11 +1,14 @@
 #pragma once
 /// Comparing run folders (`gaitlab compare`, a sweep's table): a metric of summary.json grouped by
-/// config keys, mean ± sd over seeds, and the relative change between two configurations (the
-/// paper's "optimisation rate").
+/// config keys, the mean over seeds with the 95 % interval of that mean, and the relative change
+/// between two configurations (the paper's "optimisation rate"); a warning when the runs differ in
+/// keys other than the compared ones.
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace app::lab {
@@ -27,6 +30,11 @@ struct RunRecord {
   std::filesystem::path dir;
   std::map<std::string, double> metrics;  ///< NaN for null
   std::map<std::string, std::string> keys;
+  /// Every key of its config.yaml, dotted, its value as YAML text (lists in flow style).
+  std::map<std::string, std::string> config;
+  double completion_rate = 0.0;  ///< summary.json's, for the performance profile (NaN for null)
+  /// Each joint's torque limit, N·m (motor.torque_limit_nm × motor.gear_ratio; NaN if absent).
+  std::array<double, 3> joint_torque_limit_nm{};
 };
 
 /// mean, sample standard deviation (0 for one value), n; NaN values are skipped.
@@ -48,7 +56,29 @@ std::vector<std::filesystem::path> FindRuns(const std::vector<std::filesystem::p
 std::vector<RunRecord> ReadRuns(const std::vector<std::filesystem::path>& runs,
                                 const CompareSpec& spec);
 
-/// Writes table.csv, table.md, table.png and (unless `no_figures`) the comparison plots into `out`.
+/// One config key in which the runs differ: each value and the runs that have it.
+struct KeyDifference {
+  std::string key;
+  std::vector<std::pair<std::string, std::vector<std::filesystem::path>>> values;
+};
+/// The keys in which `runs` differ apart from the compared ones (`spec.by`, `spec.against`) and
+/// those that cannot change a run's numbers or are expected to differ: `seed` (the runs of a group
+/// are its seeds), `name`, `description`, `render.*`, `output.*`. A key that a run's config.yaml
+/// lacks (written by another version) is compared among the runs that have it.
+std::vector<KeyDifference> DifferingKeys(const std::vector<RunRecord>& runs,
+                                         const CompareSpec& spec);
+/// The warning for `differences`, one line per key: "train.max_attempts: 300 (runs/a), 100
+/// (runs/b)"; empty when there are none.
+std::string DifferenceWarning(const std::vector<KeyDifference>& differences);
+
+/// A table cell: "mean ± h (n)" with h the half-width of the 95 % interval of the mean
+/// (render::MeanWithInterval), "mean (1)" for one run, "n/a" for none.
+std::string MeanIntervalCell(const std::vector<double>& values);
+
+/// Writes table.csv, table.md, table.png and (unless `no_figures`) the comparison plots into `out`:
+/// bars, the torque comparison, the gaits, and from the runs' train.csv the learning curves across
+/// seeds and the performance profile of completion. The warning of DifferingKeys goes to stderr
+/// and into table.md.
 void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec,
                      const std::filesystem::path& out, bool no_figures);
 

@@ -68,7 +68,8 @@ TEST(Compare, TorqueComparisonStacksRunsOnOneScale) {
   render_test::WriteFixtureRun(b, o);
   const std::string out = (fs::path(TempDir("out")) / "torque_comparison.png").string();
   const PlotStyle style;
-  DrawTorqueComparison({a, b}, {"without torque reward", "with torque reward"}, out, style);
+  DrawTorqueComparison({a, b}, {"without torque reward", "with torque reward"}, out,
+                       {kNaN, kNaN, kNaN}, style);
   KeepForLook(out);
   const cv::Mat img = cv::imread(out);
   ASSERT_FALSE(img.empty());
@@ -93,6 +94,53 @@ TEST(Compare, TorqueComparisonStacksRunsOnOneScale) {
   EXPECT_NEAR(ratio, 0.4, 0.05);
   const cv::Mat bottom = img(cv::Rect(0, bands[1].first, img.cols, img.rows - bands[1].first));
   for (int j = 0; j < 3; ++j) EXPECT_GT(CountColour(bottom, style.palette[j], 0, bottom.rows), 100);
+}
+
+// Each run's torques are followed by its differences |τi| − |τj| (the pair colours, palette entries
+// 3–5, under each run's torque band), and the motors' limits are drawn when asked.
+TEST(Compare, TorqueComparisonShowsEachRunsDifferencesAndTheLimit) {
+  const std::string a = TempDir("da"), b = TempDir("db");
+  render_test::FixtureOptions o;
+  render_test::WriteFixtureRun(a, o);
+  o.torque_scale = 0.4;
+  render_test::WriteFixtureRun(b, o);
+  const std::string dir = TempDir("dout");
+  const std::string with = (fs::path(dir) / "with_limit.png").string();
+  const std::string without = (fs::path(dir) / "without_limit.png").string();
+  const PlotStyle style;
+  DrawTorqueComparison({a, b}, {"a", "b"}, without, {kNaN, kNaN, kNaN}, style);
+  // A limit just beyond the data is drawn on the axis (FitTorqueAxis widens to it).
+  const std::vector<EvalStep> eval = ReadEvalCsv((fs::path(a) / "eval.csv").string());
+  double peak = 0;
+  for (const EvalStep& e : eval) {
+    for (double t : e.tau_nm) peak = std::max(peak, std::abs(t));
+  }
+  const double limit = 1.1 * peak;
+  DrawTorqueComparison({a, b}, {"a", "b"}, with, {limit, limit, limit}, style);
+  KeepForLook(with);
+  const cv::Mat img = cv::imread(without), limited = cv::imread(with);
+  ASSERT_FALSE(img.empty());
+  ASSERT_FALSE(limited.empty());
+  // Rows holding the hip's blue (torque panels) and the first pair's colour (difference panels),
+  // right of the legend: they alternate torque, difference, torque, difference.
+  auto first_row = [&](const cv::Mat& m, Rgb colour, int from) {
+    for (int r = from; r < m.rows; ++r) {
+      if (CountColour(m(cv::Rect(m.cols / 2, 0, m.cols / 2, m.rows)), colour, r, r + 1) > 0)
+        return r;
+    }
+    return -1;
+  };
+  const int legend_end = img.rows / 10;
+  const int torque_a = first_row(img, style.palette[0], legend_end);
+  const int diff_a = first_row(img, style.palette[3], legend_end);
+  ASSERT_GT(torque_a, 0);
+  ASSERT_GT(diff_a, torque_a);
+  const int torque_b = first_row(img, style.palette[0], diff_a);
+  ASSERT_GT(torque_b, diff_a);
+  EXPECT_GT(first_row(img, style.palette[3], torque_b), torque_b);
+  // The limit lines add foreground pixels the unlimited figure lacks.
+  EXPECT_GT(CountColour(limited, style.foreground, 0, limited.rows),
+            CountColour(img, style.foreground, 0, img.rows));
 }
 
 TEST(Compare, TorqueComparisonNeedsOneLabelPerRun) {
