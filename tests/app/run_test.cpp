@@ -90,7 +90,9 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
     const bool evaluated = (i + 1) % 6 == 0;
     EXPECT_EQ(std::isnan(attempts.Number(i, "eval_completion")), !evaluated) << "attempt " << i + 1;
     EXPECT_EQ(std::isnan(attempts.Number(i, "eval_rms_mm")), !evaluated) << "attempt " << i + 1;
-    if (evaluated) EXPECT_GT(attempts.Number(i, "eval_rms_mm"), 0.0) << "attempt " << i + 1;
+    if (evaluated) {
+      EXPECT_GT(attempts.Number(i, "eval_rms_mm"), 0.0) << "attempt " << i + 1;
+    }
   }
   const Csv steps = ReadCsv(run / "eval.csv");
   EXPECT_EQ(
