@@ -1,8 +1,7 @@
 #include "app/lab/experiment.h"
 
 #include <algorithm>
-
-#include <spdlog/spdlog.h>
+#include <iostream>
 
 #include "agent/replay_memory.h"
 
@@ -58,7 +57,9 @@ const schema::Schema<ExperimentConfig>& ExperimentSchema() {
 schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
                                                     const std::vector<std::string>& overrides) {
   schema::Experiment<ExperimentConfig> experiment = ExperimentSchema().Load(path, overrides);
-  for (const std::string& warning : experiment.warnings) spdlog::warn("{}", warning);
+  // On stderr: the command's log may not be set up yet, and stdout carries its results.
+  for (const std::string& warning : experiment.warnings)
+    std::cerr << "warning: " << warning << "\n";
   return experiment;
 }
 

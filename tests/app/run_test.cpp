@@ -210,4 +210,26 @@ compare:
   fs::remove_all(dir);
 }
 
+// A run folder written before the figures were sized in mm and pt (the reference run with its
+// config.yaml as it was then, render.*_px keys and all) is still evaluated and compared: the old
+// keys are named in a warning and ignored.
+TEST(Run, AnOldRunFolderWithPixelSizeKeysIsStillEvaluatedAndCompared) {
+  const auto dir = TempDir("old_run");
+  fs::copy(fs::path(GAITLAB_SOURCE_DIR) / "assets/reference_run", dir / "old",
+           fs::copy_options::recursive);
+  fs::copy_file(
+      fs::path(GAITLAB_SOURCE_DIR) / "tests/app_unit/fixtures/config_before_pt_sizes.yaml",
+      dir / "old/config.yaml", fs::copy_options::overwrite_existing);
+  const auto eval = Gaitlab("eval old --cycles 1 --set output.figures=false", dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_NE(eval.err.find("render.panel_width_px is retired and ignored: use render.width_mm"),
+            std::string::npos)
+      << eval.err;
+  EXPECT_EQ(Summary(dir / "old")["eval_cycles"], 1);
+  const auto compare = Gaitlab("compare old --out cmp --no-figures", dir);
+  ASSERT_EQ(compare.exit_code, 0) << compare.err;
+  EXPECT_TRUE(fs::exists(dir / "cmp/table.md"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
