@@ -1,6 +1,7 @@
 #include "app/lab/experiment.h"
 
 #include <algorithm>
+#include <iostream>
 
 #include "agent/replay_memory.h"
 
@@ -55,7 +56,11 @@ const schema::Schema<ExperimentConfig>& ExperimentSchema() {
 
 schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
                                                     const std::vector<std::string>& overrides) {
-  return ExperimentSchema().Load(path, overrides);
+  schema::Experiment<ExperimentConfig> experiment = ExperimentSchema().Load(path, overrides);
+  // On stderr: the command's log may not be set up yet, and stdout carries its results.
+  for (const std::string& warning : experiment.warnings)
+    std::cerr << "warning: " << warning << "\n";
+  return experiment;
 }
 
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,

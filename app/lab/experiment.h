@@ -4,7 +4,9 @@
 /// places the sections. `gaitlab run --list-keys` prints them all.
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/dqn_config.h"
@@ -76,6 +78,25 @@ struct TrainConfig {
   void Validate() const;
 };
 
+/// What a test-suite condition must reach to pass (`eval.suite_pass`): suite.md's pass/FAIL
+/// column, one verdict per condition and policy.
+struct SuitePassConfig {
+  /// 9 of the default 10 cycles: one failed cycle under a perturbation is tolerated, two are not.
+  double min_completion_rate{0.9};
+  /// The nominal accuracy bar (train.accurate_rms_mm, 1.5 mm) with a margin for the perturbed
+  /// conditions (the quick start's policies track the nominal gait at about 0.5 mm rms).
+  double max_tracking_rms_mm{2.0};
+
+  template <class V>
+  void Describe(V& v) {
+    using base::Range;
+    v.Field("min_completion_rate", min_completion_rate, "1", Range::Closed(0, 1),
+            "a suite condition passes with at least this share of its cycles completed");
+    v.Field("max_tracking_rms_mm", max_tracking_rms_mm, "mm", Range::LeftOpen(0, 1000),
+            "and a tracking error of at most this rms");
+  }
+};
+
 /// The greedy evaluations (`eval` section): the validation episodes that choose the best policy
 /// during training, the final evaluation, and the test suite (`eval.suite`, named sets of key
 /// overrides; docs/design.md §5). Each has a seed stream of its own, so no episode both picks and
@@ -91,6 +112,7 @@ struct EvalConfig {
   int suite_cycles{10};
   /// Run the test suite after training too (`gaitlab eval RUN --suite` runs it on demand).
   bool run_suite{false};
+  SuitePassConfig suite_pass;
 
   template <class V>
   void Describe(V& v) {
@@ -103,6 +125,7 @@ struct EvalConfig {
     v.Field("suite_cycles", suite_cycles, "1", base::Range::Closed(1, 100000),
             "cycles of each test-suite condition");
     v.Flag("run_suite", run_suite, "run the test suite (eval.suite) after training too");
+    v.Section("suite_pass", suite_pass);
   }
 };
 
@@ -182,6 +205,24 @@ struct ExperimentConfig {
     for (const char* key : {"name", "p_min_rad", "p_max_rad", "v_min_rad_s", "v_max_rad_s",
                             "kp_min", "kp_max", "kd_min", "kd_max", "t_min_nm", "t_max_nm"}) {
       v.Renamed(std::string("real.motor.") + key, std::string("motor.") + key);
+    }
+    // The pixel sizes of the figures before they were sized as printed (mm and pt, docs/design.md
+    // §6). A run folder's config.yaml from then still loads for `gaitlab eval` and `compare`:
+    // these keys are ignored with a warning naming what sizes the figures now.
+    for (const auto& [key, instead] : std::initializer_list<std::pair<const char*, const char*>>{
+             {"scale", "render.width_mm and render.dpi size a figure"},
+             {"supersample", "the figures are drawn anti-aliased"},
+             {"line_width_px", "use render.line_width_pt"},
+             {"thin_line_px", "use render.thin_line_pt"},
+             {"marker_radius_px", "use render.marker_radius_pt"},
+             {"font_scale", "use render.font_size_pt"},
+             {"label_font_factor", "use render.label_font_size_pt"},
+             {"title_font_factor", "use render.title_font_size_pt"},
+             {"padding_px", "use render.padding_pt"},
+             {"tick_length_px", "use render.tick_length_pt"},
+             {"panel_width_px", "use render.width_mm"},
+             {"panel_height_px", "use render.panel_height_mm"}}) {
+      v.Retired(std::string("render.") + key, instead);
     }
   }
   /// Rules across sections: the sim's capsules and the task fit the limb, the commands fit the

@@ -100,6 +100,18 @@ nlohmann::json StoppedSummary(const std::string& name, const ExperimentConfig& c
 // How often the step reader looks at its stop flag while no line comes.
 constexpr int kLinePollMs = 50;
 
+/// Where `gaitlab real` ran, for the torque figure's title (short: it must fit one column). A dry
+/// run drives the emulator; a SocketCAN interface other than a virtual one (vcan) is the real
+/// limb; over UDP (cannelloni to the robot, or `gaitlab emulate`) or on a vcan it may be either.
+std::string RealRunSource(const RealOptions& options) {
+  if (options.dry_run) return "emulator (dry run)";
+  const hw::BusUri uri = hw::ParseBusUri(options.bus);
+  if (uri.kind == hw::BusUri::Kind::kUdp) return "emulator or limb (UDP)";
+  if (uri.interface_name.rfind("vcan", 0) == 0)
+    return "emulator or limb (" + uri.interface_name + ")";
+  return "real limb on " + uri.interface_name;
+}
+
 }  // namespace
 
 /// Under --step: reads lines from a descriptor on a thread of its own and sets the run's release
@@ -310,7 +322,8 @@ int RealRun::Finish() {
   if (config.output.figures) {
     render::RunFigureOptions figure_options = config.render;
     figure_options.video = false;
-    render::DrawRunFigures(out_dir_.string(), config.sim.control_period_s, figure_options);
+    render::DrawRunFigures(out_dir_.string(), config.sim.control_period_s, figure_options,
+                           FigureContext(config, RealRunSource(options_)));
   }
   return 0;
 }

@@ -11,7 +11,6 @@
 #include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "render/csv.h"
-#include "render/run_figures.h"
 
 namespace app::lab {
 namespace {
@@ -97,6 +96,13 @@ LoadedController LoadController(const ExperimentConfig& config, const fs::path& 
   return c;
 }
 
+render::RunContext FigureContext(const ExperimentConfig& config, const std::string& source) {
+  render::RunContext context{source, {}};
+  for (int j = 0; j < sim2d::kNumJoints; ++j)
+    context.torque_limit_nm[j] = config.motor.joint_torque_limit_nm(j);
+  return context;
+}
+
 nlohmann::json EvalSummary(const std::string& name, const ExperimentConfig& config,
                            const EvalMetrics& m, const nlohmann::json& extra) {
   nlohmann::json j = extra;
@@ -146,7 +152,8 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
   base::WriteFileAtomic(out_dir / "summary.json",
                         EvalSummary(name, config, m, extra).dump(2) + "\n");
   if (figures) {
-    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render);
+    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render,
+                           FigureContext(config, "simulation"));
     spdlog::info("figures in {}", (out_dir / "figures").string());
   }
   return m;

@@ -13,6 +13,7 @@
 #include "app/lab/evaluate.h"
 #include "app/lab/experiment.h"
 #include "app/lab/trainer.h"
+#include "render/run_figures.h"
 
 namespace app::lab {
 
@@ -45,6 +46,11 @@ LoadedController LoadController(const ExperimentConfig& config,
 /// act on the wrong inputs or outputs. @throws UsageError naming both shapes and the keys.
 void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
                      const std::filesystem::path& checkpoint);
+
+/// What the run folder's figures say of where the evaluation ran: `source` ("simulation",
+/// "emulator", "real limb") in the torque figure's title, and each joint's torque limit (the
+/// motor's limit times its gear ratio, motor.*) drawn as ± lines.
+render::RunContext FigureContext(const ExperimentConfig& config, const std::string& source);
 
 /// Evaluates `controller` on `env` for `cycles` cycles and writes OUT/eval.csv and gait.csv. When
 /// the evaluation throws (the real limb stopped), they keep the steps run so far and the exception

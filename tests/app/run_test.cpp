@@ -50,6 +50,10 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
     EXPECT_TRUE(fs::exists(run / f)) << f;
   }
   EXPECT_TRUE(fs::exists(run / "figures/rollout.mp4") || fs::exists(run / "figures/rollout.avi"));
+  // The torque figure says where the evaluation ran and names the motors' limit at the joints.
+  const std::string torque_svg = Slurp(run / "figures/torque.svg");
+  EXPECT_NE(torque_svg.find("Motor torques: tiny, simulation"), std::string::npos);
+  EXPECT_NE(torque_svg.find("18 N\u00B7m"), std::string::npos);
   const auto s = Summary(run);
   for (const char* k : {"tracking_rms_mm", "tracking_max_mm", "completion_rate", "torque_diff_nm",
                         "torque_diff_pairs_nm", "cycles_to_converge", "train_cycles", "train_steps",
@@ -79,6 +83,16 @@ TEST(Run, SmokeWritesTheRunFolderAndEveryMetric) {
     const double ret = attempts.Number(i, "return");
     EXPECT_NEAR(sum, ret, 1e-7 * (1.0 + std::abs(ret))) << "attempt " << i + 1;
     EXPECT_NEAR(attempts.Number(i, "reward_step"), -0.1 * attempts.Number(i, "steps"), 1e-6);
+  }
+  // The greedy evaluations (after attempts 6 and 12: train.eval_every_attempts) leave their
+  // completion and tracking rms in their attempt's row, and nan elsewhere.
+  for (std::size_t i = 0; i < attempts.rows.size(); ++i) {
+    const bool evaluated = (i + 1) % 6 == 0;
+    EXPECT_EQ(std::isnan(attempts.Number(i, "eval_completion")), !evaluated) << "attempt " << i + 1;
+    EXPECT_EQ(std::isnan(attempts.Number(i, "eval_rms_mm")), !evaluated) << "attempt " << i + 1;
+    if (evaluated) {
+      EXPECT_GT(attempts.Number(i, "eval_rms_mm"), 0.0) << "attempt " << i + 1;
+    }
   }
   const Csv steps = ReadCsv(run / "eval.csv");
   EXPECT_EQ(
@@ -193,6 +207,28 @@ compare:
                 .exit_code,
             0);
   EXPECT_EQ(Slurp(dir / "cmp/table.csv"), table);
+  fs::remove_all(dir);
+}
+
+// A run folder written before the figures were sized in mm and pt (the reference run with its
+// config.yaml as it was then, render.*_px keys and all) is still evaluated and compared: the old
+// keys are named in a warning and ignored.
+TEST(Run, AnOldRunFolderWithPixelSizeKeysIsStillEvaluatedAndCompared) {
+  const auto dir = TempDir("old_run");
+  fs::copy(fs::path(GAITLAB_SOURCE_DIR) / "assets/reference_run", dir / "old",
+           fs::copy_options::recursive);
+  fs::copy_file(
+      fs::path(GAITLAB_SOURCE_DIR) / "tests/app_unit/fixtures/config_before_pt_sizes.yaml",
+      dir / "old/config.yaml", fs::copy_options::overwrite_existing);
+  const auto eval = Gaitlab("eval old --cycles 1 --set output.figures=false", dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_NE(eval.err.find("render.panel_width_px is retired and ignored: use render.width_mm"),
+            std::string::npos)
+      << eval.err;
+  EXPECT_EQ(Summary(dir / "old")["eval_cycles"], 1);
+  const auto compare = Gaitlab("compare old --out cmp --no-figures", dir);
+  ASSERT_EQ(compare.exit_code, 0) << compare.err;
+  EXPECT_TRUE(fs::exists(dir / "cmp/table.md"));
   fs::remove_all(dir);
 }
 
