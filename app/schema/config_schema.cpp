@@ -297,28 +297,43 @@ std::string Describe(const YAML::Node& node) {
   return out;
 }
 
-// Whether `node` has more than `budget` nodes, aliases expanded; stops counting at the budget.
-bool MoreNodesThan(const YAML::Node& node, std::size_t* budget) {
-  if (*budget == 0) return true;
+// Walks `node` once, aliases expanded, and says why it cannot be walked further: an alias inside
+// the node it names (a cycle, which every later walk would follow forever), nesting deeper than
+// kMaxYamlDepth, or more than kMaxYamlNodes nodes. Empty when none holds. `path` holds the node's
+// ancestors, so the check stops at the first cycle and no deeper than the depth limit.
+std::string Unwalkable(const YAML::Node& node, std::vector<YAML::Node>* path, std::size_t* budget) {
+  if (*budget == 0) {
+    return "more than " + std::to_string(kMaxYamlNodes) +
+           " YAML nodes once its aliases are expanded (the limit)";
+  }
   --*budget;
-  if (node.IsSequence() || node.IsMap()) {
-    for (const auto& child : node) {
-      if (node.IsMap() ? MoreNodesThan(child.first, budget) || MoreNodesThan(child.second, budget)
-                       : MoreNodesThan(child, budget)) {
-        return true;
-      }
+  if (!node.IsSequence() && !node.IsMap()) return "";
+  if (path->size() >= kMaxYamlDepth) {
+    return "lists and mappings nested more than " + std::to_string(kMaxYamlDepth) +
+           " deep (the limit)";
+  }
+  for (const YAML::Node& ancestor : *path) {
+    if (ancestor.is(node)) {
+      return "an alias (*NAME) inside the anchor (&NAME) it names, a cycle (at line " +
+             std::to_string(node.Mark().line + 1) + ")";
     }
   }
-  return false;
+  path->push_back(node);
+  std::string reason;
+  for (const auto& child : node) {
+    reason = node.IsMap() ? Unwalkable(child.first, path, budget) : Unwalkable(child, path, budget);
+    if (reason.empty() && node.IsMap()) reason = Unwalkable(child.second, path, budget);
+    if (!reason.empty()) break;
+  }
+  path->pop_back();
+  return reason;
 }
 
-bool TooLarge(const YAML::Node& node) {
+std::string Unwalkable(const YAML::Node& node) {
+  std::vector<YAML::Node> path;
   std::size_t budget = kMaxYamlNodes;
-  return MoreNodesThan(node, &budget);
+  return Unwalkable(node, &path, &budget);
 }
-
-const std::string kTooLargeMessage = "more than " + std::to_string(kMaxYamlNodes) +
-                                     " YAML nodes once its aliases are expanded (the limit)";
 
 // 1-based line of a node, 0 when yaml-cpp does not know it.
 int LineOf(const YAML::Node& node) {
@@ -872,8 +887,8 @@ struct SchemaCore::Impl {
           {display, e.mark.line < 0 ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg});
       return;
     }
-    if (TooLarge(root)) {
-      issues->push_back({display, 0, "", "the file has " + kTooLargeMessage});
+    if (const std::string reason = Unwalkable(root); !reason.empty()) {
+      issues->push_back({display, 0, "", "the file has " + reason});
       return;
     }
     merged->files.push_back(display);
@@ -972,8 +987,8 @@ struct SchemaCore::Impl {
         issues->push_back({kOverrideFile, 0, key, "VALUE is not valid YAML: " + e.msg});
         continue;
       }
-      if (TooLarge(value)) {
-        issues->push_back({kOverrideFile, 0, key, "VALUE has " + kTooLargeMessage});
+      if (const std::string reason = Unwalkable(value); !reason.empty()) {
+        issues->push_back({kOverrideFile, 0, key, "VALUE has " + reason});
         continue;
       }
       if (key == kExtends) {
@@ -1159,6 +1174,15 @@ struct SchemaCore::Impl {
         std::map<std::string, int> seen;
         for (const auto& o : entry.second) {
           if (!o.first.IsScalar() || o.first.Scalar().empty()) continue;
+          if (std::find(kReserved.begin(), kReserved.end(), o.first.Scalar()) != kReserved.end()) {
+            issues->push_back({leaf.file, leaf.file == kOverrideFile ? 0 : LineOf(o.first),
+                               std::string(kSuite) + "." + name + "." + o.first.Scalar(),
+                               "suite condition '" + name + "': '" + o.first.Scalar() +
+                                   "' belongs to the experiment, not to a condition (a "
+                                   "condition sets keys of --list-keys; its name is its key "
+                                   "under eval.suite)"});
+            continue;
+          }
           Flatten(core, o.second, o.first.Scalar(), leaf.file,
                   leaf.file == kOverrideFile ? 0 : LineOf(o.first), &overrides, &seen, issues);
         }

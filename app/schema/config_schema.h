@@ -55,6 +55,9 @@ inline constexpr std::size_t kMaxExtendsFiles = 64;
 inline constexpr std::size_t kMaxExtendsDepth = 16;
 /// Nodes of one file or `--set` value with YAML aliases expanded.
 inline constexpr std::size_t kMaxYamlNodes = 100'000;
+/// Lists and mappings nested in one another in one file or `--set` value, aliases expanded. An
+/// alias inside the node it names (`x: &a [*a]`) is refused as a cycle.
+inline constexpr std::size_t kMaxYamlDepth = 64;
 /// Elements of one list value.
 inline constexpr std::size_t kMaxListElements = 10'000;
 /// Variants of one sweep grid.
