@@ -1,6 +1,7 @@
 #include "app/live/live_server.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -20,6 +21,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "app/live/connection_limits.h"
 #include "hw/stop_signal.h"
 #include "render/video.h"
 
@@ -47,7 +49,13 @@ constexpr std::size_t kMaxTrail = 3000;
 // Event streams at once, and the HTTP threads (streams, frames and the JSON endpoints).
 constexpr int kMaxStreams = 4;
 constexpr int kServerThreads = 8;
-constexpr time_t kKeepAliveTimeout_s = 2;
+// What one connection may cost (connection_limits.h): the page's requests are a few hundred bytes
+// of headers and no body, and arrive at once over loopback. One request per connection, so every
+// request is read under the limits; a thread waits at most about kRequestTimeout for a client.
+constexpr std::size_t kMaxRequestBytes = 16 * 1024;
+constexpr std::size_t kMaxBodyBytes = 0;  // the buttons send none
+constexpr auto kRequestTimeout = std::chrono::seconds(1);
+constexpr time_t kKeepAliveTimeout_s = 1;
 constexpr time_t kSocketTimeout_s = 5;
 // The frame: the rollout video's drawing at a size a browser shows beside the charts.
 constexpr int kFrameWidthPx = 800;
@@ -153,10 +161,19 @@ std::optional<int> ParsePort(const std::string& text) {
                                                       [](char c) { return c >= '0' && c <= '9'; });
   const int port = digits ? std::stoi(text) : -1;
   if (port < 0 || port > kMaxPort) {
-    throw std::invalid_argument("--live: expected a port number 0-65535 (0: any free port), got '" +
-                                text + "'");
+    // `run --live tiny.yaml`: --live took the next word for its PORT.
+    throw std::invalid_argument(
+        "--live: expected a port number 0-65535 (0: any free port), got '" + text +
+        "' (--live takes the word after it as its PORT: put --live after the experiment or the "
+        "run folder, or write --live=PORT)");
   }
   return port;
+}
+
+std::string HostList(const std::vector<std::string>& hosts) {
+  std::string list;
+  for (const std::string& h : hosts) list += (list.empty() ? "" : ", ") + h;
+  return list;
 }
 
 void SetJson(httplib::Response& res, const json& j) {
@@ -195,14 +212,29 @@ json ToJsonArray(const Records& records) {
   return j;
 }
 
-// The `since` parameter of a request (0 when absent or malformed: everything).
-long long SinceOf(const httplib::Request& req) {
+// The largest `since` a request may give: more digits than any count of records this server
+// keeps, fewer than overflow a long long.
+constexpr std::size_t kMaxSinceDigits = 15;
+
+// The `since` parameter of a request: absent, 0 (everything); a whole number of at most
+// kMaxSinceDigits decimal digits, that number; anything else (a sign, hex, NaN, text, a huge
+// number), nullopt, answered with 400 rather than read as 0.
+std::optional<long long> SinceOf(const httplib::Request& req) {
   if (!req.has_param("since")) return 0;
-  try {
-    return std::stoll(req.get_param_value("since"));
-  } catch (const std::exception&) {
-    return 0;
-  }
+  const std::string text = req.get_param_value("since");
+  const bool digits =
+      !text.empty() && text.size() <= kMaxSinceDigits &&
+      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!digits) return std::nullopt;
+  return std::stoll(text);
+}
+
+void SetBadSince(httplib::Response& res, const httplib::Request& req) {
+  std::string got = req.get_param_value("since");
+  if (got.size() > 40) got = got.substr(0, 40) + "...";
+  SetError(res, 400,
+           "since: expected a whole number of records (0 to " + std::string(kMaxSinceDigits, '9') +
+               "), got '" + got + "'");
 }
 
 }  // namespace
@@ -267,7 +299,8 @@ struct LiveServer::Impl {
   std::string address;
   int port = 0;
   std::string url;
-  bool any_host = false;
+  bool loopback = true;
+  std::vector<std::string> hosts;  // the Host values served, lower case
   std::string token = RandomToken();
   std::atomic<bool> stop_enabled{false};
   std::atomic<std::atomic<bool>*> step_release{nullptr};
@@ -350,10 +383,10 @@ struct LiveServer::Impl {
     changed.notify_all();
   }
 
-  bool HostAllowed(const std::string& host) const {
-    if (any_host) return true;
-    const std::string p = ":" + std::to_string(port);
-    return host == address + p || host == "127.0.0.1" + p || host == "localhost" + p;
+  bool HostAllowed(std::string host) const {
+    std::transform(host.begin(), host.end(), host.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return std::find(hosts.begin(), hosts.end(), host) != hosts.end();
   }
 
   bool TokenOk(const httplib::Request& req) const {
@@ -470,9 +503,10 @@ struct LiveServer::Impl {
   template <class List>
   void ServeAfter(const char* path, List Shared::*list) {
     http.Get(path, [this, list](const httplib::Request& req, httplib::Response& res) {
-      const long long since = SinceOf(req);
+      const std::optional<long long> since = SinceOf(req);
+      if (!since) return SetBadSince(res, req);
       std::lock_guard<std::mutex> lock(mutex);
-      SetJson(res, ToJsonArray(After(shared.*list, since)));
+      SetJson(res, ToJsonArray(After(shared.*list, *since)));
     });
   }
 
@@ -497,6 +531,7 @@ struct LiveServer::Impl {
       // A page of another site whose name resolves to this machine (DNS rebinding) would be
       // same-origin with this one: only the names this server answers to are served.
       if (!HostAllowed(req.get_header_value("Host"))) {
+        // Not the list of names: a rebinding page reads this answer.
         SetError(res, 403, "forbidden: this server answers to " + url + " only");
         return httplib::Server::HandlerResponse::Handled;
       }
@@ -520,13 +555,15 @@ struct LiveServer::Impl {
     http.Get("/frame.jpg",
              [this](const httplib::Request&, httplib::Response& res) { ServeFrame(res); });
     http.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
+      const std::optional<long long> since = SinceOf(req);
+      if (!since) return SetBadSince(res, req);
       if (streams.fetch_add(1) >= kMaxStreams) {
         streams.fetch_sub(1);
         SetError(res, 503, "too many event streams (at most " + std::to_string(kMaxStreams) + ")");
         return;
       }
       auto cursor = std::make_shared<Cursor>();
-      cursor->attempt = SinceOf(req);
+      cursor->attempt = *since;
       res.set_chunked_content_provider(
           "text/event-stream",
           [this, cursor](std::size_t, httplib::DataSink& sink) {
@@ -566,11 +603,14 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
     throw std::invalid_argument(
         "--live-bind: expected a numeric IPv4 address such as 127.0.0.1, got '" + m.address + "'");
   }
-  const bool loopback = (ntohl(parsed.s_addr) >> 24) == 127;
-  m.any_host = !loopback;
+  m.loopback = (ntohl(parsed.s_addr) >> 24) == 127;
   const std::optional<int> port = ParsePort(options.port.value_or(""));
 
-  m.http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  m.http.new_task_queue = [] {
+    return NewLimitedPool(kServerThreads, {kMaxRequestBytes, kRequestTimeout});
+  };
+  m.http.set_keep_alive_max_count(1);
+  m.http.set_payload_max_length(kMaxBodyBytes);
   // SO_REUSEADDR (a restart may bind a port in TIME_WAIT) but not httplib's SO_REUSEPORT, with
   // which a second gaitlab could bind the same port and be handed half of the first one's pages.
   m.http.set_socket_options([](socket_t sock) {
@@ -606,6 +646,7 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
     m.port = *port;
   }
   m.url = "http://" + m.address + ":" + std::to_string(m.port) + "/";
+  m.hosts = ServedHosts(m.address, m.port);
   m.Routes();
 }
 
@@ -636,13 +677,13 @@ void LiveServer::Serve(const std::string& status) {
   for (int i = 0; i < kStartWaits && !m.http.is_running(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  if (!m.any_host) {
+  if (m.loopback) {
     spdlog::info("live: {} (watch the run in a browser; Ctrl-C or the page's STOP ends it)", m.url);
   } else {
     spdlog::warn(
         "live: {} listens on {}, not on the loopback address: anyone who reaches it sees the "
-        "page (its buttons still need the page's token)",
-        m.url, m.address);
+        "page; it answers only to the Host names {}",
+        m.url, m.address, HostList(m.hosts));
   }
 }
 
@@ -765,6 +806,24 @@ void LiveServer::PublishEnvFrame(const sim2d::TrackingEnv& env, const sim2d::Ste
 
 void LiveServer::Flush() {
   impl_->Move(true);
+}
+
+std::vector<std::string> ServedHosts(const std::string& address, int port) {
+  std::vector<std::string> names = {address, "127.0.0.1", "localhost"};
+  // The machine's own name, and its mDNS form (no look-up: starting a page asks no resolver).
+  std::array<char, 256> host{};
+  if (::gethostname(host.data(), host.size() - 1) == 0 && host[0] != '\0') {
+    names.emplace_back(host.data());
+    names.emplace_back(std::string(host.data()) + ".local");
+  }
+  std::vector<std::string> hosts;
+  for (std::string name : names) {
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    name += ":" + std::to_string(port);
+    if (std::find(hosts.begin(), hosts.end(), name) == hosts.end()) hosts.push_back(name);
+  }
+  return hosts;
 }
 
 std::unique_ptr<LiveServer> MaybeLiveServer(const LiveOptions& options, LiveMode mode,

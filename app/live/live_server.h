@@ -133,6 +133,12 @@ class LiveServer {
 std::unique_ptr<LiveServer> MaybeLiveServer(const LiveOptions& options, LiveMode mode,
                                             const std::string& name);
 
+/// The Host header values a server bound to `address`:`port` answers to, lower case: the address,
+/// 127.0.0.1, localhost and the machine's own host name (and NAME.local), each with the port. A
+/// request with any other Host is refused, on every address (DNS rebinding: another site's name
+/// that resolves to this machine would make that site's pages same-origin with this one).
+std::vector<std::string> ServedHosts(const std::string& address, int port);
+
 /// The page (app/live/live_page.html, compiled in), with its placeholders.
 extern const char* const kLivePage;
 
