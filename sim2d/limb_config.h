@@ -71,6 +71,9 @@ struct LoadConfig {
 
 /// The ground and the ramp obstacle.
 struct TerrainConfig {
+  /// The smallest ramp height and slope run, m: Box2D's linear slop.
+  static constexpr double kMinRampSize_m = 0.005;
+
   double gravity_m_s2{9.81};
   double ramp_base_m{0.10};
   double ramp_height_m{0.03};
@@ -80,10 +83,14 @@ struct TerrainConfig {
   void Describe(V& v) {
     using base::Range;
     v.Field("gravity_m_s2", gravity_m_s2, "m/s²", Range::Closed(0, 50), "gravity along −y");
-    v.Field("ramp_base_m", ramp_base_m, "m", Range::LeftOpen(0, 1), "ramp base length along x");
-    v.Field("ramp_height_m", ramp_height_m, "m", Range::LeftOpen(0, 0.5), "ramp height");
-    v.Field("ramp_run_m", ramp_run_m, "m", Range::LeftOpen(0, 0.5),
-            "horizontal run of each of the ramp's slopes (at most half the base)");
+    // At least Box2D's linear slop (SimLimb::kLinearSlop_m, 5 mm): a smaller ramp lies within
+    // the contact tolerance, and its polygon degenerates (Box2D aborts building it).
+    v.Field("ramp_base_m", ramp_base_m, "m", Range::Closed(2 * kMinRampSize_m, 1),
+            "ramp base length along x");
+    v.Field("ramp_height_m", ramp_height_m, "m", Range::Closed(kMinRampSize_m, 0.5),
+            "ramp height (at least 5 mm, Box2D's contact tolerance)");
+    v.Field("ramp_run_m", ramp_run_m, "m", Range::Closed(kMinRampSize_m, 0.5),
+            "horizontal run of each of the ramp's slopes (at most half the base, at least 5 mm)");
   }
   /// The two slopes fit in the base. @throws base::RuleBroken.
   void Validate() const;
