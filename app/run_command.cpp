@@ -1,7 +1,9 @@
 #include "app/run_command.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -54,6 +56,8 @@ fs::path PolicySource(const lab::ExperimentConfig& config) {
   return from;
 }
 
+void CheckResumesTheSameRun(const lab::ExperimentConfig& config, const fs::path& run_dir);
+
 // What the schema cannot check, checked before anything is written: the gait (a points file
 // reads), the home posture (the limb reaches the first point), a policy to evaluate (it loads and
 // fits this experiment), and a run to resume (its checkpoints load).
@@ -78,21 +82,81 @@ void CheckRunnable(const lab::ExperimentConfig& config, const fs::path& run_dir,
       throw lab::UsageError("--resume: " + last.string() +
                             " does not exist (nothing to resume; run without --resume)");
     }
-    agent::ReadCheckpoint(last.string());
+    CheckResumesTheSameRun(config, run_dir);
+    lab::CheckPolicyFits(agent::Dqn::Load(last.string()), config, last);
     if (fs::exists(run_dir / "policy.ckpt"))
       agent::ReadCheckpoint((run_dir / "policy.ckpt").string());
   }
 }
 
+// Keys a resumed run may change: how long it goes on, and what is done after training.
+bool MayChangeOnResume(const std::string& key) {
+  static const std::vector<std::string> kKeys = {"train.max_attempts", "train.max_steps",
+                                                 "train.max_wall_s", "train.stop_when_solved"};
+  return std::find(kKeys.begin(), kKeys.end(), key) != kKeys.end() || key.rfind("eval.", 0) == 0 ||
+         key.rfind("output.", 0) == 0;
+}
+
+// --resume continues the run that `run_dir`'s config.yaml records: the same learner, task and
+// limb. @throws lab::UsageError naming every key that differs, with both values.
+void CheckResumesTheSameRun(const lab::ExperimentConfig& config, const fs::path& run_dir) {
+  const fs::path recorded = run_dir / "config.yaml";
+  if (!fs::exists(recorded)) {
+    throw lab::UsageError("--resume: " + recorded.string() +
+                          " does not exist: the folder does not record what was run");
+  }
+  const lab::ExperimentConfig then = lab::LoadExperiment(recorded.string(), {}).config;
+  const std::vector<schema::KeyInfo> old_keys = lab::ExperimentSchema().Keys(then);
+  const std::vector<schema::KeyInfo> new_keys = lab::ExperimentSchema().Keys(config);
+  std::vector<std::string> differ;
+  for (std::size_t i = 0; i < old_keys.size() && i < new_keys.size(); ++i) {
+    const schema::KeyInfo& a = old_keys[i];
+    const schema::KeyInfo& b = new_keys[i];
+    if (a.default_value != b.default_value && !MayChangeOnResume(a.key)) {
+      differ.push_back(a.key + " " + a.default_value + " then, " + b.default_value + " now");
+    }
+  }
+  if (differ.empty()) return;
+  std::string list;
+  for (const std::string& d : differ) list += "\n  " + d;
+  throw lab::UsageError("--resume: " + recorded.string() +
+                        " records another run; these keys differ:" + list +
+                        "\nresume with the run's experiment and --set flags (only train.max_*, "
+                        "train.stop_when_solved, eval.* and output.* may change), or start anew "
+                        "with --force");
+}
+
+// A stop (SIGINT, SIGTERM, the live page's STOP) during the final evaluation.
+struct EvaluationInterrupted : std::runtime_error {
+  EvaluationInterrupted() : std::runtime_error("stop requested during the final evaluation") {}
+};
+
+// `step`, ending the evaluation at the next control step once a stop is requested.
+lab::ControllerStep StopOnRequest(lab::ControllerStep step) {
+  return [step = std::move(step)](sim2d::TrackingEnv& env, const Eigen::VectorXd& s) {
+    if (hw::StopRequested().load()) throw EvaluationInterrupted();
+    return step(env, s);
+  };
+}
+
 }  // namespace
 
 int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const fs::path& run_dir,
-              bool resume, bool no_figures, const std::string& resume_command,
+              bool resume, bool force, bool no_figures, const std::string& resume_command,
               live::LiveServer* live) {
   const lab::ExperimentConfig& config = experiment.config;
   const std::string& name = experiment.name;
+  const auto refuse_a_run_there = [&] {
+    if (resume || force || !lab::HoldsRun(run_dir)) return;
+    throw lab::UsageError(run_dir.string() +
+                          " holds a run already: give --resume to continue it, --force to "
+                          "write over it, or another --out or name");
+  };
+  refuse_a_run_there();
   CheckRunnable(config, run_dir, resume);
   fs::create_directories(run_dir);
+  const lab::RunFolderLock lock(run_dir);
+  refuse_a_run_there();  // again under the lock: another writer may have finished meanwhile
   lab::LogToRunFolder(run_dir);
   const bool trains = config.controller == "dqn" && config.policy_from.empty();
   if (live) {
@@ -132,8 +196,22 @@ int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const
     live->PublishStatus("evaluating", "the final evaluation of the best policy");
     controller.step = lab::WatchEvaluation(*live, controller.step);
   }
-  EvaluateIntoRunFolder(name, config, controller, config.eval.cycles, run_dir,
-                        lab::TrainingSummary(trained), config.output.figures && !no_figures);
+  controller.step = StopOnRequest(std::move(controller.step));
+  const auto interrupted = [&](const std::string& what) {
+    spdlog::warn(
+        "interrupted during {}: policy.ckpt and last.ckpt are written; evaluate with: "
+        "gaitlab eval {}",
+        what, run_dir.string());
+    if (live) live->PublishStatus("stopped", "interrupted during " + what);
+    return 1;
+  };
+  try {
+    EvaluateIntoRunFolder(name, config, controller, config.eval.cycles, run_dir,
+                          lab::TrainingSummary(trained), config.output.figures && !no_figures);
+  } catch (const EvaluationInterrupted&) {
+    return interrupted("the final evaluation");
+  }
+  if (hw::StopRequested().load()) return interrupted("the figures");
   if (config.eval.run_suite) lab::WriteSuite(lab::RunSuite(experiment, run_dir), run_dir);
   if (live) live->PublishStatus("done", (run_dir / "summary.json").string());
   std::cout << (run_dir / "summary.json").string() << "\n";
@@ -152,6 +230,7 @@ std::vector<std::string> RunArgs(const RunOptions& options) {
   }
   if (options.no_figures) args.push_back("--no-figures");
   if (options.resume) args.push_back("--resume");
+  if (options.force) args.push_back("--force");
   return args;
 }
 
@@ -200,19 +279,25 @@ int RunCommand(const RunOptions& options) {
       live::MaybeLiveServer(options.live, live::LiveMode::kTrain, experiment.name);
   RunOptions resume = options;
   resume.resume = true;
-  return RunSingle(experiment, out / experiment.name, options.resume, options.no_figures,
-                   ShellCommand(RunArgs(resume)), live.get());
+  resume.force = false;
+  return RunSingle(experiment, out / experiment.name, options.resume, options.force,
+                   options.no_figures, ShellCommand(RunArgs(resume)), live.get());
 }
 
 int EvalCommand(const EvalOptions& options) {
   const fs::path run_dir = options.run_dir;
   const fs::path config_file = run_dir / "config.yaml";
+  if (!fs::exists(config_file)) {
+    throw lab::UsageError(run_dir.string() +
+                          " is not a run folder: a run folder holds config.yaml (the experiment "
+                          "as run), policy.ckpt (the policy, for controller dqn) and summary.json; "
+                          "gaitlab run writes one");
+  }
   const schema::Experiment<lab::ExperimentConfig> experiment =
       lab::LoadExperiment(config_file.string(), options.sets);
   nlohmann::json train_part = lab::TrainingSummary(std::nullopt);
   if (fs::exists(run_dir / "summary.json")) {
-    const nlohmann::json old = nlohmann::json::parse(
-        base::ReadFileBounded(run_dir / "summary.json", lab::kMaxRunFileBytes, "summary"));
+    const nlohmann::json old = lab::ReadRunJson(run_dir / "summary.json");
     // Keep the training part as training wrote it: the keys are TrainingSummary's.
     for (auto item : train_part.items()) {
       if (old.contains(item.key())) item.value() = old[item.key()];
@@ -222,6 +307,7 @@ int EvalCommand(const EvalOptions& options) {
   lab::LoadedController controller = lab::LoadController(experiment.config, run_dir);
   const std::unique_ptr<live::LiveServer> live =
       live::MaybeLiveServer(options.live, live::LiveMode::kEval, experiment.name);
+  const lab::RunFolderLock lock(run_dir);
   lab::LogToRunFolder(run_dir);
   if (options.suite) {
     if (!fs::exists(run_dir / "summary.json")) {

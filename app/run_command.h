@@ -24,6 +24,7 @@ struct RunOptions {
   std::vector<std::string> sets;
   int jobs = 0;  ///< 0: the number of cores
   bool resume = false;
+  bool force = false;  ///< write over a run folder that holds a run
   bool no_figures = false;
   bool list_keys = false;
   bool list_keys_markdown = false;
@@ -44,17 +45,21 @@ struct EvalOptions {
 int EvalCommand(const EvalOptions& options);
 
 /// Runs one experiment (no sweep) into `run_dir`: train (for controller dqn), evaluate, figures.
-/// Everything a run needs (the gait, the home posture, a policy to evaluate or a run to resume) is
-/// checked before anything is written. SIGINT or SIGTERM ends training after the current attempt
-/// with last.ckpt written; `resume_command` is the line the log then gives to continue.
+/// A folder that holds a run is refused unless `resume` (which must continue the same experiment:
+/// only budget, evaluation and output keys may differ) or `force`; the folder is locked against a
+/// second writer while the run lasts. A stop during training or the final evaluation ends the
+/// run with exit code 1. Everything a run needs (the gait, the home posture, a policy to evaluate
+/// or a run to resume) is checked before anything is written. SIGINT or SIGTERM ends training after
+/// the current attempt with last.ckpt written; `resume_command` is the line the log then gives to
+/// continue.
 /// @throws lab::UsageError, schema::ConfigError for bad input (nothing written).
 /// With `live`, serves its page from the start (docs/design.md §13).
 int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment,
-              const std::filesystem::path& run_dir, bool resume, bool no_figures,
+              const std::filesystem::path& run_dir, bool resume, bool force, bool no_figures,
               const std::string& resume_command, live::LiveServer* live = nullptr);
 
 /// The `gaitlab run` arguments that repeat `options` (experiment, --out, --set, --seed,
-/// --no-figures, --resume), for a child process or a line to copy.
+/// --no-figures, --resume, --force), for a child process or a line to copy.
 std::vector<std::string> RunArgs(const RunOptions& options);
 /// `args` as one shell-quoted command line, `gaitlab` first.
 std::string ShellCommand(const std::vector<std::string>& args);

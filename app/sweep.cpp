@@ -17,6 +17,7 @@
 
 #include "app/lab/compare.h"
 #include "app/lab/progress.h"
+#include "app/lab/run_folder.h"
 #include "app/lab/usage_error.h"
 #include "base/files.h"
 #include "hw/stop_signal.h"
@@ -142,14 +143,27 @@ int RunSweep(const schema::Experiment<lab::ExperimentConfig>& experiment,
       variant.sweep.clear();
       RunOptions fresh = options;
       fresh.resume = false;
-      return RunSingle(variant, sweep_dir / v.name, options.resume, options.no_figures,
+      fresh.force = false;
+      return RunSingle(variant, sweep_dir / v.name, options.resume, options.force,
+                       options.no_figures,
                        ShellCommand(VariantArgs(fresh, v.name, sweep_dir / v.name)) + " --resume");
     }
     throw lab::UsageError("--variant '" + *options.variant + "': no such variant of " +
                           options.experiment + " (see --print-runs)");
   }
 
-  // Every variant is validated (by the loader) before anything starts or is written.
+  // Every variant is validated (by the loader) before anything starts or is written, and no
+  // variant's folder holds a run that this sweep would write over.
+  if (!options.force) {
+    for (const schema::SweepVariant& v : variants) {
+      const fs::path dir = sweep_dir / v.name;
+      if (lab::HoldsRun(dir) && !(options.resume && fs::exists(dir / "last.ckpt"))) {
+        throw lab::UsageError(dir.string() +
+                              " holds a run already: give --resume to continue the sweep, --force "
+                              "to write over it, or another --out or name");
+      }
+    }
+  }
   fs::create_directories(sweep_dir);
   const auto started = std::chrono::steady_clock::now();
   const std::time_t started_utc = std::time(nullptr);

@@ -144,13 +144,7 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
     RunRecord r;
     r.dir = dir;
     const fs::path summary_path = dir / "summary.json";
-    nlohmann::json summary;
-    try {
-      summary =
-          nlohmann::json::parse(base::ReadFileBounded(summary_path, kMaxRunFileBytes, "summary"));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(summary_path.string() + ": not valid JSON: " + e.what());
-    }
+    const nlohmann::json summary = ReadRunJson(summary_path);
     for (const std::string& m : spec.metrics) {
       // A dotted name reaches into summary.json's objects: suite.heavier.tracking_rms_mm.
       std::string pointer = "/" + m;

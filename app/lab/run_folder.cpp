@@ -1,11 +1,18 @@
 #include "app/lab/run_folder.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <memory>
+#include <regex>
+#include <stdexcept>
 
+#include <fcntl.h>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "app/lab/controllers.h"
 #include "app/lab/usage_error.h"
@@ -17,6 +24,8 @@ namespace app::lab {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr const char* kRunLoggerName = "gaitlab";
 
 nlohmann::json OrNull(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
@@ -51,10 +60,80 @@ nlohmann::json EvalMetricsJson(const EvalMetrics& m) {
           {"eval_steps", m.steps}};
 }
 
+nlohmann::json ParseRunJson(const std::string& text, const std::string& source) {
+  const auto bounded = [&source](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
+    const bool opens = event == nlohmann::json::parse_event_t::object_start ||
+                       event == nlohmann::json::parse_event_t::array_start;
+    if (opens && depth >= kMaxRunJsonDepth) {
+      throw UsageError(source + ": JSON nested more than " + std::to_string(kMaxRunJsonDepth) +
+                       " deep (the limit)");
+    }
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, bounded);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(source + ": not valid JSON: " + e.what());
+  }
+}
+
+nlohmann::json ReadRunJson(const fs::path& path) {
+  return ParseRunJson(base::ReadFileBounded(path, kMaxRunFileBytes, "run file"), path.string());
+}
+
+bool HoldsRun(const fs::path& dir) {
+  for (const char* file :
+       {"config.yaml", "train.csv", "last.ckpt", "policy.ckpt", "summary.json"}) {
+    std::error_code ec;
+    if (fs::exists(dir / file, ec)) return true;
+  }
+  return false;
+}
+
+RunFolderLock::RunFolderLock(const fs::path& dir)
+    : fd_(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+  if (fd_ < 0) {
+    throw std::runtime_error(dir.string() +
+                             ": cannot open the run folder: " + std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    throw std::runtime_error(dir.string() + ": another gaitlab is writing this run folder" +
+                             (error == EWOULDBLOCK
+                                  ? std::string(" (wait for it to end, or give another --out)")
+                                  : std::string(": ") + std::strerror(error)));
+  }
+  // `.STEM.tmpPID.EXT`: a writer killed between writing a file and renaming it left it.
+  static const std::regex kTemporary(R"(\..+\.tmp[0-9]+(\.[^.]*)?)");
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file(ec) && std::regex_match(name, kTemporary)) {
+      spdlog::warn("{}: removing {}, left by a writer that was killed", dir.string(), name);
+      fs::remove(entry.path(), ec);
+    }
+  }
+}
+
+RunFolderLock::~RunFolderLock() {
+  ::close(fd_);  // releases the lock
+}
+
+void LogErrorToRunFolder(const std::string& message) {
+  for (const spdlog::sink_ptr& sink : spdlog::default_logger()->sinks()) {
+    if (auto file = std::dynamic_pointer_cast<spdlog::sinks::basic_file_sink_mt>(sink)) {
+      spdlog::logger(kRunLoggerName, file).error("error: {}", message);
+      file->flush();
+    }
+  }
+}
+
 void LogToRunFolder(const fs::path& run_dir) {
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string());
-  auto logger = std::make_shared<spdlog::logger>("gaitlab", spdlog::sinks_init_list{console, file});
+  auto logger =
+      std::make_shared<spdlog::logger>(kRunLoggerName, spdlog::sinks_init_list{console, file});
   logger->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);

@@ -18,9 +18,40 @@ namespace app::lab {
 
 /// A summary.json or config.yaml larger than this is refused unread.
 inline constexpr std::uint64_t kMaxRunFileBytes = std::uint64_t{16} << 20;
+/// Arrays and objects nested in one another in a run folder's JSON: summary.json nests 3 deep.
+/// Deeper input is refused as it is read (a deep one would crash or grow when written again).
+inline constexpr int kMaxRunJsonDepth = 32;
+
+/// `text`, JSON, parsed with its nesting bounded by kMaxRunJsonDepth. @throws UsageError naming
+/// `source` (a file, or what holds the text) for text that is not JSON or nests deeper.
+nlohmann::json ParseRunJson(const std::string& text, const std::string& source);
+/// The JSON file `path` of a run folder, read bounded (kMaxRunFileBytes) and parsed as
+/// ParseRunJson parses. @throws base::FileError, UsageError.
+nlohmann::json ReadRunJson(const std::filesystem::path& path);
+
+/// Whether `dir` holds a run: a config.yaml, train.csv, last.ckpt, policy.ckpt or summary.json.
+bool HoldsRun(const std::filesystem::path& dir);
+
+/// The one writer of a run folder: holds an exclusive lock on the folder (flock) while alive, so a
+/// second gaitlab cannot write into it at the same time, and removes the temporaries
+/// (base::TemporaryPath's `.NAME.tmpPID.EXT`) that a killed writer left (under the lock no live
+/// writer has one). @throws std::runtime_error when another process holds the folder.
+class RunFolderLock {
+ public:
+  explicit RunFolderLock(const std::filesystem::path& dir);
+  ~RunFolderLock();
+  RunFolderLock(const RunFolderLock&) = delete;
+  RunFolderLock& operator=(const RunFolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 /// Logs to the console and to DIR/log.txt (appending, so --resume and eval keep the history).
 void LogToRunFolder(const std::filesystem::path& dir);
+/// Writes `message` as an error into the run folder's log.txt only, once LogToRunFolder opened it
+/// (main prints it on the console): the error that ends a command stays on record beside its run.
+void LogErrorToRunFolder(const std::string& message);
 
 /// summary.json's evaluation part (docs/design.md §5): `m` under its keys, NaN as null.
 nlohmann::json EvalMetricsJson(const EvalMetrics& m);

@@ -95,8 +95,7 @@ void WriteSuite(const std::vector<SuiteResult>& results, const fs::path& run_dir
   md << "\n|---|---|";
   for (std::size_t k = 0; k < kMetrics.size(); ++k) md << "---:|";
   md << "\n";
-  nlohmann::json summary = nlohmann::json::parse(
-      base::ReadFileBounded(run_dir / "summary.json", kMaxRunFileBytes, "summary"));
+  nlohmann::json summary = ReadRunJson(run_dir / "summary.json");
   nlohmann::json best, last;
   auto row = [&](const std::string& condition, const char* policy, const EvalMetrics& m) {
     csv.Row().Add(condition).Add(policy);

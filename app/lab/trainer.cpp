@@ -13,6 +13,7 @@
 #include "app/lab/controllers.h"
 #include "app/lab/evaluate.h"
 #include "app/lab/progress.h"
+#include "app/lab/run_folder.h"
 #include "app/lab/sim_task.h"
 #include "app/live/live_server.h"
 #include "hw/stop_signal.h"
@@ -138,7 +139,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   LoopState s;
   if (resume) {
     dqn.Restore(last_ckpt.string());  // checks the file's network shape against this experiment's
-    s = NullToNan(nlohmann::json::parse(dqn.extra())).get<LoopState>();
+    s = NullToNan(ParseRunJson(dqn.extra(), last_ckpt.string())).get<LoopState>();
     task = make_task(s.attempt);
     if (!s.env_generator.empty()) task->env.SetGeneratorState(s.env_generator);
     spdlog::info("resumed from {} at attempt {} ({} steps)", last_ckpt.string(), s.attempt,
@@ -150,8 +151,10 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     // At an interval's end the next attempt builds a fresh env; within one, it goes on with this.
     s.env_generator =
         s.attempt % tc.checkpoint_every_attempts == 0 ? "" : task->env.generator_state();
-    WriteTrainCsv(s.rows, run_dir / "train.csv");
+    // last.ckpt first: a process killed in between leaves train.csv behind it, never ahead (a
+    // resume writes train.csv again from last.ckpt's rows).
     dqn.Save(last_ckpt.string(), tc.checkpoint_replay, NanToNull(s).dump());
+    WriteTrainCsv(s.rows, run_dir / "train.csv");
   };
   // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error.
   auto evaluate_and_keep_best = [&] {
