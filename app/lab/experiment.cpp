@@ -53,9 +53,61 @@ const schema::Schema<ExperimentConfig>& ExperimentSchema() {
   return schema;
 }
 
+namespace {
+
+// Keys a suite condition may not set: the suite evaluates the run's trained policies, so what
+// trains, seeds, names the controller or is written after the evaluation would do nothing, or
+// (controller) report another controller under the policies' labels.
+bool DoesNothingInACondition(const std::string& key) {
+  for (const char* section : {"train.", "dqn.", "eval.", "output.", "render."}) {
+    if (key.rfind(section, 0) == 0) return true;
+  }
+  return key == "seed" || key == "policy_from" || key == "controller";
+}
+
+// The suite's conditions set keys that act on an evaluation, and keep the state and the actions
+// the policies were trained with. Checked at load, so a run does not fail after its training.
+void CheckSuite(const schema::Experiment<ExperimentConfig>& experiment, const std::string& source) {
+  std::vector<schema::ConfigIssue> issues;
+  const ExperimentConfig& base = experiment.config;
+  for (const schema::SweepVariant& condition : experiment.suite) {
+    const std::string where = "suite condition '" + condition.name + "': ";
+    bool settable = true;
+    for (const schema::Assignment& a : condition.assignments) {
+      if (DoesNothingInACondition(a.key)) {
+        settable = false;
+        issues.push_back({source, 0, "eval.suite." + condition.name + "." + a.key,
+                          where + a.key +
+                              " does nothing in a condition (the suite evaluates the run's "
+                              "trained policies: set train.*, dqn.*, eval.*, output.*, "
+                              "render.*, seed, controller and policy_from outside eval.suite)"});
+      }
+    }
+    if (!settable) continue;
+    ExperimentConfig config = base;
+    ExperimentSchema().ApplyAssignments(config, condition.assignments,
+                                        "eval.suite." + condition.name);
+    if (config.task.state.size() != base.task.state.size() ||
+        config.task.actions.levels_rad_s.size() != base.task.actions.levels_rad_s.size()) {
+      issues.push_back(
+          {source, 0, "eval.suite." + condition.name,
+           where + "its state has " + std::to_string(config.task.state.size()) + " values and " +
+               std::to_string(config.task.actions.levels_rad_s.size()) +
+               " action levels, the policies' " + std::to_string(base.task.state.size()) + " and " +
+               std::to_string(base.task.actions.levels_rad_s.size()) +
+               ": a condition keeps state.* and actions.levels_rad_s' size"});
+    }
+  }
+  if (!issues.empty()) throw schema::ConfigError(std::move(issues));
+}
+
+}  // namespace
+
 schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
                                                     const std::vector<std::string>& overrides) {
-  return ExperimentSchema().Load(path, overrides);
+  schema::Experiment<ExperimentConfig> experiment = ExperimentSchema().Load(path, overrides);
+  CheckSuite(experiment, path);
+  return experiment;
 }
 
 ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
