@@ -7,7 +7,6 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -76,16 +75,6 @@ void RequireRealControlPeriod(const lab::ExperimentConfig& config, const std::st
 std::string LogInterfaceName(const std::string& bus_uri) {
   const hw::BusUri uri = hw::ParseBusUri(bus_uri);
   return uri.kind == hw::BusUri::Kind::kSocketCan ? uri.interface_name : "can0";
-}
-
-/// Writes `message` to the run folder's log.txt only (main prints it on the console).
-void LogErrorToRunFolder(const std::string& message) {
-  for (const spdlog::sink_ptr& sink : spdlog::default_logger()->sinks()) {
-    if (auto file = std::dynamic_pointer_cast<spdlog::sinks::basic_file_sink_mt>(sink)) {
-      spdlog::logger("gaitlab", file).error("error: {}", message);
-      file->flush();
-    }
-  }
 }
 
 nlohmann::json OrNull(const std::optional<int>& value) {
@@ -308,8 +297,7 @@ int RealCommand(const RealOptions& options) {
     limb.Start();
     const lab::EvalMetrics m = lab::WriteEvaluation(env, counted, options.cycles, experiment.name,
                                                     config, out_dir, extra, false);
-    nlohmann::json summary = nlohmann::json::parse(
-        base::ReadFileBounded(out_dir / "summary.json", lab::kMaxRunFileBytes, "summary"));
+    nlohmann::json summary = lab::ReadRunJson(out_dir / "summary.json");
     summary.update(LimbSummary(limb));
     base::WriteFileAtomic(out_dir / "summary.json", summary.dump(2) + "\n");
     spdlog::info("{}", limb.TimingSummary());
@@ -336,8 +324,8 @@ int RealCommand(const RealOptions& options) {
                  (out_dir / "summary.json").string());
     return 1;
   } catch (const std::exception& e) {
-    // The limb's destructor stops the motors; main says what failed on the console.
-    LogErrorToRunFolder(e.what());
+    // The limb's destructor stops the motors; main says what failed, on the console and in
+    // log.txt.
     if (live) live->PublishStatus("failed", e.what());
     throw;
   }

@@ -1,6 +1,7 @@
 // gaitlab: teach a three-link limb to track a walking gait with a DQN, and drive the real limb with
 // it. The only place where exceptions become messages and exit codes (docs/design.md §9).
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -11,6 +12,7 @@
 
 #include "app/compare_command.h"
 #include "app/hw_commands.h"
+#include "app/lab/run_folder.h"
 #include "app/lab/usage_error.h"
 #include "app/live/live_options.h"
 #include "app/pose_command.h"
@@ -70,13 +72,65 @@ void AddLive(CLI::App* cmd, app::live::LiveOptions* live) {
       ->type_name("ADDR");
 }
 
+// The error that ends the command: on the console, and into the run folder's log.txt once one is
+// logged to (a disk-full error of a run then stays on record beside the run).
+void ReportError(const std::string& message) {
+  std::cerr << "error: " << message << "\n";
+  app::lab::LogErrorToRunFolder(message);
+}
+
+// The subcommand the command line chose, or the top-level app.
+const CLI::App* Chosen(const CLI::App& cli) {
+  for (const CLI::App* sub : cli.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->parsed()) return sub;
+  }
+  return &cli;
+}
+
+// The long flag of `app` nearest to `flag` (at most two edits), or "".
+std::string NearestFlag(const CLI::App& app, const std::string& flag) {
+  std::string best;
+  int best_distance = 3;
+  for (const CLI::Option* option : app.get_options()) {
+    for (const std::string& name : option->get_lnames()) {
+      const int d = app::schema::EditDistance(flag, "--" + name);
+      if (d < best_distance) {
+        best_distance = d;
+        best = "--" + name;
+      }
+    }
+  }
+  return best;
+}
+
+// A command-line mistake as one line: the command, what was wrong (the unknown flag and the one
+// it is near), and where the help is. Only --help prints the help.
+std::string UsageLine(const CLI::App& cli, const CLI::ParseError& e) {
+  const CLI::App* app = Chosen(cli);
+  const std::string command = app == &cli ? "gaitlab" : "gaitlab " + app->get_name();
+  std::string what = e.what();
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    const std::vector<std::string> extras = cli.remaining(true);
+    const auto flag = std::find_if(extras.begin(), extras.end(),
+                                   [](const std::string& a) { return a.rfind('-', 0) == 0; });
+    if (flag != extras.end()) {
+      const std::string name = flag->substr(0, flag->find('='));
+      const std::string near = NearestFlag(*app, name);
+      what =
+          "unknown flag '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)");
+    } else if (!extras.empty()) {
+      what = "unexpected argument '" + extras.front() + "'";
+    }
+  }
+  return command + ": " + what + "; see " + command + " --help";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli(kDescription, "gaitlab");
   cli.set_version_flag("--version", std::string("gaitlab ") + GAITLAB_VERSION);
   cli.require_subcommand(1);
-  cli.failure_message(CLI::FailureMessage::help);
 
   app::RunOptions run;
   CLI::App* run_cmd = cli.add_subcommand(
@@ -92,7 +146,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--jobs", run.jobs, "Parallel runs for a sweep (0: number of cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  run_cmd->add_flag("--resume", run.resume, "Continue an interrupted run from its last.ckpt");
+  run_cmd->add_flag(
+      "--resume", run.resume,
+      "Continue an interrupted run from its last.ckpt (the same experiment and keys)");
+  run_cmd->add_flag("--force", run.force,
+                    "Write over a run folder that holds a run (without it, such a run is refused)");
   run_cmd->add_flag("--no-figures", run.no_figures, "Skip the figures and the video");
   run_cmd->add_flag("--list-keys", run.list_keys,
                     "Print every experiment key with its default, unit and range, then exit");
@@ -184,20 +242,35 @@ int main(int argc, char** argv) {
   real_cmd->add_option("--cycles", real.cycles, "Gait cycles to run")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  real_cmd->add_option("--out", real.out_dir,
-                       "Run folder for the real run's logs (default: RUN_DIR/real)");
+  real_cmd->add_option(
+      "--out", real.out_dir,
+      "Run folder for the real run's logs (default: RUN_DIR/real, or real-2, real-3, "
+      "... when that holds a run: every real run is kept)");
   AddSet(real_cmd, &real.sets);
   AddLive(real_cmd, &real.live);
 
   try {
     cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return cli.exit(e);
   } catch (const CLI::ParseError& e) {
-    const int code = cli.exit(e);
-    return code == 0 ? 0 : kExitUsage;
+    std::cerr << "error: " << UsageLine(cli, e) << "\n";
+    return kExitUsage;
   }
 
   try {
     if (run_cmd->parsed()) {
+      if (run.experiment.empty() && run.live.port && !run.live.port->empty() &&
+          run.live.port->find_first_not_of("0123456789") != std::string::npos) {
+        // `gaitlab run --live tiny.yaml`: --live took the experiment for its PORT.
+        throw app::lab::UsageError("--live took '" + *run.live.port +
+                                   "' for its PORT: put --live after the experiment (gaitlab run " +
+                                   *run.live.port + " --live), or write --live=PORT");
+      }
       if (run.experiment.empty() && !run.list_keys && !run.list_keys_markdown) {
         throw app::lab::UsageError(
             "gaitlab run: an EXPERIMENT.yaml is required (see gaitlab run --help)");
@@ -210,11 +283,10 @@ int main(int argc, char** argv) {
     if (emulate_cmd->parsed()) return app::EmulateCommand(emulate);
     if (real_cmd->parsed()) return app::RealCommand(real);
   } catch (const std::bad_alloc&) {
-    std::cerr
-        << "error: out of memory (see dqn.replay_capacity, eval.cycles and the sweep's size)\n";
+    ReportError("out of memory (see dqn.replay_capacity, eval.cycles and the sweep's size)");
     return kExitRunFailure;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    ReportError(e.what());
     return ExitCodeOf(e);
   }
   return kExitUsage;
