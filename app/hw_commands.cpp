@@ -138,6 +138,24 @@ std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const lab::ExperimentConfig& config
   return sim;
 }
 
+// Where a real run of `run_dir` writes: `out` when given (refused if it holds a run already),
+// else the first of RUN_DIR/real, RUN_DIR/real-2, RUN_DIR/real-3, ... that holds none, so every
+// real run of a policy is kept (each a run folder that gaitlab compare reads).
+fs::path RealRunFolder(const fs::path& run_dir, const std::string& out) {
+  if (!out.empty()) {
+    if (lab::HoldsRun(out)) {
+      throw lab::UsageError("--out " + out +
+                            " holds a run already: give another folder (without --out, real runs "
+                            "go to RUN_DIR/real, real-2, real-3, ...)");
+    }
+    return out;
+  }
+  for (int n = 1;; ++n) {
+    const fs::path dir = run_dir / (n == 1 ? std::string("real") : "real-" + std::to_string(n));
+    if (!lab::HoldsRun(dir)) return dir;
+  }
+}
+
 }  // namespace
 
 int EmulateCommand(const EmulateOptions& options) {
@@ -217,7 +235,7 @@ int RealCommand(const RealOptions& options) {
     }
   }();
   const std::string interface_name = LogInterfaceName(options.bus);
-  const fs::path out_dir = options.out_dir.empty() ? run_dir / "real" : fs::path(options.out_dir);
+  const fs::path out_dir = RealRunFolder(run_dir, options.out_dir);
   const std::unique_ptr<live::LiveServer> live =
       live::MaybeLiveServer(options.live, live::LiveMode::kReal, experiment.name);
 
@@ -234,6 +252,7 @@ int RealCommand(const RealOptions& options) {
     bus = hw::OpenBus(options.bus);
   }
   fs::create_directories(out_dir);
+  const lab::RunFolderLock lock(out_dir);
   lab::LogToRunFolder(out_dir);
   if (live) {
     live->EnableStop();
