@@ -160,13 +160,13 @@ bool LoggingBus::Send(const CanFrame& frame) {
 
 bool LoggingBus::SendBatch(std::span<const CanFrame> frames) {
   const bool sent = inner_->SendBatch(frames);
-  if (sent) log_.Write(frames);
+  if (sent) log_.Write(frames, FrameDirection::kSent);
   return sent;
 }
 
 std::optional<CanFrame> LoggingBus::Receive(std::chrono::nanoseconds timeout) {
   std::optional<CanFrame> frame = inner_->Receive(timeout);
-  if (frame && log_received_) log_.Write(std::span(&*frame, 1));
+  if (frame && log_received_) log_.Write(std::span(&*frame, 1), FrameDirection::kReceived);
   return frame;
 }
 

@@ -37,7 +37,10 @@ void WriteCandumpStamp(std::int64_t unix_time_us, char* out) {
   }
 }
 
-std::string FormatCandumpLog(std::int64_t unix_time_us, std::string_view interface_name,
+namespace {
+
+// The line without its direction flag.
+std::string CandumpFrameLine(std::int64_t unix_time_us, std::string_view interface_name,
                              const CanFrame& frame) {
   char stamp[kCandumpStampLen];
   WriteCandumpStamp(unix_time_us, stamp);
@@ -69,6 +72,15 @@ std::string FormatCandumpLog(std::int64_t unix_time_us, std::string_view interfa
     std::snprintf(text, sizeof text, "%02X", frame.data[i]);
     line += text;
   }
+  return line;
+}
+
+}  // namespace
+
+std::string FormatCandumpLog(std::int64_t unix_time_us, std::string_view interface_name,
+                             const CanFrame& frame, std::optional<FrameDirection> direction) {
+  std::string line = CandumpFrameLine(unix_time_us, interface_name, frame);
+  if (direction) line += *direction == FrameDirection::kSent ? " T" : " R";
   return line;
 }
 

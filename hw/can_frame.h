@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -65,13 +66,20 @@ inline constexpr int kCandumpStampLen = 17;
 /// `SSSSSSSSSS.UUUUUU` at `out`, no terminator. Async-signal-safe: no allocation, no locale.
 void WriteCandumpStamp(std::int64_t unix_time_us, char* out);
 
+/// Which way a logged frame went, seen from the process that logs it: candump's `R` (received) and
+/// `T` (transmitted) flag at the end of a log line, which python-can's CanutilsLogReader reads as
+/// Message.is_rx.
+enum class FrameDirection { kReceived, kSent };
+
 /// Formats a frame as one line of candump's log format (what `candump -l` writes, `canplayer`
 /// replays and python-can's CanutilsLogReader reads), without the newline, e.g.
 /// `(1734250000.123456) can0 001#FFFFFFFFFFFFFFFC`. As can-utils' lib.c: standard ids as 3 hex
 /// digits, extended ids as 8, error frames as 8 digits of the id with CAN_ERR_FLAG; an RTR frame as
-/// `R` plus its DLC when not zero; CAN FD as `##` and the flags nibble before the data.
+/// `R` plus its DLC when not zero; CAN FD as `##` and the flags nibble before the data. With a
+/// `direction`, the line ends in ` R` or ` T` (`... 001#FFFFFFFFFFFFFFFC T`).
 std::string FormatCandumpLog(std::int64_t unix_time_us, std::string_view interface_name,
-                             const CanFrame& frame);
+                             const CanFrame& frame,
+                             std::optional<FrameDirection> direction = std::nullopt);
 
 /// A one-line description of an error frame's classes, e.g. "bus-off; controller: tx error
 /// passive". Asserts frame.error().

@@ -68,12 +68,12 @@ void CanLog::Rotate() {
   bytes_ = 0;
 }
 
-void CanLog::Write(std::span<const CanFrame> frames) {
+void CanLog::Write(std::span<const CanFrame> frames, FrameDirection direction) {
   if (frames.empty()) return;
   const std::int64_t now_us = NowUnixUs();
   buffer_.clear();
   for (const CanFrame& frame : frames) {
-    buffer_ += FormatCandumpLog(now_us, interface_name_, frame);
+    buffer_ += FormatCandumpLog(now_us, interface_name_, frame, direction);
     buffer_ += '\n';
   }
   if (!path_.empty() && bytes_ > 0 && bytes_ + buffer_.size() > max_bytes_) Rotate();
@@ -89,7 +89,8 @@ void CanLog::Write(std::span<const CanFrame> frames) {
 std::vector<RawWrite> CanLog::PrepareLineWrites(std::span<const CanFrame> frames) const {
   std::vector<RawWrite> writes;
   for (const CanFrame& frame : frames) {
-    const std::string line = FormatCandumpLog(0, interface_name_, frame) + "\n";
+    const std::string line =
+        FormatCandumpLog(0, interface_name_, frame, FrameDirection::kSent) + "\n";
     GAITLAB_DEMAND(line.size() <= RawWrite::kMaxBytes);
     RawWrite w;
     w.fd = fd_;

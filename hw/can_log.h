@@ -1,7 +1,7 @@
 #pragma once
 /// The frame log (docs/design.md §8): every frame a bus sends and receives, one line each in
-/// candump's log format (FormatCandumpLog), so that canplayer can replay it and python-can or
-/// cantools decode it.
+/// candump's log format (FormatCandumpLog) with its direction flag (` T` sent, ` R` received), so
+/// that canplayer can replay it and python-can (Message.is_rx) or cantools decode it.
 
 #include <cstdint>
 #include <filesystem>
@@ -36,11 +36,12 @@ class CanLog {
   CanLog(const CanLog&) = delete;
   CanLog& operator=(const CanLog&) = delete;
 
-  /// Logs `frames`, stamped with the current wall-clock time. A failed write is remembered (error)
-  /// and does not stop later ones.
-  void Write(std::span<const CanFrame> frames);
-  /// One line per frame, time stamped when written (RawWrite::stamp_offset), for the emergency
-  /// stop. Classic frames only (asserted: a line must fit RawWrite::kMaxBytes).
+  /// Logs `frames`, which went `direction` (each line ends in candump's ` R` or ` T`), stamped
+  /// with the current wall-clock time. A failed write is remembered (error) and does not stop
+  /// later ones.
+  void Write(std::span<const CanFrame> frames, FrameDirection direction);
+  /// One line per frame sent, time stamped when written (RawWrite::stamp_offset), for the
+  /// emergency stop. Classic frames only (asserted: a line must fit RawWrite::kMaxBytes).
   std::vector<RawWrite> PrepareLineWrites(std::span<const CanFrame> frames) const;
 
   /// The interface column of every line (`can0`).

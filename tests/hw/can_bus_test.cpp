@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include <arpa/inet.h>
@@ -59,6 +61,17 @@ TEST(CandumpLogTest, FormatsLikeCandumpLogAndReadsBack) {
   constexpr std::int64_t kT = 1734250000123456;  // 2024-12-15, microseconds
   const CanFrame enter = MakeFrame(0x001, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC});
   EXPECT_EQ(FormatCandumpLog(kT, "can0", enter), "(1734250000.123456) can0 001#FFFFFFFFFFFFFFFC");
+  // The direction flag that python-can reads as is_rx, and read back.
+  for (const FrameDirection d : {FrameDirection::kSent, FrameDirection::kReceived}) {
+    const std::string line = FormatCandumpLog(kT, "can0", enter, d);
+    EXPECT_EQ(line, std::string("(1734250000.123456) can0 001#FFFFFFFFFFFFFFFC ") +
+                        (d == FrameDirection::kSent ? "T" : "R"));
+    const auto back = testing::ParseCandumpLine(line);
+    ASSERT_TRUE(back.has_value()) << line;
+    EXPECT_EQ(back->direction, d);
+    EXPECT_EQ(back->frame, enter);
+  }
+  EXPECT_FALSE(testing::ParseCandumpLine("(1734250000.123456) can0 001#FF X").has_value());
   EXPECT_EQ(FormatCandumpLog(7, "vcan1", MakeFrame(0x1ABCDE, {0x01}, true)),
             "(0000000000.000007) vcan1 001ABCDE#01");
   EXPECT_EQ(FormatCandumpLog(kT, "can0", MakeFrame(0x7FF, {})), "(1734250000.123456) can0 7FF#");
@@ -158,6 +171,13 @@ TEST(LoggingBusTest, LogsEveryFrameSentAndReceived) {
   EXPECT_EQ(file.lines[0].frame, MakeFrame(3, {0x01, 0x02}));
   EXPECT_EQ(file.lines[1].frame, MakeFrame(0, {0x03}));
   EXPECT_EQ(file.lines[0].interface_name, "vcan0");
+  // Which way each went, as python-can's is_rx reads it.
+  EXPECT_EQ(file.lines[0].direction, FrameDirection::kSent);
+  EXPECT_EQ(file.lines[1].direction, FrameDirection::kReceived);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("003#0102 T\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("000#03 R\n"), std::string::npos) << text;
   const double t0 = std::chrono::duration<double>(before.time_since_epoch()).count();
   EXPECT_GE(file.lines[0].time_s, t0 - 1e-6);
   EXPECT_LE(file.lines[1].time_s, t0 + 60.0);
@@ -174,7 +194,7 @@ TEST(LoggingBusTest, TheFrameLogIsBoundedAndKeepsTheNewestFrames) {
   constexpr int kFrames = 1000;  // about 45 kB of lines
   for (int i = 0; i < kFrames; ++i) {
     const CanFrame f = MakeFrame(1, {static_cast<uint8_t>(i >> 8), static_cast<uint8_t>(i)});
-    log->Write(std::span(&f, 1));
+    log->Write(std::span(&f, 1), FrameDirection::kSent);
   }
   EXPECT_TRUE(log->error().empty()) << log->error();
   EXPECT_LE(std::filesystem::file_size(dir / "can.log"), kCap);

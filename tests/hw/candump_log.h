@@ -21,6 +21,7 @@ struct CandumpLine {
   double time_s = 0.0;
   std::string interface_name;
   CanFrame frame;
+  std::optional<FrameDirection> direction;  ///< the ` R` / ` T` flag, when the line has one
 };
 
 inline bool IsHex(const std::string& text) {
@@ -30,8 +31,21 @@ inline bool IsHex(const std::string& text) {
 /// One line, or nullopt if python-can would refuse it.
 inline std::optional<CandumpLine> ParseCandumpLine(const std::string& line) {
   std::istringstream in(line);
-  std::string stamp, interface_name, body, extra;
-  if (!(in >> stamp >> interface_name >> body) || (in >> extra)) return std::nullopt;
+  std::string stamp, interface_name, body, flag, extra;
+  if (!(in >> stamp >> interface_name >> body) || ((in >> flag) && (in >> extra))) {
+    return std::nullopt;
+  }
+  // python-can reads a last field of R or T (either case) as the direction, and refuses others.
+  std::optional<FrameDirection> direction;
+  if (!flag.empty()) {
+    if (flag == "R" || flag == "r") {
+      direction = FrameDirection::kReceived;
+    } else if (flag == "T" || flag == "t") {
+      direction = FrameDirection::kSent;
+    } else {
+      return std::nullopt;
+    }
+  }
   if (stamp.size() < 3 || stamp.front() != '(' || stamp.back() != ')') return std::nullopt;
   CandumpLine out;
   try {
@@ -42,6 +56,7 @@ inline std::optional<CandumpLine> ParseCandumpLine(const std::string& line) {
     return std::nullopt;
   }
   out.interface_name = interface_name;
+  out.direction = direction;
   const std::size_t hash = body.find('#');
   if (hash == std::string::npos) return std::nullopt;
   const std::string id_text = body.substr(0, hash);
