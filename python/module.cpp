@@ -4,6 +4,7 @@
 // overrides, SimTask (sim2d::TrackingEnv over SimLimb), agent::Dqn::Load, app::lab::Evaluate and
 // WriteEvaluation, render's rollout frame — and adds no task logic of its own.
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -84,18 +85,39 @@ render::RampShape ToRampShape(const std::optional<sim2d::RampGeometry>& ramp) {
 }
 
 /// An action from Python, checked: a bad one is the caller's mistake, not an assert.
-int CheckedAction(int a, int num_actions) {
+int CheckedAction(std::int64_t a, int num_actions) {
   if (a < 0 || a >= num_actions) {
     throw py::value_error("action " + std::to_string(a) + " is not in [0, " +
                           std::to_string(num_actions) + ")");
   }
-  return a;
+  return static_cast<int>(a);
+}
+
+/// `action` as an action index: a Python or NumPy integer in [0, num_actions). A bool, a float
+/// (NumPy's too) or anything else is refused: converted, 2.9 would run action 2 and True action 1.
+int ActionOf(const py::handle& action, int num_actions) {
+  const std::string type = Py_TYPE(action.ptr())->tp_name;
+  const bool boolean = PyBool_Check(action.ptr()) || type == "numpy.bool_" || type == "numpy.bool";
+  PyObject* index = boolean ? nullptr : PyNumber_Index(action.ptr());
+  if (index == nullptr) {
+    PyErr_Clear();
+    throw py::type_error("action " + py::repr(action).cast<std::string>() + " of type " + type +
+                         ": expected an integer in [0, " + std::to_string(num_actions) + ")");
+  }
+  int overflow = 0;
+  const long long a = PyLong_AsLongLongAndOverflow(index, &overflow);
+  Py_DECREF(index);
+  if (overflow != 0) {
+    throw py::value_error("action " + py::repr(action).cast<std::string>() + " is not in [0, " +
+                          std::to_string(num_actions) + ")");
+  }
+  return CheckedAction(a, num_actions);
 }
 
 /// The greedy controller of a Python callable obs → action, for app::lab::Evaluate.
 app::lab::ControllerStep PythonController(const py::function& act) {
   return [act](sim2d::TrackingEnv& env, const Eigen::VectorXd& state) {
-    return env.Step(CheckedAction(py::cast<int>(act(ToObservation(state))), env.num_actions()));
+    return env.Step(ActionOf(act(ToObservation(state)), env.num_actions()));
   };
 }
 
@@ -150,14 +172,14 @@ class Env {
     return py::make_tuple(ToObservation(state), ResetInfo());
   }
 
-  py::tuple Step(int action) {
+  py::tuple Step(const py::object& action) {
     if (!open_) {
       throw std::runtime_error(
           "step: no episode is running (call reset() first, and again after terminated or "
           "truncated)");
     }
     sim2d::TrackingEnv& env = Task().env;
-    const sim2d::StepResult r = env.Step(CheckedAction(action, env.num_actions()));
+    const sim2d::StepResult r = env.Step(ActionOf(action, env.num_actions()));
     open_ = !r.done();
     t_s_ += env.control_period_s();
     Record();
@@ -185,9 +207,19 @@ class Env {
 
   /// The same steps as a Python loop of reset/step, without Python in between (the benchmark's
   /// C++ side): resets first and after every episode's end; returns the steps run.
-  std::int64_t StepsInCpp(const py::array_t<int, py::array::c_style | py::array::forcecast>& a) {
+  std::int64_t StepsInCpp(const py::array& given) {
+    // Integers only, each checked whole: a cast to int would wrap 2**40 to action 0 (a uint64
+    // beyond int64's range becomes negative, and is refused so).
+    const char kind = given.dtype().kind();
+    if (kind != 'i' && kind != 'u') {
+      throw py::type_error("steps_in_cpp: expected an array of integer actions, got dtype " +
+                           py::str(given.dtype()).cast<std::string>());
+    }
+    const auto a =
+        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(given);
     sim2d::TrackingEnv& env = Task().env;
-    const int* actions = a.data();
+    const std::int64_t* actions = a.data();
+    for (py::ssize_t i = 0; i < a.size(); ++i) CheckedAction(actions[i], env.num_actions());
     env.Reset();
     for (py::ssize_t i = 0; i < a.size(); ++i) {
       if (env.Step(CheckedAction(actions[i], env.num_actions())).done()) env.Reset();
@@ -252,9 +284,9 @@ class Env {
     return d;
   }
   std::string ConfigYaml() const { return app::lab::EmitExperiment(experiment_); }
-  py::array_t<double> DecodeAction(int action) const {
+  py::array_t<double> DecodeAction(const py::object& action) const {
     const sim2d::TrackingEnv& env = Task().env;
-    return ToArray(env.DecodeAction(CheckedAction(action, env.num_actions())));
+    return ToArray(env.DecodeAction(ActionOf(action, env.num_actions())));
   }
 
   const std::string& name() const { return experiment_.name; }
@@ -371,7 +403,15 @@ class Policy {
       throw py::value_error("observation of shape " + ShapeText(obs) + ": the policy takes (" +
                             std::to_string(dqn_.state_dim()) + ",)");
     }
-    return {obs.data(), static_cast<std::size_t>(obs.size())};
+    const std::span<const float> values(obs.data(), static_cast<std::size_t>(obs.size()));
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (!std::isfinite(values[i])) {
+        // A greedy action of NaN inputs is an arbitrary one, acted on as if it meant something.
+        throw py::value_error("observation element " + std::to_string(i) + " is " +
+                              std::to_string(values[i]) + ": the policy takes finite values");
+      }
+    }
+    return values;
   }
   static std::string ShapeText(const FloatArray& a) {
     std::string s = "(";

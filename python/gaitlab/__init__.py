@@ -91,6 +91,26 @@ def _override_text(key, value):
     return f"{key}={text}"
 
 
+def _override_texts(overrides):
+    """The --set texts of ``overrides``: None, a dict of keys to values, or a list or tuple of
+    "KEY=VALUE" strings. A string alone is refused (it would be read one character at a time)."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        for key in overrides:
+            if not isinstance(key, str):
+                raise TypeError(f"overrides: key {key!r} is not a string (keys are dotted names "
+                                "such as 'dqn.lr')")
+        return [_override_text(k, v) for k, v in overrides.items()]
+    if isinstance(overrides, (list, tuple)):
+        for text in overrides:
+            if not isinstance(text, str):
+                raise TypeError(f"overrides: {text!r} is not a 'KEY=VALUE' string")
+        return list(overrides)
+    raise TypeError(f"overrides: expected a dict of keys to values or a list of 'KEY=VALUE' "
+                    f"strings, got {type(overrides).__name__} {overrides!r:.80}")
+
+
 _EnvBase = gymnasium.Env if gymnasium is not None else object
 
 
@@ -118,12 +138,7 @@ class Env(_EnvBase):
     def __init__(self, experiment=None, overrides=None, render_mode=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: expected None or 'rgb_array'")
-        if overrides is None:
-            sets = []
-        elif isinstance(overrides, dict):
-            sets = [_override_text(k, v) for k, v in overrides.items()]
-        else:
-            sets = [str(s) for s in overrides]
+        sets = _override_texts(overrides)
         self._core = _core.Env("" if experiment is None else str(experiment), sets)
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.control_period_s))

@@ -116,6 +116,52 @@ class ShapesTest(unittest.TestCase):
         with self.assertRaises(TypeError):
             self.env.step(1.5)
 
+    def test_actions_are_taken_strictly(self):
+        # A float (NumPy's too) or a bool is not an action index; nor is anything out of range,
+        # however large (a cast would wrap it into range).
+        self.env.reset()
+        for bad in (np.float32(2.9), np.float64(2.0), 2.0, True, False, np.bool_(True), "3",
+                    None, [3], np.array([3])):
+            with self.assertRaises(TypeError, msg=repr(bad)):
+                self.env.step(bad)
+            with self.assertRaises(TypeError, msg=repr(bad)):
+                self.env.decode_action(bad)
+        for bad in (2**40, -2**40, 2**64, np.int64(2**40), np.uint64(2**63), 27, -1):
+            with self.assertRaises(ValueError, msg=repr(bad)):
+                self.env.step(bad)
+        # What is an integer goes: Python and NumPy integers, a 0-d integer array.
+        for good in (HOLD, np.int32(HOLD), np.uint8(HOLD), np.array(HOLD)):
+            self.env.step(good)
+
+    def test_steps_in_cpp_takes_integer_arrays_only(self):
+        core = self.env._core
+        for bad in (np.array([2**40]), np.array([2**32 + HOLD]), np.array([-1]),
+                    np.array([2**64 - 1], dtype=np.uint64), np.array([27])):
+            with self.assertRaises(ValueError, msg=repr(bad)):
+                core.steps_in_cpp(bad)
+        for bad in (np.array([2.9]), np.array([True])):
+            with self.assertRaises(TypeError, msg=repr(bad)):
+                core.steps_in_cpp(bad)
+        self.assertEqual(core.steps_in_cpp(np.array([HOLD, 0, 26], dtype=np.int16)), 3)
+
+    def test_overrides_are_a_dict_or_a_list_of_strings(self):
+        for bad in ("dqn.lr=0.1", b"dqn.lr=0.1", 5, ["dqn.lr=0.1", 3], {1: 2}):
+            with self.assertRaises(TypeError, msg=repr(bad)):
+                gaitlab.Env(QUICKSTART, overrides=bad)
+        env = gaitlab.Env(QUICKSTART, overrides=("dqn.lr=0.125",))
+        self.assertEqual(env.config["dqn.lr"], 0.125)
+
+    def test_yaml_alias_cycles_in_overrides_raise(self):
+        # A cycle killed the interpreter (SIGSEGV); a deep nesting too.
+        for value in ("&a [*a]", "&m {k: *m}", "[" * 100 + "]" * 100):
+            with self.assertRaises(gaitlab.ConfigError, msg=value):
+                gaitlab.Env(QUICKSTART, overrides=[f"actions.levels_rad_s={value}"])
+
+    def test_a_ramp_below_box2ds_tolerance_raises(self):
+        # Box2D aborted the interpreter building a degenerate ramp.
+        with self.assertRaisesRegex(gaitlab.ConfigError, "terrain.ramp_height_m"):
+            gaitlab.Env(QUICKSTART, overrides={"terrain.ramp_height_m": 1e-6})
+
     def test_step_needs_a_running_episode(self):
         with self.assertRaisesRegex(RuntimeError, "reset"):
             self.env.step(HOLD)

@@ -133,6 +133,13 @@ class PolicyTest(unittest.TestCase):
 
     def test_a_wrong_observation_raises(self):
         policy = gaitlab.Policy(self.run_dir)
+        for bad in (np.nan, np.inf, -np.inf):
+            obs = np.zeros(8, dtype=np.float32)
+            obs[3] = bad
+            with self.assertRaisesRegex(ValueError, "element 3"):
+                policy(obs)
+            with self.assertRaisesRegex(ValueError, "finite"):
+                policy.q_values(obs)
         with self.assertRaisesRegex(ValueError, r"shape \(5,\).*\(8,\)"):
             policy(np.zeros(5, dtype=np.float32))
         with self.assertRaises(ValueError):
