@@ -12,6 +12,7 @@
 
 #include "app/lab/run_folder.h"
 #include "app/lab/usage_error.h"
+#include "app/schema/yaml_walk.h"
 #include "base/files.h"
 #include "render/compare_figures.h"
 #include "render/csv.h"
@@ -161,12 +162,12 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
       r.metrics[m] = v.is_null() ? kNaN : v.get<double>();
     }
     const fs::path config_path = dir / "config.yaml";
-    YAML::Node config;
-    try {
-      config = YAML::LoadFile(config_path.string());
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(config_path.string() + ": " + e.what());
+    const std::string text =
+        base::ReadFileBounded(config_path, kMaxRunFileBytes, "run's config.yaml");
+    if (const std::string reason = schema::UnwalkableYaml(text); !reason.empty()) {
+      throw UsageError(config_path.string() + ": " + reason);
     }
+    const YAML::Node config = YAML::Load(text);
     for (const std::string& k : keys) {
       r.keys[k] = Lookup(config, k);
       if (r.keys[k].empty()) {

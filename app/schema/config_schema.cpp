@@ -12,6 +12,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "app/schema/yaml_walk.h"
 #include "base/demand.h"
 #include "base/files.h"
 
@@ -648,6 +649,14 @@ ConfigError::ConfigError(std::vector<ConfigIssue> all)
 ConfigError::ConfigError(std::string file_, int line_, std::string key_, std::string message)
     : ConfigError(std::vector<ConfigIssue>{
           {std::move(file_), line_, std::move(key_), std::move(message)}}) {}
+
+std::string UnwalkableYaml(const std::string& text) {
+  try {
+    return Unwalkable(YAML::Load(text));
+  } catch (const YAML::Exception& e) {
+    return "YAML syntax error: " + e.msg;
+  }
+}
 
 int EditDistance(const std::string& a, const std::string& b) {
   // Optimal string alignment: insert, delete, substitute, swap two neighbours, each costing one.
