@@ -12,6 +12,7 @@
 
 #include "app/lab/run_folder.h"
 #include "app/lab/usage_error.h"
+#include "app/schema/yaml_walk.h"
 #include "base/files.h"
 #include "render/compare_figures.h"
 #include "render/csv.h"
@@ -241,13 +242,7 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
     RunRecord r;
     r.dir = dir;
     const fs::path summary_path = dir / "summary.json";
-    nlohmann::json summary;
-    try {
-      summary =
-          nlohmann::json::parse(base::ReadFileBounded(summary_path, kMaxRunFileBytes, "summary"));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(summary_path.string() + ": not valid JSON: " + e.what());
-    }
+    const nlohmann::json summary = ReadRunJson(summary_path);
     for (const std::string& m : spec.metrics) {
       // A dotted name reaches into summary.json's objects: suite.heavier.tracking_rms_mm.
       std::string pointer = "/" + m;
@@ -267,12 +262,12 @@ std::vector<RunRecord> ReadRuns(const std::vector<fs::path>& runs, const Compare
     r.completion_rate =
         completion != summary.end() && completion->is_number() ? completion->get<double>() : kNaN;
     const fs::path config_path = dir / "config.yaml";
-    YAML::Node config;
-    try {
-      config = YAML::LoadFile(config_path.string());
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(config_path.string() + ": " + e.what());
+    const std::string text =
+        base::ReadFileBounded(config_path, kMaxRunFileBytes, "run's config.yaml");
+    if (const std::string reason = schema::UnwalkableYaml(text); !reason.empty()) {
+      throw UsageError(config_path.string() + ": " + reason);
     }
+    const YAML::Node config = YAML::Load(text);
     FlattenConfig(config, "", &r.config);
     r.joint_torque_limit_nm = JointTorqueLimits(config);
     for (const std::string& k : keys) {

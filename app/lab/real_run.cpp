@@ -8,7 +8,6 @@
 
 #include <nlohmann/json.hpp>
 #include <poll.h>
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include "app/lab/live_feeds.h"
@@ -47,16 +46,6 @@ nlohmann::json ToJson(const hw::Percentiles& p, double scale) {
           {"p95", p.p95 * scale},
           {"p99", p.p99 * scale},
           {"max", p.max * scale}};
-}
-
-/// Writes `message` to the run folder's log.txt only (main prints it on the console).
-void LogErrorToRunFolder(const std::string& message) {
-  for (const spdlog::sink_ptr& sink : spdlog::default_logger()->sinks()) {
-    if (auto file = std::dynamic_pointer_cast<spdlog::sinks::basic_file_sink_mt>(sink)) {
-      spdlog::logger("gaitlab", file).error("error: {}", message);
-      file->flush();
-    }
-  }
 }
 
 nlohmann::json OrNull(const std::optional<int>& value) {
@@ -110,6 +99,24 @@ std::string RealRunSource(const RealOptions& options) {
   if (uri.interface_name.rfind("vcan", 0) == 0)
     return "emulator or limb (" + uri.interface_name + ")";
   return "real limb on " + uri.interface_name;
+}
+
+// Where a real run of `run_dir` writes: `out` when given (refused if it holds a run already),
+// else the first of RUN_DIR/real, RUN_DIR/real-2, RUN_DIR/real-3, ... that holds none, so every
+// real run of a policy is kept (each a run folder that gaitlab compare reads).
+fs::path RealRunFolder(const fs::path& run_dir, const std::string& out) {
+  if (!out.empty()) {
+    if (HoldsRun(out)) {
+      throw UsageError("--out " + out +
+                       " holds a run already: give another folder (without --out, real runs go "
+                       "to RUN_DIR/real, real-2, real-3, ...)");
+    }
+    return out;
+  }
+  for (int n = 1;; ++n) {
+    const fs::path dir = run_dir / (n == 1 ? std::string("real") : "real-" + std::to_string(n));
+    if (!HoldsRun(dir)) return dir;
+  }
 }
 
 }  // namespace
@@ -166,7 +173,7 @@ RealRun::RealRun(const RealOptions& options, const RealRunIo& io)
     throw UsageError(std::string(e.what()) + "; nothing was sent to the limb");
   }
   interface_name_ = LogInterfaceName(options_.bus);
-  out_dir_ = options_.out_dir.empty() ? run_dir / "real" : fs::path(options_.out_dir);
+  out_dir_ = RealRunFolder(run_dir, options_.out_dir);
 }
 
 RealRun::~RealRun() = default;
@@ -186,6 +193,7 @@ void RealRun::BuildBusStack() {
     bus = hw::OpenBus(options_.bus);
   }
   fs::create_directories(out_dir_);
+  lock_ = std::make_unique<RunFolderLock>(out_dir_);
   LogToRunFolder(out_dir_);
   if (live_) {
     live_->EnableStop();
@@ -237,8 +245,8 @@ void RealRun::Guarded(Step&& step) {
   } catch (const hw::LimbStopped& stop) {
     KeepStop(stop);
   } catch (const std::exception& e) {
-    // The limb's destructor stops the motors; main says what failed on the console.
-    LogErrorToRunFolder(e.what());
+    // The limb's destructor stops the motors; main says what failed, on the console and in
+    // log.txt.
     if (live_) live_->PublishStatus("failed", e.what());
     throw;
   }

@@ -57,14 +57,17 @@ struct RealRunIo {
 class RealRun {
  public:
   /// Loads RUN/config.yaml (with the --set overrides) and the policy, and checks that they fit
-  /// each other and a real limb; parses the bus URI. @throws schema::ConfigError, UsageError.
+  /// each other and a real limb; parses the bus URI; picks the output folder (--out, refused when
+  /// it holds a run, else the first of RUN/real, RUN/real-2, ... that holds none).
+  /// @throws schema::ConfigError, UsageError.
   explicit RealRun(const RealOptions& options, const RealRunIo& io = {});
   ~RealRun();
   RealRun(const RealRun&) = delete;
   RealRun& operator=(const RealRun&) = delete;
 
   /// Opens the bus (a dry run: motors emulated on the simulated limb, every frame sent printed
-  /// in candump's log format), creates the output folder with its log, config.yaml and can.log,
+  /// in candump's log format), creates and locks the output folder (RunFolderLock) with its log,
+  /// config.yaml and can.log,
   /// serves the live page, installs the stop and crash handlers and builds the limb and its task.
   /// Under --step a reader of step_lines_fd runs from here to the run's end.
   void BuildBusStack();
@@ -106,6 +109,8 @@ class RealRun {
   LoadedController controller_;
   std::string interface_name_;
   std::filesystem::path out_dir_;
+  // Held from the folder's creation to the run's end: no second writer meanwhile.
+  std::unique_ptr<RunFolderLock> lock_;
   std::unique_ptr<live::LiveServer> live_;
   std::unique_ptr<hw::CanLog> printed_;
   std::unique_ptr<sim2d::SimLimb> dry_sim_;

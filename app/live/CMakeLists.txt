@@ -18,8 +18,9 @@ foreach(page live_page view_page)
     VERBATIM)
   list(APPEND page_sources ${out})
 endforeach()
-add_library(app_live STATIC live_server.cpp view_server.cpp http_guard.cpp ${page_sources})
+add_library(app_live STATIC live_server.cpp view_server.cpp http_guard.cpp connection_limits.cpp
+  ${page_sources})
 target_include_directories(app_live PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(app_live PRIVATE GAITLAB_VERSION="${PROJECT_VERSION}")
 target_link_libraries(app_live PUBLIC render sim2d hw PRIVATE base nlohmann_json::nlohmann_json
-  spdlog::spdlog Threads::Threads PkgConfig::httplib yaml-cpp)
+  spdlog::spdlog Threads::Threads PkgConfig::httplib yaml-cpp ${CMAKE_DL_LIBS})

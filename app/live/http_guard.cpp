@@ -1,10 +1,15 @@
 #include "app/live/http_guard.h"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <memory>
 #include <stdexcept>
 
 #include <sys/socket.h>
+#include <unistd.h>
+
+#include "app/live/live_options.h"
 
 namespace app::live::internal {
 namespace {
@@ -39,8 +44,10 @@ std::optional<int> ParsePort(const std::string& text, const std::string& flag) {
                                                       [](char c) { return c >= '0' && c <= '9'; });
   const int port = digits ? std::stoi(text) : -1;
   if (port < 0 || port > kMaxPort) {
-    throw std::invalid_argument(
-        flag + ": expected a port number 0-65535 (0: any free port), got '" + text + "'");
+    throw std::invalid_argument(flag +
+                                ": expected a port number 0-65535 (0: any free port), got '" +
+                                text + "' (" + flag + " takes the word after it as its PORT: put " +
+                                flag + " after the other arguments, or write " + flag + "=PORT)");
   }
   return port;
 }
@@ -67,17 +74,19 @@ int BindPort(httplib::Server& http, const std::string& address, std::optional<in
   return *port;
 }
 
-void GuardHost(httplib::Server& http, const std::string& address, int port, bool any_host) {
-  const std::string p = ":" + std::to_string(port);
-  const std::string url = "http://" + address + p + "/";
-  http.set_pre_routing_handler([=](const httplib::Request& req, httplib::Response& res) {
-    const std::string host = req.get_header_value("Host");
-    if (any_host || host == address + p || host == "127.0.0.1" + p || host == "localhost" + p) {
-      return httplib::Server::HandlerResponse::Unhandled;
-    }
-    SetError(res, 403, "forbidden: this server answers to " + url + " only");
-    return httplib::Server::HandlerResponse::Handled;
-  });
+void GuardHost(httplib::Server& http, std::vector<std::string> hosts, const std::string& url) {
+  http.set_pre_routing_handler(
+      [hosts = std::move(hosts), url](const httplib::Request& req, httplib::Response& res) {
+        std::string host = req.get_header_value("Host");
+        std::transform(host.begin(), host.end(), host.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        if (std::find(hosts.begin(), hosts.end(), host) != hosts.end()) {
+          return httplib::Server::HandlerResponse::Unhandled;
+        }
+        // Not the list of names: a rebinding page reads this answer.
+        SetError(res, 403, "forbidden: this server answers to " + url + " only");
+        return httplib::Server::HandlerResponse::Handled;
+      });
 }
 
 void SetBody(httplib::Response& res, std::string body, const char* content_type) {
@@ -117,3 +126,25 @@ std::string JsonForScript(const nlohmann::json& j) {
 }
 
 }  // namespace app::live::internal
+
+namespace app::live {
+
+std::vector<std::string> ServedHosts(const std::string& address, int port) {
+  std::vector<std::string> names = {address, "127.0.0.1", "localhost"};
+  // The machine's own name, and its mDNS form (no look-up: starting a page asks no resolver).
+  std::array<char, 256> host{};
+  if (::gethostname(host.data(), host.size() - 1) == 0 && host[0] != '\0') {
+    names.emplace_back(host.data());
+    names.emplace_back(std::string(host.data()) + ".local");
+  }
+  std::vector<std::string> hosts;
+  for (std::string name : names) {
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    name += ":" + std::to_string(port);
+    if (std::find(hosts.begin(), hosts.end(), name) == hosts.end()) hosts.push_back(name);
+  }
+  return hosts;
+}
+
+}  // namespace app::live

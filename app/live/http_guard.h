@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -22,7 +23,7 @@ inline constexpr const char* kContentSecurityPolicy =
 void ConfigureServer(httplib::Server& http, int threads);
 
 /// "" → nullopt (the default port); digits 0–65535 → the port. @throws std::invalid_argument
-/// naming `flag` ("--live", "--port").
+/// naming `flag` ("--live", "--port"), and that it took the next word (`run --live tiny.yaml`).
 std::optional<int> ParsePort(const std::string& text, const std::string& flag);
 
 /// Binds `address`: at `port`, at any free port for 0, or for nullopt at `default_port` or the
@@ -31,10 +32,11 @@ std::optional<int> ParsePort(const std::string& text, const std::string& flag);
 int BindPort(httplib::Server& http, const std::string& address, std::optional<int> port,
              int default_port, int ports_tried, const std::string& flag);
 
-/// Refuses (403) every request whose Host header is not ADDRESS:PORT, 127.0.0.1:PORT or
-/// localhost:PORT (a page of another site whose name resolves here would otherwise be
-/// same-origin with this one); `any_host` turns the check off (a server on another address).
-void GuardHost(httplib::Server& http, const std::string& address, int port, bool any_host);
+/// Refuses (403) every request whose Host header, in lower case, is not one of `hosts` (lower
+/// case, as ServedHosts gives them), on every address: a page of another site whose name resolves
+/// here would otherwise be same-origin with this one. The refusal names `url` only (a rebinding
+/// page reads it).
+void GuardHost(httplib::Server& http, std::vector<std::string> hosts, const std::string& url);
 
 /// `body` as the response, never compressed: httplib would compress it with brotli at its
 /// slowest quality for a browser that accepts it (seconds for a page with a long history, at

@@ -19,6 +19,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "app/live/connection_limits.h"
 #include "app/live/http_guard.h"
 #include "hw/stop_signal.h"
 #include "render/video.h"
@@ -49,6 +50,13 @@ constexpr std::size_t kMaxTrail = 3000;
 // Event streams at once, and the HTTP threads (streams, frames and the JSON endpoints).
 constexpr int kMaxStreams = 4;
 constexpr int kServerThreads = 8;
+// What one connection may cost (connection_limits.h): the page's requests are a few hundred bytes
+// of headers and no body, and arrive at once over loopback. One request per connection, so every
+// request is read under the limits; a thread waits at most about kRequestTimeout for a client.
+constexpr std::size_t kMaxRequestBytes = 16 * 1024;
+constexpr std::size_t kMaxBodyBytes = 0;  // the buttons send none
+constexpr auto kRequestTimeout = std::chrono::seconds(1);
+constexpr time_t kKeepAliveTimeout_s = 1;
 // The frame: the rollout video's drawing at a size a browser shows beside the charts.
 constexpr int kFrameWidthPx = 800;
 constexpr int kFrameHeightPx = 450;
@@ -140,6 +148,12 @@ bool SameToken(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
+std::string HostList(const std::vector<std::string>& hosts) {
+  std::string list;
+  for (const std::string& h : hosts) list += (list.empty() ? "" : ", ") + h;
+  return list;
+}
+
 // A record's number in its list, rising: the attempt, the cycle, the sample's sequence number.
 long long NumberOf(const LiveAttempt& a) {
   return a.attempt;
@@ -168,14 +182,29 @@ json ToJsonArray(const Records& records) {
   return j;
 }
 
-// A number parameter of a request, `since` by default (0 when absent or malformed: everything).
-long long SinceOf(const httplib::Request& req, const char* name = "since") {
+// The largest number a cursor parameter may give: more digits than any count of records this
+// server keeps, fewer than overflow a long long.
+constexpr std::size_t kMaxSinceDigits = 15;
+
+// A cursor parameter of a request, `since` by default: absent, 0 (everything); a whole number of
+// at most kMaxSinceDigits decimal digits, that number; anything else (a sign, hex, NaN, text, a
+// huge number), nullopt, answered with 400 rather than read as 0.
+std::optional<long long> SinceOf(const httplib::Request& req, const char* name = "since") {
   if (!req.has_param(name)) return 0;
-  try {
-    return std::max(0LL, std::stoll(req.get_param_value(name)));
-  } catch (const std::exception&) {
-    return 0;
-  }
+  const std::string text = req.get_param_value(name);
+  const bool digits =
+      !text.empty() && text.size() <= kMaxSinceDigits &&
+      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!digits) return std::nullopt;
+  return std::stoll(text);
+}
+
+void SetBadSince(httplib::Response& res, const httplib::Request& req, const char* name = "since") {
+  std::string got = req.get_param_value(name);
+  if (got.size() > 40) got = got.substr(0, 40) + "...";
+  SetError(res, 400,
+           std::string(name) + ": expected a whole number of records (0 to " +
+               std::string(kMaxSinceDigits, '9') + "), got '" + got + "'");
 }
 
 }  // namespace
@@ -240,7 +269,8 @@ struct LiveServer::Impl {
   std::string address;
   int port = 0;
   std::string url;
-  bool any_host = false;
+  bool loopback = true;
+  std::vector<std::string> hosts;  // the Host values served, lower case
   std::string token = RandomToken();
   std::atomic<bool> stop_enabled{false};
   std::atomic<std::atomic<bool>*> step_release{nullptr};
@@ -459,9 +489,10 @@ struct LiveServer::Impl {
   template <class List>
   void ServeAfter(const char* path, List Shared::*list) {
     http.Get(path, [this, list](const httplib::Request& req, httplib::Response& res) {
-      const long long since = SinceOf(req);
+      const std::optional<long long> since = SinceOf(req);
+      if (!since) return SetBadSince(res, req);
       std::lock_guard<std::mutex> lock(mutex);
-      SetJson(res, ToJsonArray(After(shared.*list, since)));
+      SetJson(res, ToJsonArray(After(shared.*list, *since)));
     });
   }
 
@@ -504,6 +535,14 @@ struct LiveServer::Impl {
     http.Get("/frame.jpg",
              [this](const httplib::Request&, httplib::Response& res) { ServeFrame(res); });
     http.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
+      const std::optional<long long> since = SinceOf(req);
+      if (!since) return SetBadSince(res, req);
+      const std::optional<long long> evals = SinceOf(req, "evals");
+      if (!evals) return SetBadSince(res, req, "evals");
+      const std::optional<long long> cycle = SinceOf(req, "cycle");
+      if (!cycle) return SetBadSince(res, req, "cycle");
+      const std::optional<long long> sample = SinceOf(req, "sample");
+      if (!sample) return SetBadSince(res, req, "sample");
       if (streams.fetch_add(1) >= kMaxStreams) {
         streams.fetch_sub(1);
         SetError(res, 503, "too many event streams (at most " + std::to_string(kMaxStreams) + ")");
@@ -511,10 +550,10 @@ struct LiveServer::Impl {
       }
       // A page goes on from the history it came with (History's cursor).
       auto cursor = std::make_shared<Cursor>();
-      cursor->attempt = SinceOf(req);
-      cursor->evals = static_cast<std::size_t>(SinceOf(req, "evals"));
-      cursor->cycle = SinceOf(req, "cycle");
-      cursor->sample_seq = static_cast<std::uint64_t>(SinceOf(req, "sample"));
+      cursor->attempt = *since;
+      cursor->evals = static_cast<std::size_t>(*evals);
+      cursor->cycle = *cycle;
+      cursor->sample_seq = static_cast<std::uint64_t>(*sample);
       res.set_chunked_content_provider(
           "text/event-stream",
           [this, cursor](std::size_t, httplib::DataSink& sink) {
@@ -554,13 +593,19 @@ LiveServer::LiveServer(const LiveOptions& options, LiveMode mode, std::string na
     throw std::invalid_argument(
         "--live-bind: expected a numeric IPv4 address such as 127.0.0.1, got '" + m.address + "'");
   }
-  const bool loopback = (ntohl(parsed.s_addr) >> 24) == 127;
-  m.any_host = !loopback;
+  m.loopback = (ntohl(parsed.s_addr) >> 24) == 127;
   const std::optional<int> port = internal::ParsePort(options.port.value_or(""), "--live");
   internal::ConfigureServer(m.http, kServerThreads);
+  m.http.new_task_queue = [] {
+    return NewLimitedPool(kServerThreads, {kMaxRequestBytes, kRequestTimeout});
+  };
+  m.http.set_keep_alive_max_count(1);
+  m.http.set_keep_alive_timeout(kKeepAliveTimeout_s);
+  m.http.set_payload_max_length(kMaxBodyBytes);
   m.port = internal::BindPort(m.http, m.address, port, kDefaultLivePort, kLivePortsTried, "--live");
   m.url = "http://" + m.address + ":" + std::to_string(m.port) + "/";
-  internal::GuardHost(m.http, m.address, m.port, m.any_host);
+  m.hosts = ServedHosts(m.address, m.port);
+  internal::GuardHost(m.http, m.hosts, m.url);
   m.Routes();
 }
 
@@ -591,13 +636,13 @@ void LiveServer::Serve(const std::string& status) {
   for (int i = 0; i < kStartWaits && !m.http.is_running(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  if (!m.any_host) {
+  if (m.loopback) {
     spdlog::info("live: {} (watch the run in a browser; Ctrl-C or the page's STOP ends it)", m.url);
   } else {
     spdlog::warn(
         "live: {} listens on {}, not on the loopback address: anyone who reaches it sees the "
-        "page (its buttons still need the page's token)",
-        m.url, m.address);
+        "page; it answers only to the Host names {}",
+        m.url, m.address, HostList(m.hosts));
   }
 }
 

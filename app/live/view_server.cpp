@@ -17,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "app/live/http_guard.h"
+#include "app/live/live_options.h"
 #include "base/files.h"
 
 namespace app::live {
@@ -509,7 +510,7 @@ ViewServer::ViewServer(const ViewOptions& options) : impl_(std::make_unique<Impl
   internal::ConfigureServer(m.http, kServerThreads);
   m.port = internal::BindPort(m.http, kAddress, port, kDefaultViewPort, kViewPortsTried, "--port");
   m.url = std::string("http://") + kAddress + ":" + std::to_string(m.port) + "/";
-  internal::GuardHost(m.http, kAddress, m.port, false);
+  internal::GuardHost(m.http, ServedHosts(kAddress, m.port), m.url);
   m.Routes();
 }
 
