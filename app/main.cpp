@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
       "diff. Serves http://127.0.0.1:PORT/ (loopback only) and prints the URL; runs still being "
       "written are re-read whenever the page asks. Ctrl-C ends it");
   view_cmd
-      ->add_option("runs_dirs", view.runs_dirs,
+      ->add_option("RUNS_DIR", view.runs_dirs,
                    "Run folders, or folders with run folders below them (runs/, a sweep)")
       ->required()
       ->type_name("RUNS_DIR...");
