@@ -127,9 +127,14 @@ TEST(LiveLimits, BodiesAndHeadersOfAnySizeAreRefusedBeforeTheyAreRead) {
         std::string("POST ") + path + " HTTP/1.1\r\n" + host + "Content-Length: 1073741824\r\n\r\n",
         filler, kFlood, std::chrono::milliseconds(1500));
     EXPECT_LT(taken, std::size_t{64} << 20) << path << ": the server read the body";
-    if (std::string(path) != "/api/stop") {
-      EXPECT_EQ(answer.rfind("HTTP/1.1 413", 0), 0u) << path << ": " << answer;
-    }
+  }
+  // A small body is refused whole, with its status (a large one's answer may be lost to the
+  // reset of a connection closed with unread bytes).
+  {
+    const auto [answer, taken] =
+        Flood(run.port, "POST /nowhere HTTP/1.1\r\n" + host + "Content-Length: 1000\r\n\r\n",
+              std::string(1000, 'x'), 1000, std::chrono::milliseconds(1500));
+    EXPECT_EQ(answer.rfind("HTTP/1.1 413", 0), 0u) << answer;
   }
   // The same as a chunked body.
   {
