@@ -99,9 +99,13 @@ TEST(CandumpLogTest, FormatsLikeCandumpLogAndReadsBack) {
   const auto doc = testing::ParseCandumpLine("(0.0) vcan0 001#8d00100100820100");
   ASSERT_TRUE(doc.has_value());
   EXPECT_EQ(doc->frame, MakeFrame(1, {0x8D, 0x00, 0x10, 0x01, 0x00, 0x82, 0x01, 0x00}));
-  // The screen format candump prints without -l, and a direction column, are not this format.
+  // The screen format candump prints without -l is not this format; a direction flag after the
+  // frame is (python-can 4 reads it as Message.is_rx), and nothing else there.
   EXPECT_FALSE(testing::ParseCandumpLine("can0  001   [8]  FF FF FF FF FF FF FF FC"));
-  EXPECT_FALSE(testing::ParseCandumpLine("(1734250000.123456) can0 001#FC R"));
+  const auto flagged = testing::ParseCandumpLine("(1734250000.123456) can0 001#FC R");
+  ASSERT_TRUE(flagged.has_value());
+  EXPECT_EQ(flagged->direction, FrameDirection::kReceived);
+  EXPECT_FALSE(testing::ParseCandumpLine("(1734250000.123456) can0 001#FC R T"));
 
   for (const CanFrame& f : {enter, MakeFrame(0x1ABCDE, {0x01}, true), rtr, error, fd}) {
     const auto back = testing::ParseCandumpLine(FormatCandumpLog(kT, "can0", f));
