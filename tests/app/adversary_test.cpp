@@ -70,8 +70,8 @@ TEST(Adversary, YamlAliasCyclesAreRefusedInFilesSetValuesSweepsAndRunFolders) {
 
 TEST(Adversary, YamlNestedTooDeepIsRefusedWithItsLimit) {
   const auto dir = TempDir("yaml_deep");
-  // Nesting in the text, below yaml-cpp's own parser limit of 2000.
-  WriteText(dir / "deep.yaml", "x: " + std::string(1500, '[') + std::string(1500, ']') + "\n");
+  // Nesting in the text, below yaml-cpp's own parser limit.
+  WriteText(dir / "deep.yaml", "x: " + std::string(300, '[') + std::string(300, ']') + "\n");
   ExpectConfigError(dir, "run deep.yaml --out runs", "nested more than 64 deep (the limit)");
   // Nesting that only aliases build: each line nests the one before in 40 more levels.
   std::string chained = "a0: &a0 [1]\n";
@@ -97,7 +97,7 @@ TEST(Adversary, RampsBelowBox2DsToleranceAreRefusedAndTheSmallestAllowedOnesBuil
                           "terrain.ramp_run_m=1e-9", "terrain.ramp_base_m=1e-4"}) {
     const std::string key = std::string(set).substr(0, std::string(set).find('='));
     ExpectConfigError(dir, std::string("pose --q-deg 50,-90,30 --set ") + set, "key '" + key + "'");
-    ExpectConfigError(dir, std::string("run --out runs --set ") + set + " " + TinyFile(dir),
+    ExpectConfigError(dir, "run " + TinyFile(dir) + " --out runs --set " + set,
                       "key '" + key + "'");
   }
   // At the minimum, and with the slopes' top corners closer than Box2D welds points: the ramp
@@ -220,7 +220,7 @@ TEST(Adversary, AResumeOfAnotherRunIsRefusedWithExitTwoAndRewritesNothing) {
     std::string args, key;
   };
   for (const Case& c :
-       {Case{"tiny.yaml --set dqn.lr=0.01", "dqn.lr 0.01 now"},
+       {Case{"tiny.yaml --set dqn.lr=0.01", "dqn.lr 0.001 then, 0.01 now"},
         Case{"tiny.yaml --set dqn.hidden=[32,32]", "dqn.hidden"},
         Case{"tiny.yaml --seed 7", "seed"}, Case{"other.yaml", "limb.link_length_m"}}) {
     const auto r = Gaitlab("run " + c.args + " --out runs --resume", dir);
@@ -338,7 +338,7 @@ TEST(Adversary, MistakesOfTheCommandLineAreOneLineWithTheFlagNamed) {
       {"run tiny.yaml --seeds 3",
        "error: gaitlab run: unknown flag '--seeds' (did you mean '--seed'?); see gaitlab run "
        "--help"},
-      {"eval --cylces 3 x", "unknown flag '--cylces' (did you mean '--cycles'?)"},
+      {"compare . --metrc", "unknown flag '--metrc' (did you mean '--metric'?)"},
       {"run tiny.yaml --frobnicate", "error: gaitlab run: unknown flag '--frobnicate'; see"},
       {"real runs/nope --bus udp:1@127.0.0.1:2", "error: gaitlab real: run_dir: "},
       {"run --live tiny.yaml", "put --live after the experiment"},
