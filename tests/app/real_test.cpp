@@ -264,7 +264,8 @@ TEST(Real, DryRunPrintsCandumpLogFramesAndBadBusIsUsageError) {
     printed.push_back(*parsed);
   }
   ASSERT_GE(printed.size(), 9u);
-  EXPECT_EQ(r.out.find(") can0 001#FFFFFFFFFFFFFFFC\n"), 18u) << r.out.substr(0, 200);
+  EXPECT_EQ(r.out.find(") can0 001#FFFFFFFFFFFFFFFC T\n"), 18u) << r.out.substr(0, 200);
+  for (const auto& l : printed) EXPECT_EQ(l.direction, hw::FrameDirection::kSent);
   EXPECT_NE(r.out.find(" can0 003#FFFFFFFFFFFFFFFC"), std::string::npos);
   EXPECT_NE(r.out.find(" can0 002#FFFFFFFFFFFFFFFD"), std::string::npos) << "exits motor mode";
   std::vector<hw::CanFrame> frames;
