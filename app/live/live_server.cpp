@@ -343,17 +343,22 @@ struct LiveServer::Impl {
             {"frames", shared.frame_version}};
   }
 
+  // The data of the event stream's `hello` and `status` events.
+  json HelloEvent() const { return {{"mode", ToString(mode)}, {"name", name}}; }
+  json StatusEvent(const Shared& s) const {
+    return {{"state", s.state},
+            {"detail", s.detail},
+            {"stop", stop_enabled.load()},
+            {"step", step_release.load() != nullptr}};
+  }
+
   // What the page shows at once, before its event stream brings anything: the stream's hello
   // and status, every record so far, and where the stream is to go on from.
   json History() {
     std::lock_guard<std::mutex> lock(mutex);
     const Shared& s = shared;
-    return {{"hello", {{"mode", ToString(mode)}, {"name", name}}},
-            {"status",
-             {{"state", s.state},
-              {"detail", s.detail},
-              {"stop", stop_enabled.load()},
-              {"step", step_release.load() != nullptr}}},
+    return {{"hello", HelloEvent()},
+            {"status", StatusEvent(s)},
             {"attempts", ToJsonArray(s.attempts)},
             {"evals", ToJsonArray(s.evals)},
             {"cycles", ToJsonArray(s.cycles)},
@@ -421,10 +426,7 @@ struct LiveServer::Impl {
       closing = s.closing;
       if (s.status_version != cursor.status_version) {
         cursor.status_version = s.status_version;
-        status = json{{"state", s.state},
-                      {"detail", s.detail},
-                      {"stop", stop_enabled.load()},
-                      {"step", step_release.load() != nullptr}};
+        status = StatusEvent(s);
       }
       attempts = After(s.attempts, cursor.attempt);
       if (!attempts.empty()) cursor.attempt = attempts.back().attempt;
@@ -440,7 +442,7 @@ struct LiveServer::Impl {
     std::string text;
     if (!cursor.hello) {
       cursor.hello = true;
-      text += Event("hello", {{"mode", ToString(mode)}, {"name", name}});
+      text += Event("hello", HelloEvent());
     }
     if (status) text += Event("status", *status);
     for (const LiveAttempt& a : attempts) text += Event("attempt", ToJson(a));

@@ -13,7 +13,6 @@
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
 #include "app/live/http_guard.h"
