@@ -240,7 +240,10 @@ function attachHover(canvas, redraw) {
     }
     chartTip.textContent = lines.join("\n");
     chartTip.style.display = "block";
-    chartTip.style.left = Math.min(window.innerWidth - chartTip.offsetWidth - 4, e.clientX + 14) + "px";
+    // Right of and below the pointer, or left of it where the page ends (scroll bar excluded).
+    const right = e.clientX + 14, width = chartTip.offsetWidth;
+    const fits = right + width <= document.documentElement.clientWidth - 4;
+    chartTip.style.left = (fits ? right : Math.max(4, e.clientX - 14 - width)) + "px";
     chartTip.style.top = (e.clientY + 14) + "px";
   });
   canvas.addEventListener("mouseleave", () => {
