@@ -373,7 +373,9 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
       {"group", "against", "metric", "mean", "sd", "n", "ci95_lo", "ci95_hi", "change_pct"});
   // table.md / table.png: one row per group × metric, a column per `against` value and the change.
   render::Table table;
-  table.title = "gaitlab comparison" + (spec.against.empty() ? "" : " against " + spec.against);
+  // Without `against` the value column's header names the interval; with it, the title does.
+  table.title = "gaitlab comparison" +
+                (spec.against.empty() ? "" : " against " + spec.against + ": mean ± 95 % CI (n)");
   table.header = {"group", "metric"};
   for (const std::string& c : columns)
     table.header.push_back(c.empty() ? "mean ± 95 % CI (n)" : spec.against + "=" + c);

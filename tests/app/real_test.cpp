@@ -255,8 +255,11 @@ TEST(Real, MismatchedPolicyIsRefusedBeforeMotorMode) {
 TEST(Real, DryRunTorqueFigureSaysTheEmulatorRanAndNamesTheLimit) {
   const auto dir = TempDir("real_dry_figure");
   fs::copy(kReference, dir / "run", fs::copy_options::recursive);
+  // About the figure, not the timing: a reply late on a loaded machine must not stop the limb.
   const auto r = Gaitlab(
-      "real run --bus socketcan:can0 --dry-run --cycles 1 --set 'render.format=[svg]'", dir);
+      "real run --bus socketcan:can0 --dry-run --cycles 1 --set 'render.format=[svg]' "
+      "--set real.stale_periods=50",
+      dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string svg = Slurp(dir / "run/real/figures/torque.svg");
   EXPECT_NE(svg.find("Motor torques: quickstart, emulator (dry run)"), std::string::npos)
