@@ -43,7 +43,9 @@ nlohmann::json MetricsJson(const EvalMetrics& m, const SuitePassConfig& pass) {
 
 /// 9 significant digits, as the CSV files write numbers: 1.3 × 3 kg reads 3.9, not
 /// 3.9000000000000004, in the overrides and in the words.
-std::string Number(double x) { return fmt::format("{:.9g}", x); }
+std::string Number(double x) {
+  return fmt::format("{:.9g}", x);
+}
 
 /// A condition of the experiment file in words: each override as its key's doc, value and unit.
 std::string DefineByKeys(const std::vector<schema::Assignment>& overrides) {
