@@ -23,6 +23,7 @@
 ///   Flag(name, field, doc)                          a bool
 ///   Text(name, field, doc)                          any string
 ///   Choice(name, field, {choices}, doc [, Count])   a string, or a list of strings, from a set
+///                                                   (or from a span over a longer-lived table)
 ///   Section(name, sub)                              sub's fields under `name.`
 ///   Inline(sub)                                     sub's fields at this level
 ///   Renamed(old_key, new_key)                       a key that moved (the loader says so)
@@ -123,6 +124,12 @@ class FieldVisitor {
               std::string_view doc, Count count = {}) {
     self().Visit(name, field,
                  FieldSpec{{}, {}, doc, count, std::span(choices.begin(), choices.size())});
+  }
+  /// The choices from a table that outlives the visit (an engine registry's names, say).
+  template <StringOrList T>
+  void Choice(std::string_view name, T& field, std::span<const std::string_view> choices,
+              std::string_view doc, Count count = {}) {
+    self().Visit(name, field, FieldSpec{{}, {}, doc, count, choices});
   }
   template <class S>
   void Section(std::string_view name, S& sub) {
