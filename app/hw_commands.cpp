@@ -25,8 +25,8 @@
 #include "hw/emergency_stop.h"
 #include "hw/motor_emulator.h"
 #include "hw/realtime.h"
+#include "sim2d/engines/engines.h"
 #include "sim2d/gait.h"
-#include "sim2d/sim_limb.h"
 #include "sim2d/tracking_env.h"
 
 namespace app {
@@ -142,9 +142,10 @@ nlohmann::json StoppedSummary(const std::string& name, const lab::ExperimentConf
 
 /// The simulated limb emulated motors turn: the experiment's limb, load and motors, ticking at the
 /// simulation's sub-step, posed at the home posture.
-std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const lab::ExperimentConfig& config) {
-  auto sim = std::make_unique<sim2d::SimLimb>(hw::EmulatorSimConfig(config.sim), config.limb,
-                                              config.load, config.terrain, config.motor);
+std::unique_ptr<sim2d::Plant> EmulatedLimb(const lab::ExperimentConfig& config) {
+  std::unique_ptr<sim2d::Plant> sim =
+      sim2d::engines::MakePlant(config.engine, hw::EmulatorSimConfig(config.sim), config.limb,
+                                config.load, config.terrain, config.motor);
   sim->Reset(HomePosture(config));
   return sim;
 }
@@ -177,7 +178,7 @@ int EmulateCommand(const EmulateOptions& options) {
   }
   if (live) bus = std::make_unique<lab::LiveBus>(std::move(bus), *live, config);
 
-  const std::unique_ptr<sim2d::SimLimb> sim = EmulatedLimb(config);
+  const std::unique_ptr<sim2d::Plant> sim = EmulatedLimb(config);
   hw::MotorEmulator emulator(EmulatorOf(config), config.real.bus, *sim);
   hw::InstallStopSignalHandlers();
   std::thread timer;
@@ -235,7 +236,7 @@ int RealCommand(const RealOptions& options) {
   // A dry run drives motors emulated on the simulated limb in process and prints every frame sent
   // in candump's log format.
   std::unique_ptr<hw::CanLog> printed;
-  std::unique_ptr<sim2d::SimLimb> dry_sim;
+  std::unique_ptr<sim2d::Plant> dry_sim;
   std::unique_ptr<hw::CanBus> bus;
   if (options.dry_run) {
     printed = hw::CanLog::OnDescriptor(STDOUT_FILENO, interface_name);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <numbers>
 #include <sstream>
 
@@ -9,8 +10,8 @@
 
 #include "app/lab/experiment.h"
 #include "app/lab/usage_error.h"
+#include "sim2d/engines/engines.h"
 #include "sim2d/kinematics.h"
-#include "sim2d/sim_limb.h"
 
 namespace app {
 namespace {
@@ -70,8 +71,10 @@ int PoseCommand(const PoseOptions& options) {
     }
   }
 
-  sim2d::SimLimb limb(config.sim, config.limb, config.load, config.terrain, config.motor,
-                      config.sensor);
+  const std::unique_ptr<sim2d::Plant> plant =
+      sim2d::engines::MakePlant(config.engine, config.sim, config.limb, config.load, config.terrain,
+                                config.motor, config.sensor);
+  sim2d::Plant& limb = *plant;
   limb.Reset(q);
   limb.Command(sim2d::JointVector::Zero());
   sim2d::JointVector previous = limb.state().tau_nm;

@@ -11,7 +11,8 @@ namespace hw {
 
 /// The emulated motors' behaviour and the faults they inject: the experiment file's `emulator`
 /// section (`gaitlab emulate --drop …` sets the fault keys from its command line). The CAN ids are
-/// the real limb's (MotorBusConfig), the motors and their mounting the limb's (SimLimb::motor).
+/// the real limb's (MotorBusConfig), the motors and their mounting the limb's
+/// (sim2d::Plant::motor).
 struct EmulatorConfig {
   /// The AK firmware's command timeout is 25 ms.
   double limp_timeout_s{0.025};

@@ -17,7 +17,7 @@ constexpr int kBitsPerByte = 8;
 }  // namespace
 
 MotorEmulator::MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus,
-                             sim2d::SimLimb& limb)
+                             sim2d::Plant& limb)
     : config_((base::Check(config, "emulator"), config)),
       bus_((base::Check(bus, "real"), bus)),
       limb_(limb),
@@ -275,7 +275,7 @@ sim2d::SimConfig EmulatorSimConfig(const sim2d::SimConfig& sim) {
   return ticks;
 }
 
-DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
+DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
                      CanLog& out)
     : name_("dry-run:" + out.interface_name()) {
   auto [limb_end, motor_end] = MakeMemoryBusPair();

@@ -1,7 +1,7 @@
 #pragma once
 /// The motor emulator (docs/design.md §8): three MIT motors on a bus whose shafts are a simulated
 /// limb's joints. Each command frame, decoded over the limb's motor ranges, puts its joint under
-/// the motor's law τ = kp(p − θ) + kd(v − ω) + τff (SimLimb::SetImpedance: the motor section's
+/// the motor's law τ = kp(p − θ) + kd(v − ω) + τff (sim2d::Plant::SetImpedance: the motor section's
 /// model, saturation, rotor inertia and friction included, as in training); every frame addressed
 /// to a motor is answered at once with its position, speed and torque, quantised on the wire; a
 /// motor with no command for limp_timeout_s goes limp (zero torque) as the firmware does. The
@@ -29,7 +29,8 @@
 #include "hw/emulator_config.h"
 #include "hw/mit_protocol.h"
 #include "hw/motor_bus.h"
-#include "sim2d/sim_limb.h"
+#include "sim2d/plant.h"
+#include "sim2d/sim_config.h"
 
 namespace hw {
 
@@ -59,7 +60,7 @@ class MotorEmulator {
  public:
   /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
   /// Run runs. @throws base::InvalidField for a bad config.
-  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& limb);
+  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& limb);
 
   /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
   /// least once per control period). The motors start outside motor mode, limp.
@@ -97,7 +98,7 @@ class MotorEmulator {
 
   EmulatorConfig config_;
   MotorBusConfig bus_;
-  sim2d::SimLimb& limb_;
+  sim2d::Plant& limb_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
 
@@ -149,7 +150,7 @@ class DryRunBus final : public CanBus {
  public:
   /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
   /// alone after.
-  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
+  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
             CanLog& out);
   ~DryRunBus() override;
 

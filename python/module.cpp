@@ -1,8 +1,9 @@
 // gaitlab._core, the extension behind the `gaitlab` Python package (docs/design.md §14): the
 // tracking task behind Gymnasium's conventions, a trained policy, and the greedy evaluation that
 // writes a run folder. It wraps what the command line runs — app's experiment loading with --set
-// overrides, SimTask (sim2d::TrackingEnv over SimLimb), agent::Dqn::Load, app::lab::Evaluate and
-// WriteEvaluation, render's rollout frame — and adds no task logic of its own.
+// overrides, SimTask (sim2d::TrackingEnv over the plant of sim.engine), agent::Dqn::Load,
+// app::lab::Evaluate and WriteEvaluation, render's rollout frame — and adds no task logic of its
+// own.
 
 #include <cstdint>
 #include <filesystem>

@@ -13,6 +13,9 @@ foreach(module base sim2d agent render hw)
     gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
   endif()
 endforeach()
+# sim2d's tests hold the engine-neutral code, the Box2D plant and the factory over the engines;
+# hw's link no engine (their limb is the test plant, tests/sim2d/joint_plant.h).
+target_link_libraries(sim2d_tests PRIVATE sim2d_box2d sim2d_engines)
 # GAITLAB_DEMAND's test is compiled as a MinSizeRel build compiles every file: with NDEBUG.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/base/demand_test.cpp PROPERTIES
   COMPILE_DEFINITIONS NDEBUG)
@@ -49,6 +52,7 @@ if(GAITLAB_BENCHMARKS)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PRIVATE ${module} benchmark::benchmark_main)
   endforeach()
+  target_link_libraries(sim2d_bench PRIVATE sim2d_box2d)
 endif()
 
 # Unit tests of app's experiment-file machinery: the schema (app_schema) and the experiment's keys

@@ -13,6 +13,7 @@
 #include "hw/can_limb_config.h"
 #include "hw/emulator_config.h"
 #include "render/run_figures.h"
+#include "sim2d/engines/engine_config.h"
 #include "sim2d/limb_config.h"
 #include "sim2d/motor.h"
 #include "sim2d/sim_config.h"
@@ -133,6 +134,8 @@ struct ExperimentConfig {
   sim2d::LimbConfig limb;
   sim2d::LoadConfig load;
   sim2d::TerrainConfig terrain;
+  /// The physics engine (`sim.engine`), and how any engine steps the world (the rest of `sim`).
+  sim2d::engines::EngineConfig engine;
   sim2d::SimConfig sim;
   sim2d::MotorConfig motor;
   sim2d::SensorConfig sensor;
@@ -160,6 +163,7 @@ struct ExperimentConfig {
     v.Section("limb", limb);
     v.Section("load", load);
     v.Section("terrain", terrain);
+    v.Section("sim", engine);
     v.Section("sim", sim);
     v.Section("motor", motor);
     v.Section("sensor", sensor);

@@ -2,6 +2,8 @@
 
 #include <random>
 
+#include "sim2d/engines/engines.h"
+
 namespace app::lab {
 namespace {
 
@@ -17,11 +19,12 @@ constexpr std::uint64_t kSuiteStream = 200;
 }  // namespace
 
 SimTask::SimTask(const ExperimentConfig& config, std::uint64_t seed)
-    : limb(config.sim, config.limb, config.load, config.terrain, config.motor, config.sensor),
-      env(limb, config.limb, config.terrain, config.task, seed) {
+    : plant(sim2d::engines::MakePlant(config.engine, config.sim, config.limb, config.load,
+                                      config.terrain, config.motor, config.sensor)),
+      env(*plant, config.limb, config.terrain, config.task, seed) {
   sim2d::PlantVariation nominal;
   nominal.noise_seed = DeriveSeed(seed, kSensorStream);
-  limb.SetVariation(nominal);
+  plant->SetVariation(nominal);
 }
 
 ExperimentConfig ForEvaluation(const ExperimentConfig& config) {

@@ -3,18 +3,19 @@
 /// evaluations draw from (docs/design.md §10).
 
 #include <cstdint>
+#include <memory>
 
 #include "app/lab/experiment.h"
-#include "sim2d/sim_limb.h"
+#include "sim2d/plant.h"
 #include "sim2d/tracking_env.h"
 
 namespace app::lab {
 
-/// Builds the simulated limb and the tracking env of `config`; the env's generator and the sensors'
-/// noise are seeded from `seed`.
+/// Builds the simulated limb (the plant of `sim.engine`) and the tracking env of `config`; the
+/// env's generator and the sensors' noise are seeded from `seed`.
 struct SimTask {
   SimTask(const ExperimentConfig& config, std::uint64_t seed);
-  sim2d::SimLimb limb;
+  const std::unique_ptr<sim2d::Plant> plant;
   sim2d::TrackingEnv env;
 };
 

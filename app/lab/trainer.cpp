@@ -201,7 +201,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     int loss_count = 0;
     sim2d::RewardTerms attempt_terms;  // each reward term summed over the attempt
 
-    task->limb.SetVariation(AttemptVariation(config, s.attempt));
+    task->plant->SetVariation(AttemptVariation(config, s.attempt));
     if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
     ToFloat(env.Reset(), state);
     for (;;) {

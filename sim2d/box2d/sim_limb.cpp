@@ -1,4 +1,4 @@
-#include "sim2d/sim_limb.h"
+#include "sim2d/box2d/sim_limb.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +26,7 @@ float b2Timer::GetMilliseconds() const {
   return 0.0f;
 }
 
-namespace sim2d {
+namespace sim2d::box2d {
 namespace {
 
 static_assert(static_cast<float>(SimLimb::kLinearSlop_m) == b2_linearSlop,
@@ -528,4 +528,4 @@ std::array<Eigen::Vector2d, kNumJoints + 1> SimLimb::BodyPositionsForTest() cons
   return p;
 }
 
-}  // namespace sim2d
+}  // namespace sim2d::box2d

@@ -1,6 +1,8 @@
 #pragma once
-/// The Box2D limb (docs/design.md §3): three capsule links on revolute joints, a ground edge and an
-/// optional ramp, driven by the motors of sim2d/motor.h. No Box2D type appears here (pimpl).
+/// The Box2D limb (docs/design.md §3), `sim.engine: box2d`: three capsule links on revolute joints,
+/// a ground edge and an optional ramp, driven by the motors of sim2d/motor.h. No Box2D type appears
+/// here (pimpl); Box2D is private to the target sim2d_box2d. Callers hold a sim2d::Plant
+/// (sim2d::engines::MakePlant); the Box2D tests hold this class for what only Box2D has.
 
 #include <array>
 #include <memory>
@@ -12,13 +14,14 @@
 #include "sim2d/limb.h"
 #include "sim2d/limb_config.h"
 #include "sim2d/motor.h"
+#include "sim2d/plant.h"
 #include "sim2d/sim_config.h"
 
-namespace sim2d {
+namespace sim2d::box2d {
 
-/// The simulated limb. Joints are in velocity mode after construction, Reset and Command;
+/// The simulated limb on Box2D. Joints are in velocity mode after construction, Reset and Command;
 /// SetImpedance puts one joint under a raw MIT command until the next Command or Reset.
-class SimLimb final : public Limb {
+class SimLimb final : public Plant {
  public:
   /// Checks every config (base::Check) and poses the limb at rest mid-range; call Reset to start
   /// an attempt. @throws base::InvalidField naming the offending key.
@@ -40,21 +43,21 @@ class SimLimb final : public Limb {
   /// Puts joint (0-based) under the MIT law with this command at once (no latency, no quantising:
   /// the motor emulator passes what came over its own wire). Held until replaced, or until Command
   /// or Reset.
-  void SetImpedance(int joint, const ImpedanceCommand& command);
+  void SetImpedance(int joint, const ImpedanceCommand& command) override;
   /// Changes the plant from the next Reset on (domain randomisation).
-  void SetVariation(const PlantVariation& variation);
+  void SetVariation(const PlantVariation& variation) override;
   void Advance() override;
   const LimbState& state() const override;
   double control_period_s() const override;
   void PlaceRamp(std::optional<RampPlacement> ramp) override;
   /// The ramp in place, if any.
-  const std::optional<RampPlacement>& ramp() const;
+  const std::optional<RampPlacement>& ramp() const override;
 
   /// The true mechanics of this limb and load (what Box2D integrates, variation included).
-  const LimbDynamics& dynamics() const;
+  const LimbDynamics& dynamics() const override;
   /// The motors as they act now (variation included).
-  const MotorConfig& motor() const;
-  const LimbConfig& limb_config() const;
+  const MotorConfig& motor() const override;
+  const LimbConfig& limb_config() const override;
   /// Height above a surface at which a vertical foot's endpoint comes to rest on it, m.
   double contact_rest_height_m() const;
 
@@ -70,4 +73,4 @@ class SimLimb final : public Limb {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace sim2d
+}  // namespace sim2d::box2d

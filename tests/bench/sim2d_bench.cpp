@@ -6,12 +6,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include "sim2d/box2d/sim_limb.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/kinematics.h"
-#include "sim2d/sim_limb.h"
 
 namespace sim2d {
 namespace {
+
+using box2d::SimLimb;
 
 constexpr double kPi = std::numbers::pi;
 const JointVector kHome(0.9, -1.6, 0.4);  // endpoint 5 cm above the ground, nothing touching

@@ -804,8 +804,8 @@ TEST(CanLimbFaultTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
 // Dry run: the frames CanLimb sends, logged in candump's log format, while it drives the emulated
 // limb.
 TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
-  sim2d::SimLimb sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                     sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+  sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
+                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{});
   sim.Reset(ClearPose());
   const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) / "dry_run.log";
   std::atomic<bool> stop{false};

@@ -177,8 +177,8 @@ TEST(EmergencyStopTest, ACrashInMotorModeStillSendsZeroVelocityThenExit) {
     ASSERT_GE(pid, 0);
     if (pid == 0) CrashInMotorMode(std::move(pair.a), dir, c.crash);
     pair.a.reset();
-    sim2d::SimLimb sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                       sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+    sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
+                                   sim2d::TerrainConfig{}, sim2d::MotorConfig{});
     sim.Reset(ClearPose());
     EmulatorConfig emulated;
     emulated.record_wire = true;

@@ -1,6 +1,7 @@
 #pragma once
-// Test helper: a simulated limb behind a MotorEmulator on its own thread, joined to the test's
-// CanLimb by a UDP pair on 127.0.0.1 (or an in-memory pair).
+// Test helper: a simulated limb (the test plant: hw's tests link no physics engine) behind a
+// MotorEmulator on its own thread, joined to the test's CanLimb by a UDP pair on 127.0.0.1 (or an
+// in-memory pair).
 
 #include <chrono>
 #include <cstdio>
@@ -13,9 +14,9 @@
 #include "hw/can_limb.h"
 #include "hw/motor_emulator.h"
 #include "hw/realtime.h"
-#include "sim2d/sim_limb.h"
 
 #include "tests/hw/test_ports.h"
+#include "tests/sim2d/joint_plant.h"
 
 namespace hw::testing {
 
@@ -83,7 +84,7 @@ struct Rig {
     thread.reset();
   }
 
-  sim2d::SimLimb sim;
+  sim2d::testing::JointPlant sim;
   std::unique_ptr<MotorEmulator> emulator;
   std::unique_ptr<CanBus> limb_bus, motor_bus;
   std::unique_ptr<EmulatorThread> thread;  // last: stops first

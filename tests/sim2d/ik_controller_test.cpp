@@ -5,8 +5,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "sim2d/box2d/sim_limb.h"
 #include "sim2d/kinematics.h"
-#include "sim2d/sim_limb.h"
 
 #include "tests/sim2d/fake_limb.h"
 
@@ -172,7 +172,7 @@ TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
   const TerrainConfig terrain;
   LoadConfig load;
   load.mass_kg = 3.0;
-  SimLimb sim(SimConfig{}, limb, load, terrain, MotorConfig{});
+  box2d::SimLimb sim(SimConfig{}, limb, load, terrain, MotorConfig{});
   const TaskConfig task;
   TrackingEnv env(sim, limb, terrain, task, 1);
   IkConfig c;

@@ -1,6 +1,6 @@
 // The Box2D limb: its bodies, motors, contacts and determinism, checked against the reference
 // mechanics of kinematics.h / dynamics.h.
-#include "sim2d/sim_limb.h"
+#include "sim2d/box2d/sim_limb.h"
 
 #include <cmath>
 #include <cstring>
@@ -19,6 +19,8 @@
 
 namespace sim2d {
 namespace {
+
+using box2d::SimLimb;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;

@@ -1,0 +1,57 @@
+#include "sim2d/engines/engines.h"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+
+#include "base/demand.h"
+#include "sim2d/box2d/sim_limb.h"
+
+namespace sim2d::engines {
+namespace {
+
+using Maker = std::unique_ptr<Plant> (*)(const SimConfig&, const LimbConfig&, const LoadConfig&,
+                                         const TerrainConfig&, const MotorConfig&,
+                                         const SensorConfig&);
+
+template <class Engine>
+std::unique_ptr<Plant> Make(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
+                            const TerrainConfig& terrain, const MotorConfig& motor,
+                            const SensorConfig& sensor) {
+  return std::make_unique<Engine>(sim, limb, load, terrain, motor, sensor);
+}
+
+struct Row {
+  std::string_view name;
+  Maker make;
+};
+
+// The engines: one line each.
+constexpr std::array kEngines{
+    Row{"box2d", &Make<box2d::SimLimb>},
+};
+
+constexpr std::array<std::string_view, kEngines.size()> kNames = [] {
+  std::array<std::string_view, kEngines.size()> names{};
+  for (std::size_t i = 0; i < kEngines.size(); ++i) names[i] = kEngines[i].name;
+  return names;
+}();
+
+}  // namespace
+
+std::span<const std::string_view> EngineNames() {
+  return kNames;
+}
+
+std::unique_ptr<Plant> MakePlant(const EngineConfig& engine, const SimConfig& sim,
+                                 const LimbConfig& limb, const LoadConfig& load,
+                                 const TerrainConfig& terrain, const MotorConfig& motor,
+                                 const SensorConfig& sensor) {
+  base::Check(engine, "sim");  // refuses a name outside the table
+  const auto* row = std::find_if(kEngines.begin(), kEngines.end(),
+                                 [&engine](const Row& r) { return r.name == engine.name; });
+  GAITLAB_DEMAND(row != kEngines.end());
+  return row->make(sim, limb, load, terrain, motor, sensor);
+}
+
+}  // namespace sim2d::engines

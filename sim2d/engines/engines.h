@@ -1,0 +1,24 @@
+#pragma once
+/// The one factory of simulated limbs (docs/design.md §2): `sim.engine` names a row of the engines'
+/// table (engines.cpp), and that row's maker builds the Plant. Adding an engine is a folder beside
+/// sim2d/box2d/ (its Plant) and one line of that table: the key's allowed values are the table's
+/// names.
+
+#include <memory>
+
+#include "sim2d/engines/engine_config.h"
+#include "sim2d/limb_config.h"
+#include "sim2d/motor.h"
+#include "sim2d/plant.h"
+#include "sim2d/sim_config.h"
+
+namespace sim2d::engines {
+
+/// The plant of `engine`, built from these configs (the engine's constructor checks them).
+/// @throws base::InvalidField naming the offending key (`sim.engine` for a name not in the table).
+std::unique_ptr<Plant> MakePlant(const EngineConfig& engine, const SimConfig& sim,
+                                 const LimbConfig& limb, const LoadConfig& load,
+                                 const TerrainConfig& terrain, const MotorConfig& motor,
+                                 const SensorConfig& sensor = {});
+
+}  // namespace sim2d::engines
