@@ -1,14 +1,15 @@
 #include "sim2d/ik_controller.h"
 
 #include <cmath>
+#include <memory>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "sim2d/box2d/sim_limb.h"
 #include "sim2d/kinematics.h"
 
 #include "tests/sim2d/fake_limb.h"
+#include "tests/sim2d/plants.h"
 
 namespace sim2d {
 namespace {
@@ -167,14 +168,17 @@ TEST(IkControllerTest, TracksACycleOnTheFakeLimbInBothModes) {
   EXPECT_NEAR(r.steps, expected_steps, 0.05 * expected_steps);
 }
 
-TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
+// The task on each plant (tests/sim2d/plants.h): Box2D and the test plant.
+class IkOnPlantTest : public ::testing::TestWithParam<testing::PlantMaker> {};
+
+TEST_P(IkOnPlantTest, TracksAndNullSpaceBalancesTorque) {
   const LimbConfig limb;
   const TerrainConfig terrain;
   LoadConfig load;
   load.mass_kg = 3.0;
-  box2d::SimLimb sim(SimConfig{}, limb, load, terrain, MotorConfig{});
+  const std::unique_ptr<Plant> plant = GetParam()(SimConfig{}, limb, load, terrain, MotorConfig{});
   const TaskConfig task;
-  TrackingEnv env(sim, limb, terrain, task, 1);
+  TrackingEnv env(*plant, limb, terrain, task, 1);
   IkConfig c;
   c.mode = "track";
   IkController plain(limb, load, terrain.gravity_m_s2, task.actions, c);
@@ -192,6 +196,9 @@ TEST(IkControllerTest, TracksOnTheBox2DLimbAndNullSpaceBalancesTorque) {
   // Measured: 2.5 → 2.0 N·m in the third cycle; the null space does not cost tracking.
   EXPECT_LT(b.mean_torque_diff_nm, 0.9 * a.mean_torque_diff_nm);
 }
+
+INSTANTIATE_TEST_SUITE_P(Plants, IkOnPlantTest, ::testing::ValuesIn(testing::AllPlants()),
+                         testing::PlantName);
 
 }  // namespace
 }  // namespace sim2d

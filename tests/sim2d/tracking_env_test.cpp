@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "sim2d/kinematics.h"
 
 #include "tests/sim2d/fake_limb.h"
+#include "tests/sim2d/plants.h"
 
 namespace sim2d {
 namespace {
@@ -539,6 +541,47 @@ TEST(TrackingEnvTest, PointsFileGaitRuns) {
   EXPECT_EQ(r.info.fail_cause, FailCause::kNone);
   EXPECT_NEAR(r.info.ground_offset_m, 0.08, 0.005);  // within the reach threshold
 }
+
+// The env on each plant (tests/sim2d/plants.h): seeded attempts repeat step for step, another seed
+// draws other ramps, and the ramp the env draws is the one the plant holds.
+class TrackingEnvOnPlantTest : public ::testing::TestWithParam<testing::PlantMaker> {};
+
+TEST_P(TrackingEnvOnPlantTest, SeededAttemptsRepeatAndTheRampIsThePlants) {
+  const LimbConfig limb;
+  const TerrainConfig terrain;
+  TaskConfig t;
+  t.ramp.enabled = true;
+  t.ramp.appear_probability = 0.7;
+  const auto run = [&](std::uint64_t seed) {
+    const std::unique_ptr<Plant> plant =
+        GetParam()(SimConfig{}, limb, LoadConfig{}, terrain, MotorConfig{});
+    TrackingEnv env(*plant, limb, terrain, t, seed);
+    std::mt19937_64 policy(99);
+    std::uniform_int_distribution<int> action(0, 26);
+    std::vector<double> trace;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      env.Reset();
+      for (int i = 0; i < 60; ++i) {
+        const StepResult r = i % 3 == 0 ? env.Step(action(policy)) : StepToTarget(env, limb, 0.5);
+        trace.push_back(r.reward);
+        trace.push_back(r.info.endpoint_W_m.x());
+        EXPECT_EQ(env.ramp().has_value(), plant->ramp().has_value());
+        if (env.ramp() && plant->ramp()) {
+          EXPECT_EQ(env.ramp()->x0_m, plant->ramp()->x0_m);
+        }
+        if (r.done()) break;
+      }
+      trace.push_back(env.ramp() ? env.ramp()->x0_m : 1e9);
+    }
+    return trace;
+  };
+  const auto a = run(5), b = run(5), c = run(6);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plants, TrackingEnvOnPlantTest, ::testing::ValuesIn(testing::AllPlants()),
+                         testing::PlantName);
 
 }  // namespace
 }  // namespace sim2d

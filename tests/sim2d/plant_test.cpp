@@ -1,0 +1,219 @@
+// The Plant contract, on every plant (tests/sim2d/plants.h): the Box2D engine made by the factory
+// and the test plant, which shares no code with it beyond the engine-neutral sim2d.
+#include "sim2d/plant.h"
+
+#include <cstring>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "base/fields.h"
+#include "sim2d/box2d/sim_limb.h"
+#include "sim2d/engines/engines.h"
+#include "sim2d/kinematics.h"
+
+#include "tests/sim2d/plants.h"
+
+namespace sim2d {
+namespace {
+
+using testing::PlantMaker;
+constexpr double kDeg = std::numbers::pi / 180;
+
+LoadConfig Load(double mass_kg) {
+  LoadConfig load;
+  load.mass_kg = mass_kg;
+  return load;
+}
+
+/// The foot well clear of the ground (endpoint 37 mm up), inside every joint limit.
+JointVector ClearPose() {
+  return JointVector(45, -90, 45) * kDeg;
+}
+
+class PlantTest : public ::testing::TestWithParam<PlantMaker> {
+ protected:
+  std::unique_ptr<Plant> Make(double mass_kg = 3.0) const {
+    return GetParam()(SimConfig{}, LimbConfig{}, Load(mass_kg), TerrainConfig{}, MotorConfig{});
+  }
+};
+
+// The same commands from the same reset give bit-identical states: for two plants, and for one
+// plant whose history differs.
+TEST_P(PlantTest, ResetIsDeterministic) {
+  const auto run = [](Plant& plant, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_int_distribution<int> level(-1, 1);
+    plant.Reset(ClearPose());
+    std::vector<LimbState> trace;
+    for (int k = 0; k < 600; ++k) {
+      plant.Command(0.5 * JointVector(level(rng), level(rng), level(rng)));
+      plant.Advance();
+      trace.push_back(plant.state());
+      if (plant.state().interference != Interference::kNone || k % 200 == 199) {
+        plant.Reset(ClearPose());
+      }
+    }
+    return trace;
+  };
+  const auto same = [](const std::vector<LimbState>& a, const std::vector<LimbState>& b) {
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (std::memcmp(a[k].q_rad.data(), b[k].q_rad.data(), sizeof(double) * kNumJoints) != 0 ||
+          std::memcmp(a[k].tau_nm.data(), b[k].tau_nm.data(), sizeof(double) * kNumJoints) != 0 ||
+          a[k].t_s != b[k].t_s || a[k].interference != b[k].interference) {
+        return false;
+      }
+    }
+    return true;
+  };
+  const std::unique_ptr<Plant> a = Make(), b = Make();
+  const std::vector<LimbState> ta = run(*a, 7);
+  EXPECT_TRUE(same(ta, run(*b, 7)));
+  EXPECT_TRUE(same(ta, run(*a, 7)));  // a's history differs now
+  EXPECT_FALSE(same(ta, run(*b, 8)));
+  EXPECT_GT((ta.back().q_rad - ClearPose()).norm(), 0.01);  // the commands moved the limb
+}
+
+// A variation changes the true plant (and what the plant reports of it) from the next Reset on.
+TEST_P(PlantTest, VariationActsFromTheNextReset) {
+  const std::unique_ptr<Plant> plant = Make(3.0);
+  const double foot_mass = plant->dynamics().links()[2].mass_kg;
+  PlantVariation v;
+  v.payload_scale = 1.5;
+  v.link_mass_scale = {1.0, 1.2, 1.0};
+  v.friction_scale = 2.0;
+  v.torque_scale = 0.9;
+  v.extra_latency_s = 0.004;
+  plant->SetVariation(v);
+  EXPECT_EQ(plant->dynamics().links()[2].mass_kg, foot_mass);
+  EXPECT_EQ(plant->motor().latency_s, MotorConfig{}.latency_s);
+  plant->Reset(ClearPose());
+  EXPECT_NEAR(plant->dynamics().links()[2].mass_kg, foot_mass + 0.5 * 3.0, 1e-12);
+  EXPECT_NEAR(plant->dynamics().links()[1].mass_kg, 1.2 * LimbConfig{}.link_mass_kg[1], 1e-12);
+  EXPECT_NEAR(plant->motor().coulomb_friction_nm[0], 2 * MotorConfig{}.coulomb_friction_nm[0],
+              1e-12);
+  EXPECT_NEAR(plant->motor().torque_scale, 0.9, 1e-12);
+  EXPECT_NEAR(plant->motor().latency_s, MotorConfig{}.latency_s + 0.004, 1e-12);
+  // The motors hold the pose against the varied plant's gravity, the heavier payload and shank,
+  // once the integral action has made up for the model's nominal payload (its slow pole ~0.3 s).
+  plant->Command(JointVector::Zero());
+  for (int k = 0; k < 300; ++k) plant->Advance();
+  const JointVector q = plant->state().q_rad;
+  const JointVector g = plant->dynamics().GravityTorques(q);
+  const JointVector nominal = StaticTorques(LimbConfig{}, Load(3.0), 9.81, q);
+  const double change_nm = (g - nominal).cwiseAbs().maxCoeff();
+  EXPECT_GT(change_nm, 0.5);
+  EXPECT_LT((plant->state().tau_nm - g).cwiseAbs().maxCoeff(), 0.1 * change_nm);
+  plant->SetVariation(PlantVariation{});
+  plant->Reset(ClearPose());
+  EXPECT_EQ(plant->dynamics().links()[2].mass_kg, foot_mass);
+}
+
+// The emulator's path: a raw motor command holds a pose with the right feed-forward; with every
+// gain and torque zero the motors apply nothing.
+TEST_P(PlantTest, ImpedanceCommandsFollowTheMotorLaw) {
+  const std::unique_ptr<Plant> plant = Make(3.0);
+  const JointVector q = ClearPose();
+  plant->Reset(q);
+  const JointVector g = StaticTorques(plant->limb_config(), Load(3.0), 9.81, q);
+  for (int i = 0; i < kNumJoints; ++i) {
+    plant->SetImpedance(i, ImpedanceCommand{q[i], 0.0, 50.0, 2.0, g[i]});
+  }
+  for (int k = 0; k < 100; ++k) plant->Advance();
+  EXPECT_LT((plant->state().q_rad - q).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((plant->state().tau_nm - g).cwiseAbs().maxCoeff(), 0.01);
+  for (int i = 0; i < kNumJoints; ++i) plant->SetImpedance(i, ImpedanceCommand{});
+  plant->Advance();
+  EXPECT_EQ(plant->state().tau_nm.norm(), 0.0);
+  EXPECT_LT(plant->state().omega_rad_s[0], 0.0);  // the loaded leg swings back under gravity
+}
+
+// A speed command is reached, once the integral action has removed the friction's lag.
+TEST_P(PlantTest, VelocityCommandsMoveTheJoints) {
+  const std::unique_ptr<Plant> plant = Make(0.0);
+  plant->Reset(ClearPose());
+  const JointVector omega(0.3, -0.3, 0.3);
+  plant->Command(omega);
+  for (int k = 0; k < 80; ++k) plant->Advance();
+  const JointVector q0 = plant->state().q_rad;
+  for (int k = 0; k < 20; ++k) plant->Advance();
+  const JointVector mean = (plant->state().q_rad - q0) / (20 * plant->control_period_s());
+  EXPECT_LT((mean - omega).cwiseAbs().maxCoeff(), 0.05 * 0.3) << mean.transpose();
+  EXPECT_EQ(plant->state().interference, Interference::kNone);
+}
+
+// A joint driven into its limit stops there and flags the interference.
+TEST_P(PlantTest, JointAtItsLimitIsInterference) {
+  const std::unique_ptr<Plant> plant = Make(0.0);
+  plant->Reset(ClearPose());
+  plant->Command(JointVector(0.0, 2.0, -2.0));  // the knee straightens towards its 5° limit
+  int k = 0;
+  while (plant->state().interference == Interference::kNone && k++ < 200) plant->Advance();
+  const LimbState& s = plant->state();
+  EXPECT_EQ(s.interference, Interference::kJointLimit);
+  EXPECT_TRUE(s.at_limit[1]);
+  EXPECT_NEAR(s.q_rad[1], plant->limb_config().joint_upper_deg[1] * kDeg, 1.0 * kDeg);
+}
+
+TEST_P(PlantTest, TheRampIsWherePlaced) {
+  const std::unique_ptr<Plant> plant = Make();
+  EXPECT_FALSE(plant->ramp().has_value());
+  plant->PlaceRamp(RampPlacement{0.2});
+  ASSERT_TRUE(plant->ramp().has_value());
+  EXPECT_EQ(plant->ramp()->x0_m, 0.2);
+  plant->Reset(ClearPose());
+  EXPECT_TRUE(plant->ramp().has_value());  // a reset keeps it
+  plant->PlaceRamp(std::nullopt);
+  EXPECT_FALSE(plant->ramp().has_value());
+}
+
+INSTANTIATE_TEST_SUITE_P(Plants, PlantTest, ::testing::ValuesIn(testing::AllPlants()),
+                         testing::PlantName);
+
+// The factory: the key's allowed values are its table's names, an unknown name is refused naming
+// the key, and the Box2D row builds the very limb the Box2D constructor does.
+TEST(EnginesTest, TheTableNamesTheKeysValues) {
+  const auto names = engines::EngineNames();
+  ASSERT_EQ(names.size(), 1u);
+  EXPECT_EQ(names[0], "box2d");
+  EXPECT_EQ(engines::EngineConfig{}.name, "box2d");
+  EXPECT_NO_THROW(base::Check(engines::EngineConfig{}, "sim"));
+}
+
+TEST(EnginesTest, AnUnknownEngineIsRefusedNamingTheKey) {
+  engines::EngineConfig mujoco;
+  mujoco.name = "mujoco";
+  try {
+    engines::MakePlant(mujoco, SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{},
+                       MotorConfig{});
+    ADD_FAILURE() << "mujoco was accepted";
+  } catch (const base::InvalidField& e) {
+    EXPECT_EQ(e.key(), "sim.engine");
+    EXPECT_NE(e.value().find("mujoco"), std::string::npos) << e.value();
+    EXPECT_NE(e.expected().find("box2d"), std::string::npos) << e.expected();
+  }
+}
+
+TEST(EnginesTest, TheBox2DRowIsTheBox2DLimb) {
+  const std::unique_ptr<Plant> made =
+      engines::MakePlant(engines::EngineConfig{}, SimConfig{}, LimbConfig{}, Load(3.0),
+                         TerrainConfig{}, MotorConfig{});
+  EXPECT_NE(dynamic_cast<box2d::SimLimb*>(made.get()), nullptr);
+  box2d::SimLimb direct(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, MotorConfig{});
+  for (Plant* p : {made.get(), static_cast<Plant*>(&direct)}) {
+    p->Reset(ClearPose());
+    p->Command(JointVector(0.2, -0.2, 0.1));
+    for (int k = 0; k < 20; ++k) p->Advance();
+  }
+  EXPECT_EQ(std::memcmp(made->state().q_rad.data(), direct.state().q_rad.data(),
+                        sizeof(double) * kNumJoints),
+            0);
+}
+
+}  // namespace
+}  // namespace sim2d
