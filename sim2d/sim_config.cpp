@@ -26,6 +26,23 @@ PlantVariation RandomizeConfig::Draw(std::mt19937_64& rng) const {
   return v;
 }
 
+VariedPlant PlantVariation::Apply(const LimbConfig& limb, const LoadConfig& load,
+                                  const MotorConfig& motor, const SensorConfig& sensor) const {
+  VariedPlant p{limb, load, load.Modelled(), motor};
+  for (int i = 0; i < kNumJoints; ++i) p.limb.link_mass_kg[i] *= link_mass_scale[i];
+  p.load.mass_kg *= payload_scale;
+  p.model_load.mass_kg *= model_payload_scale;
+  for (int i = 0; i < kNumJoints; ++i) {
+    p.motor.coulomb_friction_nm[i] *= friction_scale;
+    p.motor.viscous_friction_nm_s_per_rad[i] *= friction_scale;
+  }
+  p.motor.torque_scale *= torque_scale;
+  p.motor.latency_s += extra_latency_s;
+  p.angle_noise_rad = sensor.angle_noise_rad + extra_angle_noise_rad;
+  p.velocity_noise_rad_s = sensor.velocity_noise_rad_s + extra_velocity_noise_rad_s;
+  return p;
+}
+
 void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {
   base::Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], sim.link_radius_m,
                 "below half of {}", limb.link_length_m[kNumJoints - 1]);

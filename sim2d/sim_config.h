@@ -11,6 +11,7 @@
 #include "base/fields.h"
 #include "sim2d/limb.h"
 #include "sim2d/limb_config.h"
+#include "sim2d/motor.h"
 
 namespace sim2d {
 
@@ -78,6 +79,8 @@ struct SensorConfig {
   }
 };
 
+struct VariedPlant;
+
 /// A change to the simulated plant for one attempt (domain randomisation); SetVariation applies it
 /// from the next Reset on. The default changes nothing.
 struct PlantVariation {
@@ -90,6 +93,20 @@ struct PlantVariation {
   double extra_angle_noise_rad = 0.0;       ///< added to sensor.angle_noise_rad
   double extra_velocity_noise_rad_s = 0.0;  ///< added to sensor.velocity_noise_rad_s
   std::uint64_t noise_seed = 0;             ///< seeds the sensors' noise
+
+  /// The plant an attempt simulates under this variation, whatever the engine.
+  VariedPlant Apply(const LimbConfig& limb, const LoadConfig& load, const MotorConfig& motor,
+                    const SensorConfig& sensor) const;
+};
+
+/// A PlantVariation applied to the configured limb, load, motors and sensors.
+struct VariedPlant {
+  LimbConfig limb;                    ///< the links' masses scaled
+  LoadConfig load;                    ///< the true payload scaled
+  LoadConfig model_load;              ///< the controller model's payload (load.Modelled()) scaled
+  MotorConfig motor;                  ///< friction and torque scaled, latency added
+  double angle_noise_rad = 0.0;       ///< sensor.angle_noise_rad plus the extra
+  double velocity_noise_rad_s = 0.0;  ///< sensor.velocity_noise_rad_s plus the extra
 };
 
 /// The foot's tip cap fits on the foot: sim.link_radius_m below half of the foot's length.

@@ -127,24 +127,13 @@ struct SimLimb::Impl {
 };
 
 void SimLimb::Impl::ApplyVariation() {
-  const PlantVariation& v = variation;
-  plant_limb = limb;
-  for (int i = 0; i < kNumJoints; ++i) plant_limb.link_mass_kg[i] *= v.link_mass_scale[i];
-  LoadConfig plant_load = load;
-  plant_load.mass_kg *= v.payload_scale;
-  LoadConfig model_load = load.Modelled();
-  model_load.mass_kg *= v.model_payload_scale;
-  dynamics = LimbDynamics(plant_limb, plant_load, terrain.gravity_m_s2);
-  model = LimbDynamics(limb, model_load, terrain.gravity_m_s2);
-  plant_motor = motor;
-  for (int i = 0; i < kNumJoints; ++i) {
-    plant_motor.coulomb_friction_nm[i] *= v.friction_scale;
-    plant_motor.viscous_friction_nm_s_per_rad[i] *= v.friction_scale;
-  }
-  plant_motor.torque_scale *= v.torque_scale;
-  plant_motor.latency_s += v.extra_latency_s;
-  angle_noise_rad = sensor.angle_noise_rad + v.extra_angle_noise_rad;
-  velocity_noise_rad_s = sensor.velocity_noise_rad_s + v.extra_velocity_noise_rad_s;
+  const VariedPlant p = variation.Apply(limb, load, motor, sensor);
+  plant_limb = p.limb;
+  dynamics = LimbDynamics(plant_limb, p.load, terrain.gravity_m_s2);
+  model = LimbDynamics(limb, p.model_load, terrain.gravity_m_s2);
+  plant_motor = p.motor;
+  angle_noise_rad = p.angle_noise_rad;
+  velocity_noise_rad_s = p.velocity_noise_rad_s;
 }
 
 void SimLimb::Impl::BuildWorld() {

@@ -158,24 +158,12 @@ class JointPlant final : public Plant {
 
   // The plant of this attempt: PlantVariation's fields on the configured limb, load and motors.
   void ApplyVariation() {
-    const PlantVariation& v = variation_;
-    LimbConfig limb = limb_;
-    for (int i = 0; i < kNumJoints; ++i) limb.link_mass_kg[i] *= v.link_mass_scale[i];
-    LoadConfig load = load_;
-    load.mass_kg *= v.payload_scale;
-    LoadConfig model_load = load_.Modelled();
-    model_load.mass_kg *= v.model_payload_scale;
-    dynamics_ = LimbDynamics(limb, load, terrain_.gravity_m_s2);
-    model_ = LimbDynamics(limb_, model_load, terrain_.gravity_m_s2);
-    plant_motor_ = motor_;
-    for (int i = 0; i < kNumJoints; ++i) {
-      plant_motor_.coulomb_friction_nm[i] *= v.friction_scale;
-      plant_motor_.viscous_friction_nm_s_per_rad[i] *= v.friction_scale;
-    }
-    plant_motor_.torque_scale *= v.torque_scale;
-    plant_motor_.latency_s += v.extra_latency_s;
-    angle_noise_rad_ = sensor_.angle_noise_rad + v.extra_angle_noise_rad;
-    velocity_noise_rad_s_ = sensor_.velocity_noise_rad_s + v.extra_velocity_noise_rad_s;
+    const VariedPlant p = variation_.Apply(limb_, load_, motor_, sensor_);
+    dynamics_ = LimbDynamics(p.limb, p.load, terrain_.gravity_m_s2);
+    model_ = LimbDynamics(limb_, p.model_load, terrain_.gravity_m_s2);
+    plant_motor_ = p.motor;
+    angle_noise_rad_ = p.angle_noise_rad;
+    velocity_noise_rad_s_ = p.velocity_noise_rad_s;
   }
   void Pose(const JointVector& q_rad) {
     state_ = LimbState{};
