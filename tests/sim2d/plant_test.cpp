@@ -17,6 +17,7 @@
 #include "sim2d/engines/engines.h"
 #include "sim2d/kinematics.h"
 
+#include "tests/sim2d/motor_inverse_dynamics.h"
 #include "tests/sim2d/plants.h"
 
 namespace sim2d {
@@ -79,8 +80,8 @@ TEST_P(PlantTest, ResetIsDeterministic) {
   EXPECT_GT((ta.back().q_rad - ClearPose()).norm(), 0.01);  // the commands moved the limb
 }
 
-// A variation changes the true plant (and what the plant reports of it) from the next Reset on.
-TEST_P(PlantTest, VariationActsFromTheNextReset) {
+// A variation changes the plant from the next Reset on, and only then.
+TEST_P(PlantTest, VariationChangesThePlantFromTheNextReset) {
   const std::unique_ptr<Plant> plant = Make(3.0);
   const double foot_mass = plant->dynamics().links()[2].mass_kg;
   PlantVariation v;
@@ -99,16 +100,22 @@ TEST_P(PlantTest, VariationActsFromTheNextReset) {
               1e-12);
   EXPECT_NEAR(plant->motor().torque_scale, 0.9, 1e-12);
   EXPECT_NEAR(plant->motor().latency_s, MotorConfig{}.latency_s + 0.004, 1e-12);
-  // The motors hold the pose against the varied plant's gravity, the heavier payload and shank,
-  // once the integral action has made up for the model's nominal payload (its slow pole ~0.3 s).
-  plant->Command(JointVector::Zero());
-  for (int k = 0; k < 300; ++k) plant->Advance();
-  const JointVector q = plant->state().q_rad;
-  const JointVector g = plant->dynamics().GravityTorques(q);
-  const JointVector nominal = StaticTorques(LimbConfig{}, Load(3.0), 9.81, q);
-  const double change_nm = (g - nominal).cwiseAbs().maxCoeff();
-  EXPECT_GT(change_nm, 0.5);
-  EXPECT_LT((plant->state().tau_nm - g).cwiseAbs().maxCoeff(), 0.1 * change_nm);
+  // The held pose's torques are the heavier plant's statics, plus the doubled friction of what
+  // creep is left (the weaker motor sags until its position term makes up 10 %).
+  for (int k = 0; k < 100; ++k) plant->Advance();
+  const JointVector q_prev = plant->state().q_rad, w_prev = plant->state().omega_rad_s;
+  plant->Advance();
+  const LimbState& s = plant->state();
+  LimbConfig heavier_shank;
+  heavier_shank.link_mass_kg[1] *= 1.2;
+  const LimbDynamics heavier(heavier_shank, Load(4.5), 9.81);
+  const JointVector expected = testing::MotorInverseDynamics(
+      heavier, plant->motor(), 0.5 * (q_prev + s.q_rad), 0.5 * (w_prev + s.omega_rad_s),
+      (s.omega_rad_s - w_prev) / 0.01);
+  EXPECT_LT((s.tau_nm - expected).cwiseAbs().maxCoeff(), 0.03);
+  const JointVector nominal = StaticTorques(LimbConfig{}, Load(3.0), 9.81, s.q_rad);
+  EXPECT_GT((s.tau_nm - nominal).cwiseAbs().maxCoeff(), 0.5);  // the variation shows
+  // A default variation restores the nominal plant.
   plant->SetVariation(PlantVariation{});
   plant->Reset(ClearPose());
   EXPECT_EQ(plant->dynamics().links()[2].mass_kg, foot_mass);

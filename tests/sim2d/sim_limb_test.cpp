@@ -17,10 +17,13 @@
 #include "sim2d/dynamics.h"
 #include "sim2d/kinematics.h"
 
+#include "tests/sim2d/motor_inverse_dynamics.h"
+
 namespace sim2d {
 namespace {
 
 using box2d::SimLimb;
+using testing::MotorInverseDynamics;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;
@@ -139,16 +142,6 @@ TEST(SimLimb, BodiesAgreeWithForwardKinematics) {
     }
   }
   std::cout << "[ fk ] worst |Box2D body - FK(q)| = " << worst * 1e3 << " mm over 60 poses\n";
-}
-
-// The torques a joint needs for a measured motion: the limb's inverse dynamics at the step's
-// midpoint, plus what the motor spends on its rotor and loses to friction.
-JointVector MotorInverseDynamics(const LimbDynamics& dyn, const MotorConfig& motor,
-                                 const JointVector& q_mid, const JointVector& w_mid,
-                                 const JointVector& accel) {
-  return dyn.InverseDynamics(q_mid, w_mid, accel) +
-         Eigen::Map<const JointVector>(motor.armature_kg_m2.data()).cwiseProduct(accel) +
-         FrictionTorques(motor, w_mid);
 }
 
 // Held poses: the motor torques equal the analytic statics, plus the friction and inertia of
@@ -662,46 +655,6 @@ TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
   // The same seed draws the same noise; another seed, other noise.
   EXPECT_EQ(noise_trace(9).first.back(), dq.back());
   EXPECT_NE(noise_trace(10).first.back(), dq.back());
-}
-
-// A variation changes the plant from the next Reset on, and only then.
-TEST(SimLimb, VariationChangesThePlantFromTheNextReset) {
-  SimLimb sim = MakeLimb(3.0);
-  const double foot_mass = sim.dynamics().links()[2].mass_kg;
-  PlantVariation v;
-  v.payload_scale = 1.5;
-  v.link_mass_scale = {1.0, 1.2, 1.0};
-  v.friction_scale = 2.0;
-  v.torque_scale = 0.9;
-  v.extra_latency_s = 0.004;
-  sim.SetVariation(v);
-  EXPECT_EQ(sim.dynamics().links()[2].mass_kg, foot_mass);
-  EXPECT_EQ(sim.motor().latency_s, MotorConfig{}.latency_s);
-  sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
-  EXPECT_NEAR(sim.dynamics().links()[2].mass_kg, foot_mass + 0.5 * 3.0, 1e-12);
-  EXPECT_NEAR(sim.dynamics().links()[1].mass_kg, 1.2 * LimbConfig{}.link_mass_kg[1], 1e-12);
-  EXPECT_NEAR(sim.motor().coulomb_friction_nm[0], 2 * MotorConfig{}.coulomb_friction_nm[0], 1e-12);
-  EXPECT_NEAR(sim.motor().torque_scale, 0.9, 1e-12);
-  EXPECT_NEAR(sim.motor().latency_s, MotorConfig{}.latency_s + 0.004, 1e-12);
-  // The held pose's torques are the heavier plant's statics, plus the doubled friction of what
-  // creep is left (the weaker motor sags until its position term makes up 10 %).
-  for (int k = 0; k < 100; ++k) sim.Advance();
-  const JointVector q_prev = sim.state().q_rad, w_prev = sim.state().omega_rad_s;
-  sim.Advance();
-  const LimbState& s = sim.state();
-  LimbConfig heavier_shank;
-  heavier_shank.link_mass_kg[1] *= 1.2;
-  const LimbDynamics heavier(heavier_shank, Load(4.5), 9.81);
-  const JointVector expected =
-      MotorInverseDynamics(heavier, sim.motor(), 0.5 * (q_prev + s.q_rad),
-                           0.5 * (w_prev + s.omega_rad_s), (s.omega_rad_s - w_prev) / 0.01);
-  EXPECT_LT((s.tau_nm - expected).cwiseAbs().maxCoeff(), 0.03);
-  const JointVector nominal = StaticTorques(LimbConfig{}, Load(3.0), 9.81, s.q_rad);
-  EXPECT_GT((s.tau_nm - nominal).cwiseAbs().maxCoeff(), 0.5);  // the variation shows
-  // A default variation restores the nominal plant.
-  sim.SetVariation(PlantVariation{});
-  sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
-  EXPECT_EQ(sim.dynamics().links()[2].mass_kg, foot_mass);
 }
 
 // Drives the limb with `command` until the interference flag rises or `max_steps` pass.
