@@ -13,8 +13,8 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 REQUIRED CONFIG)
 
 # The libraries end up in a shared object: position-independent code.
-set_target_properties(base sim2d agent render hw app_schema app_live app_lab PROPERTIES
-  POSITION_INDEPENDENT_CODE ON)
+set_target_properties(base sim2d sim2d_box2d sim2d_engines agent render hw app_schema app_live
+  app_lab PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/gaitlab)
 add_custom_command(OUTPUT ${package_dir}/__init__.py

@@ -14,6 +14,10 @@ add_library(sim2d STATIC
 target_include_directories(sim2d PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sim2d PUBLIC base Eigen3::Eigen)
 
-# One folder per engine, its third-party library private to it; then the factory over them all.
-add_subdirectory(box2d)
+# The engines: a folder each, whose target sim2d_<folder> (namespace sim2d::<folder>) keeps its
+# third-party library private; then the factory over them all (sim2d/engines/, its table).
+set(sim2d_engines box2d)
+foreach(engine ${sim2d_engines})
+  add_subdirectory(${engine})
+endforeach()
 add_subdirectory(engines)

@@ -16,7 +16,8 @@ std::span<const std::string_view> EngineNames();
 
 /// Described in the experiment's `sim` section, beside sim2d::SimConfig's engine-neutral keys.
 struct EngineConfig {
-  std::string name{"box2d"};
+  /// The table's first row: box2d.
+  std::string name{EngineNames().front()};
 
   template <class V>
   void Describe(V& v) {

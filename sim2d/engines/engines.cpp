@@ -26,7 +26,8 @@ struct Row {
   Maker make;
 };
 
-// The engines: one line each.
+// The engines: one row each, the first the default (EngineConfig::name). Their names are
+// sim.engine's allowed values.
 constexpr std::array kEngines{
     Row{"box2d", &Make<box2d::SimLimb>},
 };

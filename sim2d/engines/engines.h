@@ -1,8 +1,9 @@
 #pragma once
 /// The one factory of simulated limbs (docs/design.md §2): `sim.engine` names a row of the engines'
 /// table (engines.cpp), and that row's maker builds the Plant. Adding an engine is a folder beside
-/// sim2d/box2d/ (its Plant) and one line of that table: the key's allowed values are the table's
-/// names.
+/// sim2d/box2d/ (its Plant, target sim2d_<folder>), one row of that table (and its header's
+/// include) and the folder's name in sim2d/CMakeLists.txt: the key's allowed values are the
+/// table's names, no second list.
 
 #include <memory>
 
