@@ -2,15 +2,15 @@
 /// The motor emulator (docs/design.md §8): three motors on a bus whose shafts are a simulated
 /// limb's joints, speaking the motors' protocol (hw::MotorProtocol, MIT by default). Each command
 /// frame, decoded by the protocol, puts its joint under the motor's law τ = kp(p − θ) + kd(v − ω) +
-/// τff (SimLimb::SetImpedance: the motor section's model, saturation, rotor inertia and friction
-/// included, as in training); a protocol that replies per command has every frame addressed to a
-/// motor answered at once with its position, speed and torque, quantised on the wire, and one with
-/// cyclic feedback has every enabled motor report them each tick; a motor with no command for
-/// limp_timeout_s goes limp (zero torque) as the firmware does. The
-/// simulated limb advances in real time, one of its control periods per tick (EmulatorSimConfig:
-/// the simulation's sub-step), from the first frame on (it rests where it was posed until then).
-/// Faults on request: dropped, delayed and garbled frames, motors that fall silent, and a motor
-/// that reports an error code, a changing temperature or a drifting angle.
+/// τff (sim2d::Plant::SetImpedance: the motor section's model, saturation, rotor inertia and
+/// friction included, as in training); a protocol that replies per command has every frame
+/// addressed to a motor answered at once with its position, speed and torque, quantised on the
+/// wire, and one with cyclic feedback has every enabled motor report them each tick; a motor with
+/// no command for limp_timeout_s goes limp (zero torque) as the firmware does. The simulated limb
+/// advances in real time, one of its control periods per tick (EmulatorSimConfig: the simulation's
+/// sub-step), from the first frame on (it rests where it was posed until then). Faults on request:
+/// dropped, delayed and garbled frames, motors that fall silent, and a motor that reports an error
+/// code, a changing temperature or a drifting angle.
 
 #include <array>
 #include <atomic>
@@ -31,7 +31,8 @@
 #include "hw/emulator_config.h"
 #include "hw/motor_bus.h"
 #include "hw/motor_protocol.h"
-#include "sim2d/sim_limb.h"
+#include "sim2d/plant.h"
+#include "sim2d/sim_config.h"
 
 namespace hw {
 
@@ -62,7 +63,7 @@ class MotorEmulator {
   /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
   /// Run runs. `protocol` is what the motors speak (default: MakeMotorProtocol(bus,
   /// limb.motor())). @throws base::InvalidField for a bad config.
-  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& limb,
+  MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& limb,
                 std::unique_ptr<const MotorProtocol> protocol = nullptr);
 
   /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
@@ -101,7 +102,7 @@ class MotorEmulator {
 
   EmulatorConfig config_;
   MotorBusConfig bus_;
-  sim2d::SimLimb& limb_;
+  sim2d::Plant& limb_;
   std::unique_ptr<const MotorProtocol> protocol_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
@@ -156,7 +157,7 @@ class DryRunBus final : public CanBus {
  public:
   /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
   /// alone after. The emulated motors speak MakeMotorProtocol(bus, sim.motor()).
-  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
+  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
             CanLog& out);
   ~DryRunBus() override;
 

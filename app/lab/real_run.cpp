@@ -22,8 +22,8 @@
 #include "hw/motor_emulator.h"
 #include "hw/realtime.h"
 #include "render/run_figures.h"
+#include "sim2d/engines/engines.h"
 #include "sim2d/gait.h"
-#include "sim2d/sim_limb.h"
 #include "sim2d/tracking_env.h"
 
 namespace app::lab {
@@ -336,9 +336,10 @@ std::string LogInterfaceName(const std::string& bus_uri) {
   return uri.kind == hw::BusUri::Kind::kSocketCan ? uri.interface_name : "can0";
 }
 
-std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const ExperimentConfig& config) {
-  auto sim = std::make_unique<sim2d::SimLimb>(hw::EmulatorSimConfig(config.sim), config.limb,
-                                              config.load, config.terrain, config.motor);
+std::unique_ptr<sim2d::Plant> EmulatedLimb(const ExperimentConfig& config) {
+  std::unique_ptr<sim2d::Plant> sim =
+      sim2d::engines::MakePlant(config.engine, hw::EmulatorSimConfig(config.sim), config.limb,
+                                config.load, config.terrain, config.motor);
   sim->Reset(HomePosture(config));
   return sim;
 }

@@ -41,7 +41,7 @@ class CanLog;
 class LoggingBus;
 }  // namespace hw
 namespace sim2d {
-class SimLimb;
+class Plant;
 class TrackingEnv;
 }  // namespace sim2d
 
@@ -108,7 +108,7 @@ class RealRun {
   std::filesystem::path out_dir_;
   std::unique_ptr<live::LiveServer> live_;
   std::unique_ptr<hw::CanLog> printed_;
-  std::unique_ptr<sim2d::SimLimb> dry_sim_;
+  std::unique_ptr<sim2d::Plant> dry_sim_;
   std::unique_ptr<hw::CanLog> can_log_;
   std::unique_ptr<hw::LoggingBus> logged_;
   std::unique_ptr<hw::CanLimb> limb_;
@@ -133,8 +133,8 @@ void RequireRealControlPeriod(const ExperimentConfig& config, const std::string&
 /// The interface column of a frame log: the socketcan: interface, else can0 (a udp: bus reaches
 /// the robot's interface through cannelloni, whose -I names it there).
 std::string LogInterfaceName(const std::string& bus_uri);
-/// The simulated limb emulated motors turn: the experiment's limb, load and motors, ticking at the
-/// simulation's sub-step, posed at the home posture.
-std::unique_ptr<sim2d::SimLimb> EmulatedLimb(const ExperimentConfig& config);
+/// The simulated limb emulated motors turn: the experiment's engine (sim.engine), limb, load and
+/// motors, ticking at the simulation's sub-step, posed at the home posture.
+std::unique_ptr<sim2d::Plant> EmulatedLimb(const ExperimentConfig& config);
 
 }  // namespace app::lab
