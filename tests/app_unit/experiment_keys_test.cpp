@@ -177,6 +177,12 @@ TEST(ExperimentKeysTest, EveryKeyBindsAndRoundTripsThroughConfigYaml) {
     EXPECT_EQ(schema.Emit(schema.LoadDefaults({k.key + "=" + k.default_value}).config),
               defaults_yaml)
         << k.key;
+    // A choice of one (sim.engine while Box2D is the only engine) has no other value to take: its
+    // default, set above, is all it can bind.
+    if (k.type == "string" && !k.allowed.empty() && k.allowed.find('|') == std::string::npos &&
+        k.allowed == k.default_value) {
+      continue;
+    }
     // Another valid value lands in this key's field only and survives config.yaml.
     bool bound = false;
     for (const std::string& value : OtherValues(k)) {
