@@ -14,7 +14,7 @@
 #include "hw/can_log.h"
 #include "hw/motor_emulator.h"
 #include "hw/stop_signal.h"
-#include "sim2d/sim_limb.h"
+#include "sim2d/plant.h"
 
 namespace app {
 
@@ -44,7 +44,7 @@ int EmulateCommand(const EmulateOptions& options) {
   }
   if (live) bus = std::make_unique<lab::LiveBus>(std::move(bus), *live, config);
 
-  const std::unique_ptr<sim2d::SimLimb> sim = lab::EmulatedLimb(config);
+  const std::unique_ptr<sim2d::Plant> sim = lab::EmulatedLimb(config);
   hw::MotorEmulator emulator(lab::EmulatorOf(config), config.real.bus, *sim);
   hw::InstallStopSignalHandlers();
   std::thread timer;

@@ -13,7 +13,7 @@ constexpr double kMsPerS = 1000.0;
 }  // namespace
 
 MotorEmulator::MotorEmulator(const EmulatorConfig& config, const MotorBusConfig& bus,
-                             sim2d::SimLimb& limb, std::unique_ptr<const MotorProtocol> protocol)
+                             sim2d::Plant& limb, std::unique_ptr<const MotorProtocol> protocol)
     : config_((base::Check(config, "emulator"), config)),
       bus_((base::Check(bus, "real"), bus)),
       limb_(limb),
@@ -250,7 +250,7 @@ sim2d::SimConfig EmulatorSimConfig(const sim2d::SimConfig& sim) {
   return ticks;
 }
 
-DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::SimLimb& sim,
+DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
                      CanLog& out)
     : name_("dry-run:" + out.interface_name()) {
   auto [limb_end, motor_end] = MakeMemoryBusPair();
