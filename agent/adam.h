@@ -40,6 +40,8 @@ class Adam {
   std::span<const Scalar> first_moment() const { return m_; }
   std::span<const Scalar> second_moment() const { return v_; }
   void set_steps(std::int64_t steps) { steps_ = steps; }
+  /// The step size from the next Step on (a learning-rate schedule).
+  void set_lr(double lr) { options_.lr = lr; }
 
  private:
   AdamOptions options_;

@@ -60,12 +60,21 @@ class ConfigWriter : public base::FieldVisitor<ConfigWriter> {
   ByteWriter& w_;
 };
 
-// Reads what ConfigWriter wrote.
+// The config keys a version-1 file does not hold: they keep their defaults, which behave as
+// version 1 did (one-step targets, a constant learning rate, the online network acting).
+constexpr std::array<std::string_view, 5> kKeysSinceVersion2 = {
+    "lr_schedule", "lr_end", "lr_decay_steps", "n_step", "average_tau"};
+
+// Reads what ConfigWriter wrote in file format `version`.
 class ConfigReader : public base::FieldVisitor<ConfigReader> {
  public:
-  explicit ConfigReader(ByteReader& r) : r_(r) {}
+  ConfigReader(ByteReader& r, std::uint32_t version) : r_(r), version_(version) {}
   template <class T>
-  void Visit(std::string_view, T& field, const base::FieldSpec&) {
+  void Visit(std::string_view key, T& field, const base::FieldSpec&) {
+    if (version_ < 2 && std::find(kKeysSinceVersion2.begin(), kKeysSinceVersion2.end(), key) !=
+                            kKeysSinceVersion2.end()) {
+      return;
+    }
     if constexpr (std::is_same_v<T, bool>) {
       field = r_.Get<std::uint8_t>() != 0;
     } else if constexpr (std::is_arithmetic_v<T>) {
@@ -79,13 +88,15 @@ class ConfigReader : public base::FieldVisitor<ConfigReader> {
 
  private:
   ByteReader& r_;
+  std::uint32_t version_;
 };
 
-// Checks magic, version, length and CRC, and returns the payload. The version is checked before
+// Checks magic, version, length and CRC, and returns the payload and the version. The version is
+// checked before
 // the CRC so that a file of another version says so, rather than "corrupted"; the declared length
 // before the CRC so that a cut file says "truncated".
-std::span<const std::uint8_t> CheckedPayload(std::span<const std::uint8_t> file,
-                                             const std::string& what) {
+std::pair<std::span<const std::uint8_t>, std::uint32_t> CheckedPayload(
+    std::span<const std::uint8_t> file, const std::string& what) {
   if (file.size() < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), file.begin())) {
     throw CheckpointError(what + ": not a gaitlab DQN checkpoint (bad magic number)");
   }
@@ -96,9 +107,11 @@ std::span<const std::uint8_t> CheckedPayload(std::span<const std::uint8_t> file,
   ByteReader header(file.first(kHeaderBytes), what);
   header.Get<std::array<std::uint8_t, kMagic.size()>>();
   const auto version = header.Get<std::uint32_t>();
-  if (version != kCheckpointVersion) {
+  if (version < kOldestCheckpointVersion || version > kCheckpointVersion) {
     throw CheckpointError(what + ": wrong format version " + std::to_string(version) +
-                          " (this build reads version " + std::to_string(kCheckpointVersion) + ")");
+                          " (this build reads versions " +
+                          std::to_string(kOldestCheckpointVersion) + " to " +
+                          std::to_string(kCheckpointVersion) + ")");
   }
   const auto payload_bytes = header.Get<std::uint64_t>();
   const std::uint64_t expected = kHeaderBytes + payload_bytes + kCrcBytes;
@@ -120,7 +133,7 @@ std::span<const std::uint8_t> CheckedPayload(std::span<const std::uint8_t> file,
         << ", computed 0x" << crc << ")";
     throw CheckpointError(msg.str());
   }
-  return body.subspan(kHeaderBytes);
+  return {body.subspan(kHeaderBytes), version};
 }
 
 }  // namespace
@@ -149,9 +162,14 @@ void WriteCheckpoint(const std::string& path, const DqnCheckpoint& c) {
   // Networks and optimiser
   w.PutArray(std::span<const float>(c.online));
   w.PutArray(std::span<const float>(c.target));
+  w.PutArray(std::span<const float>(c.averaged));
   w.Put(c.adam_steps);
   w.PutArray(std::span<const float>(c.adam_first_moment));
   w.PutArray(std::span<const float>(c.adam_second_moment));
+  // The n-step steps held back
+  w.PutArray(std::span<const float>(c.held.states));
+  w.PutArray(std::span<const int>(c.held.actions));
+  w.PutArray(std::span<const float>(c.held.rewards));
   // Replay memory (the filled slots only)
   w.Put<std::uint8_t>(c.replay ? 1 : 0);
   if (c.replay) {
@@ -164,6 +182,7 @@ void WriteCheckpoint(const std::string& path, const DqnCheckpoint& c) {
     w.PutArray(std::span<const int>(r.actions));
     w.PutArray(std::span<const float>(r.rewards));
     w.PutArray(std::span<const std::uint8_t>(r.dones));
+    w.PutArray(std::span<const float>(r.discounts));
   }
   w.PutString(c.extra);
 
@@ -190,11 +209,12 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
   }
   const auto bytes = std::span<const std::uint8_t>(
       reinterpret_cast<const std::uint8_t*>(file.data()), file.size());
-  ByteReader r(CheckedPayload(bytes, what), what);
+  const auto [payload, version] = CheckedPayload(bytes, what);
+  ByteReader r(payload, what);
   DqnCheckpoint c;
   c.state_dim = r.Get<int>();
   c.num_actions = r.Get<int>();
-  ConfigReader config(r);
+  ConfigReader config(r, version);
   c.config.Describe(config);
   if (c.state_dim <= 0 || c.num_actions <= 0) {
     r.Fail("corrupted (stored dimensions " + std::to_string(c.state_dim) + " and " +
@@ -211,9 +231,15 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
   c.rng_state = r.GetString();
   c.online = r.GetArray<float>();
   c.target = r.GetArray<float>();
+  if (version >= 2) c.averaged = r.GetArray<float>();
   c.adam_steps = r.Get<std::int64_t>();
   c.adam_first_moment = r.GetArray<float>();
   c.adam_second_moment = r.GetArray<float>();
+  if (version >= 2) {
+    c.held.states = r.GetArray<float>();
+    c.held.actions = r.GetArray<int>();
+    c.held.rewards = r.GetArray<float>();
+  }
   if (r.Get<std::uint8_t>() != 0) {
     ReplayRecord replay;
     replay.size = r.Get<int>();
@@ -224,6 +250,12 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
     replay.actions = r.GetArray<int>();
     replay.rewards = r.GetArray<float>();
     replay.dones = r.GetArray<std::uint8_t>();
+    if (version >= 2) {
+      replay.discounts = r.GetArray<float>();
+    } else {
+      // Version 1 stored one-step transitions: each bootstraps with γ.
+      replay.discounts.assign(replay.dones.size(), static_cast<float>(c.config.gamma));
+    }
     c.replay = std::move(replay);
   }
   c.extra = r.GetString();
@@ -242,6 +274,19 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
              std::to_string(parameters) + ")");
     }
   }
+  // The average is kept exactly when it acts (version 1 had none, and acted on the online one).
+  const std::size_t averaged = c.config.average_tau > 0 ? parameters : 0;
+  if (c.averaged.size() != averaged) {
+    r.Fail("wrong network shape (the averaged network holds " + std::to_string(c.averaged.size()) +
+           " values, dqn.average_tau = " + std::to_string(c.config.average_tau) + " needs " +
+           std::to_string(averaged) + ")");
+  }
+  const std::size_t held = c.held.actions.size();
+  if (held >= static_cast<std::size_t>(c.config.n_step) || c.held.rewards.size() != held ||
+      c.held.states.size() != held * static_cast<std::size_t>(c.state_dim)) {
+    r.Fail("corrupted (the n-step steps held do not fit dqn.n_step = " +
+           std::to_string(c.config.n_step) + " and the state size)");
+  }
   if (c.replay) {
     const ReplayRecord& replay = *c.replay;
     const auto n = static_cast<std::size_t>(std::max(replay.size, 0));
@@ -249,7 +294,8 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
     if (replay.size < 0 || replay.size > c.config.replay_capacity || replay.head < 0 ||
         replay.head >= c.config.replay_capacity || replay.pushes < replay.size ||
         replay.states.size() != values || replay.next_states.size() != values ||
-        replay.actions.size() != n || replay.rewards.size() != n || replay.dones.size() != n) {
+        replay.actions.size() != n || replay.rewards.size() != n || replay.dones.size() != n ||
+        replay.discounts.size() != n) {
       r.Fail("corrupted (the replay memory's cursor or arrays do not match its size)");
     }
   }

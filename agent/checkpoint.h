@@ -4,11 +4,16 @@
 ///
 /// Layout, little-endian:
 ///   magic "GLDQNCKP" | u32 version | u64 payload_bytes | payload | u32 CRC-32 of all before it
-/// payload: i32 state_dim, i32 num_actions, the DqnConfig in Describe's order (numbers as their
-/// C++ type, bools as u8, strings and lists as u64 length + elements), i64 env_steps, i64 updates,
-/// i64 last_learn_step, the generator's state as text, the online and target parameters, i64 Adam
-/// steps, Adam's two moments, u8 has_replay [i32 size, i32 head, i64 pushes, states, next states,
-/// actions, rewards, dones of the filled slots], the caller's extra blob.
+/// payload of version 2: i32 state_dim, i32 num_actions, the DqnConfig in Describe's order
+/// (numbers as their C++ type, bools as u8, strings and lists as u64 length + elements), i64
+/// env_steps, i64 updates, i64 last_learn_step, the generator's state as text, the online, target
+/// and averaged parameters (the last empty when dqn.average_tau is 0), i64 Adam steps, Adam's two
+/// moments, the n-step steps held (states, actions, rewards), u8 has_replay [i32 size, i32 head,
+/// i64 pushes, states, next states, actions, rewards, dones, discounts of the filled slots], the
+/// caller's extra blob.
+/// Version 1 (read, no longer written) lacks the config keys added in version 2 (they read as
+/// their defaults, which behave as version 1 did), the averaged parameters, the held steps and the
+/// replay's discounts (each γ: one-step transitions).
 
 #include <cstdint>
 #include <cstring>
@@ -30,8 +35,9 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The format version this build writes and reads.
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+/// The format version this build writes; it reads this one and kOldestCheckpointVersion on.
+inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kOldestCheckpointVersion = 1;
 /// A checkpoint file larger than this is refused unread (a full replay memory of 1e6 transitions
 /// of 8-value states is 70 MB).
 inline constexpr std::uint64_t kMaxCheckpointBytes = std::uint64_t{4} << 30;
@@ -46,6 +52,14 @@ struct ReplayRecord {
   std::vector<int> actions;
   std::vector<float> rewards;
   std::vector<std::uint8_t> dones;
+  std::vector<float> discounts;
+};
+
+/// The steps an n-step learner holds back (agent/n_step.h), oldest first.
+struct HeldSteps {
+  std::vector<float> states;  ///< held × state_dim, step after step
+  std::vector<int> actions;
+  std::vector<float> rewards;
 };
 
 /// Everything a checkpoint holds.
@@ -59,9 +73,11 @@ struct DqnCheckpoint {
   std::string rng_state;  ///< std::mt19937_64's text form
   std::vector<float> online;
   std::vector<float> target;
+  std::vector<float> averaged;  ///< the greedy weight average; empty when config.average_tau is 0
   std::int64_t adam_steps = 0;
   std::vector<float> adam_first_moment;
   std::vector<float> adam_second_moment;
+  HeldSteps held;
   std::optional<ReplayRecord> replay;
   std::string extra;  ///< the caller's opaque blob
 };
@@ -70,9 +86,10 @@ struct DqnCheckpoint {
 /// @throws CheckpointError naming the file if it cannot be written.
 void WriteCheckpoint(const std::string& path, const DqnCheckpoint& checkpoint);
 
-/// Reads and checks a checkpoint: a regular file of at most kMaxCheckpointBytes, the magic, the
-/// version, the length, the CRC, a valid stored config and positive dimensions, and nothing after
-/// the last field. Array sizes are checked against the shape by Dqn, which knows its layout.
+/// Reads and checks a checkpoint of version kOldestCheckpointVersion to kCheckpointVersion: a
+/// regular file of at most kMaxCheckpointBytes, the magic, the version, the length, the CRC, a
+/// valid stored config and positive dimensions, every array's size against the stored shape, and
+/// nothing after the last field.
 /// @throws CheckpointError naming the file and the fault.
 DqnCheckpoint ReadCheckpoint(const std::string& path);
 

@@ -42,6 +42,13 @@ EpsilonSchedule MakeSchedule(const DqnConfig& c) {
   return {decay, c.epsilon_start, c.epsilon_end, c.epsilon_decay_steps};
 }
 
+LearningRateSchedule MakeLrSchedule(const DqnConfig& c) {
+  const LrDecay decay = c.lr_schedule == "linear"   ? LrDecay::kLinear
+                        : c.lr_schedule == "cosine" ? LrDecay::kCosine
+                                                    : LrDecay::kConstant;
+  return {decay, c.lr, c.lr_end, c.lr_decay_steps};
+}
+
 AdamOptions MakeAdamOptions(const DqnConfig& c) {
   return {.lr = c.lr,
           .beta1 = c.adam_beta1,
@@ -63,13 +70,16 @@ Dqn::Dqn(int state_dim, int num_actions, const DqnConfig& config, std::uint64_t 
       num_actions_(num_actions),
       config_(Checked(config, state_dim, num_actions)),
       schedule_(MakeSchedule(config_)),
+      lr_schedule_(MakeLrSchedule(config_)),
       rng_(seed),
       online_(state_dim, config_.hidden, num_actions),
       target_(state_dim, config_.hidden, num_actions),
       adam_(online_.num_parameters(), MakeAdamOptions(config_)),
+      n_step_(config_.n_step, config_.gamma, state_dim),
       replay_(config_.replay_capacity, state_dim) {
   online_.InitializeHe(rng_);
   std::copy(online_.parameters().begin(), online_.parameters().end(), target_.parameters().begin());
+  if (config_.average_tau > 0) averaged_ = online_;  // the average starts at θ
   const int batch = config_.batch_size;
   s_.resize(state_dim, batch);
   s_next_.resize(state_dim, batch);
@@ -78,6 +88,7 @@ Dqn::Dqn(int state_dim, int num_actions, const DqnConfig& config, std::uint64_t 
   next_actions_.resize(batch);
   rewards_.resize(batch);
   dones_.resize(batch);
+  discounts_.resize(batch);
   next_values_.resize(batch);
   targets_.resize(batch);
   grad_q_.resize(batch);
@@ -94,13 +105,17 @@ int Dqn::Act(std::span<const float> state) {
   std::uniform_int_distribution<int> any_action(0, num_actions_ - 1);
   const bool explore = coin(rng_) < epsilon();
   const int random_action = any_action(rng_);
-  return explore ? random_action : ActGreedy(state);
+  return explore ? random_action : ArgmaxQ(online_, state);
 }
 
 int Dqn::ActGreedy(std::span<const float> state) const {
+  return ArgmaxQ(greedy(), state);
+}
+
+int Dqn::ArgmaxQ(const Network& network, std::span<const float> state) const {
   assert(static_cast<int>(state.size()) == state_dim_);
   const auto& q =
-      online_.Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
+      network.Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
   Eigen::Index best = 0;
   q.col(0).maxCoeff(&best);
   return static_cast<int>(best);
@@ -109,14 +124,16 @@ int Dqn::ActGreedy(std::span<const float> state) const {
 std::vector<float> Dqn::QValues(std::span<const float> state) const {
   assert(static_cast<int>(state.size()) == state_dim_);
   const auto& q =
-      online_.Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
+      greedy().Forward(Eigen::Map<const Network::Matrix>(state.data(), state_dim_, 1), ws_act_);
   return {q.data(), q.data() + num_actions_};
 }
 
 void Dqn::Remember(std::span<const float> s, int action, float reward,
-                   std::span<const float> s_next, bool terminal) {
+                   std::span<const float> s_next, bool terminal, bool truncated) {
   assert(action >= 0 && action < num_actions_);
-  replay_.Push(s, action, reward, s_next, terminal);
+  n_step_.Add(s, action, reward, s_next, terminal, truncated, [this](const NStepTransition& t) {
+    replay_.Push(t.s, t.action, t.reward, t.s_next, t.terminal, t.discount);
+  });
   ++env_steps_;
 }
 
@@ -126,11 +143,13 @@ float Dqn::Learn() {
   const bool due = env_steps_ >= config_.learning_starts && replay_.size() >= config_.batch_size &&
                    env_steps_ % config_.train_every == 0;
   if (!due) return std::numeric_limits<float>::quiet_NaN();
+  adam_.set_lr(learning_rate());
   double loss_sum = 0;
   for (int k = 0; k < config_.gradient_steps; ++k) {
     loss_sum += Update();
     ++updates_;
     SyncTarget();
+    UpdateAverage();
   }
   return static_cast<float>(loss_sum / config_.gradient_steps);
 }
@@ -139,11 +158,11 @@ float Dqn::Update() {
   const auto batch = static_cast<Eigen::Index>(config_.batch_size);
   // Sample
   replay_.SampleIndices(rng_, indices_);
-  replay_.Gather(indices_, s_, actions_, rewards_, s_next_, dones_);
+  replay_.Gather(indices_, s_, actions_, rewards_, s_next_, dones_, discounts_);
 
-  // TD target: r + γ(1 − done) · Q_target(s', a*), a* = argmax Q_online(s', ·) for Double DQN,
-  // argmax Q_target(s', ·) otherwise. Double DQN needs only a*'s value of the target network.
-  const auto gamma = static_cast<float>(config_.gamma);
+  // TD target: r + γ_k(1 − done) · Q_target(s', a*), a* = argmax Q_online(s', ·) for Double DQN,
+  // argmax Q_target(s', ·) otherwise; r is the k-step return and γ_k = γ^k (agent/n_step.h).
+  // Double DQN needs only a*'s value of the target network.
   const Network& chooser = config_.double_dqn ? online_ : target_;
   chooser.ForwardMax(s_next_, ws_next_, next_actions_, next_values_);
   if (config_.double_dqn) {
@@ -151,7 +170,7 @@ float Dqn::Update() {
     std::copy(q_target.begin(), q_target.end(), next_values_.begin());
   }
   for (Eigen::Index b = 0; b < batch; ++b) {
-    targets_[b] = rewards_[b] + gamma * (1.0f - dones_[b]) * next_values_[b];
+    targets_[b] = rewards_[b] + discounts_[b] * (1.0f - dones_[b]) * next_values_[b];
   }
 
   // Loss and gradient step
@@ -175,6 +194,15 @@ void Dqn::SyncTarget() {
   }
 }
 
+void Dqn::UpdateAverage() {
+  if (!averaged_) return;
+  const auto n = static_cast<Eigen::Index>(online_.num_parameters());
+  Eigen::Map<const Eigen::VectorXf> theta(online_.parameters().data(), n);
+  Eigen::Map<Eigen::VectorXf> theta_average(averaged_->parameters().data(), n);
+  const auto tau = static_cast<float>(config_.average_tau);
+  theta_average = (1.0f - tau) * theta_average + tau * theta;
+}
+
 void Dqn::Save(const std::string& path, bool include_replay, const std::string& extra) const {
   DqnCheckpoint c;
   c.state_dim = state_dim_;
@@ -188,9 +216,11 @@ void Dqn::Save(const std::string& path, bool include_replay, const std::string& 
   c.rng_state = rng_text.str();
   c.online.assign(online_.parameters().begin(), online_.parameters().end());
   c.target.assign(target_.parameters().begin(), target_.parameters().end());
+  if (averaged_) c.averaged.assign(averaged_->parameters().begin(), averaged_->parameters().end());
   c.adam_steps = adam_.steps();
   c.adam_first_moment.assign(adam_.first_moment().begin(), adam_.first_moment().end());
   c.adam_second_moment.assign(adam_.second_moment().begin(), adam_.second_moment().end());
+  c.held = {n_step_.held_states(), n_step_.held_actions(), n_step_.held_rewards()};
   if (include_replay) {
     const auto n = static_cast<std::size_t>(replay_.size());
     const auto values = n * static_cast<std::size_t>(state_dim_);
@@ -203,6 +233,7 @@ void Dqn::Save(const std::string& path, bool include_replay, const std::string& 
     r.actions.assign(replay_.actions().begin(), replay_.actions().begin() + n);
     r.rewards.assign(replay_.rewards().begin(), replay_.rewards().begin() + n);
     r.dones.assign(replay_.dones().begin(), replay_.dones().begin() + n);
+    r.discounts.assign(replay_.discounts().begin(), replay_.discounts().begin() + n);
   }
   c.extra = extra;
   WriteCheckpoint(path, c);
@@ -254,10 +285,12 @@ void Dqn::Assign(const DqnCheckpoint& c, const std::string& what) {
   if (!rng_text) throw CheckpointError(what + ": corrupted (unreadable generator state)");
   std::copy(c.online.begin(), c.online.end(), online_.parameters().begin());
   std::copy(c.target.begin(), c.target.end(), target_.parameters().begin());
+  if (averaged_) std::copy(c.averaged.begin(), c.averaged.end(), averaged_->parameters().begin());
   adam_.set_steps(c.adam_steps);
   std::copy(c.adam_first_moment.begin(), c.adam_first_moment.end(), adam_.first_moment().begin());
   std::copy(c.adam_second_moment.begin(), c.adam_second_moment.end(),
             adam_.second_moment().begin());
+  n_step_.Restore(c.held.states, c.held.actions, c.held.rewards);
   if (c.replay) {
     const ReplayRecord& r = *c.replay;
     replay_.Allocate();
@@ -266,6 +299,7 @@ void Dqn::Assign(const DqnCheckpoint& c, const std::string& what) {
     std::copy(r.actions.begin(), r.actions.end(), replay_.mutable_actions().begin());
     std::copy(r.rewards.begin(), r.rewards.end(), replay_.mutable_rewards().begin());
     std::copy(r.dones.begin(), r.dones.end(), replay_.mutable_dones().begin());
+    std::copy(r.discounts.begin(), r.discounts.end(), replay_.mutable_discounts().begin());
     replay_.SetCursor(r.size, r.head, r.pushes);
   }
   extra_ = c.extra;

@@ -16,10 +16,11 @@ void ReplayMemory::Allocate() {
   actions_.assign(capacity_, 0);
   rewards_.assign(capacity_, 0.0f);
   dones_.assign(capacity_, 0);
+  discounts_.assign(capacity_, 0.0f);
 }
 
 void ReplayMemory::Push(std::span<const float> s, int action, float reward,
-                        std::span<const float> s_next, bool done) {
+                        std::span<const float> s_next, bool done, float discount) {
   assert(static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_);
   Allocate();
   states_.col(head_) = Eigen::Map<const Eigen::VectorXf>(s.data(), state_dim_);
@@ -27,6 +28,7 @@ void ReplayMemory::Push(std::span<const float> s, int action, float reward,
   actions_[head_] = action;
   rewards_[head_] = reward;
   dones_[head_] = done ? 1 : 0;
+  discounts_[head_] = discount;
   head_ = (head_ + 1) % capacity_;
   if (size_ < capacity_) ++size_;
   ++pushes_;
@@ -39,14 +41,15 @@ void ReplayMemory::SampleIndices(std::mt19937_64& rng, std::span<int> indices) c
 }
 
 void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int> action,
-                          std::span<float> reward, Matrix& s_next, std::span<float> done) const {
+                          std::span<float> reward, Matrix& s_next, std::span<float> done,
+                          std::span<float> discount) const {
   const auto batch = static_cast<Eigen::Index>(indices.size());
   assert(s.rows() == state_dim_ && s.cols() == batch);
   assert(s_next.rows() == state_dim_ && s_next.cols() == batch);
   assert(action.size() == indices.size() && reward.size() == indices.size() &&
-         done.size() == indices.size());
+         done.size() == indices.size() && discount.size() == indices.size());
   // A full memory (10⁵ transitions, 5 MB) lies beyond the core's cache, and each sample touches
-  // five arrays: ask for all of those lines before reading any, so their misses overlap.
+  // six arrays: ask for all of those lines before reading any, so their misses overlap.
   for (const int i : indices) {
     assert(i >= 0 && i < size_);
     __builtin_prefetch(states_.col(i).data());
@@ -54,6 +57,7 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
     __builtin_prefetch(&actions_[i]);
     __builtin_prefetch(&rewards_[i]);
     __builtin_prefetch(&dones_[i]);
+    __builtin_prefetch(&discounts_[i]);
   }
   for (Eigen::Index b = 0; b < batch; ++b) {
     const int i = indices[b];
@@ -64,6 +68,7 @@ void ReplayMemory::Gather(std::span<const int> indices, Matrix& s, std::span<int
     action[b] = actions_[i];
     reward[b] = rewards_[i];
     done[b] = dones_[i] ? 1.0f : 0.0f;
+    discount[b] = discounts_[i];
   }
 }
 

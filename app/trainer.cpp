@@ -195,7 +195,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       if (live) live->PublishEnvFrame(env, r, s.attempt);
       ToFloat(r.state, next);
       // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
-      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal);
+      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal, r.truncated);
       // Learn (the target network's sync happens inside)
       const float loss = dqn.Learn();
       if (!std::isnan(loss)) {

@@ -330,10 +330,11 @@ class Policy {
     return py::array_t<float>(static_cast<py::ssize_t>(q.size()), q.data());
   }
 
-  /// The online network's layers as (weight (out × in), bias (out)) float32 pairs, input first:
-  /// torch.nn.Linear's layout, for fine-tuning from Python.
+  /// The greedy network's layers (the one act and q_values use: the weight average when the run
+  /// kept one, else the online network) as (weight (out × in), bias (out)) float32 pairs, input
+  /// first: torch.nn.Linear's layout, for fine-tuning from Python.
   py::list Layers() const {
-    const auto& net = dqn_.online();
+    const auto& net = dqn_.greedy();
     const std::span<const float> p = net.parameters();
     std::vector<int> sizes{net.input_dim()};
     sizes.insert(sizes.end(), net.hidden().begin(), net.hidden().end());

@@ -39,31 +39,38 @@ TEST(DqnAllocationTest, SteadyStateLearnAllocatesNothing) {
 #if !GAITLAB_COUNT_MALLOC
   GTEST_SKIP() << "malloc is the sanitizer's in this build";
 #else
-  for (const bool double_dqn : {true, false}) {
-    DqnConfig c;  // the default 64-64 network, batch 64
-    c.replay_capacity = 2000;
-    c.learning_starts = 100;
-    c.double_dqn = double_dqn;
-    Dqn dqn(5, 27, c, 1);
-    std::mt19937_64 rng(2);
-    std::normal_distribution<float> normal;
-    std::vector<float> s(5), s_next(5);
-    auto step = [&] {
-      for (float& x : s_next) x = normal(rng);
-      const int a = dqn.Act(s);
-      dqn.Remember(s, a, normal(rng), s_next, false);
-      dqn.Learn();
-      s.swap(s_next);
-    };
-    for (int i = 0; i < 200; ++i) step();  // past the warm-up: learning runs every step
-    ASSERT_GT(dqn.updates(), 0);
-    g_mallocs = 0;
-    g_counting = true;
-    for (int i = 0; i < 50; ++i) step();
-    g_counting = false;
-    EXPECT_EQ(g_mallocs.load(), 0) << "double_dqn " << double_dqn;
-    EXPECT_EQ(dqn.updates(), 151);
-  }
+  for (const bool settling : {false, true})
+    for (const bool double_dqn : {true, false}) {
+      DqnConfig c;  // the default 64-64 network, batch 64
+      c.replay_capacity = 2000;
+      c.learning_starts = 100;
+      c.double_dqn = double_dqn;
+      if (settling) {  // n-step returns, a learning-rate schedule and the greedy average
+        c.n_step = 3;
+        c.lr_schedule = "cosine";
+        c.lr_decay_steps = 1000;
+        c.average_tau = 0.01;
+      }
+      Dqn dqn(5, 27, c, 1);
+      std::mt19937_64 rng(2);
+      std::normal_distribution<float> normal;
+      std::vector<float> s(5), s_next(5);
+      auto step = [&] {
+        for (float& x : s_next) x = normal(rng);
+        const int a = dqn.Act(s);
+        dqn.Remember(s, a, normal(rng), s_next, false, false);
+        dqn.Learn();
+        s.swap(s_next);
+      };
+      for (int i = 0; i < 200; ++i) step();  // past the warm-up: learning runs every step
+      ASSERT_GT(dqn.updates(), 0);
+      g_mallocs = 0;
+      g_counting = true;
+      for (int i = 0; i < 50; ++i) step();
+      g_counting = false;
+      EXPECT_EQ(g_mallocs.load(), 0) << "double_dqn " << double_dqn << " settling " << settling;
+      EXPECT_EQ(dqn.updates(), 151);
+    }
 #endif
 }
 

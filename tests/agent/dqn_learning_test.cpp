@@ -56,10 +56,10 @@ TEST(DqnLearningTest, ChainMdpMatchesClosedFormQ) {
     const int a = dqn.Act(s);
     const int next = a == kRight ? i + 1 : std::max(i - 1, 0);
     const bool terminal = next == kStates - 1;
-    dqn.Remember(s, a, terminal ? 1.0f : 0.0f, OneHot(next), terminal);
+    const bool truncated = !terminal && ++t == kMaxEpisodeSteps;
+    dqn.Remember(s, a, terminal ? 1.0f : 0.0f, OneHot(next), terminal, truncated);
     dqn.Learn();
-    ++t;
-    if (terminal || t == kMaxEpisodeSteps) {
+    if (terminal || truncated) {
       i = start_state(env_rng);
       t = 0;
     } else {
@@ -95,8 +95,9 @@ struct PointOnLine {
 
 // Trains a Dqn for a fixed budget; true when its greedy policy then reaches the goal from 21 starts
 // across the line, each within 3 steps of the shortest path.
-bool SolvesPointOnLine(std::uint64_t seed) {
+bool SolvesPointOnLine(std::uint64_t seed, int n_step = 1) {
   DqnConfig config;
+  config.n_step = n_step;
   config.hidden = {32, 32};
   config.gamma = 0.95;
   config.replay_capacity = 10000;
@@ -118,9 +119,10 @@ bool SolvesPointOnLine(std::uint64_t seed) {
     const int a = dqn.Act({&s, 1});
     const auto [r, terminal] = env.Step(a);
     const float s_next = env.x;
-    dqn.Remember({&s, 1}, a, r, {&s_next, 1}, terminal);
+    const bool truncated = !terminal && ++t == PointOnLine::kMaxSteps;
+    dqn.Remember({&s, 1}, a, r, {&s_next, 1}, terminal, truncated);
     dqn.Learn();
-    if (terminal || ++t == PointOnLine::kMaxSteps) {
+    if (terminal || truncated) {
       env.x = start(env_rng);
       t = 0;
     }
@@ -146,6 +148,12 @@ bool SolvesPointOnLine(std::uint64_t seed) {
 TEST(DqnLearningTest, PointOnLineSolvedForMostSeeds) {
   int solved = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) solved += SolvesPointOnLine(seed) ? 1 : 0;
+  EXPECT_GE(solved, 4);
+}
+
+TEST(DqnLearningTest, PointOnLineSolvedWithThreeStepReturns) {
+  int solved = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) solved += SolvesPointOnLine(seed, 3) ? 1 : 0;
   EXPECT_GE(solved, 4);
 }
 

@@ -43,7 +43,7 @@ void Drive(Dqn& dqn, int steps, std::uint64_t env_seed) {
     for (float& x : s_next) x = normal(rng);
     const float r = normal(rng);
     const bool done = std::uniform_int_distribution<int>(0, 9)(rng) == 0;
-    dqn.Remember(s, a, r, s_next, done);
+    dqn.Remember(s, a, r, s_next, done, false);
     dqn.Learn();
     s = s_next;
   }
@@ -91,6 +91,10 @@ TEST(DqnConfigTest, DefaultsAreValidAndTheProbesSettings) {
   EXPECT_EQ(c.batch_size, 64);
   EXPECT_EQ(c.learning_starts, 2000);
   EXPECT_EQ(c.epsilon_decay_steps, 100000);
+  // The settling keys' defaults behave as version 1's learner did.
+  EXPECT_EQ(c.n_step, 1);
+  EXPECT_EQ(c.lr_schedule, "constant");
+  EXPECT_EQ(c.average_tau, 0.0);
 }
 
 TEST(DqnConfigTest, CheckNamesTheFieldAndRange) {
@@ -137,7 +141,7 @@ TEST(DqnTest, LearningCadenceFollowsStartsTrainEveryAndGradientSteps) {
   std::vector<float> s(kStateDim, 0.5f);
   int ran = 0;
   for (int step = 1; step <= 100; ++step) {
-    dqn.Remember(s, step % kActions, 1.0f, s, false);
+    dqn.Remember(s, step % kActions, 1.0f, s, false, false);
     const float loss = dqn.Learn();
     const bool due = step >= 40 && step % 4 == 0;
     EXPECT_EQ(!std::isnan(loss), due) << "step " << step;
@@ -221,6 +225,200 @@ TEST(DqnTest, GreedyWhenEpsilonIsZero) {
     EXPECT_EQ(dqn.ActGreedy(s), best);
     EXPECT_EQ(dqn.Act(s), best);
   }
+}
+
+TEST(DqnTest, NStepTransitionsReachTheReplayAsComputed) {
+  DqnConfig c = SmallConfig();
+  c.n_step = 2;
+  c.gamma = 0.9;
+  Dqn dqn(1, kActions, c, 3);
+  auto step = [&](float s, float r, bool terminal, bool truncated) {
+    const float s_next = s + 1;
+    dqn.Remember({&s, 1}, 1, r, {&s_next, 1}, terminal, truncated);
+  };
+  // An episode of three steps cut by a time limit: returns r0 + γr1, r1 + γr2, r2, each
+  // bootstrapping (done 0) from the state two steps on, or from the last state for the last.
+  step(0, 1, false, false);
+  EXPECT_EQ(dqn.replay().size(), 0) << "a 2-step return waits for the second reward";
+  step(1, 2, false, false);
+  step(2, 4, false, true);
+  ASSERT_EQ(dqn.replay().size(), 3);
+  const std::vector<float> returns{1 + 0.9f * 2, 2 + 0.9f * 4, 4};
+  const std::vector<float> next{2, 3, 3};
+  const std::vector<float> discounts{0.81f, 0.81f, 0.9f};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_FLOAT_EQ(dqn.replay().reward(i), returns[i]) << i;
+    EXPECT_EQ(dqn.replay().next_state(i)[0], next[i]) << i;
+    EXPECT_FLOAT_EQ(dqn.replay().discount(i), discounts[i]) << i;
+    EXPECT_FALSE(dqn.replay().done(i)) << "a truncation bootstraps";
+  }
+  // The next episode ends in a terminal state after two steps: no bootstrap, and nothing of the
+  // first episode in its returns.
+  step(10, 8, false, false);
+  step(11, 16, true, false);
+  ASSERT_EQ(dqn.replay().size(), 5);
+  EXPECT_FLOAT_EQ(dqn.replay().reward(3), 8 + 0.9f * 16);
+  EXPECT_FLOAT_EQ(dqn.replay().reward(4), 16);
+  EXPECT_TRUE(dqn.replay().done(3));
+  EXPECT_TRUE(dqn.replay().done(4));
+  EXPECT_EQ(dqn.replay().next_state(3)[0], 12.0f);
+  EXPECT_EQ(dqn.env_steps(), 5);
+}
+
+TEST(DqnTest, LearningRateFollowsTheScheduleIntoAdam) {
+  DqnConfig c = SmallConfig();
+  c.lr_schedule = "linear";
+  c.lr = 1e-2;
+  c.lr_end = 1e-12;
+  c.lr_decay_steps = 100;
+  c.learning_starts = c.batch_size;
+  Dqn dqn(kStateDim, kActions, c, 5);
+  EXPECT_DOUBLE_EQ(dqn.learning_rate(), 1e-2);
+  Drive(dqn, 50, 9);
+  EXPECT_DOUBLE_EQ(dqn.learning_rate(), 1e-2 + (1e-12 - 1e-2) * 0.5);
+  Drive(dqn, 60, 10);
+  EXPECT_DOUBLE_EQ(dqn.learning_rate(), 1e-12);
+  // At the end of the schedule Adam's steps are 1e-12 each: 20 updates leave the weights within
+  // 1e-10, where the constant rate moves them by more than 1e-4.
+  DqnConfig constant = c;
+  constant.lr_schedule = "constant";
+  Dqn moving(kStateDim, kActions, constant, 5);
+  Drive(moving, 110, 9);
+  const std::vector<float> frozen_before = Params(dqn.online());
+  const std::vector<float> moving_before = Params(moving.online());
+  Drive(dqn, 20, 11);
+  Drive(moving, 20, 11);
+  double frozen_change = 0, moving_change = 0;
+  for (std::size_t i = 0; i < frozen_before.size(); ++i) {
+    frozen_change =
+        std::max<double>(frozen_change, std::abs(dqn.online().parameters()[i] - frozen_before[i]));
+    moving_change = std::max<double>(moving_change,
+                                     std::abs(moving.online().parameters()[i] - moving_before[i]));
+  }
+  EXPECT_LT(frozen_change, 1e-10);
+  EXPECT_GT(moving_change, 1e-4);
+}
+
+TEST(DqnTest, AverageMovesByTauAndActsGreedily) {
+  DqnConfig c = SmallConfig();
+  c.average_tau = 0.25;
+  c.learning_starts = c.batch_size;
+  Dqn dqn(kStateDim, kActions, c, 5);
+  const std::vector<float> start = Params(dqn.online());
+  EXPECT_EQ(Params(dqn.greedy()), start) << "the average starts at the online weights";
+  Drive(dqn, c.batch_size, 9);  // exactly one update
+  ASSERT_EQ(dqn.updates(), 1);
+  const std::vector<float> after_one = Params(dqn.online());
+  std::vector<float> expected(start.size());
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    expected[i] = 0.75f * start[i] + 0.25f * after_one[i];
+    ASSERT_NEAR(dqn.greedy().parameters()[i], expected[i], 1e-6f) << i;
+  }
+  Drive(dqn, 1, 10);  // the second update
+  const std::vector<float> after_two = Params(dqn.online());
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    ASSERT_NEAR(dqn.greedy().parameters()[i], 0.75f * expected[i] + 0.25f * after_two[i], 1e-6f);
+  }
+  EXPECT_NE(Params(dqn.greedy()), after_two);
+  // ActGreedy and QValues read the average, Act's exploitation the online network.
+  const std::vector<float> probe{0.1f, -0.4f, 0.9f, 0.0f, 2.0f};
+  Dqn::Network::Workspace ws = dqn.greedy().MakeWorkspace(1);
+  const auto& q =
+      dqn.greedy().Forward(Eigen::Map<const Dqn::Network::Matrix>(probe.data(), kStateDim, 1), ws);
+  const std::vector<float> q_average(q.data(), q.data() + kActions);
+  EXPECT_EQ(dqn.QValues(probe), q_average);
+  EXPECT_EQ(dqn.ActGreedy(probe),
+            std::max_element(q_average.begin(), q_average.end()) - q_average.begin());
+  // Without averaging the greedy network is the online one.
+  Dqn plain(kStateDim, kActions, SmallConfig(), 5);
+  EXPECT_EQ(&plain.greedy(), &plain.online());
+}
+
+TEST(DqnCheckpointTest, RoundTripKeepsHeldStepsAndAverage) {
+  DqnConfig c = SmallConfig();
+  c.n_step = 4;
+  c.average_tau = 0.05;
+  c.lr_schedule = "cosine";
+  c.lr_decay_steps = 500;
+  Dqn dqn(kStateDim, kActions, c, 17);
+  // Mid-episode: Drive's episodes end at random, so step until some steps are held.
+  Drive(dqn, 150, 5);
+  std::vector<float> s(kStateDim, 0.2f), s_next(kStateDim, 0.3f);
+  while (dqn.n_step().held() < 2) dqn.Remember(s, 1, 0.5f, s_next, false, false);
+  const std::string path = TempPath("settling.ckpt");
+  dqn.Save(path, /*include_replay=*/true);
+  Dqn loaded = Dqn::Load(path);
+  EXPECT_EQ(loaded.config(), c);
+  EXPECT_EQ(loaded.n_step().held(), dqn.n_step().held());
+  EXPECT_EQ(loaded.n_step().held_rewards(), dqn.n_step().held_rewards());
+  EXPECT_EQ(Params(loaded.greedy()), Params(dqn.greedy()));
+  EXPECT_NE(Params(loaded.greedy()), Params(loaded.online()));
+  EXPECT_EQ(loaded.learning_rate(), dqn.learning_rate());
+  for (int i = 0; i < dqn.replay().size(); ++i) {
+    ASSERT_EQ(loaded.replay().discount(i), dqn.replay().discount(i)) << i;
+  }
+  // The same held steps, replay, generator and moments: the next 40 steps match bit for bit.
+  Drive(dqn, 40, 6);
+  Drive(loaded, 40, 6);
+  EXPECT_EQ(Params(loaded.online()), Params(dqn.online()));
+  EXPECT_EQ(Params(loaded.greedy()), Params(dqn.greedy()));
+  std::filesystem::remove(path);
+}
+
+// tests/agent/fixtures/dqn_v1.ckpt was written by the version-1 learner (gaitlab 0762407): a
+// Dqn(5, 4, SmallConfig(), seed 17) after Drive(dqn, 120, 5), with its replay memory.
+TEST(DqnCheckpointTest, ReadsVersionOne) {
+  const std::string v1 = std::string(GAITLAB_SOURCE_DIR) + "/tests/agent/fixtures/dqn_v1.ckpt";
+  const std::vector<std::uint8_t> bytes = ReadBytes(v1);
+  ASSERT_GT(bytes.size(), 12u);
+  ASSERT_EQ(bytes[8], 1) << "the fixture is a version-1 file";
+  const Dqn old = Dqn::Load(v1);
+  EXPECT_EQ(old.config(), SmallConfig()) << "the keys added in version 2 read as their defaults";
+  EXPECT_EQ(old.extra(), "written by the version 1 format (gaitlab 0762407)");
+  EXPECT_EQ(old.env_steps(), 120);
+  EXPECT_EQ(old.n_step().held(), 0);
+  EXPECT_EQ(&old.greedy(), &old.online());
+  ASSERT_EQ(old.replay().size(), 120);
+  // The transitions are Drive's (its states, rewards and ends come from its own generator), each a
+  // one-step transition discounted by γ.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::vector<float> s(kStateDim), s_next(kStateDim);
+  for (float& x : s) x = normal(rng);
+  for (int i = 0; i < 120; ++i) {
+    for (float& x : s_next) x = normal(rng);
+    const float r = normal(rng);
+    const bool done = std::uniform_int_distribution<int>(0, 9)(rng) == 0;
+    // The generator's draws within a few ulp: the normal distribution is compiled into each
+    // translation unit and rounds a little differently here than in the program that wrote it.
+    for (int d = 0; d < kStateDim; ++d) {
+      ASSERT_NEAR(old.replay().state(i)[d], s[d], 1e-5f) << i;
+      ASSERT_NEAR(old.replay().next_state(i)[d], s_next[d], 1e-5f) << i;
+    }
+    ASSERT_NEAR(old.replay().reward(i), r, 1e-5f) << i;
+    ASSERT_EQ(old.replay().done(i), done) << i;
+    ASSERT_EQ(old.replay().discount(i), static_cast<float>(0.97)) << i;
+    s = s_next;
+  }
+  // Today's learner with the default settling keys is version 1's: the same seed and steps give
+  // the file's network (within the float noise of those draws).
+  Dqn fresh(kStateDim, kActions, SmallConfig(), 17);
+  Drive(fresh, 120, 5);
+  const std::vector<float> probe{0.1f, -0.4f, 0.9f, 0.0f, 2.0f};
+  const std::vector<float> q_old = old.QValues(probe), q_fresh = fresh.QValues(probe);
+  for (int a = 0; a < kActions; ++a) EXPECT_NEAR(q_old[a], q_fresh[a], 1e-4f) << a;
+  // Written again it is a version-2 file holding the same learner.
+  const std::string path = TempPath("v1_to_v2.ckpt");
+  old.Save(path, true, old.extra());
+  ASSERT_EQ(ReadBytes(path)[8], kCheckpointVersion);
+  const Dqn again = Dqn::Load(path);
+  EXPECT_EQ(again.QValues(probe), q_old);
+  EXPECT_EQ(again.replay().size(), 120);
+  std::filesystem::remove(path);
+  // The reference run's policy (assets/reference_run) is a version-1 file too.
+  const Dqn reference =
+      Dqn::Load(std::string(GAITLAB_SOURCE_DIR) + "/assets/reference_run/policy.ckpt");
+  EXPECT_EQ(reference.config().n_step, 1);
 }
 
 TEST(DqnCheckpointTest, RoundTripGivesIdenticalQAndNextUpdate) {
@@ -310,7 +508,9 @@ TEST(DqnCheckpointTest, EachFaultHasItsOwnMessage) {
   expect_fault(std::vector<std::uint8_t>(good.begin(), good.begin() + 10), "truncated");
   std::vector<std::uint8_t> version = good;
   version[8] = 7;  // the u32 version follows the 8-byte magic
-  expect_fault(version, "wrong format version 7");
+  expect_fault(version, "wrong format version 7 (this build reads versions 1 to 2)");
+  version[8] = 0;
+  expect_fault(version, "wrong format version 0");
   // A well-formed file (valid CRC) whose stored shape disagrees with its parameter arrays: the
   // first hidden width (after the 20-byte header, state_dim, num_actions and the u64 layer count)
   // changed from 16 to 17, the CRC recomputed.

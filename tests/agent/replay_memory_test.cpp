@@ -13,7 +13,7 @@ namespace {
 void PushNumbered(ReplayMemory& memory, int n) {
   const std::vector<float> s{static_cast<float>(n), -static_cast<float>(n)};
   const std::vector<float> s_next{static_cast<float>(n) + 0.5f, 0.0f};
-  memory.Push(s, n % 3, static_cast<float>(n), s_next, n % 2 == 0);
+  memory.Push(s, n % 3, static_cast<float>(n), s_next, n % 2 == 0, 0.5f + 0.01f * n);
 }
 
 TEST(ReplayMemoryTest, RingOverwritesTheOldestFirst) {
@@ -34,6 +34,7 @@ TEST(ReplayMemoryTest, RingOverwritesTheOldestFirst) {
     EXPECT_EQ(memory.reward(slot), static_cast<float>(n));
     EXPECT_EQ(memory.action(slot), n % 3);
     EXPECT_EQ(memory.done(slot), n % 2 == 0);
+    EXPECT_EQ(memory.discount(slot), 0.5f + 0.01f * n);
     EXPECT_EQ(memory.state(slot)[0], static_cast<float>(n));
     EXPECT_EQ(memory.state(slot)[1], -static_cast<float>(n));
     EXPECT_EQ(memory.next_state(slot)[0], static_cast<float>(n) + 0.5f);
@@ -46,8 +47,8 @@ TEST(ReplayMemoryTest, GatherCopiesTheSampledTransitions) {
   const std::vector<int> indices{5, 0, 5};
   ReplayMemory::Matrix s(2, 3), s_next(2, 3);
   std::vector<int> a(3);
-  std::vector<float> r(3), d(3);
-  memory.Gather(indices, s, a, r, s_next, d);
+  std::vector<float> r(3), d(3), g(3);
+  memory.Gather(indices, s, a, r, s_next, d, g);
   for (int b = 0; b < 3; ++b) {
     const int n = indices[b];
     EXPECT_EQ(s(0, b), static_cast<float>(n));
@@ -55,6 +56,7 @@ TEST(ReplayMemoryTest, GatherCopiesTheSampledTransitions) {
     EXPECT_EQ(a[b], n % 3);
     EXPECT_EQ(r[b], static_cast<float>(n));
     EXPECT_EQ(d[b], n % 2 == 0 ? 1.0f : 0.0f);
+    EXPECT_EQ(g[b], 0.5f + 0.01f * n);
   }
 }
 

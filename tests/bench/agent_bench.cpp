@@ -145,12 +145,12 @@ void BM_LearnStep(benchmark::State& state) {
   std::vector<float> s = RandomState(rng);
   for (int i = 0; i < kReplayFill; ++i) {
     const std::vector<float> s_next = RandomState(rng);
-    dqn.Remember(s, action(rng), normal(rng), s_next, false);
+    dqn.Remember(s, action(rng), normal(rng), s_next, false, false);
     s = s_next;
   }
   const std::vector<float> s_next = RandomState(rng);
   for (auto _ : state) {
-    dqn.Remember(s, action(rng), 0.5f, s_next, false);
+    dqn.Remember(s, action(rng), 0.5f, s_next, false, false);
     benchmark::DoNotOptimize(dqn.Learn());
   }
   const FlopCount flop = FlopPerUpdate(net, double_dqn, batch);
