@@ -1245,6 +1245,15 @@ struct SchemaCore::Impl {
       return IsKeyChar(c) || c == '.' || c == '-';
     });
   }
+  // A run's name: an experiment's, or a sweep member's EXPERIMENT/VARIANT (config.yaml of
+  // runs/robust/seed=101 names itself robust/seed=101). Each part is a folder name as
+  // FilesystemSafe makes them: never empty, never starting with '.'.
+  static bool ValidRunName(const std::string& name) {
+    for (const std::string& part : Split(name, '/')) {
+      if (part.empty() || part[0] == '.' || FilesystemSafe(part) != part) return false;
+    }
+    return true;
+  }
 };
 
 void SchemaCore::AddBinding(Binding binding) {
@@ -1331,10 +1340,10 @@ ExperimentInfo SchemaCore::Load(void* root, const std::string& path,
   info.name = path.empty() ? kDefaultName : FilesystemSafe(fs::path(path).stem().string());
   if (const Leaf* leaf = merged.reserved.Find(kName)) {
     const std::string name = Impl::ScalarText(*leaf, kName, &issues);
-    if (leaf->value.IsScalar() && !Impl::ValidName(name)) {
+    if (leaf->value.IsScalar() && !Impl::ValidRunName(name)) {
       issues.push_back({leaf->file, leaf->line, kName,
-                        "expected a name of letters, digits, '.', '_' and '-' not starting with "
-                        "'.', got " +
+                        "expected a name of letters, digits, '.', '_', '-', '=', ',' and '+' not "
+                        "starting with '.' (a sweep member's: NAME/VARIANT), got " +
                             Describe(leaf->value)});
     }
     info.name = name;

@@ -69,6 +69,15 @@ std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment) {
                                  experiment.suite);
 }
 
+Experiment<ExperimentConfig> SweepMember(const Experiment<ExperimentConfig>& experiment,
+                                         const SweepVariant& variant) {
+  Experiment<ExperimentConfig> member = experiment;
+  ExperimentSchema().ApplyAssignments(member.config, variant.assignments, experiment.files.front());
+  member.name = experiment.name + "/" + variant.name;
+  member.sweep.clear();
+  return member;
+}
+
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   // SplitMix64 of the pair: streams of one seed are decorrelated, and nearby seeds are too.
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);

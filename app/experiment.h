@@ -206,6 +206,12 @@ ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
 /// The resolved experiment as YAML (config.yaml of a run): every key, and the test suite.
 std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment);
 
+/// One member of `experiment`'s sweep as it runs: the variant's assignments applied, named
+/// EXPERIMENT/VARIANT, no sweep of its own. Its config.yaml loads back as the same experiment.
+/// @throws ConfigError for an assignment against a rule (the loader has checked each variant).
+Experiment<ExperimentConfig> SweepMember(const Experiment<ExperimentConfig>& experiment,
+                                         const SweepVariant& variant);
+
 /// Derives a component's seed from the experiment seed (SplitMix64 of seed and stream).
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);
 

@@ -134,10 +134,7 @@ int RunSweep(const Experiment<ExperimentConfig>& experiment, const RunOptions& o
   if (options.variant) {
     for (const SweepVariant& v : variants) {
       if (v.name != *options.variant) continue;
-      Experiment<ExperimentConfig> variant = experiment;
-      ExperimentSchema().ApplyAssignments(variant.config, v.assignments, experiment.files.front());
-      variant.name = experiment.name + "/" + v.name;
-      variant.sweep.clear();
+      const Experiment<ExperimentConfig> variant = SweepMember(experiment, v);
       RunOptions fresh = options;
       fresh.resume = false;
       return RunSingle(variant, sweep_dir / v.name, options.resume, options.no_figures,

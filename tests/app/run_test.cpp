@@ -171,6 +171,13 @@ compare:
                 .exit_code,
             0);
   EXPECT_EQ(Slurp(dir / "cmp/table.csv"), table);
+  // A sweep member can be evaluated again from its own config.yaml (named tiny/<variant>), and
+  // gives its evaluation to the digit (issue 24).
+  const fs::path member = sweep / "load.mass_kg=7,seed=2";
+  const nlohmann::json summary = Deterministic(Summary(member));
+  const auto again = Gaitlab("eval " + member.string(), dir);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(Deterministic(Summary(member)), summary);
   fs::remove_all(dir);
 }
 

@@ -162,6 +162,21 @@ TEST(ConfigSchemaTest, ValidFileFillsEveryField) {
   EXPECT_EQ(r.levels_rad_s, TestRoot{}.levels_rad_s);
 }
 
+TEST(ConfigSchemaTest, NameIsAnExperimentsOrASweepMembers) {
+  const fs::path dir = TempFolder("names");
+  for (const std::string name :
+       {"robust", "robust/seed=101", "table1/load.mass_kg=3,seed=1", "a/b/c", "x_1.2-3"}) {
+    WriteFile(dir / "x.yaml", "name: '" + name + "'\n");
+    EXPECT_EQ(MakeSchema().Load((dir / "x.yaml").string()).name, name);
+  }
+  for (const std::string name : {"../up", "a/../b", "a/.hidden", "a//b", "/abs", "a b", "a/"}) {
+    WriteFile(dir / "x.yaml", "name: '" + name + "'\n");
+    const ConfigError e = LoadError((dir / "x.yaml").string());
+    EXPECT_EQ(e.key, "name") << name;
+    EXPECT_NE(std::string(e.what()).find("NAME/VARIANT"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ConfigSchemaTest, UnknownKeyNamesLineAndSuggestion) {
   const ConfigError e = LoadError(Fixture("unknown_key.yaml"));
   ASSERT_EQ(e.issues.size(), 1u);

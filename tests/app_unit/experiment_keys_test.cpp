@@ -297,5 +297,34 @@ TEST(ExperimentKeysTest, EveryExperimentFileLoads) {
   EXPECT_GE(files, 10);
 }
 
+// The config.yaml of every run a sweep makes loads back as the same experiment, so that `gaitlab
+// eval` can re-grade any sweep member (issue 24).
+TEST(ExperimentKeysTest, EverySweepMembersConfigYamlLoadsBack) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "sweep_member_round_trip";
+  fs::create_directories(dir);
+  int members = 0;
+  for (const auto& entry :
+       fs::recursive_directory_iterator(fs::path(GAITLAB_SOURCE_DIR) / "experiments")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const Experiment<ExperimentConfig> experiment = LoadExperiment(entry.path().string(), {});
+    std::vector<SweepVariant> variants = experiment.sweep;
+    if (variants.empty()) variants.push_back({"default", {}});
+    for (const SweepVariant& v : variants) {
+      const Experiment<ExperimentConfig> member = SweepMember(experiment, v);
+      const std::string yaml = EmitExperiment(member);
+      const fs::path file = dir / "config.yaml";
+      std::ofstream(file) << yaml;
+      Experiment<ExperimentConfig> reloaded;
+      ASSERT_NO_THROW(reloaded = LoadExperiment(file.string(), {}))
+          << entry.path() << " member " << member.name;
+      EXPECT_EQ(reloaded.name, member.name);
+      EXPECT_EQ(EmitExperiment(reloaded), yaml) << member.name;
+      ++members;
+    }
+  }
+  EXPECT_GE(members, 100);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace app
