@@ -170,6 +170,7 @@ void WriteCheckpoint(const std::string& path, const DqnCheckpoint& c) {
   w.PutArray(std::span<const float>(c.held.states));
   w.PutArray(std::span<const int>(c.held.actions));
   w.PutArray(std::span<const float>(c.held.rewards));
+  w.PutArray(std::span<const float>(c.held.next));
   // Replay memory (the filled slots only)
   w.Put<std::uint8_t>(c.replay ? 1 : 0);
   if (c.replay) {
@@ -239,6 +240,7 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
     c.held.states = r.GetArray<float>();
     c.held.actions = r.GetArray<int>();
     c.held.rewards = r.GetArray<float>();
+    c.held.next = r.GetArray<float>();
   }
   if (r.Get<std::uint8_t>() != 0) {
     ReplayRecord replay;
@@ -282,8 +284,10 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
            std::to_string(averaged) + ")");
   }
   const std::size_t held = c.held.actions.size();
+  const auto state_values = static_cast<std::size_t>(c.state_dim);
   if (held >= static_cast<std::size_t>(c.config.n_step) || c.held.rewards.size() != held ||
-      c.held.states.size() != held * static_cast<std::size_t>(c.state_dim)) {
+      c.held.states.size() != held * state_values ||
+      c.held.next.size() != (held > 0 ? state_values : 0)) {
     r.Fail("corrupted (the n-step steps held do not fit dqn.n_step = " +
            std::to_string(c.config.n_step) + " and the state size)");
   }

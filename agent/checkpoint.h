@@ -8,7 +8,8 @@
 /// (numbers as their C++ type, bools as u8, strings and lists as u64 length + elements), i64
 /// env_steps, i64 updates, i64 last_learn_step, the generator's state as text, the online, target
 /// and averaged parameters (the last empty when dqn.average_tau is 0), i64 Adam steps, Adam's two
-/// moments, the n-step steps held (states, actions, rewards), u8 has_replay [i32 size, i32 head,
+/// moments, the n-step steps held (states, actions, rewards, the last one's next state), u8
+/// has_replay [i32 size, i32 head,
 /// i64 pushes, states, next states, actions, rewards, dones, discounts of the filled slots], the
 /// caller's extra blob.
 /// Version 1 (read, no longer written) lacks the config keys added in version 2 (they read as
@@ -60,6 +61,7 @@ struct HeldSteps {
   std::vector<float> states;  ///< held × state_dim, step after step
   std::vector<int> actions;
   std::vector<float> rewards;
+  std::vector<float> next;  ///< the state the last held step returned; empty when none is held
 };
 
 /// Everything a checkpoint holds.

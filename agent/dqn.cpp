@@ -137,6 +137,12 @@ void Dqn::Remember(std::span<const float> s, int action, float reward,
   ++env_steps_;
 }
 
+void Dqn::EndEpisode() {
+  n_step_.Truncate([this](const NStepTransition& t) {
+    replay_.Push(t.s, t.action, t.reward, t.s_next, t.terminal, t.discount);
+  });
+}
+
 float Dqn::Learn() {
   if (env_steps_ == last_learn_step_) return std::numeric_limits<float>::quiet_NaN();
   last_learn_step_ = env_steps_;
@@ -220,7 +226,8 @@ void Dqn::Save(const std::string& path, bool include_replay, const std::string& 
   c.adam_steps = adam_.steps();
   c.adam_first_moment.assign(adam_.first_moment().begin(), adam_.first_moment().end());
   c.adam_second_moment.assign(adam_.second_moment().begin(), adam_.second_moment().end());
-  c.held = {n_step_.held_states(), n_step_.held_actions(), n_step_.held_rewards()};
+  c.held = {n_step_.held_states(), n_step_.held_actions(), n_step_.held_rewards(),
+            n_step_.held_next()};
   if (include_replay) {
     const auto n = static_cast<std::size_t>(replay_.size());
     const auto values = n * static_cast<std::size_t>(state_dim_);
@@ -290,7 +297,7 @@ void Dqn::Assign(const DqnCheckpoint& c, const std::string& what) {
   std::copy(c.adam_first_moment.begin(), c.adam_first_moment.end(), adam_.first_moment().begin());
   std::copy(c.adam_second_moment.begin(), c.adam_second_moment.end(),
             adam_.second_moment().begin());
-  n_step_.Restore(c.held.states, c.held.actions, c.held.rewards);
+  n_step_.Restore(c.held.states, c.held.actions, c.held.rewards, c.held.next);
   if (c.replay) {
     const ReplayRecord& r = *c.replay;
     replay_.Allocate();

@@ -52,6 +52,10 @@ class Dqn {
   /// (agent/n_step.h): n steps later, or at the episode's end, `terminal` or `truncated`.
   void Remember(std::span<const float> s, int action, float reward, std::span<const float> s_next,
                 bool terminal, bool truncated);
+  /// Ends the current episode as truncated after the last Remember (a caller that let an episode
+  /// go on, then stopped it): the held steps reach the replay memory, bootstrapping from the state
+  /// the last step returned. Counts no environment step; nothing happens when nothing is held.
+  void EndEpisode();
   /// Runs the learning steps that are due after the latest Remember (learning_starts, train_every,
   /// gradient_steps) and the target sync; returns the mean loss of the updates it ran, or NaN if
   /// none ran. Calling it twice after one Remember runs nothing the second time.

@@ -11,7 +11,8 @@ NStepAccumulator::NStepAccumulator(int n, double gamma, int state_dim)
       discounts_(n + 1, 1.0f),
       states_(state_dim, n),
       actions_(n, 0),
-      rewards_(n, 0.0f) {
+      rewards_(n, 0.0f),
+      last_next_(state_dim, 0.0f) {
   assert(n >= 1 && gamma >= 0 && gamma <= 1 && state_dim > 0);
   for (int k = 1; k <= n; ++k) {
     gamma_powers_[k] = gamma_powers_[k - 1] * gamma;
@@ -68,11 +69,17 @@ std::vector<float> NStepAccumulator::held_rewards() const {
   return out;
 }
 
+std::vector<float> NStepAccumulator::held_next() const {
+  return held_ > 0 ? last_next_ : std::vector<float>{};
+}
+
 void NStepAccumulator::Restore(std::span<const float> states, std::span<const int> actions,
-                               std::span<const float> rewards) {
+                               std::span<const float> rewards, std::span<const float> next) {
   const auto held = static_cast<int>(actions.size());
   assert(held < n_ && rewards.size() == actions.size() &&
-         states.size() == actions.size() * static_cast<std::size_t>(state_dim_));
+         states.size() == actions.size() * static_cast<std::size_t>(state_dim_) &&
+         next.size() == (held > 0 ? static_cast<std::size_t>(state_dim_) : 0));
+  if (!next.empty()) last_next_.assign(next.begin(), next.end());
   first_ = 0;
   held_ = 0;
   for (int i = 0; i < held; ++i) {

@@ -43,9 +43,17 @@ class NStepAccumulator {
     Hold(s, action, reward);
     if (terminal || truncated) {
       while (held_ > 0) emit(Take(s_next, terminal));
-    } else if (held_ == n_) {
-      emit(Take(s_next, false));
+    } else {
+      last_next_.assign(s_next.begin(), s_next.end());
+      if (held_ == n_) emit(Take(last_next_, false));
     }
+  }
+
+  /// Ends the episode as truncated after the last step added: every held step is emitted,
+  /// bootstrapping from the state that step returned (as Add with `truncated` would have).
+  template <class Emit>
+  void Truncate(Emit&& emit) {
+    while (held_ > 0) emit(Take(last_next_, false));
   }
 
   int n() const { return n_; }
@@ -55,13 +63,14 @@ class NStepAccumulator {
   float discount(int k) const { return discounts_[k]; }
 
   /// The held steps, oldest first, for the checkpoint: states (held × state_dim, step after step),
-  /// actions and rewards.
+  /// actions, rewards, and the state the last of them returned (empty when none is held).
   std::vector<float> held_states() const;
   std::vector<int> held_actions() const;
   std::vector<float> held_rewards() const;
+  std::vector<float> held_next() const;
   /// Replaces the held steps by these (as the accessors give them; fewer than n, asserted).
   void Restore(std::span<const float> states, std::span<const int> actions,
-               std::span<const float> rewards);
+               std::span<const float> rewards, std::span<const float> next);
 
  private:
   void Hold(std::span<const float> s, int action, float reward);
@@ -76,7 +85,8 @@ class NStepAccumulator {
   Eigen::MatrixXf states_;            // state_dim × n ring
   std::vector<int> actions_;
   std::vector<float> rewards_;
-  int first_ = 0;  // slot of the oldest held step
+  std::vector<float> last_next_;  // the state the last step added returned, while steps are held
+  int first_ = 0;                 // slot of the oldest held step
   int held_ = 0;
 };
 

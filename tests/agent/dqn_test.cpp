@@ -263,6 +263,19 @@ TEST(DqnTest, NStepTransitionsReachTheReplayAsComputed) {
   EXPECT_TRUE(dqn.replay().done(4));
   EXPECT_EQ(dqn.replay().next_state(3)[0], 12.0f);
   EXPECT_EQ(dqn.env_steps(), 5);
+  // An episode the caller lets go on and then ends: EndEpisode truncates at the last step.
+  step(20, 1, false, false);
+  step(21, 2, false, false);
+  ASSERT_EQ(dqn.replay().size(), 6);
+  dqn.EndEpisode();
+  ASSERT_EQ(dqn.replay().size(), 7);
+  EXPECT_FLOAT_EQ(dqn.replay().reward(6), 2);
+  EXPECT_EQ(dqn.replay().next_state(6)[0], 22.0f);
+  EXPECT_FALSE(dqn.replay().done(6));
+  EXPECT_FLOAT_EQ(dqn.replay().discount(6), 0.9f);
+  EXPECT_EQ(dqn.env_steps(), 7);
+  dqn.EndEpisode();
+  EXPECT_EQ(dqn.replay().size(), 7) << "nothing held, nothing to end";
 }
 
 TEST(DqnTest, LearningRateFollowsTheScheduleIntoAdam) {

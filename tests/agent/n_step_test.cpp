@@ -109,6 +109,26 @@ TEST(NStepTest, EpisodeShorterThanNAndTheNextEpisodeApart) {
   EXPECT_TRUE(e.out[2].terminal);
 }
 
+TEST(NStepTest, TruncateLaterIsTruncatingAtTheLastStep) {
+  // A caller that let the episode go on and then stopped it gets what `truncated` on the last step
+  // would have given.
+  Episode now(3, 0.5), later(3, 0.5);
+  for (int i = 0; i < 4; ++i) now.Step(false, i == 3);
+  for (int i = 0; i < 4; ++i) later.Step();
+  later.acc.Truncate([&](const NStepTransition& t) {
+    later.out.push_back({t.s[0], t.action, t.reward, t.s_next[0], t.terminal, t.discount});
+  });
+  ASSERT_EQ(later.out.size(), now.out.size());
+  for (std::size_t i = 0; i < now.out.size(); ++i) {
+    EXPECT_EQ(later.out[i].s, now.out[i].s);
+    EXPECT_EQ(later.out[i].reward, now.out[i].reward);
+    EXPECT_EQ(later.out[i].s_next, now.out[i].s_next);
+    EXPECT_EQ(later.out[i].terminal, now.out[i].terminal);
+    EXPECT_EQ(later.out[i].discount, now.out[i].discount);
+  }
+  EXPECT_EQ(later.acc.held(), 0);
+}
+
 TEST(NStepTest, OneStepIsTheTransitionItself) {
   Episode e(1, 0.97);
   for (int i = 0; i < 4; ++i) {
@@ -124,7 +144,8 @@ TEST(NStepTest, HeldStepsRoundTrip) {
   Episode e(4, 0.5);
   for (int i = 0; i < 6; ++i) e.Step();  // 3 held after the ring wrapped
   NStepAccumulator copy(4, 0.5, 1);
-  copy.Restore(e.acc.held_states(), e.acc.held_actions(), e.acc.held_rewards());
+  copy.Restore(e.acc.held_states(), e.acc.held_actions(), e.acc.held_rewards(), e.acc.held_next());
+  EXPECT_EQ(e.acc.held_next(), (std::vector<float>{6}));
   EXPECT_EQ(copy.held(), 3);
   EXPECT_EQ(copy.held_states(), (std::vector<float>{3, 4, 5}));
   EXPECT_EQ(copy.held_actions(), (std::vector<int>{3, 4, 5}));
