@@ -85,6 +85,24 @@ PlantVariation RandomizeConfig::Draw(std::mt19937_64& rng) const {
   return v;
 }
 
+RandomizeConfig RandomizeConfig::Narrowed(double width) const {
+  assert(width >= 0 && width <= 1);
+  if (width >= 1) return *this;
+  RandomizeConfig r = *this;
+  const auto narrow = [width](std::array<double, 2>& range, double nominal) {
+    const double n = std::clamp(nominal, range[0], range[1]);
+    range = {n + width * (range[0] - n), n + width * (range[1] - n)};
+  };
+  for (auto* scale : {&r.payload_scale, &r.model_payload_scale, &r.link_mass_scale,
+                      &r.friction_scale, &r.torque_scale}) {
+    narrow(*scale, 1.0);
+  }
+  for (auto* addition : {&r.latency_s, &r.angle_noise_rad, &r.velocity_noise_rad_s}) {
+    narrow(*addition, 0.0);
+  }
+  return r;
+}
+
 void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {
   base::Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], sim.link_radius_m,
                 "below half of {}", limb.link_length_m[kNumJoints - 1]);

@@ -138,6 +138,12 @@ struct RandomizeConfig {
 
   /// One attempt's plant, and its sensor noise's seed.
   PlantVariation Draw(std::mt19937_64& rng) const;
+
+  /// These ranges narrowed around the nominal plant to `width` ∈ [0, 1] of their extent: [lo, hi]
+  /// becomes [n + width·(lo − n), n + width·(hi − n)], n the nominal value (1 for a scale, 0 for
+  /// an addition) clamped into [lo, hi]. 1 gives the ranges unchanged, 0 the point n. A
+  /// curriculum widens them as the policy succeeds.
+  RandomizeConfig Narrowed(double width) const;
 };
 
 /// The simulated limb. Joints are in velocity mode after construction, Reset and Command;

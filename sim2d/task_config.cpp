@@ -20,7 +20,7 @@ int StateConfig::size() const {
   constexpr int kBase = 5;  // direction, distance, q1..q3
   constexpr int kBlock = 3;
   return kBase + (angle_encoding == "cos_sin" ? 1 : 0) + (include_velocities ? kBlock : 0) +
-         (include_previous_action ? kBlock : 0);
+         (include_previous_action ? kBlock * previous_actions : 0);
 }
 
 void TaskConfig::Validate() const {

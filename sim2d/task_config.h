@@ -80,6 +80,7 @@ struct RampConfig {
   double x_margin_m{0.0};
   /// The swing rises over the ramp before the toe reaches its slope.
   double swing_margin_m{0.02};
+  bool per_cycle{false};
 
   template <class V>
   void Describe(V& v) {
@@ -91,6 +92,8 @@ struct RampConfig {
             "margin between the stride's ends and the range of the ramp's centre");
     v.Field("swing_margin_m", swing_margin_m, "m", Range::Closed(0, 0.5),
             "how far ahead of and behind the ramp the swing is already lifted");
+    v.Flag("per_cycle", per_cycle,
+           "every chained cycle draws its own ramp (the last one leaves once the foot is clear)");
   }
 };
 
@@ -171,6 +174,10 @@ struct StateConfig {
   /// The previous step's joint speed command / velocity_scale_rad_s (3 values; zero after Reset).
   /// On a stiff limb this carries the same information as the velocities.
   bool include_previous_action{false};
+  /// With include_previous_action, the last this many commands, newest first (3 values each):
+  /// with a latency of k control periods the command that acts now was sent k steps ago, and a
+  /// state without it is not Markov.
+  int previous_actions{1};
   /// `angle`: the direction as angle / π in (−1, 1] (the paper's; it jumps from +1 to −1 when the
   /// target passes behind the endpoint); `cos_sin`: the direction as (cos, sin), two values that
   /// do not jump.
@@ -185,6 +192,8 @@ struct StateConfig {
            "append the joint speeds ω1..ω3 to the paper's 5 values");
     v.Flag("include_previous_action", include_previous_action,
            "append the previous step's joint speed command");
+    v.Field("previous_actions", previous_actions, "1", Range::Closed(1, 8),
+            "with include_previous_action: how many past commands, newest first");
     v.Choice("angle_encoding", angle_encoding, {"angle", "cos_sin"},
              "direction to the target as angle/π (the paper) or as (cos, sin)");
     v.Field("distance_scale_m", distance_scale_m, "m", Range::LeftOpen(0, 1),

@@ -101,6 +101,7 @@ TrackingEnv::TrackingEnv(Limb& limb, const LimbConfig& limb_config, const Terrai
   q_home_ = HomeFor(gait_);
   plan_ = gait_.points();
   path_ = GaitPath::FromPoints(plan_);
+  commands_.assign(task_.state.previous_actions, JointVector::Zero());
 }
 
 JointVector TrackingEnv::HomeFor(const Gait& gait) const {
@@ -126,6 +127,11 @@ void TrackingEnv::SetGait(const GaitConfig& gait) {
   q_home_ = HomeFor(next);
   gait_ = std::move(next);
   task_ = std::move(task);
+}
+
+void TrackingEnv::SetTorqueBalanceScale(double scale) {
+  assert(scale >= 0);
+  torque_balance_scale_ = scale;
 }
 
 JointVector TrackingEnv::DecodeAction(int action) const {
@@ -158,13 +164,14 @@ JointVector TrackingEnv::DrawHomePosture() {
 
 Eigen::VectorXd TrackingEnv::Reset() {
   ramp_.reset();
+  ramp_leaving_ = false;
   limb_.PlaceRamp(std::nullopt);
   plan_ = gait_.points();
   path_ = GaitPath::FromPoints(plan_);
   cycle_ = 0;
   cycle_offset_m_ = 0.0;
   limb_.Reset(DrawHomePosture());
-  last_cmd_.setZero();
+  std::fill(commands_.begin(), commands_.end(), JointVector::Zero());
   last_torque_diff_nm_ = TorqueDifference(limb_.state().tau_nm);
   StartCycle();
   return State();
@@ -177,7 +184,7 @@ void TrackingEnv::StartCycle() {
   completed_ = false;
   done_ = false;
   ramp_point_ = -1;
-  if (task_.ramp.enabled && !ramp_) {
+  if (task_.ramp.enabled && (!ramp_ || ramp_leaving_)) {
     std::bernoulli_distribution appears(task_.ramp.appear_probability);
     if (appears(rng_)) {
       std::uniform_int_distribution<int> point(1, gait_.points_per_cycle());
@@ -187,8 +194,28 @@ void TrackingEnv::StartCycle() {
   MaybePlaceRamp();
 }
 
+void TrackingEnv::MaybeRemovePassedRamp() {
+  if (!ramp_leaving_) return;
+  const std::vector<GaitPoint>& nominal = gait_.points();
+  for (const int i : {target_ - 1, target_}) {
+    if (plan_[i].p_W_m != nominal[i].p_W_m) return;
+  }
+  ramp_.reset();
+  ramp_leaving_ = false;
+  limb_.PlaceRamp(std::nullopt);
+  std::copy(nominal.begin() + target_, nominal.end(), plan_.begin() + target_);
+  path_ = GaitPath::FromPoints(plan_);
+}
+
 bool TrackingEnv::MaybePlaceRamp() {
-  if (ramp_ || ramp_point_ != target_) return false;
+  MaybeRemovePassedRamp();
+  if (ramp_point_ != target_) return false;
+  if (ramp_) {
+    // The last cycle's ramp is still under the foot: this cycle's appears at a later target.
+    ++ramp_point_;
+    if (ramp_point_ > gait_.points_per_cycle()) ramp_point_ = -1;
+    return false;
+  }
   const double lo = gait_.x_min_m() + task_.ramp.x_margin_m;
   const double hi = gait_.x_max_m() - task_.ramp.x_margin_m;
   std::uniform_real_distribution<double> center(lo, hi);
@@ -227,6 +254,7 @@ Eigen::VectorXd TrackingEnv::ContinueNextCycle() {
   ++cycle_;
   plan_ = FullPlan();
   path_ = GaitPath::FromPoints(plan_);
+  ramp_leaving_ = task_.ramp.per_cycle && ramp_.has_value();
   StartCycle();
   return State();
 }
@@ -269,7 +297,11 @@ Eigen::VectorXd TrackingEnv::StateFor(const Eigen::Vector2d& target) const {
     for (int i = 0; i < kNumJoints; ++i) x[k++] = s.omega_rad_s[i] / c.velocity_scale_rad_s;
   }
   if (c.include_previous_action) {
-    for (int i = 0; i < kNumJoints; ++i) x[k++] = last_cmd_[i] / c.velocity_scale_rad_s;
+    const int n = static_cast<int>(commands_.size());
+    for (int age = 0; age < n; ++age) {
+      const JointVector& cmd = commands_[(newest_ - age + n) % n];
+      for (int i = 0; i < kNumJoints; ++i) x[k++] = cmd[i] / c.velocity_scale_rad_s;
+    }
   }
   assert(k == c.size());
   return x;
@@ -333,14 +365,15 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   }
   t.step = w.step;
   if (cause != FailCause::kNone) t.fail = w.fail;
+  const double w_torque = w.torque_balance * torque_balance_scale_;
   if (w.torque_mode == "delta") {
-    t.torque_balance = torque_diff < last_torque_diff_nm_ ? w.torque_balance : 0.0;
+    t.torque_balance = torque_diff < last_torque_diff_nm_ ? w_torque : 0.0;
   } else if (w.torque_mode == "relative") {
     // The difference per the torque the motors carry: the same weight at 3 kg and at 7 kg.
     const double carried_nm = s.tau_nm.cwiseAbs().mean();
-    t.torque_balance = -w.torque_balance * torque_diff / (carried_nm + w.torque_scale_nm);
+    t.torque_balance = -w_torque * torque_diff / (carried_nm + w.torque_scale_nm);
   } else {
-    t.torque_balance = -w.torque_balance * torque_diff / w.torque_scale_nm;
+    t.torque_balance = -w_torque * torque_diff / w.torque_scale_nm;
   }
   t.path = -w.path * measured_path_err / w.path_scale_m;
   r.reward = t.total();
@@ -364,7 +397,8 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   info.torque_diff_pairs_nm = TorqueDifferencePairs(s.tau_nm);
   info.contacts = s.contacts;
   last_torque_diff_nm_ = torque_diff;
-  last_cmd_ = cmd;
+  newest_ = (newest_ + 1) % static_cast<int>(commands_.size());
+  commands_[newest_] = cmd;
   ++step_in_cycle_;
 
   // Advance the target, end the attempt

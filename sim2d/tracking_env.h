@@ -113,6 +113,10 @@ class TrackingEnv {
   /// The gait of the attempts from the next Reset on (a training spread of gaits), checked against
   /// the limb as the constructor checks task.gait. @throws as the constructor.
   void SetGait(const GaitConfig& gait);
+  /// The torque-balance term's weight from the next step on: reward.torque_balance × `scale` ≥ 0
+  /// (a schedule that brings the term in once tracking holds). 1 at construction.
+  void SetTorqueBalanceScale(double scale);
+  double torque_balance_scale() const { return torque_balance_scale_; }
   /// Starts an attempt: removes the ramp, restores the nominal gait, re-poses the limb at the home
   /// posture (the endpoint on gait point 0) and targets point 1. Returns the state.
   Eigen::VectorXd Reset();
@@ -122,7 +126,8 @@ class TrackingEnv {
   /// limit; for controllers other than the DQN.
   StepResult StepCommand(const JointVector& omega_cmd_rad_s);
   /// After a step that completed a cycle: goes on into the next cycle without re-posing the limb
-  /// (ground offset advanced, target point 1, the ramp kept and the whole plan over it). Returns
+  /// (ground offset advanced, target point 1, the ramp kept and the whole plan over it; with
+  /// ramp.per_cycle the ramp leaves once the foot is clear and the cycle draws its own). Returns
   /// the state. Asserts that the last step completed a cycle.
   Eigen::VectorXd ContinueNextCycle();
 
@@ -175,6 +180,9 @@ class TrackingEnv {
   JointVector HomeFor(const Gait& gait) const;
   void StartCycle();
   bool MaybePlaceRamp();
+  // With ramp.per_cycle: removes the last cycle's ramp once the point just reached and the target
+  // are those of the nominal gait (the rest of the cycle is re-planned without it).
+  void MaybeRemovePassedRamp();
   std::vector<GaitPoint> FullPlan() const;
   double GroundOffsetAt(const Eigen::Vector2d& p_W_m) const;
   Eigen::VectorXd StateFor(const Eigen::Vector2d& target_W_m) const;
@@ -193,6 +201,7 @@ class TrackingEnv {
   GaitPath path_;
   std::optional<RampGeometry> ramp_;
   int ramp_point_ = -1;  // target index at which the ramp appears this cycle, −1 = not this cycle
+  bool ramp_leaving_ = false;  // the ramp in place is the last cycle's (ramp.per_cycle)
   int target_ = 1;
   int cycle_ = 0;
   int step_in_cycle_ = 0;
@@ -200,8 +209,11 @@ class TrackingEnv {
   double cycle_offset_m_ = 0.0;
   bool completed_ = false;
   bool done_ = false;
-  JointVector last_cmd_ = JointVector::Zero();
+  // The last state.previous_actions commands, newest at commands_[newest_].
+  std::vector<JointVector> commands_;
+  int newest_ = 0;
   double last_torque_diff_nm_ = 0.0;
+  double torque_balance_scale_ = 1.0;
   std::array<std::int64_t, kNumFailCauses> fail_counts_{};
 };
 

@@ -969,5 +969,35 @@ TEST(SimLimb, ImpedanceCommandsFollowTheMitLaw) {
       knee.kd_nm_s_per_rad * (knee.omega_ref_rad_s - sim.state().omega_rad_s[1]) + knee.tau_ff_nm;
   EXPECT_NEAR(sim.state().tau_nm[1], law, 0.05 * std::abs(law) + 0.05);
 }
+
+// A curriculum's narrowed ranges: around 1 for the scales and 0 for the additions, by hand.
+TEST(RandomizeConfigTest, NarrowedAroundTheNominalPlant) {
+  RandomizeConfig r;
+  r.payload_scale = {0.7, 1.3};
+  r.friction_scale = {0.5, 2.0};
+  r.torque_scale = {1.1, 1.2};  // nominal outside the range: narrowed around its near end
+  r.latency_s = {0.0, 0.02};
+  r.angle_noise_rad = {1e-4, 4e-4};
+  const RandomizeConfig half = r.Narrowed(0.5);
+  EXPECT_DOUBLE_EQ(half.payload_scale[0], 0.85);
+  EXPECT_DOUBLE_EQ(half.payload_scale[1], 1.15);
+  EXPECT_DOUBLE_EQ(half.friction_scale[0], 0.75);
+  EXPECT_DOUBLE_EQ(half.friction_scale[1], 1.5);
+  EXPECT_DOUBLE_EQ(half.torque_scale[0], 1.1);
+  EXPECT_DOUBLE_EQ(half.torque_scale[1], 1.15);
+  EXPECT_DOUBLE_EQ(half.latency_s[0], 0.0);
+  EXPECT_DOUBLE_EQ(half.latency_s[1], 0.01);
+  EXPECT_DOUBLE_EQ(half.angle_noise_rad[0], 1e-4);
+  EXPECT_DOUBLE_EQ(half.angle_noise_rad[1], 2.5e-4);
+  EXPECT_EQ(half.link_mass_scale, (std::array<double, 2>{1.0, 1.0}));
+  const RandomizeConfig point = r.Narrowed(0.0);
+  EXPECT_EQ(point.payload_scale, (std::array<double, 2>{1.0, 1.0}));
+  EXPECT_EQ(point.latency_s, (std::array<double, 2>{0.0, 0.0}));
+  const RandomizeConfig full = r.Narrowed(1.0);
+  EXPECT_EQ(full.friction_scale, r.friction_scale);
+  EXPECT_EQ(full.angle_noise_rad, r.angle_noise_rad);
+  EXPECT_NO_THROW(base::Check(half));
+}
+
 }  // namespace
 }  // namespace sim2d

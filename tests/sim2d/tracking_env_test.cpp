@@ -5,6 +5,7 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <set>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -124,6 +125,26 @@ TEST(TrackingEnvTest, StateOfAKnownPoseAndTarget) {
   EXPECT_NEAR(r.state[7], 1.0, 1e-12);
   EXPECT_NEAR(r.state[8], -1.0, 1e-12);
   EXPECT_NEAR(r.state[10], 1.0, 1e-12);
+}
+
+TEST(TrackingEnvTest, CommandHistoryNewestFirst) {
+  TaskConfig t;
+  t.state.include_previous_action = true;
+  t.state.previous_actions = 3;
+  Fixture f(t);
+  Eigen::VectorXd s = f.env.Reset();
+  ASSERT_EQ(s.size(), 5 + 9);
+  for (int i = 5; i < 14; ++i) EXPECT_EQ(s[i], 0.0);
+  // Four commands (scale 0.5 rad/s): the state holds the last three, newest first.
+  const std::vector<JointVector> commands{{0.1, 0, 0}, {0, 0.2, 0}, {0, 0, 0.3}, {-0.4, 0, 0.05}};
+  for (const JointVector& c : commands) s = f.env.StepCommand(c).state;
+  for (int age = 0; age < 3; ++age) {
+    const JointVector& c = commands[3 - age];
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(s[5 + 3 * age + j], c[j] / 0.5, 1e-12) << age << j;
+  }
+  // A Reset forgets them.
+  s = f.env.Reset();
+  for (int i = 5; i < 14; ++i) EXPECT_EQ(s[i], 0.0);
 }
 
 TEST(TrackingEnvTest, CosSinEncodingHasUnitDirection) {
@@ -299,6 +320,11 @@ TEST(TrackingEnvTest, TorqueBalancePenaltyAndDelta) {
   EXPECT_NEAR(r.info.terms.torque_balance, -0.2 * (5.0 / 3.0) / 2.0, 1e-12);
   EXPECT_NEAR(r.info.torque_diff_nm, 5.0 / 3.0, 1e-12);
   EXPECT_DOUBLE_EQ(r.info.torque_diff_pairs_nm[2], 2.5);
+  // A schedule's scale multiplies the weight: off, then a quarter of it.
+  f.env.SetTorqueBalanceScale(0.0);
+  EXPECT_EQ(f.env.Step(13).info.terms.torque_balance, 0.0);
+  f.env.SetTorqueBalanceScale(0.25);
+  EXPECT_NEAR(f.env.Step(13).info.terms.torque_balance, -0.25 * 0.2 * (5.0 / 3.0) / 2.0, 1e-12);
 
   t.reward.torque_mode = "delta";
   Fixture g(t);
@@ -406,6 +432,54 @@ TEST(TrackingEnvTest, RampAppearsAndThePlanClearsIt) {
       for (const GaitPoint& g : f.env.plan()) {
         EXPECT_GE(ramp.DistanceToSurface(g.p_W_m), 0.010 - 1e-12);
       }
+    }
+  }
+}
+
+// ramp.per_cycle: a chain of cycles meets many ramps, each leaving without moving the plan under
+// the foot; without it the chain keeps its first ramp.
+TEST(TrackingEnvTest, PerCycleRampsLeaveWhereTheFootIsClear) {
+  for (const bool per_cycle : {false, true}) {
+    TaskConfig t;
+    t.ramp.enabled = true;
+    t.ramp.appear_probability = 1.0;
+    t.ramp.per_cycle = per_cycle;
+    Fixture f(t, 4);
+    f.env.Reset();
+    std::set<double> ramps;
+    int removals = 0;
+    constexpr int kCycles = 16;
+    for (int cycle = 0; cycle < kCycles; ++cycle) {
+      StepResult r;
+      for (int i = 0; i < 60 && !r.done(); ++i) {
+        const Eigen::Vector2d target_before = f.env.target().p_W_m;
+        const bool had_ramp = f.env.ramp().has_value();
+        r = StepToTarget(f.env, f.limb);
+        ASSERT_NE(r.info.fail_cause, FailCause::kRamp) << per_cycle << " cycle " << cycle;
+        if (f.env.ramp()) ramps.insert(f.env.ramp()->x0_m);
+        if (had_ramp && !f.env.ramp()) {
+          ++removals;
+          // The point just reached is where the target was, and the path is no further from the
+          // foot than before: the removal moved nothing near it.
+          EXPECT_EQ(f.env.plan()[f.env.target_index() - 1].p_W_m, target_before);
+          EXPECT_LE(f.env.path().Distance(r.info.endpoint_W_m), r.info.path_err_m + 1e-12);
+          EXPECT_FALSE(f.fake.ramp().has_value());
+        }
+      }
+      ASSERT_TRUE(r.info.cycle_completed) << per_cycle << " cycle " << cycle;
+      if (cycle + 1 < kCycles) {
+        const bool had_ramp = f.env.ramp().has_value();
+        f.env.ContinueNextCycle();
+        if (had_ramp && !f.env.ramp()) ++removals;
+        if (f.env.ramp()) ramps.insert(f.env.ramp()->x0_m);
+      }
+    }
+    if (per_cycle) {
+      EXPECT_GE(ramps.size(), 8u) << "a chain of 16 cycles meets many ramps";
+      EXPECT_GE(removals, 8);
+    } else {
+      EXPECT_EQ(ramps.size(), 1u) << "without per_cycle the first ramp stays";
+      EXPECT_EQ(removals, 0);
     }
   }
 }
