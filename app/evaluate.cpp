@@ -79,7 +79,7 @@ std::vector<std::string> GaitCsvHeader() {
 }
 
 EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
-                     const EvalLog& log) {
+                     int chain_cycles, const EvalLog& log) {
   EvalMetrics m;
   const double dt = env.limb().control_period_s();
   double sum_sq_err = 0.0;
@@ -93,6 +93,7 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
   double ripple_squares = 0.0;
 
   Eigen::VectorXd state = env.Reset();
+  int chained = 0;  // cycles completed in a row since the last Reset
   for (int cycle = 0; cycle < cycles; ++cycle) {
     const bool logging = cycle < log.max_cycles;
     bool plan_logged = false;
@@ -132,8 +133,14 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
         if (info.cycle_completed) {
           ++m.completed;
           completed_steps += steps;
-          state = cycle + 1 < cycles ? env.ContinueNextCycle() : state;
+          const bool chain_ends = chain_cycles > 0 && ++chained == chain_cycles;
+          if (chain_ends) {
+            ripple_squares += RippleSquares(episode_torques, ripple_half);
+            chained = 0;
+          }
+          if (cycle + 1 < cycles) state = chain_ends ? env.Reset() : env.ContinueNextCycle();
         } else {
+          chained = 0;
           ripple_squares += RippleSquares(episode_torques, ripple_half);
           state = cycle + 1 < cycles ? env.Reset() : state;
         }
@@ -157,9 +164,9 @@ EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, 
 }
 
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
-                          int cycles, std::uint64_t seed, const EvalLog& log) {
+                          int cycles, int chain_cycles, std::uint64_t seed, const EvalLog& log) {
   SimTask task(ForEvaluation(config), seed);
-  return Evaluate(task.env, controller, cycles, log);
+  return Evaluate(task.env, controller, cycles, chain_cycles, log);
 }
 
 }  // namespace app

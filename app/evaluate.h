@@ -45,13 +45,15 @@ std::vector<std::string> EvalCsvHeader();
 std::vector<std::string> GaitCsvHeader();
 
 /// Runs `cycles` cycles: Reset, then ContinueNextCycle after each completed cycle and Reset after
-/// each failure. `controller` is called once per control step.
+/// each failure, and after `chain_cycles` cycles in a row (independent chains; 0: no limit).
+/// `controller` is called once per control step.
 EvalMetrics Evaluate(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
-                     const EvalLog& log = {});
+                     int chain_cycles, const EvalLog& log = {});
 
 /// Evaluates `controller` on a fresh simulated limb of ForEvaluation(config) whose env and sensors
-/// draw from `seed` (EvalSeed, ValidationSeed or SuiteSeed).
+/// draw from `seed` (EvalSeed, ValidationSeed or SuiteSeed), as Evaluate does.
 EvalMetrics EvaluateFresh(const ExperimentConfig& config, const ControllerStep& controller,
-                          int cycles, std::uint64_t seed, const EvalLog& log = {});
+                          int cycles, int chain_cycles, std::uint64_t seed,
+                          const EvalLog& log = {});
 
 }  // namespace app

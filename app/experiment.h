@@ -30,6 +30,15 @@ struct TrainConfig {
   /// 0 = never: the last policy is the best.
   int eval_every_attempts{50};
   int eval_cycles{10};
+  /// What the best policy is chosen on. `validation`: eval_cycles cycles chained on the nominal
+  /// task, on one validation seed. `suite`: the validation suite, every condition of the test
+  /// suite (eval.suite) on validation seeds of its own, validation_chains independent chains of
+  /// validation_chain_cycles cycles each, ramps drawn per cycle; a policy scores its worst
+  /// condition's completion (then that condition's rms), and the first condition screens: a policy
+  /// whose completion there is below the best score cannot beat it and runs no further.
+  std::string select_on{"validation"};
+  int validation_chains{4};
+  int validation_chain_cycles{5};
   int checkpoint_every_attempts{100};
   /// A larger file, but --resume continues exactly.
   bool checkpoint_replay{true};
@@ -42,6 +51,31 @@ struct TrainConfig {
   std::array<double, 2> gait_stride_scale{1.0, 1.0};
   std::array<double, 2> gait_step_height_scale{1.0, 1.0};
   double gait_ellipse_probability{0.0};
+  /// Training runs where evaluation goes: after a completed cycle the next attempt continues from
+  /// where the limb stands (as evaluations chain cycles), up to this many cycles in a row; the
+  /// chain's plant and gait are those drawn for its first attempt. A chain ends at a checkpoint
+  /// interval's end (the env is rebuilt there), so a run resumes exactly from those. 1: every
+  /// attempt starts from a home posture.
+  int chain_cycles{1};
+  /// A curriculum over the `randomize` ranges: attempts draw from the ranges narrowed around the
+  /// nominal plant to this share of their extent (RandomizeConfig::Narrowed) at first, widened by
+  /// randomize_width_step after each block of randomize_widen_window attempts that completed at
+  /// least randomize_widen_completion of its cycles, up to the full ranges. 1: the full ranges
+  /// from the start.
+  double randomize_width_start{1.0};
+  double randomize_width_step{0.25};
+  double randomize_widen_completion{0.9};
+  int randomize_widen_window{20};
+  /// Hard plants (after EPOpt, Rajeswaran et al. 2017, which trains on the plants the policy does
+  /// worst on): with this probability a chain's plant is one of the last hard_plant_memory plants
+  /// an attempt failed on, instead of a fresh draw. 0: every plant is drawn.
+  double hard_plant_probability{0.0};
+  int hard_plant_memory{32};
+  /// When the torque-balance term starts: `always`, or once tracking holds (`accurate`: at the
+  /// first greedy evaluation that completes every cycle within accurate_rms_mm), its weight then
+  /// rising linearly to reward.torque_balance over torque_ramp_attempts attempts.
+  std::string torque_start{"always"};
+  int torque_ramp_attempts{0};
 
   template <class V>
   void Describe(V& v) {
@@ -58,6 +92,13 @@ struct TrainConfig {
             "greedy evaluation interval that keeps the best policy (0 = never)");
     v.Field("eval_cycles", eval_cycles, "1", Range::Closed(1, 1000),
             "cycles of each greedy evaluation during training");
+    v.Choice("select_on", select_on, {"validation", "suite"},
+             "the best policy is chosen on eval_cycles nominal cycles, or on the validation "
+             "suite's worst condition");
+    v.Field("validation_chains", validation_chains, "1", Range::Closed(1, 10000),
+            "select_on suite: independent chains per condition");
+    v.Field("validation_chain_cycles", validation_chain_cycles, "1", Range::Closed(1, 10000),
+            "select_on suite: cycles per chain");
     v.Field("checkpoint_every_attempts", checkpoint_every_attempts, "1", Range::Closed(1, 1e6),
             "last.ckpt interval, attempts");
     v.Flag("checkpoint_replay", checkpoint_replay,
@@ -70,6 +111,27 @@ struct TrainConfig {
             "each attempt's step height per gait.step_height_m, drawn in [lo, hi]");
     v.Field("gait_ellipse_probability", gait_ellipse_probability, "1", Range::Closed(0, 1),
             "probability that an attempt of a cycloid gait tracks a half ellipse instead");
+    v.Field("chain_cycles", chain_cycles, "1", Range::Closed(1, 1e6),
+            "after a completed cycle the next attempt goes on from there, up to this many cycles "
+            "in a row (1: every attempt starts from a home posture)");
+    v.Field("randomize_width_start", randomize_width_start, "1", Range::Closed(0, 1),
+            "curriculum: share of the randomize ranges drawn at first (1: the full ranges)");
+    v.Field("randomize_width_step", randomize_width_step, "1", Range::LeftOpen(0, 1),
+            "curriculum: the share added after each block of attempts that succeeded");
+    v.Field("randomize_widen_completion", randomize_widen_completion, "1", Range::Closed(0, 1),
+            "curriculum: a block widens the ranges when it completed at least this share");
+    v.Field("randomize_widen_window", randomize_widen_window, "1", Range::Closed(1, 1e6),
+            "curriculum: attempts per block");
+    v.Field("hard_plant_probability", hard_plant_probability, "1", Range::Closed(0, 1),
+            "probability that a chain replays a plant an attempt recently failed on");
+    v.Field("hard_plant_memory", hard_plant_memory, "1", Range::Closed(1, 1e5),
+            "failed plants remembered for replay");
+    v.Choice("torque_start", torque_start, {"always", "accurate"},
+             "the torque-balance term from the first attempt, or from the first accurate "
+             "evaluation on");
+    v.Field("torque_ramp_attempts", torque_ramp_attempts, "1", Range::Closed(0, 1e7),
+            "attempts over which the torque-balance weight rises to reward.torque_balance once "
+            "started");
   }
   /// The spread's ranges are ordered. @throws base::RuleBroken.
   void Validate() const;
@@ -88,6 +150,10 @@ struct EvalConfig {
   double home_spread_deg{2.0};
   /// Cycles of each test-suite condition.
   int suite_cycles{10};
+  /// The suite's cycles run as independent chains of at most this many: after them the limb is
+  /// re-posed and a new chain starts from a home posture drawn as at any Reset. 0: one chain
+  /// while the cycles complete.
+  int suite_chain_cycles{0};
   /// Run the test suite after training too (`gaitlab eval RUN --suite` runs it on demand).
   bool run_suite{false};
 
@@ -101,6 +167,9 @@ struct EvalConfig {
             "validation and test episodes start from home postures drawn within this spread");
     v.Field("suite_cycles", suite_cycles, "1", base::Range::Closed(1, 100000),
             "cycles of each test-suite condition");
+    v.Field("suite_chain_cycles", suite_chain_cycles, "1", base::Range::Closed(0, 100000),
+            "the suite restarts from a home posture after this many cycles in a row "
+            "(independent chains; 0 = no limit)");
     v.Flag("run_suite", run_suite, "run the test suite (eval.suite) after training too");
   }
 };

@@ -107,7 +107,7 @@ int RunSingle(const Experiment<ExperimentConfig>& experiment, const fs::path& ru
     spdlog::info("no training: evaluating the policy of {}", PolicySource(config).string());
   } else if (config.controller == "dqn") {
     hw::InstallStopSignalHandlers();
-    trained = Train(config, run_dir, resume, live);
+    trained = Train(config, ResolveSuite(experiment), run_dir, resume, live);
     if (trained->interrupted) {
       spdlog::warn("interrupted after attempt {}: last.ckpt is written; continue with: {}",
                    trained->attempts, resume_command);

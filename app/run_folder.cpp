@@ -122,7 +122,7 @@ EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& contr
   };
   EvalMetrics m;
   try {
-    m = Evaluate(env, controller, cycles,
+    m = Evaluate(env, controller, cycles, /*chain_cycles=*/0,
                  EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
   } catch (...) {
     // An evaluation that fails half-way (the real limb stopped) keeps the steps it ran where it

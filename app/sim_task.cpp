@@ -12,7 +12,9 @@ constexpr std::uint64_t kValidationStream = 3;
 constexpr std::uint64_t kRandomizeStream = 4;
 constexpr std::uint64_t kSensorStream = 5;
 constexpr std::uint64_t kGaitStream = 6;
+constexpr std::uint64_t kHardPlantStream = 8;
 constexpr std::uint64_t kSuiteStream = 200;
+constexpr std::uint64_t kValidationSuiteStream = 300;
 
 }  // namespace
 
@@ -38,15 +40,27 @@ std::uint64_t ValidationSeed(const ExperimentConfig& config) {
   return DeriveSeed(config.seed + config.eval.seed_offset, kValidationStream);
 }
 
+std::uint64_t ValidationSuiteSeed(const ExperimentConfig& config, int condition) {
+  return DeriveSeed(config.seed + config.eval.seed_offset,
+                    kValidationSuiteStream + static_cast<std::uint64_t>(condition));
+}
+
 std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition) {
   return DeriveSeed(config.seed + config.eval.seed_offset,
                     kSuiteStream + static_cast<std::uint64_t>(condition));
 }
 
-sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt) {
+sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt, double width) {
   std::mt19937_64 rng(
       DeriveSeed(DeriveSeed(config.seed, kRandomizeStream), static_cast<std::uint64_t>(attempt)));
-  return config.randomize.Draw(rng);
+  return config.randomize.Narrowed(width).Draw(rng);
+}
+
+std::optional<int> AttemptHardPlant(const ExperimentConfig& config, int attempt, int remembered) {
+  std::mt19937_64 rng(
+      DeriveSeed(DeriveSeed(config.seed, kHardPlantStream), static_cast<std::uint64_t>(attempt)));
+  if (!std::bernoulli_distribution(config.train.hard_plant_probability)(rng)) return std::nullopt;
+  return std::uniform_int_distribution<int>(0, remembered - 1)(rng);
 }
 
 sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt) {

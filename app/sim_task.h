@@ -3,6 +3,7 @@
 /// evaluations draw from (docs/design.md §10).
 
 #include <cstdint>
+#include <optional>
 
 #include "app/experiment.h"
 #include "sim2d/sim_limb.h"
@@ -26,11 +27,17 @@ ExperimentConfig ForEvaluation(const ExperimentConfig& config);
 std::uint64_t EvalSeed(const ExperimentConfig& config);
 /// The seed of the validation episodes that choose the best policy during training.
 std::uint64_t ValidationSeed(const ExperimentConfig& config);
+/// The seed of the validation suite's condition number `condition` (train.select_on: suite).
+std::uint64_t ValidationSuiteSeed(const ExperimentConfig& config, int condition);
 /// The seed of the test suite's condition number `condition`.
 std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition);
-/// The plant of training attempt `attempt` (1-based): randomize's draws, from a generator seeded
-/// by the run's seed and the attempt's number alone, so a resumed run draws the same.
-sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt);
+/// The plant of training attempt `attempt` (1-based): randomize's draws from its ranges narrowed to
+/// `width` (RandomizeConfig::Narrowed; 1: the full ranges), from a generator seeded by the run's
+/// seed and the attempt's number alone, so a resumed run draws the same.
+sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt, double width);
+/// Which of `remembered` > 0 hard plants training attempt `attempt` replays, if it does (with
+/// train.hard_plant_probability), drawn like AttemptVariation from the seed and the attempt alone.
+std::optional<int> AttemptHardPlant(const ExperimentConfig& config, int attempt, int remembered);
 /// The gait of training attempt `attempt` (1-based) within train.gait_*'s spread, drawn like
 /// AttemptVariation from the run's seed and the attempt's number alone.
 sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt);

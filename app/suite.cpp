@@ -62,22 +62,32 @@ std::vector<SweepVariant> SuiteConditions(const Experiment<ExperimentConfig>& ex
   };
 }
 
+std::vector<SuiteCondition> ResolveSuite(const Experiment<ExperimentConfig>& experiment) {
+  std::vector<SuiteCondition> resolved;
+  for (const SweepVariant& condition : SuiteConditions(experiment)) {
+    SuiteCondition c{condition.name, experiment.config};
+    ExperimentSchema().ApplyAssignments(c.config, condition.assignments,
+                                        "eval.suite." + condition.name);
+    resolved.push_back(std::move(c));
+  }
+  return resolved;
+}
+
 std::vector<SuiteResult> RunSuite(const Experiment<ExperimentConfig>& experiment,
                                   const fs::path& run_dir) {
-  const std::vector<SweepVariant> conditions = SuiteConditions(experiment);
+  const std::vector<SuiteCondition> conditions = ResolveSuite(experiment);
   const bool has_last = fs::exists(run_dir / "last.ckpt");
   std::vector<SuiteResult> results;
   for (std::size_t i = 0; i < conditions.size(); ++i) {
-    ExperimentConfig config = experiment.config;
-    ExperimentSchema().ApplyAssignments(config, conditions[i].assignments,
-                                        "eval.suite." + conditions[i].name);
+    const ExperimentConfig& config = conditions[i].config;
     const std::uint64_t seed = SuiteSeed(experiment.config, static_cast<int>(i));
     const int cycles = experiment.config.eval.suite_cycles;
+    const int chain = experiment.config.eval.suite_chain_cycles;
     SuiteResult r{conditions[i].name, {}, std::nullopt};
-    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, seed);
+    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, chain, seed);
     if (has_last && config.controller == "dqn") {
       const LoadedController last = LoadController(config, run_dir, "last.ckpt");
-      r.last = EvaluateFresh(config, last.step, cycles, seed);
+      r.last = EvaluateFresh(config, last.step, cycles, chain, seed);
     }
     results.push_back(std::move(r));
   }

@@ -20,6 +20,14 @@ namespace app {
 /// sensor noise a real rig shows (2e-4 rad, 0.05 rad/s); the random ramp.
 std::vector<SweepVariant> SuiteConditions(const Experiment<ExperimentConfig>& experiment);
 
+/// A condition with its overrides applied to the experiment's config.
+struct SuiteCondition {
+  std::string name;
+  ExperimentConfig config;
+};
+/// SuiteConditions(experiment), resolved. @throws ConfigError for a condition's bad override.
+std::vector<SuiteCondition> ResolveSuite(const Experiment<ExperimentConfig>& experiment);
+
 /// One condition's metrics, for the best policy and (when the run folder has last.ckpt) the last.
 struct SuiteResult {
   std::string condition;

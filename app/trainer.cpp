@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -17,6 +18,12 @@
 #include "app/sim_task.h"
 #include "hw/stop_signal.h"
 #include "render/csv.h"
+
+namespace sim2d {
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlantVariation, payload_scale, model_payload_scale,
+                                   link_mass_scale, friction_scale, torque_scale, extra_latency_s,
+                                   extra_angle_noise_rad, extra_velocity_noise_rad_s, noise_seed)
+}  // namespace sim2d
 
 namespace app {
 namespace {
@@ -62,11 +69,28 @@ struct LoopState {
   std::vector<AttemptRow> rows;
   /// The training env's generator, so a run stopped between checkpoint intervals resumes exactly.
   std::string env_generator;
+  /// The randomization curriculum: the share of the ranges drawn, and the current block's counts.
+  double randomize_width = 1.0;
+  int block_attempts = 0;
+  int block_completed = 0;
+  /// Plants attempts failed on (train.hard_plant_*), a ring whose next slot is hard_plants_next.
+  std::vector<sim2d::PlantVariation> hard_plants;
+  int hard_plants_next = 0;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
                                                 converged_at, first_accurate, have_best,
                                                 best_completion, best_rms_mm, last_eval_completion,
-                                                fail_causes, rows, env_generator)
+                                                fail_causes, rows, env_generator, randomize_width,
+                                                block_attempts, block_completed, hard_plants,
+                                                hard_plants_next)
+
+// The torque-balance term's share of its weight at attempt `attempt` (train.torque_start).
+double TorqueBalanceScale(const TrainConfig& tc, int attempt, int first_accurate) {
+  if (tc.torque_start == "always") return 1.0;
+  if (first_accurate < 0) return 0.0;
+  if (tc.torque_ramp_attempts == 0) return 1.0;
+  return std::min(1.0, static_cast<double>(attempt - first_accurate) / tc.torque_ramp_attempts);
+}
 
 // JSON has no NaN: the checkpoint's blob stores NaN as null.
 nlohmann::json NanToNull(nlohmann::json j) {
@@ -96,6 +120,44 @@ void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::p
   t.Write(path.string());
 }
 
+/// What the best policy is chosen by: the completion and rms of the condition it did worst in
+/// (the nominal validation's, with train.select_on validation), and the first condition's metrics.
+struct Verdict {
+  double completion = 0.0;
+  double rms_mm = 0.0;
+  EvalMetrics first;
+};
+
+// Ranks by completion, then the lower rms.
+bool Better(double completion, double rms_mm, double than_completion, double than_rms_mm) {
+  return completion > than_completion || (completion == than_completion && rms_mm < than_rms_mm);
+}
+
+// The validation suite (train.select_on suite): each condition of `suite` on a validation seed of
+// its own, in independent chains with ramps drawn per cycle; the verdict is the worst condition's.
+// With a best policy already kept (`best`), a policy stops running conditions once its worst so far
+// cannot beat the best's (the first condition is the cheap screen), and its verdict is then only
+// known to lose.
+Verdict ValidateOnSuite(const ExperimentConfig& config, const std::vector<SuiteCondition>& suite,
+                        const ControllerStep& greedy, const std::optional<Verdict>& best) {
+  const TrainConfig& tc = config.train;
+  Verdict v;
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    ExperimentConfig c = suite[i].config;
+    c.task.ramp.per_cycle = true;
+    const EvalMetrics m =
+        EvaluateFresh(c, greedy, tc.validation_chains * tc.validation_chain_cycles,
+                      tc.validation_chain_cycles, ValidationSuiteSeed(config, static_cast<int>(i)));
+    if (i == 0) v.first = m;
+    if (i == 0 || Better(v.completion, v.rms_mm, m.completion_rate, m.tracking_rms_mm)) {
+      v.completion = m.completion_rate;
+      v.rms_mm = m.tracking_rms_mm;
+    }
+    if (best && !Better(v.completion, v.rms_mm, best->completion, best->rms_mm)) break;
+  }
+  return v;
+}
+
 // The agent's float copy of a state, into a buffer the caller keeps (no allocation once sized).
 void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
   out.resize(v.size());
@@ -104,8 +166,8 @@ void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
 
 }  // namespace
 
-TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-                  LiveServer* live) {
+TrainResult Train(const ExperimentConfig& config, const std::vector<SuiteCondition>& suite,
+                  const std::filesystem::path& run_dir, bool resume, LiveServer* live) {
   const TrainConfig& tc = config.train;
   const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
   const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
@@ -120,6 +182,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   agent::Dqn dqn(task->env.state_size(), task->env.num_actions(), config.dqn,
                  DeriveSeed(config.seed, kAgentStream));
   LoopState s;
+  s.randomize_width = tc.randomize_width_start;
   if (resume) {
     dqn.Restore(last_ckpt.string());  // checks the file's network shape against this experiment's
     s = NullToNan(nlohmann::json::parse(dqn.extra())).get<LoopState>();
@@ -137,10 +200,22 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     WriteTrainCsv(s.rows, run_dir / "train.csv");
     dqn.Save(last_ckpt.string(), tc.checkpoint_replay, NanToNull(s).dump());
   };
-  // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error.
+  // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error
+  // (of its worst validation condition with train.select_on suite).
   auto evaluate_and_keep_best = [&] {
-    const EvalMetrics m =
-        EvaluateFresh(config, GreedyController(dqn), tc.eval_cycles, ValidationSeed(config));
+    const ControllerStep greedy = GreedyController(dqn);
+    Verdict v;
+    if (tc.select_on == "suite") {
+      const std::optional<Verdict> best =
+          s.have_best ? std::optional<Verdict>(Verdict{s.best_completion, s.best_rms_mm, {}})
+                      : std::nullopt;
+      v = ValidateOnSuite(config, suite, greedy, best);
+    } else {
+      v.first = EvaluateFresh(config, greedy, tc.eval_cycles, 0, ValidationSeed(config));
+      v.completion = v.first.completion_rate;
+      v.rms_mm = v.first.tracking_rms_mm;
+    }
+    const EvalMetrics& m = v.first;
     s.last_eval_completion = m.completion_rate;
     if (live)
       live->PublishEval({s.attempt, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm});
@@ -148,13 +223,10 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
         m.tracking_rms_mm <= tc.accurate_rms_mm) {
       s.first_accurate = s.attempt;
     }
-    const bool better =
-        !s.have_best || m.completion_rate > s.best_completion ||
-        (m.completion_rate == s.best_completion && m.tracking_rms_mm < s.best_rms_mm);
-    if (better) {
+    if (!s.have_best || Better(v.completion, v.rms_mm, s.best_completion, s.best_rms_mm)) {
       s.have_best = true;
-      s.best_completion = m.completion_rate;
-      s.best_rms_mm = m.tracking_rms_mm;
+      s.best_completion = v.completion;
+      s.best_rms_mm = v.rms_mm;
       dqn.Save(best_ckpt.string(), false);
     }
     return m.completion_rate;
@@ -174,9 +246,14 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   const bool gait_spread = tc.gait_stride_scale != std::array<double, 2>{1.0, 1.0} ||
                            tc.gait_step_height_scale != std::array<double, 2>{1.0, 1.0} ||
                            tc.gait_ellipse_probability > 0.0;
+  int chained = 0;              // cycles the limb has completed in a row since its last Reset
+  sim2d::PlantVariation plant;  // the chain's
   while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
          (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
-    if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) task = make_task(s.attempt);
+    if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) {
+      task = make_task(s.attempt);
+      chained = 0;
+    }
     sim2d::TrackingEnv& env = task->env;
     AttemptRow row;
     row.attempt = ++s.attempt;
@@ -184,9 +261,22 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     double loss_sum = 0.0;
     int loss_count = 0;
 
-    task->limb.SetVariation(AttemptVariation(config, s.attempt));
-    if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
-    ToFloat(env.Reset(), state);
+    // Start: go on with the chain after a completed cycle, or end it and re-pose the limb on a
+    // plant of its own (a hard one replayed, or drawn from the curriculum's ranges)
+    env.SetTorqueBalanceScale(TorqueBalanceScale(tc, s.attempt, s.first_accurate));
+    if (chained > 0) {
+      ToFloat(env.ContinueNextCycle(), state);
+    } else {
+      dqn.EndEpisode();  // a chain stopped after its last completed cycle: truncated there
+      const std::optional<int> hard =
+          s.hard_plants.empty()
+              ? std::nullopt
+              : AttemptHardPlant(config, s.attempt, static_cast<int>(s.hard_plants.size()));
+      plant = hard ? s.hard_plants[*hard] : AttemptVariation(config, s.attempt, s.randomize_width);
+      task->limb.SetVariation(plant);
+      if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
+      ToFloat(env.Reset(), state);
+    }
     for (;;) {
       // Act
       const int action = dqn.Act(state);
@@ -194,8 +284,11 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       const sim2d::StepResult r = env.Step(action);
       if (live) live->PublishEnvFrame(env, r, s.attempt);
       ToFloat(r.state, next);
-      // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`)
-      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal, r.truncated);
+      // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`;
+      // a completed cycle the chain may go on from is not, yet: EndEpisode ends it if it stops)
+      const bool goes_on = r.info.cycle_completed && chained + 1 < tc.chain_cycles;
+      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal,
+                   r.truncated && !goes_on);
       // Learn (the target network's sync happens inside)
       const float loss = dqn.Learn();
       if (!std::isnan(loss)) {
@@ -208,6 +301,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
       row.points_reached += r.info.reached ? 1 : 0;
       state.swap(next);
       if (r.done()) {
+        chained = goes_on ? chained + 1 : 0;
         row.completed = r.info.cycle_completed;
         row.fail_cause = sim2d::ToString(r.info.fail_cause);
         ++s.fail_causes[static_cast<int>(r.info.fail_cause)];
@@ -227,6 +321,28 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
     }
     window.push_back(row.completed);
     if (static_cast<int>(window.size()) > tc.converge_window) window.pop_front();
+
+    // Curriculum and hard plants
+    if (s.randomize_width < 1.0) {
+      ++s.block_attempts;
+      s.block_completed += row.completed ? 1 : 0;
+      if (s.block_attempts == tc.randomize_widen_window) {
+        if (s.block_completed >= tc.randomize_widen_completion * tc.randomize_widen_window) {
+          s.randomize_width = std::min(1.0, s.randomize_width + tc.randomize_width_step);
+          spdlog::info("randomization widened to {:.2f} of its ranges after attempt {}",
+                       s.randomize_width, s.attempt);
+        }
+        s.block_attempts = s.block_completed = 0;
+      }
+    }
+    if (tc.hard_plant_probability > 0 && !row.completed) {
+      if (static_cast<int>(s.hard_plants.size()) < tc.hard_plant_memory) {
+        s.hard_plants.push_back(plant);
+      } else {
+        s.hard_plants[s.hard_plants_next] = plant;
+      }
+      s.hard_plants_next = (s.hard_plants_next + 1) % tc.hard_plant_memory;
+    }
 
     // Greedy evaluation keeps the best policy
     if (tc.eval_every_attempts > 0 && s.attempt % tc.eval_every_attempts == 0) {
@@ -258,6 +374,7 @@ TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& r
   const bool interrupted = hw::StopRequested().load();
   if (!interrupted) evaluate_and_keep_best();
   s.wall_s = wall_now();
+  dqn.EndEpisode();  // a resumed run starts a new chain
   save_last();
   progress.Finish(s.attempt,
                   fmt::format("{} attempts, {} steps, {:.1f} s{}", s.attempt, s.total_steps,

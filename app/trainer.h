@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "app/experiment.h"
+#include "app/suite.h"
 #include "sim2d/tracking_env.h"
 
 namespace app {
@@ -28,11 +29,12 @@ struct TrainResult {
 };
 
 /// Trains a DQN for `config` and writes RUN_DIR/train.csv, last.ckpt and policy.ckpt (the best
-/// greedy policy seen). With `resume`, continues from RUN_DIR/last.ckpt exactly where it was
-/// written. A stop request (hw::StopRequested) ends it after the current attempt. With `live`,
-/// each attempt, greedy evaluation and (while a page watches) step goes to its page.
+/// greedy policy seen; with train.select_on `suite`, on the conditions of `suite`, ResolveSuite's).
+/// With `resume`, continues from RUN_DIR/last.ckpt exactly where it was written. A stop request
+/// (hw::StopRequested) ends it after the current attempt. With `live`, each attempt, greedy
+/// evaluation and (while a page watches) step goes to its page.
 /// @throws agent::CheckpointError for a bad last.ckpt, std::runtime_error for an unwritable folder.
-TrainResult Train(const ExperimentConfig& config, const std::filesystem::path& run_dir, bool resume,
-                  LiveServer* live = nullptr);
+TrainResult Train(const ExperimentConfig& config, const std::vector<SuiteCondition>& suite,
+                  const std::filesystem::path& run_dir, bool resume, LiveServer* live = nullptr);
 
 }  // namespace app

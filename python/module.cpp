@@ -192,8 +192,8 @@ class Env {
 
   py::dict Evaluate(const py::function& act, std::optional<int> cycles) {
     const app::ExperimentConfig& config = experiment_.config;
-    return ToDict(
-        app::EvaluateFresh(config, PythonController(act), Cycles(cycles), app::EvalSeed(config)));
+    return ToDict(app::EvaluateFresh(config, PythonController(act), Cycles(cycles), 0,
+                                     app::EvalSeed(config)));
   }
 
   py::dict WriteRun(const fs::path& out_dir, const py::function& act, std::optional<int> cycles,
