@@ -1,6 +1,7 @@
 #include "app/experiment.h"
 
 #include <algorithm>
+#include <cassert>
 
 #include "agent/replay_memory.h"
 
@@ -84,6 +85,17 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+std::uint64_t RunSeed(const ExperimentConfig& config, SeedStream stream, std::uint64_t index) {
+  constexpr int kStreamShift = 56;
+  constexpr int kOffsetShift = 24;
+  // Attempts, intervals and conditions stay far below the index's bound, the offset within its
+  // key's range.
+  assert(index <= kMaxSeedIndex && config.eval.seed_offset <= kMaxSeedOffset);
+  const auto code = static_cast<std::uint64_t>(stream) << kStreamShift;
+  const std::uint64_t offset = stream >= SeedStream::kValidation ? config.eval.seed_offset : 0;
+  return DeriveSeed(config.seed, code | offset << kOffsetShift | index);
 }
 
 }  // namespace app

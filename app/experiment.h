@@ -19,6 +19,10 @@
 
 namespace app {
 
+/// The largest eval.seed_offset and seed stream index (RunSeed).
+inline constexpr std::uint64_t kMaxSeedOffset = (std::uint64_t{1} << 32) - 1;
+inline constexpr std::uint64_t kMaxSeedIndex = (std::uint64_t{1} << 24) - 1;
+
 /// The training budget and bookkeeping (`train` section).
 struct TrainConfig {
   int max_attempts{3600};
@@ -144,6 +148,7 @@ struct TrainConfig {
 struct EvalConfig {
   /// Chained without a reset while they complete.
   int cycles{10};
+  /// Another value draws other validation and test episodes (the evaluation streams of RunSeed).
   std::uint64_t seed_offset{1000};
   /// Validation and test episodes start from postures drawn around the home posture (as
   /// task.home_spread_deg), so that on a gait without randomness they still differ from each other.
@@ -161,8 +166,8 @@ struct EvalConfig {
   void Describe(V& v) {
     v.Field("cycles", cycles, "1", base::Range::Closed(1, 100000),
             "final evaluation cycles, chained while they complete");
-    v.Field("seed_offset", seed_offset, "", base::Range{},
-            "added to the seed for the evaluations' generators");
+    v.Field("seed_offset", seed_offset, "", base::Range::Closed(0, kMaxSeedOffset),
+            "selects the validation and test episodes (the evaluation seed streams' offset)");
     v.Field("home_spread_deg", home_spread_deg, "deg", base::Range::Closed(0, 90),
             "validation and test episodes start from home postures drawn within this spread");
     v.Field("suite_cycles", suite_cycles, "1", base::Range::Closed(1, 100000),
@@ -281,7 +286,32 @@ std::string EmitExperiment(const Experiment<ExperimentConfig>& experiment);
 Experiment<ExperimentConfig> SweepMember(const Experiment<ExperimentConfig>& experiment,
                                          const SweepVariant& variant);
 
-/// Derives a component's seed from the experiment seed (SplitMix64 of seed and stream).
+/// Derives a component's seed from the experiment seed (SplitMix64 of seed and stream). For one
+/// seed it is one-to-one in the stream: distinct streams give distinct seeds.
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);
+
+/// The seed streams of a run (docs/design.md §10), one table. Every generator a run seeds is
+/// seeded by RunSeed(config, stream, index).
+enum class SeedStream : std::uint64_t {
+  kLearner = 1,      ///< the DQN's weights, exploration and replay sampling
+  kTrainingEnv,      ///< the training env (ramps, start postures, its sensors); index: interval
+  kRandomize,        ///< a training chain's plant; index: attempt
+  kGait,             ///< a training attempt's gait within train.gait_*; index: attempt
+  kHardPlant,        ///< whether and which hard plant a chain replays; index: attempt
+  kEmulator,         ///< the motor emulator's faults
+  kValidation,       ///< the validation episodes of train.select_on validation
+  kValidationSuite,  ///< the validation suite; index: condition
+  kEvaluation,       ///< the final evaluation
+  kSuite,            ///< the test suite; index: condition
+};
+/// The evaluation streams (kValidation on) carry eval.seed_offset, which moves them all at once.
+/// The largest index of a stream is kMaxSeedIndex, the largest offset kMaxSeedOffset.
+
+/// The seed of generator `index` of `stream`: DeriveSeed(config.seed, code), the code packing the
+/// stream (bits 56–63), eval.seed_offset for the evaluation streams (bits 24–55) and the index
+/// (bits 0–23). Distinct (stream, offset, index) give distinct codes, so no two generators of a run
+/// share a seed: training never meets a validation or test episode, whatever the offset or the
+/// number of attempts. The index must be at most kMaxSeedIndex (checked).
+std::uint64_t RunSeed(const ExperimentConfig& config, SeedStream stream, std::uint64_t index = 0);
 
 }  // namespace app

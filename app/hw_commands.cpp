@@ -54,9 +54,8 @@ nlohmann::json ToJson(const hw::Percentiles& p, double scale) {
 
 /// The emulator of `config`, its fault generator seeded from the experiment's seed.
 hw::EmulatorConfig EmulatorOf(const ExperimentConfig& config) {
-  constexpr std::uint64_t kFaultStream = 7;  // DeriveSeed stream of the emulator's faults
   hw::EmulatorConfig c = config.emulator;
-  c.seed = DeriveSeed(config.seed, kFaultStream);
+  c.seed = RunSeed(config, SeedStream::kEmulator);
   return c;
 }
 

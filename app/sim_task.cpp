@@ -5,16 +5,8 @@
 namespace app {
 namespace {
 
-// Seed streams of one experiment seed (DeriveSeed); the learner's and the training env's are in
-// trainer.cpp, the emulator's in hw_commands.cpp.
-constexpr std::uint64_t kEvalStream = 2;
-constexpr std::uint64_t kValidationStream = 3;
-constexpr std::uint64_t kRandomizeStream = 4;
+// The sensors' noise of an env: a stream of the env's own seed (RunSeed gives the run's).
 constexpr std::uint64_t kSensorStream = 5;
-constexpr std::uint64_t kGaitStream = 6;
-constexpr std::uint64_t kHardPlantStream = 8;
-constexpr std::uint64_t kSuiteStream = 200;
-constexpr std::uint64_t kValidationSuiteStream = 300;
 
 }  // namespace
 
@@ -33,39 +25,34 @@ ExperimentConfig ForEvaluation(const ExperimentConfig& config) {
 }
 
 std::uint64_t EvalSeed(const ExperimentConfig& config) {
-  return DeriveSeed(config.seed + config.eval.seed_offset, kEvalStream);
+  return RunSeed(config, SeedStream::kEvaluation);
 }
 
 std::uint64_t ValidationSeed(const ExperimentConfig& config) {
-  return DeriveSeed(config.seed + config.eval.seed_offset, kValidationStream);
+  return RunSeed(config, SeedStream::kValidation);
 }
 
 std::uint64_t ValidationSuiteSeed(const ExperimentConfig& config, int condition) {
-  return DeriveSeed(config.seed + config.eval.seed_offset,
-                    kValidationSuiteStream + static_cast<std::uint64_t>(condition));
+  return RunSeed(config, SeedStream::kValidationSuite, static_cast<std::uint64_t>(condition));
 }
 
 std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition) {
-  return DeriveSeed(config.seed + config.eval.seed_offset,
-                    kSuiteStream + static_cast<std::uint64_t>(condition));
+  return RunSeed(config, SeedStream::kSuite, static_cast<std::uint64_t>(condition));
 }
 
 sim2d::PlantVariation AttemptVariation(const ExperimentConfig& config, int attempt, double width) {
-  std::mt19937_64 rng(
-      DeriveSeed(DeriveSeed(config.seed, kRandomizeStream), static_cast<std::uint64_t>(attempt)));
+  std::mt19937_64 rng(RunSeed(config, SeedStream::kRandomize, static_cast<std::uint64_t>(attempt)));
   return config.randomize.Narrowed(width).Draw(rng);
 }
 
 std::optional<int> AttemptHardPlant(const ExperimentConfig& config, int attempt, int remembered) {
-  std::mt19937_64 rng(
-      DeriveSeed(DeriveSeed(config.seed, kHardPlantStream), static_cast<std::uint64_t>(attempt)));
+  std::mt19937_64 rng(RunSeed(config, SeedStream::kHardPlant, static_cast<std::uint64_t>(attempt)));
   if (!std::bernoulli_distribution(config.train.hard_plant_probability)(rng)) return std::nullopt;
   return std::uniform_int_distribution<int>(0, remembered - 1)(rng);
 }
 
 sim2d::GaitConfig AttemptGait(const ExperimentConfig& config, int attempt) {
-  std::mt19937_64 rng(
-      DeriveSeed(DeriveSeed(config.seed, kGaitStream), static_cast<std::uint64_t>(attempt)));
+  std::mt19937_64 rng(RunSeed(config, SeedStream::kGait, static_cast<std::uint64_t>(attempt)));
   auto draw = [&rng](const std::array<double, 2>& range) {
     return std::uniform_real_distribution<double>(range[0], range[1])(rng);
   };

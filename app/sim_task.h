@@ -1,6 +1,6 @@
 #pragma once
-/// The simulated limb and tracking env of an experiment, and the seed streams its training and
-/// evaluations draw from (docs/design.md §10).
+/// The simulated limb and tracking env of an experiment, and the seeds its training and evaluations
+/// draw from (the streams of RunSeed, docs/design.md §10).
 
 #include <cstdint>
 #include <optional>

@@ -28,10 +28,6 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlantVariation, payload_scale, model_payload_
 namespace app {
 namespace {
 
-// Seed streams of one experiment seed (DeriveSeed).
-constexpr std::uint64_t kAgentStream = 1;
-constexpr std::uint64_t kEnvStream = 100;
-
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// One row of train.csv (docs/run-folder.md).
@@ -176,11 +172,12 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<SuiteConditi
   // resumed run continues with exactly the physics and ramp draws of an uninterrupted one.
   auto make_task = [&](int attempt) {
     return std::make_unique<SimTask>(
-        config, DeriveSeed(config.seed, kEnvStream + attempt / tc.checkpoint_every_attempts));
+        config, RunSeed(config, SeedStream::kTrainingEnv,
+                        static_cast<std::uint64_t>(attempt / tc.checkpoint_every_attempts)));
   };
   std::unique_ptr<SimTask> task = make_task(0);
   agent::Dqn dqn(task->env.state_size(), task->env.num_actions(), config.dqn,
-                 DeriveSeed(config.seed, kAgentStream));
+                 RunSeed(config, SeedStream::kLearner));
   LoopState s;
   s.randomize_width = tc.randomize_width_start;
   if (resume) {
