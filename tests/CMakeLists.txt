@@ -52,7 +52,8 @@ endif()
 file(GLOB app_unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app_unit/*_test.cpp)
 if(app_unit_tests)
   add_executable(app_unit_tests ${app_unit_tests} ${PROJECT_SOURCE_DIR}/app/config_schema.cpp
-    ${PROJECT_SOURCE_DIR}/app/experiment.cpp)
+    ${PROJECT_SOURCE_DIR}/app/experiment.cpp ${PROJECT_SOURCE_DIR}/app/evaluate.cpp
+    ${PROJECT_SOURCE_DIR}/app/sim_task.cpp ${PROJECT_SOURCE_DIR}/app/controllers.cpp)
   target_include_directories(app_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(app_unit_tests PRIVATE sim2d hw agent render yaml-cpp GTest::gtest_main)
   target_compile_definitions(app_unit_tests PRIVATE GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

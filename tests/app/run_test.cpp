@@ -109,6 +109,45 @@ TEST(Run, ResumeContinuesExactly) {
   fs::remove_all(dir);
 }
 
+// Issue 23's training keys all at once, on a task easy enough that cycles complete and chains
+// form: chained cycles, the validation suite, the randomization curriculum, hard plants, the late
+// torque term, n-step returns, the learning-rate schedule, the greedy average, a command history
+// and ramps per cycle. Stopped at a checkpoint and resumed, the run is the uninterrupted one.
+TEST(Run, TailsTrainingKeysResumeExactly) {
+  const auto dir = TempDir("tails");
+  WriteText(dir / "easy.yaml", R"(name: easy
+load: {mass_kg: 3}
+gait: {points_per_cycle: 4, stride_m: 0.03, step_height_m: 0.01, stance_clearance_m: 0.015}
+task: {reach_threshold_m: 0.03, home_spread_deg: 5, max_steps_per_point: 12}
+train: {max_attempts: 40, eval_every_attempts: 10, eval_cycles: 1, checkpoint_every_attempts: 20,
+  chain_cycles: 3, select_on: suite, validation_chains: 2, validation_chain_cycles: 2,
+  randomize_width_start: 0, randomize_widen_window: 2, randomize_widen_completion: 0.5,
+  hard_plant_probability: 0.5, torque_start: accurate, torque_ramp_attempts: 3}
+randomize: {payload_scale: [0.7, 1.3], latency_s: [0, 0.02]}
+reward: {torque_balance: 0.1}
+dqn: {learning_starts: 50, epsilon_decay_steps: 2000, replay_capacity: 5000, n_step: 3,
+  average_tau: 0.01, lr_schedule: cosine, lr_decay_steps: 3000}
+eval: {cycles: 2, suite: {nominal: {}, heavier: {load.mass_kg: 3.9}}}
+state: {include_previous_action: true, previous_actions: 3}
+ramp: {enabled: true, per_cycle: true}
+output: {figures: false}
+)");
+  ASSERT_EQ(Gaitlab("run easy.yaml --out whole", dir).exit_code, 0);
+  ASSERT_EQ(Gaitlab("run easy.yaml --out parts --set train.max_attempts=20", dir).exit_code, 0);
+  const auto resumed = Gaitlab("run easy.yaml --out parts --resume", dir);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(TrainRowsWithoutWall(dir / "whole/easy"), TrainRowsWithoutWall(dir / "parts/easy"));
+  EXPECT_EQ(Slurp(dir / "whole/easy/eval.csv"), Slurp(dir / "parts/easy/eval.csv"));
+  // The keys did their work: cycles completed (so chains formed) and failed (so hard plants were
+  // kept), and the curriculum reached the full ranges.
+  const std::string train = Slurp(dir / "whole/easy/train.csv");
+  EXPECT_NE(train.find(",1,none,"), std::string::npos) << train;
+  EXPECT_NE(train.find(",0,timeout,"), std::string::npos) << train;
+  EXPECT_NE(Slurp(dir / "whole/easy/log.txt").find("randomization widened to 1.00"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Run, SweepRunsTheGridAndPrintRunsReproducesIt) {
   const auto dir = TempDir("sweep");
   WriteText(dir / "grid.yaml", R"(name: tiny
