@@ -98,8 +98,9 @@ struct RampConfig {
 };
 
 /// The reward's weighted terms (docs/design.md §4). Each term is weight × feature; a weight of 0
-/// turns the term off. Signs: reach, progress, torque_balance and path are ≥ 0 (a reward, or for
-/// path and the torque penalty a cost through a negative feature); step and fail are ≤ 0 (costs).
+/// turns the term off. Signs: reach, progress, torque_balance, path and foot_angle are ≥ 0 (a
+/// reward, or for path, foot_angle and the torque penalty a cost through a negative feature); step
+/// and fail are ≤ 0 (costs).
 struct RewardConfig {
   double reach{10.0};
   double progress{1.0};
@@ -119,6 +120,12 @@ struct RewardConfig {
   /// Feature −e / path_scale_m, e the endpoint's distance to the gait path.
   double path{0.0};
   double path_scale_m{0.001};
+  /// Feature −((θ3 − θ3_home) / foot_angle_scale_rad)², θ3 = q1 + q2 + q3 the foot link's angle in
+  /// W and θ3_home the gait's home posture's. Three joints place a planar endpoint with one
+  /// freedom left, roughly the foot's angle: without a cost on it the ankle drifts from cycle to
+  /// cycle of a chain (issue 23 measured cycles starting with the ankle 1 rad from home failing).
+  double foot_angle{0.0};
+  double foot_angle_scale_rad{0.5};
 
   template <class V>
   void Describe(V& v) {
@@ -145,6 +152,10 @@ struct RewardConfig {
             "per-step cost on the distance to the gait path (off in the paper)");
     v.Field("path_scale_m", path_scale_m, "m", Range::LeftOpen(0, 1),
             "path distance that counts as one unit");
+    v.Field("foot_angle", foot_angle, "1", Range::Closed(0, 1e6),
+            "per-step cost on the foot link's angle from its home angle, squared (0 = off)");
+    v.Field("foot_angle_scale_rad", foot_angle_scale_rad, "rad", Range::LeftOpen(0, 10),
+            "foot angle from home that costs one unit");
   }
 };
 

@@ -376,6 +376,12 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
     t.torque_balance = -w_torque * torque_diff / w.torque_scale_nm;
   }
   t.path = -w.path * measured_path_err / w.path_scale_m;
+  if (w.foot_angle > 0) {
+    // The foot link's angle in W, θ3 = q1 + q2 + q3, against the home posture's: the one freedom
+    // the redundant limb has at a given endpoint, along which it otherwise drifts.
+    const double drift = (s.measured.q_rad.sum() - q_home_.sum()) / w.foot_angle_scale_rad;
+    t.foot_angle = -w.foot_angle * drift * drift;
+  }
   r.reward = t.total();
 
   // Record

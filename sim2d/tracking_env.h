@@ -54,8 +54,11 @@ struct RewardTerms {
   double fail = 0.0;
   double torque_balance = 0.0;
   double path = 0.0;
+  double foot_angle = 0.0;
 
-  double total() const { return reach + progress + step + fail + torque_balance + path; }
+  double total() const {
+    return reach + progress + step + fail + torque_balance + path + foot_angle;
+  }
 };
 
 /// What happened in one step, for logs (eval.csv) and metrics.

@@ -341,6 +341,24 @@ TEST(TrackingEnvTest, TorqueBalancePenaltyAndDelta) {
   EXPECT_NEAR(r.reward, -0.1, 1e-12);
 }
 
+TEST(TrackingEnvTest, FootAngleTermCostsTheDriftFromHome) {
+  TaskConfig t;
+  t.reward.foot_angle = 0.2;
+  t.reward.foot_angle_scale_rad = 0.5;
+  Fixture f(t);
+  f.env.Reset();
+  // Only the ankle turns: 0.3 rad/s for one 10 ms step moves θ3 by 3 mrad.
+  StepResult r = f.env.StepCommand(JointVector(0, 0, 0.3));
+  const double drift = f.fake.state().q_rad.sum() - f.env.q_home_rad().sum();
+  EXPECT_NEAR(drift, 0.003, 1e-12);
+  EXPECT_NEAR(r.info.terms.foot_angle, -0.2 * (drift / 0.5) * (drift / 0.5), 1e-15);
+  EXPECT_NEAR(r.reward, r.info.terms.total(), 1e-15);
+  // Knee and hip turning oppositely keep the foot's angle: no cost.
+  f.env.Reset();
+  r = f.env.StepCommand(JointVector(0.2, -0.2, 0));
+  EXPECT_NEAR(r.info.terms.foot_angle, 0.0, 1e-15);
+}
+
 TEST(TrackingEnvTest, PathTermCostsTheDistanceToThePath) {
   TaskConfig t;
   t.reward.path = 0.5;
