@@ -1,6 +1,6 @@
 #include "agent/n_step.h"
 
-#include <cassert>
+#include "base/demand.h"
 
 namespace agent {
 
@@ -13,7 +13,7 @@ NStepAccumulator::NStepAccumulator(int n, double gamma, int state_dim)
       actions_(n, 0),
       rewards_(n, 0.0f),
       last_next_(state_dim, 0.0f) {
-  assert(n >= 1 && gamma >= 0 && gamma <= 1 && state_dim > 0);
+  GAITLAB_DEMAND(n >= 1 && gamma >= 0 && gamma <= 1 && state_dim > 0);
   for (int k = 1; k <= n; ++k) {
     gamma_powers_[k] = gamma_powers_[k - 1] * gamma;
     discounts_[k] = static_cast<float>(gamma_powers_[k]);
@@ -21,7 +21,7 @@ NStepAccumulator::NStepAccumulator(int n, double gamma, int state_dim)
 }
 
 void NStepAccumulator::Hold(std::span<const float> s, int action, float reward) {
-  assert(static_cast<int>(s.size()) == state_dim_ && held_ < n_);
+  GAITLAB_DEMAND(static_cast<int>(s.size()) == state_dim_ && held_ < n_);
   const int slot = Slot(held_);
   states_.col(slot) = Eigen::Map<const Eigen::VectorXf>(s.data(), state_dim_);
   actions_[slot] = action;
@@ -30,7 +30,7 @@ void NStepAccumulator::Hold(std::span<const float> s, int action, float reward) 
 }
 
 NStepTransition NStepAccumulator::Take(std::span<const float> s_next, bool terminal) {
-  assert(held_ > 0 && static_cast<int>(s_next.size()) == state_dim_);
+  GAITLAB_DEMAND(held_ > 0 && static_cast<int>(s_next.size()) == state_dim_);
   // The sum in double: one rounding to float, so a 1-step return is the reward exactly.
   double sum = 0.0;
   for (int i = 0; i < held_; ++i) sum += gamma_powers_[i] * rewards_[Slot(i)];
@@ -76,9 +76,9 @@ std::vector<float> NStepAccumulator::held_next() const {
 void NStepAccumulator::Restore(std::span<const float> states, std::span<const int> actions,
                                std::span<const float> rewards, std::span<const float> next) {
   const auto held = static_cast<int>(actions.size());
-  assert(held < n_ && rewards.size() == actions.size() &&
-         states.size() == actions.size() * static_cast<std::size_t>(state_dim_) &&
-         next.size() == (held > 0 ? static_cast<std::size_t>(state_dim_) : 0));
+  GAITLAB_DEMAND(held < n_ && rewards.size() == actions.size() &&
+                 states.size() == actions.size() * static_cast<std::size_t>(state_dim_) &&
+                 next.size() == (held > 0 ? static_cast<std::size_t>(state_dim_) : 0));
   if (!next.empty()) last_next_.assign(next.begin(), next.end());
   first_ = 0;
   held_ = 0;

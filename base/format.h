@@ -3,7 +3,6 @@
 /// back as the same double, and a value of any config field type as one line of text.
 
 #include <array>
-#include <cassert>
 #include <charconv>
 #include <cmath>
 #include <concepts>
@@ -12,6 +11,8 @@
 #include <system_error>
 #include <type_traits>
 #include <vector>
+
+#include "base/demand.h"
 
 namespace base {
 
@@ -23,7 +24,18 @@ inline std::string FormatNumber(double x) {
   // The longest shortest-form double, -2.2250738585072014e-308, has 24 characters.
   std::array<char, 32> buffer;
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x);
-  assert(result.ec == std::errc());
+  GAITLAB_DEMAND(result.ec == std::errc());
+  return std::string(buffer.data(), result.ptr);
+}
+
+/// `x` with `digits` digits after the point, as printf's `%.*f` writes it: for messages and logs
+/// whose numbers line up (a measured 0.123 rad, 12.5 ms).
+inline std::string FormatFixed(double x, int digits) {
+  // DBL_MAX in fixed notation has 309 digits before the point.
+  std::array<char, 512> buffer;
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), x,
+                                    std::chars_format::fixed, digits);
+  GAITLAB_DEMAND(result.ec == std::errc());
   return std::string(buffer.data(), result.ptr);
 }
 

@@ -1,7 +1,6 @@
 #include "sim2d/sim_limb.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -12,6 +11,7 @@
 
 #include <box2d/box2d.h>
 
+#include "base/demand.h"
 #include "sim2d/kinematics.h"
 
 // Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase,
@@ -60,53 +60,6 @@ bool AllFinite(const LimbState& s) {
 enum class JointMode { kVelocity, kImpedance };
 
 }  // namespace
-
-void RandomizeConfig::Validate() const {
-  for (const auto* range : {&payload_scale, &model_payload_scale, &link_mass_scale, &friction_scale,
-                            &torque_scale, &latency_s, &angle_noise_rad, &velocity_noise_rad_s}) {
-    base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
-  }
-}
-
-PlantVariation RandomizeConfig::Draw(std::mt19937_64& rng) const {
-  auto draw = [&rng](const std::array<double, 2>& range) {
-    return std::uniform_real_distribution<double>(range[0], range[1])(rng);
-  };
-  PlantVariation v;
-  v.payload_scale = draw(payload_scale);
-  v.model_payload_scale = draw(model_payload_scale);
-  for (double& scale : v.link_mass_scale) scale = draw(link_mass_scale);
-  v.friction_scale = draw(friction_scale);
-  v.torque_scale = draw(torque_scale);
-  v.extra_latency_s = draw(latency_s);
-  v.extra_angle_noise_rad = draw(angle_noise_rad);
-  v.extra_velocity_noise_rad_s = draw(velocity_noise_rad_s);
-  v.noise_seed = rng();
-  return v;
-}
-
-RandomizeConfig RandomizeConfig::Narrowed(double width) const {
-  assert(width >= 0 && width <= 1);
-  if (width >= 1) return *this;
-  RandomizeConfig r = *this;
-  const auto narrow = [width](std::array<double, 2>& range, double nominal) {
-    const double n = std::clamp(nominal, range[0], range[1]);
-    range = {n + width * (range[0] - n), n + width * (range[1] - n)};
-  };
-  for (auto* scale : {&r.payload_scale, &r.model_payload_scale, &r.link_mass_scale,
-                      &r.friction_scale, &r.torque_scale}) {
-    narrow(*scale, 1.0);
-  }
-  for (auto* addition : {&r.latency_s, &r.angle_noise_rad, &r.velocity_noise_rad_s}) {
-    narrow(*addition, 0.0);
-  }
-  return r;
-}
-
-void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {
-  base::Require(sim.link_radius_m < 0.5 * limb.link_length_m[kNumJoints - 1], sim.link_radius_m,
-                "below half of {}", limb.link_length_m[kNumJoints - 1]);
-}
 
 struct SimLimb::Impl {
   Impl(const SimConfig& s, const LimbConfig& l, const LoadConfig& ld, const TerrainConfig& t,
@@ -510,12 +463,12 @@ void SimLimb::SetVariation(const PlantVariation& variation) {
 }
 
 void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
-  assert(joint >= 0 && joint < kNumJoints);
+  GAITLAB_DEMAND(joint >= 0 && joint < kNumJoints);
   // The MIT frames the emulator decodes are bounded integers: a non-finite field is a bug.
-  assert(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
-         std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
-         std::isfinite(command.tau_ff_nm));
-  assert(command.kp_nm_per_rad >= 0 && command.kd_nm_s_per_rad >= 0);
+  GAITLAB_DEMAND(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
+                 std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
+                 std::isfinite(command.tau_ff_nm));
+  GAITLAB_DEMAND(command.kp_nm_per_rad >= 0 && command.kd_nm_s_per_rad >= 0);
   impl_->mode[joint] = JointMode::kImpedance;
   impl_->impedance[joint] = command;
 }

@@ -1,16 +1,16 @@
 // Evaluations in independent chains (eval.suite_chain_cycles, the validation suite): the limb is
 // re-posed after every chain_cycles cycles in a row, and not otherwise while cycles complete.
 
-#include "app/evaluate.h"
+#include "app/lab/evaluate.h"
 
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "app/controllers.h"
-#include "app/sim_task.h"
+#include "app/lab/controllers.h"
+#include "app/lab/sim_task.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 // The cycle number (0-based since the last Reset) of every cycle the IK baseline runs.
@@ -38,4 +38,4 @@ TEST(EvaluateTest, ChainsRestartAfterChainCycles) {
 }
 
 }  // namespace
-}  // namespace app
+}  // namespace app::lab

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "app/experiment.h"
+#include "app/lab/experiment.h"
 
-namespace app {
+namespace app::lab {
 namespace {
 
 // Every seed a run of `config` draws from, over `indices` attempts, intervals and conditions.
@@ -75,4 +75,4 @@ TEST(SeedStreamsTest, TheOffsetMovesTheEvaluationStreamsOnly) {
 }
 
 }  // namespace
-}  // namespace app
+}  // namespace app::lab

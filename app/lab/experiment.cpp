@@ -1,0 +1,101 @@
+#include "app/lab/experiment.h"
+
+#include <algorithm>
+
+#include "agent/replay_memory.h"
+#include "base/demand.h"
+
+namespace app::lab {
+
+void TrainConfig::Validate() const {
+  for (const auto* range : {&gait_stride_scale, &gait_step_height_scale}) {
+    base::Require((*range)[0] <= (*range)[1], (*range)[0], "at most {}", (*range)[1]);
+  }
+}
+
+void ExperimentConfig::Validate() const {
+  sim2d::CheckSimFitsLimb(sim, limb);
+  sim2d::CheckTaskFitsLimb(task, limb);
+  // The gait spread's largest stride and step must fit the limb as the nominal gait does.
+  sim2d::TaskConfig widest = task;
+  widest.gait.stride_m *= train.gait_stride_scale[1];
+  widest.gait.step_height_m *= train.gait_step_height_scale[1];
+  try {
+    sim2d::CheckTaskFitsLimb(widest, limb);
+  } catch (const base::RuleBroken& e) {
+    base::Require(false, train.gait_stride_scale,
+                  "a spread whose widest gait (stride " + base::FormatNumber(widest.gait.stride_m) +
+                      " m, step " + base::FormatNumber(widest.gait.step_height_m) +
+                      " m) fits the limb, which needs " +
+                      e.Expected(base::KeyMap().Add("", widest).Add("limb", limb)));
+  }
+  for (int i = 0; i < sim2d::kNumJoints; ++i) {
+    const double v_max =
+        std::min(-motor.ranges.v_min_rad_s, motor.ranges.v_max_rad_s) / motor.gear_ratio[i];
+    base::Require(limb.velocity_limit_rad_s <= v_max, limb.velocity_limit_rad_s,
+                  "within the motors' speed range ({} and {} over {})", motor.ranges.v_min_rad_s,
+                  motor.ranges.v_max_rad_s, motor.gear_ratio[i]);
+  }
+  hw::CheckRealFitsMotor(real, motor);
+  const std::uint64_t per_transition = agent::ReplayMemory::BytesPerTransition(task.state.size());
+  const std::uint64_t most = agent::kMaxReplayBytes / per_transition;
+  base::Require(static_cast<std::uint64_t>(dqn.replay_capacity) <= most, dqn.replay_capacity,
+                "at most " + std::to_string(most) + " transitions of this state (" +
+                    std::to_string(agent::kMaxReplayBytes >> 30) + " GiB of replay memory)");
+}
+
+hw::LimbModel LimbModelOf(const ExperimentConfig& config) {
+  return {config.limb, config.load.Modelled(), config.motor, config.terrain.gravity_m_s2,
+          config.sim.control_period_s};
+}
+
+const schema::Schema<ExperimentConfig>& ExperimentSchema() {
+  static const schema::Schema<ExperimentConfig> schema;
+  return schema;
+}
+
+schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
+                                                    const std::vector<std::string>& overrides) {
+  return ExperimentSchema().Load(path, overrides);
+}
+
+ExperimentConfig LoadConfigOrDefaults(const std::string& experiment,
+                                      const std::vector<std::string>& sets) {
+  if (!experiment.empty()) return LoadExperiment(experiment, sets).config;
+  return ExperimentSchema().LoadDefaults(sets).config;
+}
+
+std::string EmitExperiment(const schema::Experiment<ExperimentConfig>& experiment) {
+  return ExperimentSchema().Emit(experiment.config, experiment.name, experiment.description,
+                                 experiment.suite);
+}
+
+schema::Experiment<ExperimentConfig> SweepMember(
+    const schema::Experiment<ExperimentConfig>& experiment, const schema::SweepVariant& variant) {
+  schema::Experiment<ExperimentConfig> member = experiment;
+  ExperimentSchema().ApplyAssignments(member.config, variant.assignments, experiment.files.front());
+  member.name = experiment.name + "/" + variant.name;
+  member.sweep.clear();
+  return member;
+}
+
+std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
+  // SplitMix64 of the pair: streams of one seed are decorrelated, and nearby seeds are too.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t RunSeed(const ExperimentConfig& config, SeedStream stream, std::uint64_t index) {
+  constexpr int kStreamShift = 56;
+  constexpr int kOffsetShift = 24;
+  // Attempts, intervals and conditions stay far below the index's bound, the offset within its
+  // key's range.
+  GAITLAB_DEMAND(index <= kMaxSeedIndex && config.eval.seed_offset <= kMaxSeedOffset);
+  const auto code = static_cast<std::uint64_t>(stream) << kStreamShift;
+  const std::uint64_t offset = stream >= SeedStream::kValidation ? config.eval.seed_offset : 0;
+  return DeriveSeed(config.seed, code | offset << kOffsetShift | index);
+}
+
+}  // namespace app::lab

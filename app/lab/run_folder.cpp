@@ -1,0 +1,150 @@
+#include "app/lab/run_folder.h"
+
+#include <cmath>
+#include <memory>
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "app/lab/controllers.h"
+#include "app/lab/usage_error.h"
+#include "base/files.h"
+#include "render/csv.h"
+#include "render/run_figures.h"
+
+namespace app::lab {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json OrNull(double v) {
+  return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
+
+/// summary.json: the evaluation metrics of `m` and the training part of `train` (docs/design.md
+/// §5).
+nlohmann::json Summary(const std::string& name, const ExperimentConfig& config,
+                       const EvalMetrics& m, const nlohmann::json& train_part) {
+  nlohmann::json j = train_part;
+  j["name"] = name;
+  j["seed"] = config.seed;
+  j["controller"] = config.controller;
+  j["load_kg"] = config.load.mass_kg;
+  j["gaitlab_version"] = GAITLAB_VERSION;
+  j.update(EvalMetricsJson(m));
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json EvalMetricsJson(const EvalMetrics& m) {
+  return {{"eval_cycles", m.cycles},
+          {"completion_rate", m.completion_rate},
+          {"tracking_rms_mm", m.tracking_rms_mm},
+          {"tracking_max_mm", m.tracking_max_mm},
+          {"torque_diff_nm", m.torque_diff_nm},
+          {"torque_diff_pairs_nm", m.torque_diff_pairs_nm},
+          {"torque_ripple_nm", m.torque_ripple_nm},
+          {"steps_per_cycle", OrNull(m.steps_per_cycle)},
+          {"cycle_time_s", OrNull(m.cycle_time_s)},
+          {"eval_steps", m.steps}};
+}
+
+void LogToRunFolder(const fs::path& run_dir) {
+  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string());
+  auto logger = std::make_shared<spdlog::logger>("gaitlab", spdlog::sinks_init_list{console, file});
+  logger->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+nlohmann::json TrainingSummary(const std::optional<TrainResult>& r) {
+  nlohmann::json j;
+  j["cycles_to_converge"] =
+      r && r->cycles_to_converge ? nlohmann::json(*r->cycles_to_converge) : nlohmann::json(nullptr);
+  j["first_accurate_attempt"] = r && r->first_accurate_attempt
+                                    ? nlohmann::json(*r->first_accurate_attempt)
+                                    : nlohmann::json(nullptr);
+  j["train_cycles"] = r ? r->attempts : 0;
+  j["train_steps"] = r ? r->steps : 0;
+  j["train_wall_s"] = r ? r->wall_s : 0.0;
+  j["train_steps_per_s"] = r && r->wall_s > 0 ? r->steps / r->wall_s : 0.0;
+  nlohmann::json causes;
+  for (int c = 0; c < sim2d::kNumFailCauses; ++c) {
+    const auto cause = static_cast<sim2d::FailCause>(c);
+    causes[cause == sim2d::FailCause::kNone ? "completed" : sim2d::ToString(cause)] =
+        r ? r->fail_causes[c] : 0;
+  }
+  j["fail_causes"] = causes;
+  return j;
+}
+
+void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
+                     const fs::path& checkpoint) {
+  const int state_size = config.task.state.size();
+  const auto levels = static_cast<int>(config.task.actions.levels_rad_s.size());
+  const int actions = levels * levels * levels;
+  if (dqn.state_dim() == state_size && dqn.num_actions() == actions) return;
+  throw UsageError(
+      checkpoint.string() + ": the policy's network takes " + std::to_string(dqn.state_dim()) +
+      " state values and chooses among " + std::to_string(dqn.num_actions()) +
+      " actions, but this experiment's state has " + std::to_string(state_size) +
+      " values (state.*) and its actions.levels_rad_s give " + std::to_string(actions) +
+      " actions: the policy was trained for another experiment (use the state and "
+      "action keys it was trained with)");
+}
+
+LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir,
+                                const std::string& checkpoint_name) {
+  LoadedController c;
+  if (config.controller == "dqn") {
+    const fs::path checkpoint = run_dir / checkpoint_name;
+    auto dqn = std::make_shared<const agent::Dqn>(agent::Dqn::Load(checkpoint.string()));
+    CheckPolicyFits(*dqn, config, checkpoint);
+    c.step = [dqn, greedy = GreedyController(*dqn)](
+                 sim2d::TrackingEnv& env, const Eigen::VectorXd& s) { return greedy(env, s); };
+  } else {
+    c.step = IkControllerStep(config);
+  }
+  return c;
+}
+
+EvalMetrics WriteEvaluation(sim2d::TrackingEnv& env, const ControllerStep& controller, int cycles,
+                            const std::string& name, const ExperimentConfig& config,
+                            const fs::path& out_dir, const nlohmann::json& extra, bool figures) {
+  render::CsvWriter eval_csv(EvalCsvHeader());
+  render::CsvWriter gait_csv(GaitCsvHeader());
+  auto write_logs = [&] {
+    eval_csv.Write((out_dir / "eval.csv").string());
+    gait_csv.Write((out_dir / "gait.csv").string());
+  };
+  EvalMetrics m;
+  try {
+    m = Evaluate(env, controller, cycles, /*chain_cycles=*/0,
+                 EvalLog{&eval_csv, &gait_csv, config.output.eval_log_cycles});
+  } catch (...) {
+    // An evaluation that fails half-way (the real limb stopped) keeps the steps it ran where it
+    // can; the failure that goes on is the evaluation's.
+    try {
+      write_logs();
+    } catch (const std::exception& e) {
+      spdlog::warn("{}", e.what());
+    }
+    throw;
+  }
+  write_logs();
+  base::WriteFileAtomic(out_dir / "summary.json", Summary(name, config, m, extra).dump(2) + "\n");
+  spdlog::info(
+      "evaluation over {} cycles: completion {:.3f}, tracking rms {:.3f} mm, max {:.3f} mm, "
+      "torque difference {:.3f} N·m",
+      m.cycles, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm, m.torque_diff_nm);
+  if (figures) {
+    render::DrawRunFigures(out_dir.string(), config.sim.control_period_s, config.render);
+    spdlog::info("figures in {}", (out_dir / "figures").string());
+  }
+  return m;
+}
+
+}  // namespace app::lab

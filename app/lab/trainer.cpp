@@ -1,0 +1,410 @@
+#include "app/lab/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "agent/dqn.h"
+#include "app/lab/controllers.h"
+#include "app/lab/evaluate.h"
+#include "app/lab/progress.h"
+#include "app/lab/sim_task.h"
+#include "app/live/live_server.h"
+#include "hw/stop_signal.h"
+#include "render/csv.h"
+
+namespace sim2d {
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlantVariation, payload_scale, model_payload_scale,
+                                   link_mass_scale, friction_scale, torque_scale, extra_latency_s,
+                                   extra_angle_noise_rad, extra_velocity_noise_rad_s, noise_seed)
+}  // namespace sim2d
+
+namespace app::lab {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+template <std::size_t N>
+constexpr std::array<double, N> NaNs() {
+  std::array<double, N> a;
+  a.fill(kNaN);
+  return a;
+}
+
+/// One row of train.csv (docs/run-folder.md).
+struct AttemptRow {
+  int attempt = 0;
+  int steps = 0;
+  long long total_steps = 0;
+  int points_reached = 0;
+  int points_per_cycle = 0;
+  bool completed = false;
+  std::string fail_cause = "none";
+  double ret = 0.0;
+  double epsilon = 0.0;
+  double loss = kNaN;
+  double wall_s = 0.0;
+  double eval_completion = kNaN;
+  /// Each reward term summed over the attempt's steps, in sim2d::RewardTerms::kNames' order; NaN in
+  /// the rows of a last.ckpt written before train.csv had them.
+  std::array<double, sim2d::RewardTerms::kNumTerms> reward = NaNs<sim2d::RewardTerms::kNumTerms>();
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttemptRow, attempt, steps, total_steps,
+                                                points_reached, points_per_cycle, completed,
+                                                fail_cause, ret, epsilon, loss, wall_s,
+                                                eval_completion, reward)
+
+/// Everything the loop carries across attempts; stored in last.ckpt for --resume.
+struct LoopState {
+  int attempt = 0;
+  long long total_steps = 0;
+  double wall_s = 0.0;
+  int streak = 0;
+  int converged_at = -1;
+  int first_accurate = -1;  ///< the first evaluation's attempt that met train.accurate_rms_mm
+  bool have_best = false;
+  double best_completion = -1.0;
+  double best_rms_mm = 0.0;
+  double last_eval_completion = kNaN;
+  std::array<long long, sim2d::kNumFailCauses> fail_causes{};
+  std::vector<AttemptRow> rows;
+  /// The training env's generator, so a run stopped between checkpoint intervals resumes exactly.
+  std::string env_generator;
+  /// The randomization curriculum: the share of the ranges drawn, and the current block's counts.
+  double randomize_width = 1.0;
+  int block_attempts = 0;
+  int block_completed = 0;
+  /// Plants attempts failed on (train.hard_plant_*), a ring whose next slot is hard_plants_next.
+  std::vector<sim2d::PlantVariation> hard_plants;
+  int hard_plants_next = 0;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
+                                                converged_at, first_accurate, have_best,
+                                                best_completion, best_rms_mm, last_eval_completion,
+                                                fail_causes, rows, env_generator, randomize_width,
+                                                block_attempts, block_completed, hard_plants,
+                                                hard_plants_next)
+
+// The torque-balance term's share of its weight at attempt `attempt` (train.torque_start).
+double TorqueBalanceScale(const TrainConfig& tc, int attempt, int first_accurate) {
+  if (tc.torque_start == "always") return 1.0;
+  if (first_accurate < 0) return 0.0;
+  if (tc.torque_ramp_attempts == 0) return 1.0;
+  return std::min(1.0, static_cast<double>(attempt - first_accurate) / tc.torque_ramp_attempts);
+}
+
+// JSON has no NaN: the checkpoint's blob stores NaN as null.
+nlohmann::json NanToNull(nlohmann::json j) {
+  if (j.is_number_float() && std::isnan(j.get<double>())) return nullptr;
+  if (j.is_structured()) {
+    for (auto& v : j) v = NanToNull(v);
+  }
+  return j;
+}
+nlohmann::json NullToNan(nlohmann::json j) {
+  if (j.is_null()) return kNaN;
+  if (j.is_structured()) {
+    for (auto& v : j) v = NullToNan(v);
+  }
+  return j;
+}
+
+void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::path& path) {
+  std::vector<std::string> header{
+      "attempt",          "steps",     "total_steps", "points_reached",
+      "points_per_cycle", "completed", "fail_cause",  "return",
+      "epsilon",          "loss",      "wall_s",      "eval_completion"};
+  const std::vector<std::string> rewards = RewardColumns();
+  header.insert(header.end(), rewards.begin(), rewards.end());
+  render::CsvWriter t(header);
+  for (const AttemptRow& r : rows) {
+    t.Row().Add(r.attempt).Add(r.steps).Add(r.total_steps).Add(r.points_reached);
+    t.Add(r.points_per_cycle).Add(r.completed ? 1 : 0).Add(r.fail_cause).Add(r.ret);
+    t.Add(r.epsilon).Add(r.loss).Add(r.wall_s).Add(r.eval_completion);
+    for (const double sum : r.reward) t.Add(sum);
+  }
+  t.Write(path.string());
+}
+
+/// What the best policy is chosen by: the completion and rms of the condition it did worst in
+/// (the nominal validation's, with train.select_on validation), and the first condition's metrics.
+struct Verdict {
+  double completion = 0.0;
+  double rms_mm = 0.0;
+  EvalMetrics first;
+};
+
+// Ranks by completion, then the lower rms.
+bool Better(double completion, double rms_mm, double than_completion, double than_rms_mm) {
+  return completion > than_completion || (completion == than_completion && rms_mm < than_rms_mm);
+}
+
+// The validation suite (train.select_on suite): each condition of `suite` on a validation seed of
+// its own, in independent chains with ramps drawn per cycle; the verdict is the worst condition's.
+// With a best policy already kept (`best`), a policy stops running conditions once its worst so far
+// cannot beat the best's (the first condition is the cheap screen), and its verdict is then only
+// known to lose.
+Verdict ValidateOnSuite(const ExperimentConfig& config, const std::vector<SuiteCondition>& suite,
+                        const ControllerStep& greedy, const std::optional<Verdict>& best) {
+  const TrainConfig& tc = config.train;
+  Verdict v;
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    ExperimentConfig c = suite[i].config;
+    c.task.ramp.per_cycle = true;
+    const EvalMetrics m =
+        EvaluateFresh(c, greedy, tc.validation_chains * tc.validation_chain_cycles,
+                      tc.validation_chain_cycles, ValidationSuiteSeed(config, static_cast<int>(i)));
+    if (i == 0) v.first = m;
+    if (i == 0 || Better(v.completion, v.rms_mm, m.completion_rate, m.tracking_rms_mm)) {
+      v.completion = m.completion_rate;
+      v.rms_mm = m.tracking_rms_mm;
+    }
+    if (best && !Better(v.completion, v.rms_mm, best->completion, best->rms_mm)) break;
+  }
+  return v;
+}
+
+// The agent's float copy of a state, into a buffer the caller keeps (no allocation once sized).
+void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
+  out.resize(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = static_cast<float>(v[i]);
+}
+
+}  // namespace
+
+TrainResult Train(const ExperimentConfig& config, const std::vector<SuiteCondition>& suite,
+                  const std::filesystem::path& run_dir, bool resume, live::LiveServer* live) {
+  const TrainConfig& tc = config.train;
+  const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
+  const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
+
+  // The limb and env are rebuilt at every checkpoint boundary with a seed of their own, so a
+  // resumed run continues with exactly the physics and ramp draws of an uninterrupted one.
+  auto make_task = [&](int attempt) {
+    return std::make_unique<SimTask>(
+        config, RunSeed(config, SeedStream::kTrainingEnv,
+                        static_cast<std::uint64_t>(attempt / tc.checkpoint_every_attempts)));
+  };
+  std::unique_ptr<SimTask> task = make_task(0);
+  agent::Dqn dqn(task->env.state_size(), task->env.num_actions(), config.dqn,
+                 RunSeed(config, SeedStream::kLearner));
+  LoopState s;
+  s.randomize_width = tc.randomize_width_start;
+  if (resume) {
+    dqn.Restore(last_ckpt.string());  // checks the file's network shape against this experiment's
+    s = NullToNan(nlohmann::json::parse(dqn.extra())).get<LoopState>();
+    task = make_task(s.attempt);
+    if (!s.env_generator.empty()) task->env.SetGeneratorState(s.env_generator);
+    spdlog::info("resumed from {} at attempt {} ({} steps)", last_ckpt.string(), s.attempt,
+                 s.total_steps);
+  }
+  const int points_per_cycle = static_cast<int>(task->env.plan().size()) - 1;
+
+  auto save_last = [&] {
+    // At an interval's end the next attempt builds a fresh env; within one, it goes on with this.
+    s.env_generator =
+        s.attempt % tc.checkpoint_every_attempts == 0 ? "" : task->env.generator_state();
+    WriteTrainCsv(s.rows, run_dir / "train.csv");
+    dqn.Save(last_ckpt.string(), tc.checkpoint_replay, NanToNull(s).dump());
+  };
+  // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error
+  // (of its worst validation condition with train.select_on suite).
+  auto evaluate_and_keep_best = [&] {
+    const ControllerStep greedy = GreedyController(dqn);
+    Verdict v;
+    if (tc.select_on == "suite") {
+      const std::optional<Verdict> best =
+          s.have_best ? std::optional<Verdict>(Verdict{s.best_completion, s.best_rms_mm, {}})
+                      : std::nullopt;
+      v = ValidateOnSuite(config, suite, greedy, best);
+    } else {
+      v.first = EvaluateFresh(config, greedy, tc.eval_cycles, 0, ValidationSeed(config));
+      v.completion = v.first.completion_rate;
+      v.rms_mm = v.first.tracking_rms_mm;
+    }
+    const EvalMetrics& m = v.first;
+    s.last_eval_completion = m.completion_rate;
+    if (live)
+      live->PublishEval({s.attempt, m.completion_rate, m.tracking_rms_mm, m.tracking_max_mm});
+    if (s.first_accurate < 0 && m.completion_rate == 1.0 &&
+        m.tracking_rms_mm <= tc.accurate_rms_mm) {
+      s.first_accurate = s.attempt;
+    }
+    if (!s.have_best || Better(v.completion, v.rms_mm, s.best_completion, s.best_rms_mm)) {
+      s.have_best = true;
+      s.best_completion = v.completion;
+      s.best_rms_mm = v.rms_mm;
+      dqn.Save(best_ckpt.string(), false);
+    }
+    return m.completion_rate;
+  };
+
+  Progress progress("train", tc.max_attempts, "attempts");
+  std::deque<bool>
+      window;  // completions of the last converge_window attempts, for the progress line
+  const auto start = std::chrono::steady_clock::now();
+  const double wall_before = s.wall_s;
+  auto wall_now = [&] {
+    return wall_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+
+  std::vector<float> state, next;  // the agent's copies of s and s', reused step after step
+  const bool gait_spread = tc.gait_stride_scale != std::array<double, 2>{1.0, 1.0} ||
+                           tc.gait_step_height_scale != std::array<double, 2>{1.0, 1.0} ||
+                           tc.gait_ellipse_probability > 0.0;
+  int chained = 0;              // cycles the limb has completed in a row since its last Reset
+  sim2d::PlantVariation plant;  // the chain's
+  while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
+         (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
+    if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) {
+      task = make_task(s.attempt);
+      chained = 0;
+    }
+    sim2d::TrackingEnv& env = task->env;
+    AttemptRow row;
+    row.attempt = ++s.attempt;
+    row.points_per_cycle = points_per_cycle;
+    double loss_sum = 0.0;
+    int loss_count = 0;
+    sim2d::RewardTerms attempt_terms;  // each reward term summed over the attempt
+
+    // Start: go on with the chain after a completed cycle, or end it and re-pose the limb on a
+    // plant of its own (a hard one replayed, or drawn from the curriculum's ranges)
+    env.SetTorqueBalanceScale(TorqueBalanceScale(tc, s.attempt, s.first_accurate));
+    if (chained > 0) {
+      ToFloat(env.ContinueNextCycle(), state);
+    } else {
+      dqn.EndEpisode();  // a chain stopped after its last completed cycle: truncated there
+      const std::optional<int> hard =
+          s.hard_plants.empty()
+              ? std::nullopt
+              : AttemptHardPlant(config, s.attempt, static_cast<int>(s.hard_plants.size()));
+      plant = hard ? s.hard_plants[*hard] : AttemptVariation(config, s.attempt, s.randomize_width);
+      task->limb.SetVariation(plant);
+      if (gait_spread) env.SetGait(AttemptGait(config, s.attempt));
+      ToFloat(env.Reset(), state);
+    }
+    for (;;) {
+      // Act
+      const int action = dqn.Act(state);
+      // Step
+      const sim2d::StepResult r = env.Step(action);
+      if (live) live->PublishEnvFrame(env, r, s.attempt);
+      ToFloat(r.state, next);
+      // Store transition (a timeout or a completed cycle is a truncation: bootstrap from `next`;
+      // a completed cycle the chain may go on from is not, yet: EndEpisode ends it if it stops)
+      const bool goes_on = r.info.cycle_completed && chained + 1 < tc.chain_cycles;
+      dqn.Remember(state, action, static_cast<float>(r.reward), next, r.terminal,
+                   r.truncated && !goes_on);
+      // Learn (the target network's sync happens inside)
+      const float loss = dqn.Learn();
+      if (!std::isnan(loss)) {
+        loss_sum += loss;
+        ++loss_count;
+      }
+      ++row.steps;
+      ++s.total_steps;
+      row.ret += r.reward;
+      attempt_terms += r.info.terms;
+      row.points_reached += r.info.reached ? 1 : 0;
+      state.swap(next);
+      if (r.done()) {
+        chained = goes_on ? chained + 1 : 0;
+        row.completed = r.info.cycle_completed;
+        row.fail_cause = sim2d::ToString(r.info.fail_cause);
+        ++s.fail_causes[static_cast<int>(r.info.fail_cause)];
+        break;
+      }
+    }
+
+    // Attempt accounting
+    row.total_steps = s.total_steps;
+    row.reward = attempt_terms.values();
+    row.epsilon = dqn.epsilon();
+    row.loss = loss_count > 0 ? loss_sum / loss_count : kNaN;
+    s.streak = row.completed ? s.streak + 1 : 0;
+    if (s.converged_at < 0 && s.streak >= tc.converge_window) {
+      s.converged_at = s.attempt - tc.converge_window;
+      spdlog::info("converged: {} attempts in a row completed after attempt {}", tc.converge_window,
+                   s.converged_at);
+    }
+    window.push_back(row.completed);
+    if (static_cast<int>(window.size()) > tc.converge_window) window.pop_front();
+
+    // Curriculum and hard plants
+    if (s.randomize_width < 1.0) {
+      ++s.block_attempts;
+      s.block_completed += row.completed ? 1 : 0;
+      if (s.block_attempts == tc.randomize_widen_window) {
+        if (s.block_completed >= tc.randomize_widen_completion * tc.randomize_widen_window) {
+          s.randomize_width = std::min(1.0, s.randomize_width + tc.randomize_width_step);
+          spdlog::info("randomization widened to {:.2f} of its ranges after attempt {}",
+                       s.randomize_width, s.attempt);
+        }
+        s.block_attempts = s.block_completed = 0;
+      }
+    }
+    if (tc.hard_plant_probability > 0 && !row.completed) {
+      if (static_cast<int>(s.hard_plants.size()) < tc.hard_plant_memory) {
+        s.hard_plants.push_back(plant);
+      } else {
+        s.hard_plants[s.hard_plants_next] = plant;
+      }
+      s.hard_plants_next = (s.hard_plants_next + 1) % tc.hard_plant_memory;
+    }
+
+    // Greedy evaluation keeps the best policy
+    if (tc.eval_every_attempts > 0 && s.attempt % tc.eval_every_attempts == 0) {
+      row.eval_completion = evaluate_and_keep_best();
+    }
+    row.wall_s = wall_now();
+    s.wall_s = row.wall_s;
+    s.rows.push_back(row);
+    if (live) {
+      live->PublishAttempt({row.attempt, row.steps, row.total_steps, row.points_reached,
+                            row.completed, row.ret, row.epsilon, row.loss, row.wall_s});
+    }
+
+    // Checkpoint
+    if (s.attempt % tc.checkpoint_every_attempts == 0) save_last();
+
+    // Log
+    const double recent = std::count(window.begin(), window.end(), true) / double(window.size());
+    progress.Update(
+        s.attempt,
+        fmt::format("completion {:.2f}  eps {:.3f}  {:.1f}k steps/s  best eval {:.2f}", recent,
+                    dqn.epsilon(), s.total_steps / std::max(s.wall_s, 1e-9) / 1000.0,
+                    std::max(s.best_completion, 0.0)));
+    if (tc.stop_when_solved && s.converged_at >= 0 && s.last_eval_completion == 1.0) break;
+    if (hw::StopRequested().load()) break;
+  }
+
+  // The last policy competes with the best one seen (unless a stop was asked for: it is quick).
+  const bool interrupted = hw::StopRequested().load();
+  if (!interrupted) evaluate_and_keep_best();
+  s.wall_s = wall_now();
+  dqn.EndEpisode();  // a resumed run starts a new chain
+  save_last();
+  progress.Finish(s.attempt,
+                  fmt::format("{} attempts, {} steps, {:.1f} s{}", s.attempt, s.total_steps,
+                              s.wall_s, interrupted ? ", interrupted" : ""));
+
+  TrainResult result;
+  result.interrupted = interrupted;
+  result.attempts = s.attempt;
+  result.steps = s.total_steps;
+  result.wall_s = s.wall_s;
+  if (s.converged_at >= 0) result.cycles_to_converge = s.converged_at;
+  if (s.first_accurate >= 0) result.first_accurate_attempt = s.first_accurate;
+  result.fail_causes = s.fail_causes;
+  return result;
+}
+
+}  // namespace app::lab
