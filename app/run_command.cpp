@@ -174,7 +174,7 @@ int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const
     spdlog::info("no training: evaluating the policy of {}", PolicySource(config).string());
   } else if (config.controller == "dqn") {
     hw::InstallStopSignalHandlers();
-    trained = lab::Train(config, run_dir, resume, live);
+    trained = lab::Train(config, lab::ResolveSuite(experiment), run_dir, resume, live);
     if (trained->interrupted) {
       spdlog::warn("interrupted after attempt {}: last.ckpt is written; continue with: {}",
                    trained->attempts, resume_command);

@@ -136,11 +136,7 @@ int RunSweep(const schema::Experiment<lab::ExperimentConfig>& experiment,
   if (options.variant) {
     for (const schema::SweepVariant& v : variants) {
       if (v.name != *options.variant) continue;
-      schema::Experiment<lab::ExperimentConfig> variant = experiment;
-      lab::ExperimentSchema().ApplyAssignments(variant.config, v.assignments,
-                                               experiment.files.front());
-      variant.name = experiment.name + "/" + v.name;
-      variant.sweep.clear();
+      const schema::Experiment<lab::ExperimentConfig> variant = lab::SweepMember(experiment, v);
       RunOptions fresh = options;
       fresh.resume = false;
       fresh.force = false;

@@ -1,5 +1,9 @@
 #include "sim2d/sim_config.h"
 
+#include <algorithm>
+
+#include "base/demand.h"
+
 namespace sim2d {
 
 void RandomizeConfig::Validate() const {
@@ -41,6 +45,24 @@ VariedPlant PlantVariation::Apply(const LimbConfig& limb, const LoadConfig& load
   p.angle_noise_rad = sensor.angle_noise_rad + extra_angle_noise_rad;
   p.velocity_noise_rad_s = sensor.velocity_noise_rad_s + extra_velocity_noise_rad_s;
   return p;
+}
+
+RandomizeConfig RandomizeConfig::Narrowed(double width) const {
+  GAITLAB_DEMAND(width >= 0 && width <= 1);
+  if (width >= 1) return *this;
+  RandomizeConfig r = *this;
+  const auto narrow = [width](std::array<double, 2>& range, double nominal) {
+    const double n = std::clamp(nominal, range[0], range[1]);
+    range = {n + width * (range[0] - n), n + width * (range[1] - n)};
+  };
+  for (auto* scale : {&r.payload_scale, &r.model_payload_scale, &r.link_mass_scale,
+                      &r.friction_scale, &r.torque_scale}) {
+    narrow(*scale, 1.0);
+  }
+  for (auto* addition : {&r.latency_s, &r.angle_noise_rad, &r.velocity_noise_rad_s}) {
+    narrow(*addition, 0.0);
+  }
+  return r;
 }
 
 void CheckSimFitsLimb(const SimConfig& sim, const LimbConfig& limb) {

@@ -80,6 +80,7 @@ struct RampConfig {
   double x_margin_m{0.0};
   /// The swing rises over the ramp before the toe reaches its slope.
   double swing_margin_m{0.02};
+  bool per_cycle{false};
 
   template <class V>
   void Describe(V& v) {
@@ -91,12 +92,15 @@ struct RampConfig {
             "margin between the stride's ends and the range of the ramp's centre");
     v.Field("swing_margin_m", swing_margin_m, "m", Range::Closed(0, 0.5),
             "how far ahead of and behind the ramp the swing is already lifted");
+    v.Flag("per_cycle", per_cycle,
+           "every chained cycle draws its own ramp (the last one leaves once the foot is clear)");
   }
 };
 
 /// The reward's weighted terms (docs/design.md §4). Each term is weight × feature; a weight of 0
-/// turns the term off. Signs: reach, progress, torque_balance and path are ≥ 0 (a reward, or for
-/// path and the torque penalty a cost through a negative feature); step and fail are ≤ 0 (costs).
+/// turns the term off. Signs: reach, progress, torque_balance, path and foot_angle are ≥ 0 (a
+/// reward, or for path, foot_angle and the torque penalty a cost through a negative feature); step
+/// and fail are ≤ 0 (costs).
 struct RewardConfig {
   double reach{10.0};
   double progress{1.0};
@@ -116,6 +120,12 @@ struct RewardConfig {
   /// Feature −e / path_scale_m, e the endpoint's distance to the gait path.
   double path{0.0};
   double path_scale_m{0.001};
+  /// Feature −((θ3 − θ3_home) / foot_angle_scale_rad)², θ3 = q1 + q2 + q3 the foot link's angle in
+  /// W and θ3_home the gait's home posture's. Three joints place a planar endpoint with one
+  /// freedom left, roughly the foot's angle: without a cost on it the ankle drifts from cycle to
+  /// cycle of a chain (issue 23 measured cycles starting with the ankle 1 rad from home failing).
+  double foot_angle{0.0};
+  double foot_angle_scale_rad{0.5};
 
   template <class V>
   void Describe(V& v) {
@@ -142,6 +152,10 @@ struct RewardConfig {
             "per-step cost on the distance to the gait path (off in the paper)");
     v.Field("path_scale_m", path_scale_m, "m", Range::LeftOpen(0, 1),
             "path distance that counts as one unit");
+    v.Field("foot_angle", foot_angle, "1", Range::Closed(0, 1e6),
+            "per-step cost on the foot link's angle from its home angle, squared (0 = off)");
+    v.Field("foot_angle_scale_rad", foot_angle_scale_rad, "rad", Range::LeftOpen(0, 10),
+            "foot angle from home that costs one unit");
   }
 };
 
@@ -171,6 +185,10 @@ struct StateConfig {
   /// The previous step's joint speed command / velocity_scale_rad_s (3 values; zero after Reset).
   /// On a stiff limb this carries the same information as the velocities.
   bool include_previous_action{false};
+  /// With include_previous_action, the last this many commands, newest first (3 values each):
+  /// with a latency of k control periods the command that acts now was sent k steps ago, and a
+  /// state without it is not Markov.
+  int previous_actions{1};
   /// `angle`: the direction as angle / π in (−1, 1] (the paper's; it jumps from +1 to −1 when the
   /// target passes behind the endpoint); `cos_sin`: the direction as (cos, sin), two values that
   /// do not jump.
@@ -185,6 +203,8 @@ struct StateConfig {
            "append the joint speeds ω1..ω3 to the paper's 5 values");
     v.Flag("include_previous_action", include_previous_action,
            "append the previous step's joint speed command");
+    v.Field("previous_actions", previous_actions, "1", Range::Closed(1, 8),
+            "with include_previous_action: how many past commands, newest first");
     v.Choice("angle_encoding", angle_encoding, {"angle", "cos_sin"},
              "direction to the target as angle/π (the paper) or as (cos, sin)");
     v.Field("distance_scale_m", distance_scale_m, "m", Range::LeftOpen(0, 1),

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "agent/replay_memory.h"
+#include "base/demand.h"
 
 namespace app::lab {
 
@@ -125,12 +126,32 @@ std::string EmitExperiment(const schema::Experiment<ExperimentConfig>& experimen
                                  experiment.suite);
 }
 
+schema::Experiment<ExperimentConfig> SweepMember(
+    const schema::Experiment<ExperimentConfig>& experiment, const schema::SweepVariant& variant) {
+  schema::Experiment<ExperimentConfig> member = experiment;
+  ExperimentSchema().ApplyAssignments(member.config, variant.assignments, experiment.files.front());
+  member.name = experiment.name + "/" + variant.name;
+  member.sweep.clear();
+  return member;
+}
+
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   // SplitMix64 of the pair: streams of one seed are decorrelated, and nearby seeds are too.
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+std::uint64_t RunSeed(const ExperimentConfig& config, SeedStream stream, std::uint64_t index) {
+  constexpr int kStreamShift = 56;
+  constexpr int kOffsetShift = 24;
+  // Attempts, intervals and conditions stay far below the index's bound, the offset within its
+  // key's range.
+  GAITLAB_DEMAND(index <= kMaxSeedIndex && config.eval.seed_offset <= kMaxSeedOffset);
+  const auto code = static_cast<std::uint64_t>(stream) << kStreamShift;
+  const std::uint64_t offset = stream >= SeedStream::kValidation ? config.eval.seed_offset : 0;
+  return DeriveSeed(config.seed, code | offset << kOffsetShift | index);
 }
 
 }  // namespace app::lab

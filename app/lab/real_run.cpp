@@ -337,9 +337,8 @@ int RealRun::Finish() {
 }
 
 hw::EmulatorConfig EmulatorOf(const ExperimentConfig& config) {
-  constexpr std::uint64_t kFaultStream = 7;  // DeriveSeed stream of the emulator's faults
   hw::EmulatorConfig c = config.emulator;
-  c.seed = DeriveSeed(config.seed, kFaultStream);
+  c.seed = RunSeed(config, SeedStream::kEmulator);
   return c;
 }
 

@@ -109,21 +109,33 @@ std::vector<SuiteCondition> SuiteConditions(
   };
 }
 
+std::vector<ResolvedSuiteCondition> ResolveSuite(
+    const schema::Experiment<ExperimentConfig>& experiment) {
+  std::vector<ResolvedSuiteCondition> resolved;
+  for (const SuiteCondition& condition : SuiteConditions(experiment)) {
+    ResolvedSuiteCondition c{condition, experiment.config};
+    ExperimentSchema().ApplyAssignments(c.config, condition.overrides,
+                                        "eval.suite." + condition.name);
+    resolved.push_back(std::move(c));
+  }
+  return resolved;
+}
+
 std::vector<SuiteResult> RunSuite(const schema::Experiment<ExperimentConfig>& experiment,
                                   const fs::path& run_dir) {
-  const std::vector<SuiteCondition> conditions = SuiteConditions(experiment);
+  const std::vector<ResolvedSuiteCondition> conditions = ResolveSuite(experiment);
   const bool has_last = fs::exists(run_dir / "last.ckpt");
   std::vector<SuiteResult> results;
   for (std::size_t i = 0; i < conditions.size(); ++i) {
-    ExperimentConfig config = experiment.config;
-    ExperimentSchema().ApplyAssignments(config, conditions[i].overrides,
-                                        "eval.suite." + conditions[i].name);
-    SuiteResult r{conditions[i], SuiteSeed(experiment.config, static_cast<int>(i)), {}, {}};
+    const ExperimentConfig& config = conditions[i].config;
+    SuiteResult r{
+        conditions[i].condition, SuiteSeed(experiment.config, static_cast<int>(i)), {}, {}};
     const int cycles = experiment.config.eval.suite_cycles;
-    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, r.seed);
+    const int chain = experiment.config.eval.suite_chain_cycles;
+    r.best = EvaluateFresh(config, LoadController(config, run_dir).step, cycles, chain, r.seed);
     if (has_last && config.controller == "dqn") {
       const LoadedController last = LoadController(config, run_dir, "last.ckpt");
-      r.last = EvaluateFresh(config, last.step, cycles, r.seed);
+      r.last = EvaluateFresh(config, last.step, cycles, chain, r.seed);
     }
     results.push_back(std::move(r));
   }
@@ -140,8 +152,13 @@ std::string SuiteMarkdown(const std::vector<SuiteResult>& results, const Experim
   std::ostringstream md;
   md << "# Test suite\n\n"
      << "Each condition evaluates the policy greedily for `eval.suite_cycles` cycles (chained "
-        "while they complete) on episodes of its own seed (SuiteSeed of the experiment's seed "
-     << config.seed << "). Policy `best` is policy.ckpt (the best validation), `last` is "
+        "while they complete"
+     << (config.eval.suite_chain_cycles > 0
+             ? ", at most " + std::to_string(config.eval.suite_chain_cycles) +
+                   " in a row (`eval.suite_chain_cycles`)"
+             : std::string())
+     << ") on episodes of its own seed (SuiteSeed of the experiment's seed " << config.seed
+     << "). Policy `best` is policy.ckpt (the best validation), `last` is "
      << "last.ckpt. A row passes when `completion_rate` ≥ " << Number(pass.min_completion_rate)
      << " and `tracking_rms_mm` ≤ " << Number(pass.max_tracking_rms_mm)
      << " mm (`eval.suite_pass`).\n\n";

@@ -31,6 +31,15 @@ struct SuiteCondition {
 /// sensor noise a real rig shows (2e-4 rad, 0.05 rad/s); the random ramp.
 std::vector<SuiteCondition> SuiteConditions(const schema::Experiment<ExperimentConfig>& experiment);
 
+/// A condition with its overrides applied to the experiment's config.
+struct ResolvedSuiteCondition {
+  SuiteCondition condition;
+  ExperimentConfig config;
+};
+/// SuiteConditions(experiment), resolved. @throws ConfigError for a condition's bad override.
+std::vector<ResolvedSuiteCondition> ResolveSuite(
+    const schema::Experiment<ExperimentConfig>& experiment);
+
 /// One condition's metrics, for the best policy and (when the run folder has last.ckpt) the last.
 struct SuiteResult {
   SuiteCondition condition;
@@ -39,7 +48,8 @@ struct SuiteResult {
   std::optional<EvalMetrics> last;
 };
 
-/// Runs every condition for eval.suite_cycles cycles on SuiteSeed(config, i).
+/// Runs every condition for eval.suite_cycles cycles (chains of at most eval.suite_chain_cycles)
+/// on SuiteSeed(config, i).
 /// @throws schema::ConfigError for a condition's bad override, agent::CheckpointError for a bad
 /// policy.
 std::vector<SuiteResult> RunSuite(const schema::Experiment<ExperimentConfig>& experiment,

@@ -19,7 +19,9 @@ except ImportError:
     torch = None
 
 TINY = ["train.max_attempts=4", "train.eval_every_attempts=2", "train.eval_cycles=1",
-        "eval.cycles=1", "dqn.learning_starts=100", "dqn.batch_size=16"]
+        "eval.cycles=1", "dqn.learning_starts=100", "dqn.batch_size=16",
+        # the one-step learner the example implements
+        "dqn.n_step=1", "dqn.lr_schedule=constant", "dqn.average_tau=0"]
 
 
 @unittest.skipIf(torch is None, "torch is not installed (python3-torch is optional)")
@@ -48,9 +50,9 @@ class TorchDqnTest(unittest.TestCase):
             self.assertNotEqual(rows[1]["eval_rms_mm"], "nan")  # and its tracking rms
             self.assertEqual(rows[0]["eval_rms_mm"], "nan")
             # The reward's terms close the row, as in gaitlab's own train.csv.
-            self.assertEqual(list(rows[0])[-6:], ["reward_reach", "reward_progress", "reward_step",
+            self.assertEqual(list(rows[0])[-7:], ["reward_reach", "reward_progress", "reward_step",
                                                   "reward_fail", "reward_torque_balance",
-                                                  "reward_path"])
+                                                  "reward_path", "reward_foot_angle"])
             self.assertTrue((run / "policy.pt").exists())
             self.assertIn("hyperparameters:", (run / "log.txt").read_text())
             env = gaitlab.Env(run / "config.yaml")
