@@ -60,8 +60,8 @@ class ConfigWriter : public base::FieldVisitor<ConfigWriter> {
   ByteWriter& w_;
 };
 
-// The config keys a version-1 file does not hold: Load sets them to what version 1 did (one-step
-// targets, a constant learning rate, the online network acting).
+// The config keys a version-1 file does not hold: they keep their defaults, which behave as
+// version 1 did (one-step targets, a constant learning rate, the online network acting).
 constexpr std::array<std::string_view, 5> kKeysSinceVersion2 = {
     "lr_schedule", "lr_end", "lr_decay_steps", "n_step", "average_tau"};
 
@@ -217,11 +217,6 @@ DqnCheckpoint ReadCheckpoint(const std::string& path) {
   c.num_actions = r.Get<int>();
   ConfigReader config(r, version);
   c.config.Describe(config);
-  if (version < 2) {
-    c.config.lr_schedule = "constant";
-    c.config.n_step = 1;
-    c.config.average_tau = 0.0;
-  }
   if (c.state_dim <= 0 || c.num_actions <= 0) {
     r.Fail("corrupted (stored dimensions " + std::to_string(c.state_dim) + " and " +
            std::to_string(c.num_actions) + " are not positive)");

@@ -22,15 +22,10 @@ struct DqnConfig {
   double adam_epsilon{1e-8};
   double max_grad_norm{10.0};
   /// `constant`: lr throughout; `linear` and `cosine` move from lr to lr_end over
-  /// lr_decay_steps environment steps, then stay at lr_end. Chosen on tuning seeds 1–3
-  /// (experiments/tails/ramp.yaml, notes in docs/RESULTS.md §tails): with n_step 3, the cosine
-  /// schedule and average_tau 0.005 together the 200-cycle ramp completion went from
-  /// 0.97/0.88/0.915 to 0.98/0.995/1.00 and the worst test-suite condition from 0.51/0.72/0.87 to
-  /// 0.92/0.98/0.93 (n_step 3 alone: 0.88/0.955/0.84, worst 0.84/0.86/0.83). 120,000 steps are some
-  /// 260 attempts of the 600-attempt ramp task.
-  std::string lr_schedule{"cosine"};
+  /// lr_decay_steps environment steps, then stay at lr_end.
+  std::string lr_schedule{"constant"};
   double lr_end{1e-4};
-  std::int64_t lr_decay_steps{120000};
+  std::int64_t lr_decay_steps{100000};
 
   // TD target and loss
   double gamma{0.97};
@@ -39,8 +34,7 @@ struct DqnConfig {
   bool double_dqn{true};
   /// Rewards summed before bootstrapping: the target of step t is Σ_{i<k} γ^i r_{t+i} +
   /// γ^k max Q(s_{t+k}), k = n_step or the steps left in the episode (agent/n_step.h).
-  /// 3: with the schedule and the average (see lr_schedule for the measurement).
-  int n_step{3};
+  int n_step{1};
 
   // Replay and update cadence
   int replay_capacity{100000};
@@ -59,9 +53,8 @@ struct DqnConfig {
   // The greedy policy
   /// > 0: an average of the online network acts greedily (ActGreedy: evaluations, policy.ckpt),
   /// θ̄ ← (1 − average_tau)θ̄ + average_tau·θ after every learning step; exploration keeps acting
-  /// on the online network. 0: the online network acts greedily too. 0.005: with n_step 3 and
-  /// the cosine schedule (see lr_schedule for the measurement).
-  double average_tau{0.005};
+  /// on the online network. 0: the online network acts greedily too.
+  double average_tau{0.0};
 
   // Exploration (ε-greedy over environment steps)
   double epsilon_start{1.0};

@@ -22,7 +22,6 @@ import json
 import math
 import os
 import pathlib
-import sys
 import time
 
 import numpy as np
@@ -43,8 +42,6 @@ HYPERPARAMETERS = [
     "train.eval_every_attempts", "train.eval_cycles", "train.checkpoint_every_attempts",
     "eval.cycles",
 ]
-# The C++ learner's options this one does not implement, and the values that switch them off.
-ONE_STEP_LEARNER = {"dqn.n_step": 1, "dqn.lr_schedule": "constant", "dqn.average_tau": 0.0}
 FAIL_CAUSES = ["completed", "interference", "too_far", "ramp", "timeout"]
 
 
@@ -138,12 +135,6 @@ def main():
     env = gaitlab.Env(args.experiment, overrides=sets + [
         f"name={name}", f"description={json.dumps(description + ' (examples/torch_dqn.py)')}"])
     c = env.config
-    unsupported = [f"{k}={v}" for k, v in ONE_STEP_LEARNER.items() if c[k] != v]
-    if unsupported:
-        print(f"torch_dqn.py: {args.experiment}: this learner has one-step targets, a constant "
-              f"learning rate and no weight average; run it with --set " +
-              " --set ".join(unsupported), file=sys.stderr)
-        sys.exit(2)
     out_dir = pathlib.Path(args.out) / name
     out_dir.mkdir(parents=True, exist_ok=True)
     log = open(out_dir / "log.txt", "a")

@@ -43,11 +43,6 @@ TEST(DqnLearningTest, ChainMdpMatchesClosedFormQ) {
   // Q-learning is off-policy: a uniformly random behaviour visits every (s, a) and still learns Q*.
   config.epsilon_start = 1.0;
   config.epsilon_end = 1.0;
-  // Off the behaviour policy only one-step targets estimate Q* (an n-step return follows the
-  // random policy for n − 1 steps); the online network, at a constant rate, is the one checked.
-  config.n_step = 1;
-  config.lr_schedule = "constant";
-  config.average_tau = 0.0;
   Dqn dqn(kStates, 2, config, /*seed=*/7);
 
   std::mt19937_64 env_rng(11);

@@ -29,11 +29,6 @@ DqnConfig SmallConfig() {
   c.batch_size = 16;
   c.learning_starts = 50;
   c.epsilon_decay_steps = 400;
-  // One-step targets, a constant rate and no average (version 1's learner): the tests of those
-  // keys set them.
-  c.n_step = 1;
-  c.lr_schedule = "constant";
-  c.average_tau = 0.0;
   return c;
 }
 
@@ -96,11 +91,10 @@ TEST(DqnConfigTest, DefaultsAreValidAndTheProbesSettings) {
   EXPECT_EQ(c.batch_size, 64);
   EXPECT_EQ(c.learning_starts, 2000);
   EXPECT_EQ(c.epsilon_decay_steps, 100000);
-  // The settling keys' defaults, chosen on the ramp task's tuning seeds (issue 23).
-  EXPECT_EQ(c.n_step, 3);
-  EXPECT_EQ(c.lr_schedule, "cosine");
-  EXPECT_EQ(c.lr_decay_steps, 120000);
-  EXPECT_DOUBLE_EQ(c.average_tau, 0.005);
+  // The settling keys' defaults behave as version 1's learner did.
+  EXPECT_EQ(c.n_step, 1);
+  EXPECT_EQ(c.lr_schedule, "constant");
+  EXPECT_EQ(c.average_tau, 0.0);
 }
 
 TEST(DqnConfigTest, CheckNamesTheFieldAndRange) {
@@ -392,10 +386,7 @@ TEST(DqnCheckpointTest, ReadsVersionOne) {
   ASSERT_GT(bytes.size(), 12u);
   ASSERT_EQ(bytes[8], 1) << "the fixture is a version-1 file";
   const Dqn old = Dqn::Load(v1);
-  // The keys added in version 2 read as version 1 behaved (SmallConfig's), whatever today's
-  // defaults.
-  const DqnConfig v1_config = SmallConfig();
-  EXPECT_EQ(old.config(), v1_config) << "the keys added in version 2 read as version 1 behaved";
+  EXPECT_EQ(old.config(), SmallConfig()) << "the keys added in version 2 read as their defaults";
   EXPECT_EQ(old.extra(), "written by the version 1 format (gaitlab 0762407)");
   EXPECT_EQ(old.env_steps(), 120);
   EXPECT_EQ(old.n_step().held(), 0);
@@ -422,9 +413,9 @@ TEST(DqnCheckpointTest, ReadsVersionOne) {
     ASSERT_EQ(old.replay().discount(i), static_cast<float>(0.97)) << i;
     s = s_next;
   }
-  // Today's learner with version 1's settings is version 1's: the same seed and steps give the
-  // file's network (within the float noise of those draws).
-  Dqn fresh(kStateDim, kActions, v1_config, 17);
+  // Today's learner with the default settling keys is version 1's: the same seed and steps give
+  // the file's network (within the float noise of those draws).
+  Dqn fresh(kStateDim, kActions, SmallConfig(), 17);
   Drive(fresh, 120, 5);
   const std::vector<float> probe{0.1f, -0.4f, 0.9f, 0.0f, 2.0f};
   const std::vector<float> q_old = old.QValues(probe), q_fresh = fresh.QValues(probe);

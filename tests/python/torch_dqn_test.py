@@ -19,9 +19,7 @@ except ImportError:
     torch = None
 
 TINY = ["train.max_attempts=4", "train.eval_every_attempts=2", "train.eval_cycles=1",
-        "eval.cycles=1", "dqn.learning_starts=100", "dqn.batch_size=16",
-        # the one-step learner the example implements
-        "dqn.n_step=1", "dqn.lr_schedule=constant", "dqn.average_tau=0"]
+        "eval.cycles=1", "dqn.learning_starts=100", "dqn.batch_size=16"]
 
 
 @unittest.skipIf(torch is None, "torch is not installed (python3-torch is optional)")
