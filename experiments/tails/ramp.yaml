@@ -1,7 +1,7 @@
 # Tuning bench of issue 23 (tuning seeds 1-3 only): the fig4 ramp task (15 mm stance clearance, a ramp in half
 # the cycles, 600 attempts), graded for its tails: 200 chained evaluation cycles with a ramp drawn per cycle, and
 # the test suite at 100 cycles per condition in independent chains of 20. Variants of the learner and the
-# training are given with --set and --out (notes/tails.md lists every run).
+# training are given with --set and --out (docs/tails-notebook.md lists every run).
 # gaitlab run experiments/tails/ramp.yaml --jobs 2 --out runs/tails/<variant> --set KEY=VALUE ...
 extends: ../paper/base.yaml
 name: ramp
