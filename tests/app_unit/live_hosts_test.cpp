@@ -22,7 +22,8 @@ TEST(LiveHosts, EveryAddressAnswersToItselfAndTheMachinesNamesOnly) {
   std::string own(name.data());
   std::transform(own.begin(), own.end(), own.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  for (const std::string address : {"127.0.0.1", "10.1.2.3", "192.168.7.40"}) {
+  // Addresses as strings only (nothing binds them): RFC 5737 documentation ranges.
+  for (const std::string address : {"127.0.0.1", "198.51.100.7", "203.0.113.40"}) {
     const std::vector<std::string> hosts = ServedHosts(address, 8484);
     EXPECT_TRUE(Has(hosts, address + ":8484")) << address;
     EXPECT_TRUE(Has(hosts, "127.0.0.1:8484")) << address;
