@@ -759,7 +759,9 @@ TEST_P(CanLimbSafetyTest, AJointMeasuredPastItsSoftLimitStopsTheLimbEvenWhileHom
 
 // A reply that implies a joint turning faster than the limb can (velocity limit + margin) is
 // dropped as garbled, although the protocol's ±50 rad/s range would allow it: replies that keep
-// doing so leave the limb without feedback, and it stops.
+// doing so leave the limb without feedback, and it stops. How many of the stale periods held a
+// rejected reading and how many none depends on when the emulator got the CPU (a cyclic drive's
+// readings come on its own clock), so the test asks that readings were rejected, not how many.
 TEST_P(CanLimbSafetyTest, RepliesFasterThanTheLimbCanTurnAreDropped) {
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.3;
@@ -769,7 +771,7 @@ TEST_P(CanLimbSafetyTest, RepliesFasterThanTheLimbCanTurnAreDropped) {
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector::Zero(), 200);
   EXPECT_EQ(stop.cause(), StopCause::kStaleFeedback) << stop.what();
   EXPECT_EQ(stop.joint(), 1);
-  EXPECT_GE(f.limb.counters().replies_rejected, 3u);
+  EXPECT_GE(f.limb.counters().replies_rejected, 1u);
 }
 
 // A bus decorator that injects an error frame or fails a write on request.
