@@ -10,7 +10,14 @@ foreach(module base sim2d agent render hw)
     target_link_libraries(${module}_tests PRIVATE ${module} GTest::gtest_main)
     target_compile_definitions(${module}_tests PRIVATE
       GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GAITLAB_BIN="$<TARGET_FILE:gaitlab>")
-    gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+    if(module STREQUAL hw)
+      # hw's tests run control loops and emulated motors on the wall clock: RUN_SERIAL keeps the
+      # rest of the suite off the CPU meanwhile (on a 2-vCPU VM, busy neighbours starve even
+      # SCHED_FIFO threads, and a 10 ms loop then reads the lost CPU as lost replies).
+      gtest_discover_tests(hw_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hw RUN_SERIAL TRUE)
+    else()
+      gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+    endif()
   endif()
 endforeach()
 # sim2d's tests hold the engine-neutral code, the Box2D plant and the factory over the engines;
@@ -39,7 +46,12 @@ if(app_tests)
   add_dependencies(app_tests gaitlab)
   target_compile_definitions(app_tests PRIVATE
     GAITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GAITLAB_BIN="$<TARGET_FILE:gaitlab>")
-  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app)
+  # The tests that drive `gaitlab real` through the emulator on the wall clock run alone, as hw's do.
+  set(wall_clock_tests "Real.*:RealRunTest.*:Live.RealLimb*:Adversary.*Real*")
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${wall_clock_tests}"
+    PROPERTIES LABELS app)
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${wall_clock_tests}"
+    PROPERTIES LABELS app RUN_SERIAL TRUE)
 endif()
 
 if(GAITLAB_BENCHMARKS)
