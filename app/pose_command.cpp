@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/lab/experiment.h"
+#include "app/lab/sim_task.h"
 #include "app/lab/usage_error.h"
 #include "sim2d/engines/engines.h"
 #include "sim2d/kinematics.h"
@@ -73,7 +74,7 @@ int PoseCommand(const PoseOptions& options) {
 
   const std::unique_ptr<sim2d::Plant> plant =
       sim2d::engines::MakePlant(config.engine, config.sim, config.limb, config.load, config.terrain,
-                                config.motor, config.sensor);
+                                config.motor, lab::MotorWire(config), config.sensor);
   sim2d::Plant& limb = *plant;
   limb.Reset(q);
   limb.Command(sim2d::JointVector::Zero());

@@ -27,7 +27,58 @@ uint8_t Hi(uint32_t v, int shift) {
   return static_cast<uint8_t>((v >> shift) & 0xFF);
 }
 
+constexpr int kMaxFieldBits = 16;
+
 }  // namespace
+
+uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
+  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+                 bits <= kMaxFieldBits);
+  // Single precision throughout, in the firmware's order of operations, so that host and motor
+  // agree on every boundary value. fmaxf/fminf send NaN to x_min.
+  const float lo = static_cast<float>(x_min);
+  const float hi = static_cast<float>(x_max);
+  const float xf = std::fmin(std::fmax(static_cast<float>(x), lo), hi);
+  const float span = hi - lo;
+  const float max_int = static_cast<float>((1 << bits) - 1);
+  const int x_int = static_cast<int>((xf - lo) * max_int / span);
+  return static_cast<uint32_t>(std::clamp(x_int, 0, (1 << bits) - 1));
+}
+
+double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits) {
+  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
+                 bits <= kMaxFieldBits);
+  const float lo = static_cast<float>(x_min);
+  const float span = static_cast<float>(x_max) - lo;
+  const float max_int = static_cast<float>((1 << bits) - 1);
+  return static_cast<double>(static_cast<float>(x_int) * span / max_int + lo);
+}
+
+double OverTheWire(double x, double x_min, double x_max, int bits) {
+  return UintToFloat(FloatToUint(x, x_min, x_max, bits), x_min, x_max, bits);
+}
+
+MitCommand MotorCommandFromJoint(const sim2d::JointMount& j, const sim2d::ImpedanceCommand& c) {
+  const double g2 = j.gear_ratio * j.gear_ratio;
+  MitCommand m;
+  m.p_rad = sim2d::MotorPositionFromJoint(j, c.p_ref_rad);
+  m.v_rad_s = j.direction * j.gear_ratio * c.omega_ref_rad_s;
+  m.kp = c.kp_nm_per_rad / g2;
+  m.kd = c.kd_nm_s_per_rad / g2;
+  m.tau_ff_nm = j.direction * c.tau_ff_nm / j.gear_ratio;
+  return m;
+}
+
+sim2d::ImpedanceCommand JointCommandFromMotor(const sim2d::JointMount& j, const MitCommand& m) {
+  const double g2 = j.gear_ratio * j.gear_ratio;
+  sim2d::ImpedanceCommand c;
+  c.p_ref_rad = sim2d::JointAngleFromMotor(j, m.p_rad);
+  c.omega_ref_rad_s = j.direction * m.v_rad_s / j.gear_ratio;
+  c.kp_nm_per_rad = m.kp * g2;
+  c.kd_nm_s_per_rad = m.kd * g2;
+  c.tau_ff_nm = j.direction * j.gear_ratio * m.tau_ff_nm;
+  return c;
+}
 
 const char* DescribeMotorError(uint8_t code) {
   static constexpr std::array<const char*, 7> kFaults{
@@ -81,16 +132,13 @@ std::optional<MitSpecial> ClassifySpecial(std::span<const uint8_t> data) {
   }
 }
 
-std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command,
+std::array<uint8_t, kMitCommandLen> PackCommand(const MitCommand& command,
                                                 const sim2d::MotorRanges& m, bool* nudged) {
-  const uint32_t p =
-      sim2d::FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  const uint32_t v =
-      sim2d::FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
-  const uint32_t kp = sim2d::FloatToUint(command.kp, m.kp_min, m.kp_max, sim2d::kMitGainBits);
-  uint32_t kd = sim2d::FloatToUint(command.kd, m.kd_min, m.kd_max, sim2d::kMitGainBits);
-  const uint32_t t =
-      sim2d::FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
+  const uint32_t p = FloatToUint(command.p_rad, m.p_min_rad, m.p_max_rad, kMitPositionBits);
+  const uint32_t v = FloatToUint(command.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
+  const uint32_t kp = FloatToUint(command.kp, m.kp_min, m.kp_max, kMitGainBits);
+  uint32_t kd = FloatToUint(command.kd, m.kd_min, m.kd_max, kMitGainBits);
+  const uint32_t t = FloatToUint(command.tau_ff_nm, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
   auto pack = [&] {
     return std::array<uint8_t, kMitCommandLen>{
         Hi(p, 8),
@@ -116,28 +164,27 @@ std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command
   return bytes;
 }
 
-sim2d::MitCommand UnpackCommand(std::span<const uint8_t> d, const sim2d::MotorRanges& m) {
+MitCommand UnpackCommand(std::span<const uint8_t> d, const sim2d::MotorRanges& m) {
   GAITLAB_DEMAND(d.size() == static_cast<size_t>(kMitCommandLen));
   const uint32_t p = (uint32_t{d[0]} << 8) | d[1];
   const uint32_t v = (uint32_t{d[2]} << 4) | (d[3] >> 4);
   const uint32_t kp = ((uint32_t{d[3]} & 0xF) << 8) | d[4];
   const uint32_t kd = (uint32_t{d[5]} << 4) | (d[6] >> 4);
   const uint32_t t = ((uint32_t{d[6]} & 0xF) << 8) | d[7];
-  sim2d::MitCommand c;
-  c.p_rad = sim2d::UintToFloat(p, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  c.v_rad_s = sim2d::UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
-  c.kp = sim2d::UintToFloat(kp, m.kp_min, m.kp_max, sim2d::kMitGainBits);
-  c.kd = sim2d::UintToFloat(kd, m.kd_min, m.kd_max, sim2d::kMitGainBits);
-  c.tau_ff_nm = sim2d::UintToFloat(t, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
+  MitCommand c;
+  c.p_rad = UintToFloat(p, m.p_min_rad, m.p_max_rad, kMitPositionBits);
+  c.v_rad_s = UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
+  c.kp = UintToFloat(kp, m.kp_min, m.kp_max, kMitGainBits);
+  c.kd = UintToFloat(kd, m.kd_min, m.kd_max, kMitGainBits);
+  c.tau_ff_nm = UintToFloat(t, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
   return c;
 }
 
 int PackReply(const MitReply& r, const sim2d::MotorRanges& m, bool long_form,
               std::span<uint8_t, kMitLongReplyLen> out) {
-  const uint32_t p = sim2d::FloatToUint(r.p_rad, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  const uint32_t v =
-      sim2d::FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
-  const uint32_t t = sim2d::FloatToUint(r.tau_nm, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
+  const uint32_t p = FloatToUint(r.p_rad, m.p_min_rad, m.p_max_rad, kMitPositionBits);
+  const uint32_t v = FloatToUint(r.v_rad_s, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
+  const uint32_t t = FloatToUint(r.tau_nm, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
   out[0] = r.motor_id;
   out[1] = Hi(p, 8);
   out[2] = Hi(p, 0);
@@ -161,9 +208,9 @@ std::optional<MitReply> UnpackReply(std::span<const uint8_t> d, const sim2d::Mot
   const uint32_t t = ((uint32_t{d[4]} & 0xF) << 8) | d[5];
   MitReply r;
   r.motor_id = d[0];
-  r.p_rad = sim2d::UintToFloat(p, m.p_min_rad, m.p_max_rad, sim2d::kMitPositionBits);
-  r.v_rad_s = sim2d::UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
-  r.tau_nm = sim2d::UintToFloat(t, m.t_min_nm, m.t_max_nm, sim2d::kMitTorqueBits);
+  r.p_rad = UintToFloat(p, m.p_min_rad, m.p_max_rad, kMitPositionBits);
+  r.v_rad_s = UintToFloat(v, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
+  r.tau_nm = UintToFloat(t, m.t_min_nm, m.t_max_nm, kMitTorqueBits);
   if (d.size() >= static_cast<size_t>(kMitLongReplyLen)) {
     r.temperature_c = static_cast<int8_t>(d[6]);
     r.error_code = d[7];
@@ -199,7 +246,7 @@ std::vector<CanFrame> MitProtocol::DisableFrames(int joint) const {
 
 CanFrame MitProtocol::CommandFrame(int joint, const sim2d::ImpedanceCommand& command,
                                    bool* adjusted) const {
-  return FrameTo(joint, PackCommand(sim2d::MotorCommandFromJoint(motor_.mount(joint), command),
+  return FrameTo(joint, PackCommand(MotorCommandFromJoint(motor_.mount(joint), command),
                                     motor_.ranges, adjusted));
 }
 
@@ -259,7 +306,7 @@ MotorRequest MitProtocol::DecodeRequest(const CanFrame& frame) const {
   }
   request.kind = MotorRequest::Kind::kCommand;
   request.command =
-      sim2d::JointCommandFromMotor(motor_.mount(request.joint), UnpackCommand(data, motor_.ranges));
+      JointCommandFromMotor(motor_.mount(request.joint), UnpackCommand(data, motor_.ranges));
   return request;
 }
 
@@ -296,6 +343,33 @@ void MitProtocol::Garble(CanFrame* frame, std::mt19937_64& rng) const {
       frame->data[0] ^= kWrongIdBit;
       break;
   }
+}
+
+sim2d::ImpedanceCommand MitProtocol::CommandOverTheWire(
+    const sim2d::MotorConfig& motor, int joint, const sim2d::ImpedanceCommand& command) const {
+  const sim2d::JointMount mount = motor.mount(joint);
+  const sim2d::MotorRanges& r = motor.ranges;
+  MitCommand m = MotorCommandFromJoint(mount, command);
+  m.p_rad = OverTheWire(m.p_rad, r.p_min_rad, r.p_max_rad, kMitPositionBits);
+  m.v_rad_s = OverTheWire(m.v_rad_s, r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
+  m.kp = OverTheWire(m.kp, r.kp_min, r.kp_max, kMitGainBits);
+  m.kd = OverTheWire(m.kd, r.kd_min, r.kd_max, kMitGainBits);
+  m.tau_ff_nm = OverTheWire(m.tau_ff_nm, r.t_min_nm, r.t_max_nm, kMitTorqueBits);
+  return JointCommandFromMotor(mount, m);
+}
+
+sim2d::JointReading MitProtocol::ReadingOverTheWire(const sim2d::MotorConfig& motor, int joint,
+                                                    const sim2d::JointReading& truth) const {
+  const sim2d::JointMount mount = motor.mount(joint);
+  const sim2d::MotorRanges& r = motor.ranges;
+  const double p = OverTheWire(sim2d::MotorPositionFromJoint(mount, truth.q_rad), r.p_min_rad,
+                               r.p_max_rad, kMitPositionBits);
+  const double v = OverTheWire(mount.direction * mount.gear_ratio * truth.omega_rad_s,
+                               r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
+  const double t = OverTheWire(mount.direction * truth.tau_nm / mount.gear_ratio, r.t_min_nm,
+                               r.t_max_nm, kMitTorqueBits);
+  return {sim2d::JointAngleFromMotor(mount, p), mount.direction * v / mount.gear_ratio,
+          mount.direction * mount.gear_ratio * t};
 }
 
 }  // namespace hw

@@ -19,8 +19,9 @@
 /// Special 8-byte frames: FF FF FF FF FF FF FF FC enter motor mode, …FD exit motor mode, …FE set
 /// the current position as zero. The motor answers every frame addressed to it with a reply.
 ///
-/// Fixed point is sim2d::FloatToUint/UintToFloat (the reference firmware's, bit for bit) over the
-/// motor's ranges (sim2d::MotorRanges, the experiment file's motor section).
+/// Fixed point is FloatToUint/UintToFloat (the reference firmware's, bit for bit) over the motor's
+/// ranges (sim2d::MotorRanges, the experiment file's motor section). The simulation quantises
+/// through the same numbers: MitProtocol is the plant's sim2d::WireModel.
 ///
 /// The codec functions below are the frames' bytes; MitProtocol puts them behind the
 /// hw::MotorProtocol seam, with the bus's ids and the motors' mounting.
@@ -36,6 +37,36 @@
 #include "sim2d/motor.h"
 
 namespace hw {
+
+/// Bit widths of the MIT fields.
+inline constexpr int kMitPositionBits = 16;
+inline constexpr int kMitVelocityBits = 12;
+inline constexpr int kMitGainBits = 12;
+inline constexpr int kMitTorqueBits = 12;
+
+/// Clamps x to [x_min, x_max], then truncates (x − x_min)·(2^bits − 1)/span to an integer, in
+/// single precision as the firmware does (bgkatz/motorcontrol math_ops.c). Demands x_min < x_max
+/// as floats and 1 ≤ bits ≤ 16.
+uint32_t FloatToUint(double x, double x_min, double x_max, int bits);
+/// The inverse map: x_int·span/(2^bits − 1) + x_min, in single precision.
+double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits);
+/// x as it arrives through a field of `bits` over [x_min, x_max]: UintToFloat(FloatToUint(x)).
+double OverTheWire(double x, double x_min, double x_max, int bits);
+
+/// One MIT command, motor side: the values the frame's fields encode.
+struct MitCommand {
+  double p_rad = 0.0;      ///< position reference, rad
+  double v_rad_s = 0.0;    ///< velocity reference, rad/s
+  double kp = 0.0;         ///< position gain, N·m/rad
+  double kd = 0.0;         ///< velocity gain, N·m·s/rad
+  double tau_ff_nm = 0.0;  ///< feed-forward torque, N·m
+};
+
+/// A joint-side command in the motor's terms: speeds scale by direction·gear_ratio, gains by
+/// 1/gear_ratio², torques by direction/gear_ratio.
+MitCommand MotorCommandFromJoint(const sim2d::JointMount& joint, const sim2d::ImpedanceCommand& c);
+/// A motor-side command in the joint's terms (the inverse map).
+sim2d::ImpedanceCommand JointCommandFromMotor(const sim2d::JointMount& joint, const MitCommand& c);
 
 /// Payload lengths: a command, a short reply and a long reply (with temperature and error).
 inline constexpr int kMitCommandLen = 8;
@@ -73,11 +104,11 @@ std::optional<MitSpecial> ClassifySpecial(std::span<const uint8_t> data);
 /// special frame (every field at its maximum, the torque field at 0xFFC–0xFFE) is never produced:
 /// the kd field is lowered by one LSB instead (the least disturbing change, 0.0012 N·m·s/rad for an
 /// AK80-9, and towards less effort), and `*nudged` is set when given.
-std::array<uint8_t, kMitCommandLen> PackCommand(const sim2d::MitCommand& command,
+std::array<uint8_t, kMitCommandLen> PackCommand(const MitCommand& command,
                                                 const sim2d::MotorRanges& ranges,
                                                 bool* nudged = nullptr);
 /// Unpacks a command (what a motor does with it). Asserts data.size() == 8.
-sim2d::MitCommand UnpackCommand(std::span<const uint8_t> data, const sim2d::MotorRanges& ranges);
+MitCommand UnpackCommand(std::span<const uint8_t> data, const sim2d::MotorRanges& ranges);
 
 /// Packs a reply, clamping to the motor's ranges. `long_form` adds the temperature (clamped to a
 /// signed byte) and error bytes; the payload length is then 8, else 6. Returns the length.
@@ -114,6 +145,16 @@ class MitProtocol final : public MotorProtocol {
   CanFrame EncodeReading(int joint, const MotorReading& reading) const override;
   /// One of: a flipped bit in the position, speed or torque bytes; a cut length; a wrong motor id.
   void Garble(CanFrame* frame, std::mt19937_64& rng) const override;
+
+  // The plant's wire (sim2d::WireModel), the same numbers as PackCommand/UnpackReply's.
+
+  /// Every field of the command through its fixed-point field over `motor`'s ranges, in the
+  /// motor's terms (PackCommand's fields without the special-frame nudge).
+  sim2d::ImpedanceCommand CommandOverTheWire(const sim2d::MotorConfig& motor, int joint,
+                                             const sim2d::ImpedanceCommand& command) const override;
+  /// The angle, speed and torque through the reply's fields over `motor`'s ranges.
+  sim2d::JointReading ReadingOverTheWire(const sim2d::MotorConfig& motor, int joint,
+                                         const sim2d::JointReading& truth) const override;
 
  private:
   CanFrame FrameTo(int joint, std::span<const uint8_t, kMitCommandLen> bytes) const;

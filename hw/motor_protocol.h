@@ -4,7 +4,8 @@
 /// and lifecycle of the limb that sends them (hw/can_limb.h). A protocol speaks for both ends: the
 /// host (CanLimb) encodes commands and decodes readings; the motor side (the emulator, the live
 /// feed) decodes requests and encodes readings. Every value crosses the interface joint side: the
-/// protocol owns the mounting (sim2d::JointMount) and the wire's units and resolutions.
+/// protocol owns the mounting (sim2d::JointMount) and the wire's units and resolutions (the fixed
+/// point of MIT's fields lives in hw/mit_protocol.h, nowhere in sim2d).
 ///
 /// MitProtocol (hw/mit_protocol.h) is the MIT format of T-Motor AK and CubeMars actuators. A new
 /// drive family is a new implementation in hw/ and one line in MakeMotorProtocol.
@@ -19,6 +20,7 @@
 #include "hw/can_frame.h"
 #include "hw/motor_bus.h"
 #include "sim2d/motor.h"
+#include "sim2d/wire_model.h"
 
 namespace hw {
 
@@ -66,10 +68,11 @@ struct MotorRequest {
   sim2d::ImpedanceCommand command;  ///< kCommand: as the motor decodes it, joint side
 };
 
-class MotorProtocol {
+/// A drive family's wire. A protocol is also the simulation's model of that wire
+/// (sim2d::WireModel): whoever builds a plant for training, evaluation or emulation injects the
+/// protocol MakeMotorProtocol picks, so the plant quantises with the codec's own resolutions.
+class MotorProtocol : public sim2d::WireModel {
  public:
-  virtual ~MotorProtocol() = default;
-
   /// The protocol's name for logs, e.g. "MIT".
   virtual const char* name() const = 0;
   virtual FeedbackMode feedback_mode() const = 0;

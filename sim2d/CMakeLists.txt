@@ -1,5 +1,6 @@
 # The engine-neutral simulation: the Limb and Plant interfaces, kinematics, dynamics, the motor
-# model, gaits, the tracking task and the configs (docs/design.md §2). No physics engine here.
+# model and the wire model it is given, gaits, the tracking task and the configs (docs/design.md §2).
+# No physics engine and no motor protocol here.
 add_library(sim2d STATIC
   dynamics.cpp
   gait.cpp
@@ -10,7 +11,8 @@ add_library(sim2d STATIC
   motor.cpp
   sim_config.cpp
   task_config.cpp
-  tracking_env.cpp)
+  tracking_env.cpp
+  wire_model.cpp)
 target_include_directories(sim2d PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sim2d PUBLIC base Eigen3::Eigen)
 

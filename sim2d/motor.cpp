@@ -5,15 +5,9 @@
 
 #include <Eigen/Cholesky>
 
-#include "base/demand.h"
 #include "base/format.h"
 
 namespace sim2d {
-namespace {
-
-constexpr int kMaxFieldBits = 16;
-
-}  // namespace
 
 void MotorRanges::Validate() const {
   auto below = [](const double& lo, const double& hi) {
@@ -27,61 +21,12 @@ void MotorRanges::Validate() const {
   below(t_min_nm, t_max_nm);
 }
 
-uint32_t FloatToUint(double x, double x_min, double x_max, int bits) {
-  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-                 bits <= kMaxFieldBits);
-  // Single precision throughout, in the firmware's order of operations, so that host and motor
-  // agree on every boundary value. fmaxf/fminf send NaN to x_min.
-  const float lo = static_cast<float>(x_min);
-  const float hi = static_cast<float>(x_max);
-  const float xf = std::fmin(std::fmax(static_cast<float>(x), lo), hi);
-  const float span = hi - lo;
-  const float max_int = static_cast<float>((1 << bits) - 1);
-  const int x_int = static_cast<int>((xf - lo) * max_int / span);
-  return static_cast<uint32_t>(std::clamp(x_int, 0, (1 << bits) - 1));
-}
-
-double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits) {
-  GAITLAB_DEMAND(static_cast<float>(x_min) < static_cast<float>(x_max) && bits >= 1 &&
-                 bits <= kMaxFieldBits);
-  const float lo = static_cast<float>(x_min);
-  const float span = static_cast<float>(x_max) - lo;
-  const float max_int = static_cast<float>((1 << bits) - 1);
-  return static_cast<double>(static_cast<float>(x_int) * span / max_int + lo);
-}
-
-double OverTheWire(double x, double x_min, double x_max, int bits) {
-  return UintToFloat(FloatToUint(x, x_min, x_max, bits), x_min, x_max, bits);
-}
-
 double JointAngleFromMotor(const JointMount& j, double p_motor_rad) {
   return j.direction * p_motor_rad / j.gear_ratio + j.zero_offset_rad;
 }
 
 double MotorPositionFromJoint(const JointMount& j, double q_rad) {
   return j.direction * j.gear_ratio * (q_rad - j.zero_offset_rad);
-}
-
-MitCommand MotorCommandFromJoint(const JointMount& j, const ImpedanceCommand& c) {
-  const double g2 = j.gear_ratio * j.gear_ratio;
-  MitCommand m;
-  m.p_rad = MotorPositionFromJoint(j, c.p_ref_rad);
-  m.v_rad_s = j.direction * j.gear_ratio * c.omega_ref_rad_s;
-  m.kp = c.kp_nm_per_rad / g2;
-  m.kd = c.kd_nm_s_per_rad / g2;
-  m.tau_ff_nm = j.direction * c.tau_ff_nm / j.gear_ratio;
-  return m;
-}
-
-ImpedanceCommand JointCommandFromMotor(const JointMount& j, const MitCommand& m) {
-  const double g2 = j.gear_ratio * j.gear_ratio;
-  ImpedanceCommand c;
-  c.p_ref_rad = JointAngleFromMotor(j, m.p_rad);
-  c.omega_ref_rad_s = j.direction * m.v_rad_s / j.gear_ratio;
-  c.kp_nm_per_rad = m.kp * g2;
-  c.kd_nm_s_per_rad = m.kd * g2;
-  c.tau_ff_nm = j.direction * j.gear_ratio * m.tau_ff_nm;
-  return c;
 }
 
 void MotorConfig::Validate() const {
@@ -97,34 +42,6 @@ void MotorConfig::Validate() const {
     within(kp_nm_per_rad[i], ranges.kp_min, ranges.kp_max, "N·m/rad");
     within(kd_nm_s_per_rad[i], ranges.kd_min, ranges.kd_max, "N·m·s/rad");
   }
-}
-
-ImpedanceCommand CommandOverTheWire(const MotorConfig& config, int joint,
-                                    const ImpedanceCommand& command) {
-  if (!config.quantize) return command;
-  const JointMount mount = config.mount(joint);
-  const MotorRanges& r = config.ranges;
-  MitCommand m = MotorCommandFromJoint(mount, command);
-  m.p_rad = OverTheWire(m.p_rad, r.p_min_rad, r.p_max_rad, kMitPositionBits);
-  m.v_rad_s = OverTheWire(m.v_rad_s, r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
-  m.kp = OverTheWire(m.kp, r.kp_min, r.kp_max, kMitGainBits);
-  m.kd = OverTheWire(m.kd, r.kd_min, r.kd_max, kMitGainBits);
-  m.tau_ff_nm = OverTheWire(m.tau_ff_nm, r.t_min_nm, r.t_max_nm, kMitTorqueBits);
-  return JointCommandFromMotor(mount, m);
-}
-
-JointReading ReadingOverTheWire(const MotorConfig& config, int joint, const JointReading& truth) {
-  if (!config.quantize) return truth;
-  const JointMount mount = config.mount(joint);
-  const MotorRanges& r = config.ranges;
-  const double p = OverTheWire(MotorPositionFromJoint(mount, truth.q_rad), r.p_min_rad, r.p_max_rad,
-                               kMitPositionBits);
-  const double v = OverTheWire(mount.direction * mount.gear_ratio * truth.omega_rad_s,
-                               r.v_min_rad_s, r.v_max_rad_s, kMitVelocityBits);
-  const double t = OverTheWire(mount.direction * truth.tau_nm / mount.gear_ratio, r.t_min_nm,
-                               r.t_max_nm, kMitTorqueBits);
-  return {JointAngleFromMotor(mount, p), mount.direction * v / mount.gear_ratio,
-          mount.direction * mount.gear_ratio * t};
 }
 
 MotorController::MotorController(const MotorConfig& config, double control_period_s)

@@ -1,15 +1,16 @@
 #pragma once
-/// The joint actuators (docs/design.md §3): three MIT-mode motors (T-Motor AK80-9 by default),
-/// described once for the simulation, the motor emulator and the real limb (the experiment file's
-/// `motor` section).
+/// The joint actuators (docs/design.md §3): three impedance-mode motors (T-Motor AK80-9 by
+/// default), described once for the simulation, the motor emulator and the real limb (the
+/// experiment file's `motor` section).
 ///
 /// The firmware runs τ = kp·(p_ref − θ) + kd·(ω_ref − ω) + τ_ff at 40 kHz and saturates the sum at
 /// its current limit. The host sends one command per control step (MotorController): the velocity
 /// command as ω_ref, a position reference that integrates it (the law's kp then acts as integral
 /// action on the speed), and the bias torque of the host's own model as τ_ff. Every command and
-/// reply crosses the wire as the protocol's fixed-point fields (16-bit position, 12-bit speed,
-/// gains and torque over the motor's ranges), and acts `latency_s` after the state it answers was
-/// read. A real joint also carries its rotor's reflected inertia (armature) and friction.
+/// reply crosses the wire as the protocol's fixed-point fields over the motor's ranges (the plant's
+/// sim2d::WireModel, sim2d/wire_model.h: the motors' protocol owns the resolutions), and acts
+/// `latency_s` after the state it answers was read. A real joint also carries its rotor's reflected
+/// inertia (armature) and friction.
 ///
 /// Joint ↔ motor (per joint, the mounting): θ_joint = direction·p_motor/gear_ratio + zero_offset,
 /// ω_joint = direction·v_motor/gear_ratio, τ_joint = direction·gear_ratio·τ_motor; gains scale by
@@ -65,22 +66,7 @@ struct MotorRanges {
   void Validate() const;
 };
 
-/// Clamps x to [x_min, x_max], then truncates (x − x_min)·(2^bits − 1)/span to an integer, in
-/// single precision as the firmware does (bgkatz/motorcontrol math_ops.c). Asserts x_min < x_max as
-/// floats and 1 ≤ bits ≤ 16.
-uint32_t FloatToUint(double x, double x_min, double x_max, int bits);
-/// The inverse map: x_int·span/(2^bits − 1) + x_min, in single precision.
-double UintToFloat(uint32_t x_int, double x_min, double x_max, int bits);
-/// x as it arrives through a field of `bits` over [x_min, x_max]: UintToFloat(FloatToUint(x)).
-double OverTheWire(double x, double x_min, double x_max, int bits);
-
-/// Bit widths of the MIT fields.
-inline constexpr int kMitPositionBits = 16;
-inline constexpr int kMitVelocityBits = 12;
-inline constexpr int kMitGainBits = 12;
-inline constexpr int kMitTorqueBits = 12;
-
-/// One joint's MIT-mode command, joint side: what a command frame carries, in the joint's terms.
+/// One joint's impedance command, joint side: what a command frame carries, in the joint's terms.
 struct ImpedanceCommand {
   double p_ref_rad = 0.0;        ///< position reference, rad
   double omega_ref_rad_s = 0.0;  ///< velocity reference, rad/s
@@ -89,15 +75,6 @@ struct ImpedanceCommand {
   double tau_ff_nm = 0.0;        ///< feed-forward torque, N·m
 };
 using ImpedanceCommands = std::array<ImpedanceCommand, kNumJoints>;
-
-/// One MIT command, motor side: the values the frame's fields encode.
-struct MitCommand {
-  double p_rad = 0.0;      ///< position reference, rad
-  double v_rad_s = 0.0;    ///< velocity reference, rad/s
-  double kp = 0.0;         ///< position gain, N·m/rad
-  double kd = 0.0;         ///< velocity gain, N·m·s/rad
-  double tau_ff_nm = 0.0;  ///< feed-forward torque, N·m
-};
 
 /// One motor's mounting on its joint.
 struct JointMount {
@@ -113,11 +90,6 @@ struct JointMount {
 double JointAngleFromMotor(const JointMount& joint, double p_motor_rad);
 /// Motor position (rad) for a joint angle (rad): the inverse of JointAngleFromMotor.
 double MotorPositionFromJoint(const JointMount& joint, double q_rad);
-/// A joint-side command in the motor's terms: speeds scale by direction·gear_ratio, gains by
-/// 1/gear_ratio², torques by direction/gear_ratio.
-MitCommand MotorCommandFromJoint(const JointMount& joint, const ImpedanceCommand& c);
-/// A motor-side command in the joint's terms (the inverse map).
-ImpedanceCommand JointCommandFromMotor(const JointMount& joint, const MitCommand& c);
 
 /// The joint actuators: the experiment file's `motor` section. Gains and the armature are joint
 /// side; the torque limit and the protocol ranges are the motor's own.
@@ -207,18 +179,6 @@ struct MotorConfig {
   /// The torque limit at `joint`, joint side (gear_ratio × torque_limit_nm), N·m.
   double joint_torque_limit_nm(int joint) const { return gear_ratio[joint] * torque_limit_nm; }
 };
-
-/// `command` as the motor decodes it: every field through its fixed-point field (when
-/// config.quantize), in the joint's terms.
-ImpedanceCommand CommandOverTheWire(const MotorConfig& config, int joint,
-                                    const ImpedanceCommand& command);
-/// A measured joint angle, speed and torque as the reply reports them (when config.quantize).
-struct JointReading {
-  double q_rad = 0.0;
-  double omega_rad_s = 0.0;
-  double tau_nm = 0.0;
-};
-JointReading ReadingOverTheWire(const MotorConfig& config, int joint, const JointReading& truth);
 
 /// The host's velocity law (SimLimb and CanLimb alike), once per control step: the position
 /// reference integrates the speed command within the windup band around the measured angle (and,

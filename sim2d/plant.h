@@ -5,7 +5,8 @@
 /// second engine is a folder beside sim2d/box2d/ and one line of the engines' table.
 ///
 /// The configs a plant is built from (`sim`, `sensor`, PlantVariation) are in sim2d/sim_config.h,
-/// apart from any engine.
+/// apart from any engine. A plant is also given the motors' wire (sim2d::WireModel, the protocol's
+/// resolutions): it quantises its commands and readings through it, and names no protocol.
 
 #include <optional>
 
@@ -14,6 +15,7 @@
 #include "sim2d/limb_config.h"
 #include "sim2d/motor.h"
 #include "sim2d/sim_config.h"
+#include "sim2d/wire_model.h"
 
 namespace sim2d {
 

@@ -65,7 +65,8 @@ if(GAITLAB_BENCHMARKS)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PRIVATE ${module} benchmark::benchmark_main)
   endforeach()
-  target_link_libraries(sim2d_bench PRIVATE sim2d_box2d)
+  # The Box2D limb on the motors' wire, as training builds it.
+  target_link_libraries(sim2d_bench PRIVATE sim2d_box2d hw)
 endif()
 
 # Unit tests of app's experiment-file machinery: the schema (app_schema) and the experiment's keys

@@ -359,7 +359,7 @@ std::string LogInterfaceName(const std::string& bus_uri) {
 std::unique_ptr<sim2d::Plant> EmulatedLimb(const ExperimentConfig& config) {
   std::unique_ptr<sim2d::Plant> sim =
       sim2d::engines::MakePlant(config.engine, hw::EmulatorSimConfig(config.sim), config.limb,
-                                config.load, config.terrain, config.motor);
+                                config.load, config.terrain, config.motor, MotorWire(config));
   sim->Reset(HomePosture(config));
   return sim;
 }

@@ -139,7 +139,7 @@ void RequireRealControlPeriod(const ExperimentConfig& config, const std::string&
 /// the robot's interface through cannelloni, whose -I names it there).
 std::string LogInterfaceName(const std::string& bus_uri);
 /// The simulated limb emulated motors turn: the experiment's engine (sim.engine), limb, load and
-/// motors, ticking at the simulation's sub-step, posed at the home posture.
+/// motors (on MotorWire), ticking at the simulation's sub-step, posed at the home posture.
 std::unique_ptr<sim2d::Plant> EmulatedLimb(const ExperimentConfig& config);
 
 }  // namespace app::lab

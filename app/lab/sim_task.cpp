@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "hw/motor_protocol.h"
 #include "sim2d/engines/engines.h"
 
 namespace app::lab {
@@ -12,9 +13,14 @@ constexpr std::uint64_t kSensorStream = 5;
 
 }  // namespace
 
+std::shared_ptr<const sim2d::WireModel> MotorWire(const ExperimentConfig& config) {
+  return hw::MakeMotorProtocol(config.real.bus, config.motor);
+}
+
 SimTask::SimTask(const ExperimentConfig& config, std::uint64_t seed)
     : plant(sim2d::engines::MakePlant(config.engine, config.sim, config.limb, config.load,
-                                      config.terrain, config.motor, config.sensor)),
+                                      config.terrain, config.motor, MotorWire(config),
+                                      config.sensor)),
       env(*plant, config.limb, config.terrain, config.task, seed) {
   sim2d::PlantVariation nominal;
   nominal.noise_seed = DeriveSeed(seed, kSensorStream);

@@ -9,11 +9,16 @@
 #include "app/lab/experiment.h"
 #include "sim2d/plant.h"
 #include "sim2d/tracking_env.h"
+#include "sim2d/wire_model.h"
 
 namespace app::lab {
 
-/// Builds the simulated limb (the plant of `sim.engine`) and the tracking env of `config`; the
-/// env's generator and the sensors' noise are seeded from `seed`.
+/// The wire the experiment's motors speak (the protocol hw::MakeMotorProtocol picks for real.bus
+/// and the motor section): what every plant of the experiment quantises through.
+std::shared_ptr<const sim2d::WireModel> MotorWire(const ExperimentConfig& config);
+
+/// Builds the simulated limb (the plant of `sim.engine`, on MotorWire) and the tracking env of
+/// `config`; the env's generator and the sensors' noise are seeded from `seed`.
 struct SimTask {
   SimTask(const ExperimentConfig& config, std::uint64_t seed);
   const std::unique_ptr<sim2d::Plant> plant;

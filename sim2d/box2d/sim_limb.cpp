@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <box2d/box2d.h>
 
@@ -63,12 +64,13 @@ enum class JointMode { kVelocity, kImpedance };
 
 struct SimLimb::Impl {
   Impl(const SimConfig& s, const LimbConfig& l, const LoadConfig& ld, const TerrainConfig& t,
-       const MotorConfig& mo, const SensorConfig& se)
+       const MotorConfig& mo, std::shared_ptr<const WireModel> w, const SensorConfig& se)
       : sim(s),
         limb(l),
         load(ld),
         terrain(t),
         motor(mo),
+        wire(PlantWire(mo, std::move(w))),
         sensor(se),
         dynamics(l, ld, t.gravity_m_s2),
         model(l, ld.Modelled(), t.gravity_m_s2),
@@ -90,6 +92,7 @@ struct SimLimb::Impl {
   LoadConfig load;
   TerrainConfig terrain;
   MotorConfig motor;
+  std::shared_ptr<const WireModel> wire;  // NoWire() unless motor.quantize
   SensorConfig sensor;
   PlantVariation variation;
   bool variation_changed = false;
@@ -340,10 +343,10 @@ void SimLimb::Impl::Measure() {
     // Both draws always happen, so the noise's sequence does not depend on its size.
     const double n_q = unit(noise_rng);
     const double n_w = unit(noise_rng);
-    const JointReading reading =
-        ReadingOverTheWire(motor, i,
-                           {state.q_rad[i] + angle_noise_rad * n_q,
-                            state.omega_rad_s[i] + velocity_noise_rad_s * n_w, state.tau_nm[i]});
+    const JointReading reading = wire->ReadingOverTheWire(
+        motor, i,
+        {state.q_rad[i] + angle_noise_rad * n_q, state.omega_rad_s[i] + velocity_noise_rad_s * n_w,
+         state.tau_nm[i]});
     m.q_rad[i] = reading.q_rad;
     m.omega_rad_s[i] = reading.omega_rad_s;
   }
@@ -355,13 +358,14 @@ void SimLimb::Impl::QueueCommand(const JointVector& omega_cmd) {
   const JointVector bias = model.BiasTorques(m.q_rad, m.omega_rad_s);
   const JointVector unbounded = JointVector::Constant(std::numeric_limits<double>::infinity());
   ImpedanceCommands commands = controller.Step(omega_cmd, m.q_rad, bias, -unbounded, unbounded);
-  for (int i = 0; i < kNumJoints; ++i) commands[i] = CommandOverTheWire(motor, i, commands[i]);
+  for (int i = 0; i < kNumJoints; ++i)
+    commands[i] = wire->CommandOverTheWire(motor, i, commands[i]);
   queue.push_back({state.t_s + plant_motor.latency_s, commands});
 }
 
 SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
                  const TerrainConfig& terrain, const MotorConfig& motor,
-                 const SensorConfig& sensor) {
+                 std::shared_ptr<const WireModel> wire, const SensorConfig& sensor) {
   base::Check(sim, "sim");
   base::Check(limb, "limb");
   base::Check(load, "load");
@@ -370,7 +374,7 @@ SimLimb::SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig&
   base::Check(sensor, "sensor");
   base::CheckRule([&] { CheckSimFitsLimb(sim, limb); },
                   base::KeyMap().Add("sim", sim).Add("limb", limb));
-  impl_ = std::make_unique<Impl>(sim, limb, load, terrain, motor, sensor);
+  impl_ = std::make_unique<Impl>(sim, limb, load, terrain, motor, std::move(wire), sensor);
   Impl& m = *impl_;
   m.h_s = sim.control_period_s / sim.substeps;
   for (int i = 0; i < kNumJoints; ++i) {
@@ -453,7 +457,7 @@ void SimLimb::SetVariation(const PlantVariation& variation) {
 
 void SimLimb::SetImpedance(int joint, const ImpedanceCommand& command) {
   GAITLAB_DEMAND(joint >= 0 && joint < kNumJoints);
-  // The MIT frames the emulator decodes are bounded integers: a non-finite field is a bug.
+  // The frames the emulator decodes carry bounded fixed-point fields: a non-finite one is a bug.
   GAITLAB_DEMAND(std::isfinite(command.p_ref_rad) && std::isfinite(command.omega_ref_rad_s) &&
                  std::isfinite(command.kp_nm_per_rad) && std::isfinite(command.kd_nm_s_per_rad) &&
                  std::isfinite(command.tau_ff_nm));

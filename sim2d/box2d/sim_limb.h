@@ -16,17 +16,20 @@
 #include "sim2d/motor.h"
 #include "sim2d/plant.h"
 #include "sim2d/sim_config.h"
+#include "sim2d/wire_model.h"
 
 namespace sim2d::box2d {
 
 /// The simulated limb on Box2D. Joints are in velocity mode after construction, Reset and Command;
-/// SetImpedance puts one joint under a raw MIT command until the next Command or Reset.
+/// SetImpedance puts one joint under a raw motor command until the next Command or Reset.
 class SimLimb final : public Plant {
  public:
   /// Checks every config (base::Check) and poses the limb at rest mid-range; call Reset to start
-  /// an attempt. @throws base::InvalidField naming the offending key.
+  /// an attempt. Commands and readings cross `wire` (the motors' protocol) when motor.quantize;
+  /// demands a `wire`. @throws base::InvalidField naming the offending key.
   SimLimb(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
-          const TerrainConfig& terrain, const MotorConfig& motor, const SensorConfig& sensor = {});
+          const TerrainConfig& terrain, const MotorConfig& motor,
+          std::shared_ptr<const WireModel> wire, const SensorConfig& sensor = {});
   ~SimLimb() override;
   SimLimb(const SimLimb&) = delete;
   SimLimb& operator=(const SimLimb&) = delete;
@@ -40,9 +43,9 @@ class SimLimb final : public Plant {
   /// from the measured state, through the wire (motor.quantize); that command acts
   /// motor.latency_s later.
   void Command(const JointVector& omega_cmd_rad_s) override;
-  /// Puts joint (0-based) under the MIT law with this command at once (no latency, no quantising:
-  /// the motor emulator passes what came over its own wire). Held until replaced, or until Command
-  /// or Reset.
+  /// Puts joint (0-based) under the motor's law with this command at once (no latency, no
+  /// quantising: the motor emulator passes what came over its own wire). Held until replaced, or
+  /// until Command or Reset.
   void SetImpedance(int joint, const ImpedanceCommand& command) override;
   /// Changes the plant from the next Reset on (domain randomisation).
   void SetVariation(const PlantVariation& variation) override;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <utility>
 
 #include "base/demand.h"
 #include "sim2d/box2d/sim_limb.h"
@@ -12,13 +13,13 @@ namespace {
 
 using Maker = std::unique_ptr<Plant> (*)(const SimConfig&, const LimbConfig&, const LoadConfig&,
                                          const TerrainConfig&, const MotorConfig&,
-                                         const SensorConfig&);
+                                         std::shared_ptr<const WireModel>, const SensorConfig&);
 
 template <class Engine>
 std::unique_ptr<Plant> Make(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
                             const TerrainConfig& terrain, const MotorConfig& motor,
-                            const SensorConfig& sensor) {
-  return std::make_unique<Engine>(sim, limb, load, terrain, motor, sensor);
+                            std::shared_ptr<const WireModel> wire, const SensorConfig& sensor) {
+  return std::make_unique<Engine>(sim, limb, load, terrain, motor, std::move(wire), sensor);
 }
 
 struct Row {
@@ -47,12 +48,13 @@ std::span<const std::string_view> EngineNames() {
 std::unique_ptr<Plant> MakePlant(const EngineConfig& engine, const SimConfig& sim,
                                  const LimbConfig& limb, const LoadConfig& load,
                                  const TerrainConfig& terrain, const MotorConfig& motor,
+                                 std::shared_ptr<const WireModel> wire,
                                  const SensorConfig& sensor) {
   base::Check(engine, "sim");  // refuses a name outside the table
   const auto* row = std::find_if(kEngines.begin(), kEngines.end(),
                                  [&engine](const Row& r) { return r.name == engine.name; });
   GAITLAB_DEMAND(row != kEngines.end());
-  return row->make(sim, limb, load, terrain, motor, sensor);
+  return row->make(sim, limb, load, terrain, motor, std::move(wire), sensor);
 }
 
 }  // namespace sim2d::engines

@@ -12,14 +12,18 @@
 #include "sim2d/motor.h"
 #include "sim2d/plant.h"
 #include "sim2d/sim_config.h"
+#include "sim2d/wire_model.h"
 
 namespace sim2d::engines {
 
-/// The plant of `engine`, built from these configs (the engine's constructor checks them).
+/// The plant of `engine`, built from these configs (the engine's constructor checks them), whose
+/// commands and readings cross `wire` (the motors' protocol, hw::MakeMotorProtocol's) when
+/// motor.quantize. Demands a `wire`.
 /// @throws base::InvalidField naming the offending key (`sim.engine` for a name not in the table).
 std::unique_ptr<Plant> MakePlant(const EngineConfig& engine, const SimConfig& sim,
                                  const LimbConfig& limb, const LoadConfig& load,
                                  const TerrainConfig& terrain, const MotorConfig& motor,
+                                 std::shared_ptr<const WireModel> wire,
                                  const SensorConfig& sensor = {});
 
 }  // namespace sim2d::engines

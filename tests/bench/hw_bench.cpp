@@ -18,7 +18,7 @@ namespace {
 
 void BM_PackCommand(benchmark::State& state) {
   const sim2d::MotorRanges model;
-  sim2d::MitCommand c{0.3, -1.2, 0.0, 4.0, 1.1};
+  hw::MitCommand c{0.3, -1.2, 0.0, 4.0, 1.1};
   for (auto _ : state) {
     c.v_rad_s += 1e-6;
     benchmark::DoNotOptimize(PackCommand(c, model));

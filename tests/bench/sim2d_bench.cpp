@@ -2,10 +2,12 @@
 // for choosing sim.substeps / sim.velocity_iterations, how well each setting does what it is told.
 //   build-NAME/tests/bench/sim2d_bench   (or with --benchmark_filter=...)
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include <benchmark/benchmark.h>
 
+#include "hw/motor_protocol.h"
 #include "sim2d/box2d/sim_limb.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/kinematics.h"
@@ -17,6 +19,11 @@ using box2d::SimLimb;
 
 constexpr double kPi = std::numbers::pi;
 const JointVector kHome(0.9, -1.6, 0.4);  // endpoint 5 cm above the ground, nothing touching
+
+// The limb's wire, as in training: the default motors' protocol (MIT).
+std::shared_ptr<const WireModel> Wire() {
+  return hw::MakeMotorProtocol(hw::MotorBusConfig{}, MotorConfig{});
+}
 
 LoadConfig Load(double mass_kg) {
   LoadConfig load;
@@ -35,7 +42,7 @@ SimConfig Stepping(int substeps, int velocity_iterations) {
 // the worst chain stretch (|body − FK|, µm) and the worst RMS |τ − ID| (N·m) over a 1 s motion
 // at 7 kg.
 void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
-  SimLimb bare(cfg, LimbConfig{}, Load(0.0), TerrainConfig{}, MotorConfig{});
+  SimLimb bare(cfg, LimbConfig{}, Load(0.0), TerrainConfig{}, MotorConfig{}, Wire());
   double speed_err = 0;
   for (const JointVector& cmd :
        {JointVector(0.5, 0, 0), JointVector(0.25, -0.25, 0.25), JointVector(-0.5, 0.5, -0.5)}) {
@@ -48,7 +55,7 @@ void MeasureAccuracy(benchmark::State& state, const SimConfig& cfg) {
       }
     }
   }
-  SimLimb heavy(cfg, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{});
+  SimLimb heavy(cfg, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{}, Wire());
   heavy.Reset(kHome);
   double stretch = 0, sq_err = 0;
   JointVector q_prev = heavy.state().q_rad, w_prev = heavy.state().omega_rad_s;
@@ -79,7 +86,7 @@ void BM_ControlStep(benchmark::State& state) {
   const double mass = static_cast<double>(state.range(0));
   const SimConfig cfg =
       Stepping(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
-  SimLimb sim(cfg, LimbConfig{}, Load(mass), TerrainConfig{}, MotorConfig{});
+  SimLimb sim(cfg, LimbConfig{}, Load(mass), TerrainConfig{}, MotorConfig{}, Wire());
   sim.Reset(kHome);
   int k = 0;
   for (auto _ : state) {
@@ -107,7 +114,7 @@ void BM_Reset(benchmark::State& state) {
   SimConfig cfg;
   cfg.reset_rebuilds_world = state.range(1) != 0;
   SimLimb sim(cfg, LimbConfig{}, Load(static_cast<double>(state.range(0))), TerrainConfig{},
-              MotorConfig{});
+              MotorConfig{}, Wire());
   for (auto _ : state) {
     sim.Reset(kHome);
     benchmark::DoNotOptimize(sim.state().q_rad);
@@ -119,7 +126,7 @@ BENCHMARK(BM_Reset)->ArgNames({"load_kg", "rebuild"})->Args({0, 1})->Args({7, 1}
 // Building the world (no settling: the constructor only poses the limb).
 void BM_Construct(benchmark::State& state) {
   for (auto _ : state) {
-    SimLimb sim(SimConfig{}, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{});
+    SimLimb sim(SimConfig{}, LimbConfig{}, Load(7.0), TerrainConfig{}, MotorConfig{}, Wire());
     benchmark::DoNotOptimize(sim.state().q_rad);
   }
   state.SetItemsProcessed(state.iterations());

@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     assert(size < hw::kMitReplyLen);
   }
   if (size == hw::kMitCommandLen && !hw::ClassifySpecial(bytes)) {
-    const sim2d::MitCommand c = hw::UnpackCommand(bytes, model);
+    const hw::MitCommand c = hw::UnpackCommand(bytes, model);
     assert(inside(c.p_rad, model.p_min_rad, model.p_max_rad));
     assert(inside(c.v_rad_s, model.v_min_rad_s, model.v_max_rad_s));
     assert(inside(c.kp, model.kp_min, model.kp_max) && inside(c.kd, model.kd_min, model.kd_max));

@@ -27,9 +27,7 @@ double Ms(Clock::duration d) {
 // field truncates (AK80-9, direct drive).
 double QuantisedSpeed(double omega) {
   const sim2d::MotorRanges m;
-  return sim2d::UintToFloat(
-      sim2d::FloatToUint(omega, m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits),
-      m.v_min_rad_s, m.v_max_rad_s, sim2d::kMitVelocityBits);
+  return OverTheWire(omega, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
 }
 
 // The limb's safety tests, run against MIT and against the test protocol (a reply per command, and
@@ -263,8 +261,7 @@ TEST(CanLimbTest, HomingSpeedIsCapped) {
     if (e.sent || e.frame.len != kMitCommandLen ||
         ClassifySpecial(std::span(e.frame.data.data(), 8)))
       continue;
-    const sim2d::MitCommand c =
-        UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{});
+    const MitCommand c = UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{});
     fastest = std::max(fastest, std::abs(c.v_rad_s));
     ++commands;
   }
@@ -865,7 +862,8 @@ TEST_P(CanLimbSafetyTest, ErrorFramesBusOffAndFailedWritesStopTheLimb) {
 // limb.
 TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
   sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{},
+                                 MakeMotorProtocol(MotorBusConfig{}, sim2d::MotorConfig{}));
   sim.Reset(ClearPose());
   const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) / "dry_run.log";
   std::atomic<bool> stop{false};

@@ -178,7 +178,8 @@ TEST(EmergencyStopTest, ACrashInMotorModeStillSendsZeroVelocityThenExit) {
     if (pid == 0) CrashInMotorMode(std::move(pair.a), dir, c.crash);
     pair.a.reset();
     sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                                   sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+                                   sim2d::TerrainConfig{}, sim2d::MotorConfig{},
+                                   MakeMotorProtocol(MotorBusConfig{}, sim2d::MotorConfig{}));
     sim.Reset(ClearPose());
     EmulatorConfig emulated;
     emulated.record_wire = true;

@@ -23,7 +23,7 @@ CanFrame Special(uint32_t id, MitSpecial special) {
   return MakeFrame(id, {b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]});
 }
 
-CanFrame Command(uint32_t id, const sim2d::MitCommand& c) {
+CanFrame Command(uint32_t id, const MitCommand& c) {
   const auto b = PackCommand(c, kAk);
   return MakeFrame(id, {b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]});
 }
@@ -52,8 +52,8 @@ TEST(MotorEmulatorTest, RepliesToEveryFrameWithTheLimbsState) {
     EXPECT_EQ(*r->error_code, 0);
   }
   // A command is answered too; a frame for a motor that does not exist is not.
-  EXPECT_TRUE(Ask(bus, Command(2, sim2d::MitCommand{0, 0, 0, 1.0, 0})).has_value());
-  EXPECT_FALSE(Ask(bus, Command(7, sim2d::MitCommand{}), milliseconds(30)).has_value());
+  EXPECT_TRUE(Ask(bus, Command(2, MitCommand{0, 0, 0, 1.0, 0})).has_value());
+  EXPECT_FALSE(Ask(bus, Command(7, MitCommand{}), milliseconds(30)).has_value());
   EXPECT_FALSE(Ask(bus, MakeFrame(1, {1, 2, 3}), milliseconds(30)).has_value());
   rig.StopEmulator();
   const EmulatorCounters c = rig.emulator->counters();
@@ -69,7 +69,7 @@ TEST(MotorEmulatorTest, RepliesToEveryFrameWithTheLimbsState) {
 TEST(MotorEmulatorTest, AppliesTheTorqueLawOnlyInMotorMode) {
   Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
   CanBus& bus = *rig.limb_bus;
-  const sim2d::MitCommand push{0.0, 0.0, 0.0, 0.0, 1.5};
+  const MitCommand push{0.0, 0.0, 0.0, 0.0, 1.5};
   Ask(bus, Command(3, push));  // not in motor mode: ignored
   EXPECT_EQ(rig.emulator->counters().commands_applied, 0u);
   ASSERT_TRUE(Ask(bus, Special(3, MitSpecial::kEnterMotorMode)));
@@ -98,7 +98,7 @@ TEST(MotorEmulatorTest, GoesLimpWithoutCommands) {
   Rig rig(config, Rig::Transport::kMemory);
   CanBus& bus = *rig.limb_bus;
   Ask(bus, Special(1, MitSpecial::kEnterMotorMode));
-  Ask(bus, Command(1, sim2d::MitCommand{ClearPose()[0], 0.0, 20.0, 1.0, 0.5}));
+  Ask(bus, Command(1, MitCommand{ClearPose()[0], 0.0, 20.0, 1.0, 0.5}));
   EXPECT_EQ(rig.emulator->commands()[0].kp_nm_per_rad > 0, true);
   std::this_thread::sleep_for(milliseconds(60));  // > 25 ms + one tick
   const auto limp = rig.emulator->commands()[0];

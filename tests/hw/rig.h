@@ -57,13 +57,14 @@ void RunRealtime(Body&& body) {
 struct Rig {
   enum class Transport { kUdp, kMemory };
 
-  /// The emulated motors sit on `mount` and speak `protocol`.
+  /// The emulated motors sit on `mount` and speak `protocol`; the simulated limb quantises through
+  /// the same protocol's wire.
   explicit Rig(EmulatorConfig config, Transport transport = Transport::kUdp,
                const sim2d::JointVector& start = ClearPose(),
                int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {},
                ProtocolKind protocol = ProtocolKind::kMit)
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
-            sim2d::MotorConfig{}),
+            sim2d::MotorConfig{}, MakeProtocol(protocol, mount)),
         kind(protocol) {
     sim.Reset(start);
     config.record_wire = true;

@@ -9,7 +9,8 @@
 //   reading   id 0x180 + node, 6 bytes: q int16 (mrad) | ω int16 (mrad/s) | τ int16 (mN·m),
 //                              8 bytes: and temperature int8 (°C) | fault uint8
 //
-// Values are motor side (the mounting is the motor section's), nodes are the bus's CAN ids.
+// Values are motor side (the mounting is the motor section's), nodes are the bus's CAN ids. The
+// plant's wire (sim2d::WireModel) is the same fields' round trip.
 
 #include <algorithm>
 #include <cmath>
@@ -49,15 +50,8 @@ class TestProtocol final : public MotorProtocol {
   CanFrame CommandFrame(int joint, const sim2d::ImpedanceCommand& command,
                         bool* adjusted) const override {
     if (adjusted != nullptr) *adjusted = false;  // no reserved patterns
-    const sim2d::MitCommand m = sim2d::MotorCommandFromJoint(motor_.mount(joint), command);
-    CanFrame f;
+    CanFrame f = CommandPayload(motor_.mount(joint), command);
     f.id = kCommandBase + Node(joint);
-    f.len = 8;
-    PutInt16(f, 0, m.p_rad * kMilli);
-    PutInt16(f, 2, m.v_rad_s * kMilli);
-    f.data[4] = static_cast<uint8_t>(std::clamp(std::lround(m.kp), 0L, 255L));
-    f.data[5] = static_cast<uint8_t>(std::clamp(std::lround(m.kd / kKdPerCount), 0L, 255L));
-    PutInt16(f, 6, m.tau_ff_nm * kMilli);
     return f;
   }
   Feedback Decode(const CanFrame& frame) const override {
@@ -69,17 +63,9 @@ class TestProtocol final : public MotorProtocol {
     feedback.kind = Feedback::Kind::kRejected;
     const int j = JointOf(id - kReadingBase);
     if (j < 0 || (frame.len != 6 && frame.len != 8)) return feedback;
-    const sim2d::JointMount mount = motor_.mount(j);
     feedback.kind = Feedback::Kind::kReading;
     feedback.joint = j;
-    MotorReading& r = feedback.reading;
-    r.q_rad = sim2d::JointAngleFromMotor(mount, GetInt16(frame, 0) / kMilli);
-    r.omega_rad_s = mount.direction * GetInt16(frame, 2) / kMilli / mount.gear_ratio;
-    r.tau_nm = mount.direction * mount.gear_ratio * GetInt16(frame, 4) / kMilli;
-    if (frame.len == 8) {
-      r.temperature_c = static_cast<int8_t>(frame.data[6]);
-      r.fault_code = frame.data[7];
-    }
+    feedback.reading = ReadingOf(motor_.mount(j), frame);
     return feedback;
   }
   std::string FaultName(uint32_t code) const override {
@@ -115,30 +101,13 @@ class TestProtocol final : public MotorProtocol {
       request.kind = MotorRequest::Kind::kMalformed;
       return request;
     }
-    sim2d::MitCommand m;
-    m.p_rad = GetInt16(frame, 0) / kMilli;
-    m.v_rad_s = GetInt16(frame, 2) / kMilli;
-    m.kp = frame.data[4];
-    m.kd = frame.data[5] * kKdPerCount;
-    m.tau_ff_nm = GetInt16(frame, 6) / kMilli;
     request.kind = MotorRequest::Kind::kCommand;
-    request.command = sim2d::JointCommandFromMotor(motor_.mount(request.joint), m);
+    request.command = CommandOf(motor_.mount(request.joint), frame);
     return request;
   }
   CanFrame EncodeReading(int joint, const MotorReading& reading) const override {
-    const sim2d::JointMount mount = motor_.mount(joint);
-    CanFrame f;
+    CanFrame f = ReadingPayload(motor_.mount(joint), reading);
     f.id = kReadingBase + Node(joint);
-    f.len = 6;
-    PutInt16(f, 0, sim2d::MotorPositionFromJoint(mount, reading.q_rad) * kMilli);
-    PutInt16(f, 2, mount.direction * mount.gear_ratio * reading.omega_rad_s * kMilli);
-    PutInt16(f, 4, mount.direction * reading.tau_nm / mount.gear_ratio * kMilli);
-    if (reading.temperature_c || reading.fault_code) {
-      f.len = 8;
-      f.data[6] = static_cast<uint8_t>(
-          static_cast<int8_t>(std::clamp(reading.temperature_c.value_or(0), -128, 127)));
-      f.data[7] = static_cast<uint8_t>(reading.fault_code.value_or(0));
-    }
     return f;
   }
   void Garble(CanFrame* frame, std::mt19937_64& rng) const override {
@@ -158,6 +127,23 @@ class TestProtocol final : public MotorProtocol {
     }
   }
 
+  sim2d::ImpedanceCommand CommandOverTheWire(
+      const sim2d::MotorConfig& motor, int joint,
+      const sim2d::ImpedanceCommand& command) const override {
+    const sim2d::JointMount mount = motor.mount(joint);
+    return CommandOf(mount, CommandPayload(mount, command));
+  }
+  sim2d::JointReading ReadingOverTheWire(const sim2d::MotorConfig& motor, int joint,
+                                         const sim2d::JointReading& truth) const override {
+    const sim2d::JointMount mount = motor.mount(joint);
+    MotorReading reading;
+    reading.q_rad = truth.q_rad;
+    reading.omega_rad_s = truth.omega_rad_s;
+    reading.tau_nm = truth.tau_nm;
+    const MotorReading back = ReadingOf(mount, ReadingPayload(mount, reading));
+    return {back.q_rad, back.omega_rad_s, back.tau_nm};
+  }
+
  private:
   uint8_t Node(int joint) const { return static_cast<uint8_t>(bus_.can_id[joint]); }
   int JointOf(uint32_t node) const {
@@ -165,6 +151,53 @@ class TestProtocol final : public MotorProtocol {
       if (static_cast<uint32_t>(bus_.can_id[j]) == node) return j;
     }
     return -1;
+  }
+  // A command's and a reading's fields (the frame without its id), and back, joint side.
+  static CanFrame CommandPayload(const sim2d::JointMount& mount,
+                                 const sim2d::ImpedanceCommand& command) {
+    const MitCommand m = MotorCommandFromJoint(mount, command);
+    CanFrame f;
+    f.len = 8;
+    PutInt16(f, 0, m.p_rad * kMilli);
+    PutInt16(f, 2, m.v_rad_s * kMilli);
+    f.data[4] = static_cast<uint8_t>(std::clamp(std::lround(m.kp), 0L, 255L));
+    f.data[5] = static_cast<uint8_t>(std::clamp(std::lround(m.kd / kKdPerCount), 0L, 255L));
+    PutInt16(f, 6, m.tau_ff_nm * kMilli);
+    return f;
+  }
+  static sim2d::ImpedanceCommand CommandOf(const sim2d::JointMount& mount, const CanFrame& f) {
+    MitCommand m;
+    m.p_rad = GetInt16(f, 0) / kMilli;
+    m.v_rad_s = GetInt16(f, 2) / kMilli;
+    m.kp = f.data[4];
+    m.kd = f.data[5] * kKdPerCount;
+    m.tau_ff_nm = GetInt16(f, 6) / kMilli;
+    return JointCommandFromMotor(mount, m);
+  }
+  static CanFrame ReadingPayload(const sim2d::JointMount& mount, const MotorReading& reading) {
+    CanFrame f;
+    f.len = 6;
+    PutInt16(f, 0, sim2d::MotorPositionFromJoint(mount, reading.q_rad) * kMilli);
+    PutInt16(f, 2, mount.direction * mount.gear_ratio * reading.omega_rad_s * kMilli);
+    PutInt16(f, 4, mount.direction * reading.tau_nm / mount.gear_ratio * kMilli);
+    if (reading.temperature_c || reading.fault_code) {
+      f.len = 8;
+      f.data[6] = static_cast<uint8_t>(
+          static_cast<int8_t>(std::clamp(reading.temperature_c.value_or(0), -128, 127)));
+      f.data[7] = static_cast<uint8_t>(reading.fault_code.value_or(0));
+    }
+    return f;
+  }
+  static MotorReading ReadingOf(const sim2d::JointMount& mount, const CanFrame& f) {
+    MotorReading r;
+    r.q_rad = sim2d::JointAngleFromMotor(mount, GetInt16(f, 0) / kMilli);
+    r.omega_rad_s = mount.direction * GetInt16(f, 2) / kMilli / mount.gear_ratio;
+    r.tau_nm = mount.direction * mount.gear_ratio * GetInt16(f, 4) / kMilli;
+    if (f.len == 8) {
+      r.temperature_c = static_cast<int8_t>(f.data[6]);
+      r.fault_code = f.data[7];
+    }
+    return r;
   }
   static void PutInt16(CanFrame& f, int at, double counts) {
     const auto v = static_cast<int16_t>(std::clamp(std::lround(counts), -32767L, 32767L));

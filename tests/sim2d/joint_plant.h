@@ -4,7 +4,8 @@
 /// under the same motor model, integrated by semi-implicit Euler with the implicit law's
 /// acceleration. No contacts and no terrain: the joints stop at their limits, and that is the only
 /// interference besides a NaN. Everything it needs is engine-neutral sim2d (the motor law, the
-/// host's controller, the wire, the configs): a new engine needs no more from sim2d than this.
+/// host's controller, the wire model it is given, the configs): a new engine needs no more from
+/// sim2d than this.
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 #include "base/demand.h"
 #include "base/fields.h"
@@ -24,6 +26,7 @@
 #include "sim2d/motor.h"
 #include "sim2d/plant.h"
 #include "sim2d/sim_config.h"
+#include "sim2d/wire_model.h"
 
 namespace sim2d::testing {
 
@@ -31,12 +34,13 @@ class JointPlant final : public Plant {
  public:
   JointPlant(const SimConfig& sim, const LimbConfig& limb, const LoadConfig& load,
              const TerrainConfig& terrain, const MotorConfig& motor,
-             const SensorConfig& sensor = {})
+             std::shared_ptr<const WireModel> wire, const SensorConfig& sensor = {})
       : sim_(sim),
         limb_(limb),
         load_(load),
         terrain_(terrain),
         motor_(motor),
+        wire_(PlantWire(motor, std::move(wire))),
         sensor_(sensor),
         plant_motor_(motor),
         dynamics_(limb, load, terrain.gravity_m_s2),
@@ -178,7 +182,9 @@ class JointPlant final : public Plant {
     const JointVector unbounded = JointVector::Constant(std::numeric_limits<double>::infinity());
     ImpedanceCommands commands = controller_.Step(
         omega_cmd, m.q_rad, model_.BiasTorques(m.q_rad, m.omega_rad_s), -unbounded, unbounded);
-    for (int i = 0; i < kNumJoints; ++i) commands[i] = CommandOverTheWire(motor_, i, commands[i]);
+    for (int i = 0; i < kNumJoints; ++i) {
+      commands[i] = wire_->CommandOverTheWire(motor_, i, commands[i]);
+    }
     return commands;
   }
   void Measure() {
@@ -187,7 +193,7 @@ class JointPlant final : public Plant {
     for (int i = 0; i < kNumJoints; ++i) {
       const double q = state_.q_rad[i] + angle_noise_rad_ * unit(noise_rng_);
       const double w = state_.omega_rad_s[i] + velocity_noise_rad_s_ * unit(noise_rng_);
-      const JointReading r = ReadingOverTheWire(motor_, i, {q, w, state_.tau_nm[i]});
+      const JointReading r = wire_->ReadingOverTheWire(motor_, i, {q, w, state_.tau_nm[i]});
       m.q_rad[i] = r.q_rad;
       m.omega_rad_s[i] = r.omega_rad_s;
     }
@@ -199,6 +205,7 @@ class JointPlant final : public Plant {
   LoadConfig load_;
   TerrainConfig terrain_;
   MotorConfig motor_;
+  std::shared_ptr<const WireModel> wire_;  // NoWire() unless motor.quantize
   SensorConfig sensor_;
   PlantVariation variation_;
   MotorConfig plant_motor_;

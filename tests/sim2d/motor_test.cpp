@@ -1,5 +1,6 @@
-// The motor model of sim2d/motor.h: the protocol's fixed-point fields, the mounting, the host's
-// velocity law and the implicit evaluation of the firmware's law with armature and friction.
+// The motor model of sim2d/motor.h: the mounting, the host's velocity law and the implicit
+// evaluation of the firmware's law with armature and friction (the wire's fixed point is the
+// protocol's: tests/hw/mit_protocol_test.cpp).
 #include "sim2d/motor.h"
 
 #include <cmath>
@@ -20,79 +21,12 @@ double Law(const ImpedanceCommand& c, double q, double w) {
          c.tau_ff_nm;
 }
 
-TEST(Motor, FixedPointFieldsFollowTheFirmware) {
-  // The ends map to 0 and 2^bits − 1, out-of-range values clamp, NaN goes to the low end.
-  EXPECT_EQ(FloatToUint(-12.5, -12.5, 12.5, 16), 0u);
-  EXPECT_EQ(FloatToUint(12.5, -12.5, 12.5, 16), 65535u);
-  EXPECT_EQ(FloatToUint(100.0, -12.5, 12.5, 16), 65535u);
-  EXPECT_EQ(FloatToUint(-100.0, -50, 50, 12), 0u);
-  EXPECT_EQ(FloatToUint(std::nan(""), -50, 50, 12), 0u);
-  // Truncation, not rounding: zero on a symmetric 12-bit range lands half a step low, as on the
-  // real motor (2047.5 → 2047).
-  EXPECT_EQ(FloatToUint(0.0, -50, 50, 12), 2047u);
-  const double step = 100.0 / 4095.0;
-  EXPECT_NEAR(OverTheWire(0.0, -50, 50, 12), -0.5 * step, 1e-5);
-  // Every value comes back within one step below it.
-  for (double v = -49.9; v < 49.9; v += 0.137) {
-    const double back = OverTheWire(v, -50, 50, 12);
-    EXPECT_LE(back, v + 1e-5);
-    EXPECT_GT(back, v - step - 1e-5);
-  }
-  // A value on the grid survives the round trip.
-  EXPECT_EQ(FloatToUint(UintToFloat(1234, -18, 18, 12), -18, 18, 12), 1234u);
-}
-
 TEST(Motor, MountingMapsAreInverses) {
   const JointMount mount{-1, 2.5, 0.3};
   for (double q : {-1.0, 0.0, 0.7}) {
     EXPECT_NEAR(JointAngleFromMotor(mount, MotorPositionFromJoint(mount, q)), q, 1e-15);
   }
-  const ImpedanceCommand c{0.4, -0.8, 60.0, 5.0, -3.0};
-  const MitCommand m = MotorCommandFromJoint(mount, c);
-  EXPECT_DOUBLE_EQ(m.p_rad, -2.5 * (0.4 - 0.3));
-  EXPECT_DOUBLE_EQ(m.v_rad_s, -1 * 2.5 * -0.8);
-  EXPECT_DOUBLE_EQ(m.kp, 60.0 / 6.25);
-  EXPECT_DOUBLE_EQ(m.kd, 5.0 / 6.25);
-  EXPECT_DOUBLE_EQ(m.tau_ff_nm, -1 * -3.0 / 2.5);
-  const ImpedanceCommand back = JointCommandFromMotor(mount, m);
-  EXPECT_NEAR(back.p_ref_rad, c.p_ref_rad, 1e-15);
-  EXPECT_NEAR(back.omega_ref_rad_s, c.omega_ref_rad_s, 1e-15);
-  EXPECT_NEAR(back.kp_nm_per_rad, c.kp_nm_per_rad, 1e-12);
-  EXPECT_NEAR(back.kd_nm_s_per_rad, c.kd_nm_s_per_rad, 1e-12);
-  EXPECT_NEAR(back.tau_ff_nm, c.tau_ff_nm, 1e-15);
-  // The law's torque is the same on both sides of the gear: τ_joint = direction·ratio·τ_motor.
-  const double q = 0.35, w = 0.2;
-  const double tau_motor = m.kp * (m.p_rad - MotorPositionFromJoint(mount, q)) +
-                           m.kd * (m.v_rad_s - mount.direction * mount.gear_ratio * w) +
-                           m.tau_ff_nm;
-  EXPECT_NEAR(mount.direction * mount.gear_ratio * tau_motor, Law(c, q, w), 1e-12);
-}
-
-TEST(Motor, CommandsAndRepliesCrossTheWireQuantised) {
-  MotorConfig motor;
-  const ImpedanceCommand c{0.123456, 0.3, 20.0, 5.0, 1.234};
-  const ImpedanceCommand wire = CommandOverTheWire(motor, 1, c);
-  EXPECT_NE(wire.p_ref_rad, c.p_ref_rad);
-  EXPECT_NEAR(wire.p_ref_rad, c.p_ref_rad, 25.0 / 65535 + 1e-6);
-  EXPECT_NEAR(wire.omega_ref_rad_s, c.omega_ref_rad_s, 100.0 / 4095 + 1e-6);
-  EXPECT_NEAR(wire.kp_nm_per_rad, c.kp_nm_per_rad, 500.0 / 4095 + 1e-6);
-  EXPECT_NEAR(wire.kd_nm_s_per_rad, c.kd_nm_s_per_rad, 5.0 / 4095 + 1e-6);
-  EXPECT_NEAR(wire.tau_ff_nm, c.tau_ff_nm, 36.0 / 4095 + 1e-6);
-  // Replies: speeds arrive on the 12-bit grid the policy then sees.
-  const JointReading r = ReadingOverTheWire(motor, 0, {0.5, 0.3, 2.0});
-  const double steps = (r.omega_rad_s + 50.0) * 4095.0 / 100.0;
-  EXPECT_NEAR(steps, std::round(steps), 1e-3);
-  EXPECT_NE(r.omega_rad_s, 0.3);
-  // With a reduction the joint-side grid is finer by the ratio.
-  motor.gear_ratio[0] = 4.0;
-  const JointReading geared = ReadingOverTheWire(motor, 0, {0.5, 0.3, 2.0});
-  EXPECT_NEAR(geared.omega_rad_s, 0.3, 100.0 / 4095 / 4 + 1e-6);
-  // quantize off: the truth, bit for bit.
-  motor.quantize = false;
-  const ImpedanceCommand exact = CommandOverTheWire(motor, 1, c);
-  EXPECT_EQ(exact.p_ref_rad, c.p_ref_rad);
-  EXPECT_EQ(exact.tau_ff_nm, c.tau_ff_nm);
-  EXPECT_EQ(ReadingOverTheWire(motor, 0, {0.5, 0.3, 2.0}).omega_rad_s, 0.3);
+  EXPECT_DOUBLE_EQ(MotorPositionFromJoint(mount, 0.4), -2.5 * (0.4 - 0.3));
 }
 
 TEST(Motor, GainsOutsideTheProtocolRangesNameTheKey) {

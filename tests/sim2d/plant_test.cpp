@@ -179,6 +179,79 @@ TEST_P(PlantTest, TheRampIsWherePlaced) {
   EXPECT_FALSE(plant->ramp().has_value());
 }
 
+// Wires the plant is given: one that reports every reading off the truth by a known amount, and
+// one that delivers every command limp (no gains, no torque).
+class OffsetWire final : public WireModel {
+ public:
+  static constexpr double kAngle_rad = 1e-3;
+  static constexpr double kSpeed_rad_s = 0.05;
+  ImpedanceCommand CommandOverTheWire(const MotorConfig&, int,
+                                      const ImpedanceCommand& c) const override {
+    return c;
+  }
+  JointReading ReadingOverTheWire(const MotorConfig&, int, const JointReading& t) const override {
+    return {t.q_rad + kAngle_rad, t.omega_rad_s + kSpeed_rad_s, t.tau_nm};
+  }
+};
+class LimpWire final : public WireModel {
+ public:
+  ImpedanceCommand CommandOverTheWire(const MotorConfig&, int,
+                                      const ImpedanceCommand& c) const override {
+    return {c.p_ref_rad, c.omega_ref_rad_s, 0.0, 0.0, 0.0};
+  }
+  JointReading ReadingOverTheWire(const MotorConfig&, int, const JointReading& t) const override {
+    return t;
+  }
+};
+
+// What the plant measures is what the injected wire reports; with motor.quantize off, the truth.
+TEST_P(PlantTest, ReadingsCrossTheInjectedWire) {
+  for (const bool quantize : {true, false}) {
+    MotorConfig motor;
+    motor.quantize = quantize;
+    const std::unique_ptr<Plant> plant =
+        GetParam().make(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, motor,
+                        std::make_shared<OffsetWire>(), SensorConfig{});
+    plant->Reset(ClearPose());
+    plant->Command(JointVector(0.3, -0.3, 0.3));
+    for (int k = 0; k < 20; ++k) {
+      plant->Advance();
+      const LimbState& s = plant->state();
+      const double dq = quantize ? OffsetWire::kAngle_rad : 0.0;
+      const double dw = quantize ? OffsetWire::kSpeed_rad_s : 0.0;
+      EXPECT_LT((s.measured.q_rad - s.q_rad - JointVector::Constant(dq)).cwiseAbs().maxCoeff(),
+                1e-12)
+          << quantize;
+      EXPECT_LT((s.measured.omega_rad_s - s.omega_rad_s - JointVector::Constant(dw))
+                    .cwiseAbs()
+                    .maxCoeff(),
+                1e-12)
+          << quantize;
+    }
+  }
+}
+
+// The host's commands act as the injected wire delivers them: limp ones let the loaded leg fall
+// from where a bypassed wire (motor.quantize off) holds it.
+TEST_P(PlantTest, CommandsCrossTheInjectedWire) {
+  for (const bool quantize : {true, false}) {
+    MotorConfig motor;
+    motor.quantize = quantize;
+    const std::unique_ptr<Plant> plant =
+        GetParam().make(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, motor,
+                        std::make_shared<LimpWire>(), SensorConfig{});
+    plant->Reset(ClearPose());
+    plant->Command(JointVector::Zero());
+    for (int k = 0; k < 50; ++k) plant->Advance();
+    const double moved = (plant->state().q_rad - ClearPose()).cwiseAbs().maxCoeff();
+    if (quantize) {
+      EXPECT_GT(moved, 5 * kDeg);
+    } else {
+      EXPECT_LT(moved, 1 * kDeg);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plants, PlantTest, ::testing::ValuesIn(testing::AllPlants()),
                          testing::PlantName);
 
@@ -197,7 +270,7 @@ TEST(EnginesTest, AnUnknownEngineIsRefusedNamingTheKey) {
   mujoco.name = "mujoco";
   try {
     engines::MakePlant(mujoco, SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{},
-                       MotorConfig{});
+                       MotorConfig{}, testing::MakeTestWire());
     ADD_FAILURE() << "mujoco was accepted";
   } catch (const base::InvalidField& e) {
     EXPECT_EQ(e.key(), "sim.engine");
@@ -209,9 +282,10 @@ TEST(EnginesTest, AnUnknownEngineIsRefusedNamingTheKey) {
 TEST(EnginesTest, TheBox2DRowIsTheBox2DLimb) {
   const std::unique_ptr<Plant> made =
       engines::MakePlant(engines::EngineConfig{}, SimConfig{}, LimbConfig{}, Load(3.0),
-                         TerrainConfig{}, MotorConfig{});
+                         TerrainConfig{}, MotorConfig{}, testing::MakeTestWire());
   EXPECT_NE(dynamic_cast<box2d::SimLimb*>(made.get()), nullptr);
-  box2d::SimLimb direct(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, MotorConfig{});
+  box2d::SimLimb direct(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, MotorConfig{},
+                        testing::MakeTestWire());
   for (Plant* p : {made.get(), static_cast<Plant*>(&direct)}) {
     p->Reset(ClearPose());
     p->Command(JointVector(0.2, -0.2, 0.1));

@@ -18,15 +18,22 @@
 #include "sim2d/kinematics.h"
 
 #include "tests/sim2d/motor_inverse_dynamics.h"
+#include "tests/sim2d/test_wire.h"
 
 namespace sim2d {
 namespace {
 
 using box2d::SimLimb;
 using testing::MotorInverseDynamics;
+using testing::TestWire;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;
+
+// The wire every limb here is on: the test wire (sim2d knows no motor protocol).
+std::shared_ptr<const WireModel> Wire() {
+  return testing::MakeTestWire();
+}
 
 LoadConfig Load(double mass_kg, const char* mode = "fused") {
   LoadConfig load;
@@ -37,7 +44,7 @@ LoadConfig Load(double mass_kg, const char* mode = "fused") {
 
 SimLimb MakeLimb(double mass_kg = 0.0, const char* mode = "fused", SimConfig sim = {},
                  MotorConfig motor = {}) {
-  return SimLimb(sim, LimbConfig{}, Load(mass_kg, mode), TerrainConfig{}, motor);
+  return SimLimb(sim, LimbConfig{}, Load(mass_kg, mode), TerrainConfig{}, motor, Wire());
 }
 
 // A limb hung 1 m up: clear of the ground in every pose.
@@ -212,7 +219,7 @@ TEST(SimLimb, FeedForwardComesFromTheModelNotThePlant) {
   for (double model_mass : {3.0, 0.0, 4.5}) {
     LoadConfig load = Load(3.0);
     load.model_mass_kg = model_mass;
-    SimLimb sim(SimConfig{}, limb, load, TerrainConfig{}, motor);
+    SimLimb sim(SimConfig{}, limb, load, TerrainConfig{}, motor, Wire());
     sim.Reset(q_home);
     for (int k = 0; k < 600; ++k) sim.Advance();
     const LimbState& s = sim.state();
@@ -240,7 +247,7 @@ TEST(SimLimb, FeedForwardComesFromTheModelNotThePlant) {
 // the motor torque is the inverse dynamics plus c·sign(ω) + β·ω, and it changes sign with ω.
 TEST(SimLimb, CoulombFrictionOpposesEveryMotion) {
   const MotorConfig motor;
-  SimLimb sim(SimConfig{}, HungHigh(), LoadConfig{}, NoGravity(), motor);
+  SimLimb sim(SimConfig{}, HungHigh(), LoadConfig{}, NoGravity(), motor, Wire());
   for (int joint = 0; joint < kNumJoints; ++joint) {
     for (double speed : {0.4, -0.4}) {
       sim.Reset(JointVector(0.4, -0.8, 0.2));
@@ -301,7 +308,7 @@ TEST(SimLimb, VelocityCommandIsReachedLessFrictionThenExactly) {
             const double lag = (motor.coulomb_friction_nm[i] +
                                 motor.viscous_friction_nm_s_per_rad[i] * std::abs(cmd[i])) /
                                motor.kd_nm_s_per_rad[i];
-            // The ±0.012 rad/s of the wire's zero and the other joints' pull come on top.
+            // The wire's truncation (up to one speed step) and the other joints' pull come on top.
             EXPECT_LE(err, (cmd[i] != 0 ? lag : 0.0) + 0.1 * cmd.cwiseAbs().maxCoeff())
                 << "joint " << i << " cmd " << cmd.transpose();
             worst_early = std::max(worst_early, err);
@@ -433,7 +440,7 @@ TEST(SimLimb, MotorTorquesEqualInverseDynamicsAlongSmoothMotions) {
     motor.bias_feedforward = c.feedforward;
     // On the soft AK80-9 gains a 7 kg payload strays from the commanded motion: a high hip keeps
     // the foot off the ground, whose contacts are the other tests' business.
-    SimLimb sim(SimConfig{}, HungHigh(), Load(c.mass_kg, c.mode), TerrainConfig{}, motor);
+    SimLimb sim(SimConfig{}, HungHigh(), Load(c.mass_kg, c.mode), TerrainConfig{}, motor, Wire());
     double worst_err = 0, worst_rel = 0, worst_jump = -1e9;
     for (int trial = 0; trial < 3; ++trial) {
       JointVector f, ph;
@@ -473,7 +480,7 @@ TEST(SimLimb, FastMotionsHoldTheInverseDynamicsWithArmatureAndFriction) {
   // CoulombFrictionOpposesEveryMotion check it). The viscous part is linear and stays.
   MotorConfig motor;
   motor.coulomb_friction_nm = {0, 0, 0};
-  SimLimb sim(sim_config, limb, LoadConfig{}, NoGravity(), motor);
+  SimLimb sim(sim_config, limb, LoadConfig{}, NoGravity(), motor, Wire());
   const LimbDynamics& dyn = sim.dynamics();
   const double dt = sim.control_period_s();
 
@@ -572,7 +579,7 @@ TEST(SimLimb, LatencyDelaysTheCommandByItsTime) {
     motor.latency_s = latency_s;
     motor.quantize = false;
     motor.bias_feedforward = false;  // commands that do not depend on the state they answer
-    SimLimb sim(sim_config, HungHigh(), LoadConfig{}, NoGravity(), motor);
+    SimLimb sim(sim_config, HungHigh(), LoadConfig{}, NoGravity(), motor, Wire());
     sim.Reset(JointVector(0.4, -0.8, 0.4));
     sim.Command(JointVector(0.5, -0.5, 0.5));  // held from here on
     std::vector<JointVector> omega;
@@ -591,13 +598,11 @@ TEST(SimLimb, LatencyDelaysTheCommandByItsTime) {
   }
 }
 
-// What the policy observes: the replies' fixed-point grid (16-bit angle, 12-bit speed) and the
+// What the policy observes: the wire's grid (the test wire's here; MIT's is hw's to test) and the
 // configured sensor noise, reproducible from its seed; the state itself stays the truth.
 TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
   const MotorConfig motor;
-  const MotorRanges& r = motor.ranges;
-  const double p_step = (r.p_max_rad - r.p_min_rad) / 65535,
-               v_step = (r.v_max_rad_s - r.v_min_rad_s) / 4095;
+  const double p_step = TestWire::kAngleStep_rad, v_step = TestWire::kSpeedStep_rad_s;
   SimLimb sim = MakeLimb(3.0);
   sim.Reset(FootDownPose(sim.limb_config(), 0.0, 0.1));
   std::mt19937_64 rng(5);
@@ -608,8 +613,8 @@ TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
     sim.Advance();
     const LimbState& s = sim.state();
     for (int i = 0; i < kNumJoints; ++i) {
-      const double p_units = (s.measured.q_rad[i] - r.p_min_rad) / p_step;
-      const double v_units = (s.measured.omega_rad_s[i] - r.v_min_rad_s) / v_step;
+      const double p_units = s.measured.q_rad[i] / p_step;
+      const double v_units = s.measured.omega_rad_s[i] / v_step;
       off_grid += std::abs(p_units - std::round(p_units)) > 1e-2;
       off_grid += std::abs(v_units - std::round(v_units)) > 1e-3;
       // Truncation: a reading lies within one step below the truth.
@@ -628,7 +633,7 @@ TEST(SimLimb, ReadingsAreQuantisedAndNoisyAsConfigured) {
   sensor.angle_noise_rad = 1e-3;
   sensor.velocity_noise_rad_s = 0.05;
   auto noise_trace = [&](std::uint64_t seed) {
-    SimLimb noisy(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, exact, sensor);
+    SimLimb noisy(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, exact, Wire(), sensor);
     PlantVariation v;
     v.noise_seed = seed;
     noisy.SetVariation(v);
@@ -719,7 +724,7 @@ TEST(SimLimb, KneeOnTheGroundIsInterference) {
   // the lowest point, and turning the hip clockwise puts it down.
   LimbConfig low_hip;
   low_hip.hip_height_m = 0.15;
-  SimLimb sim(SimConfig{}, low_hip, LoadConfig{}, TerrainConfig{}, MotorConfig{});
+  SimLimb sim(SimConfig{}, low_hip, LoadConfig{}, TerrainConfig{}, MotorConfig{}, Wire());
   const JointVector q(70 * kDeg, -162 * kDeg, -45 * kDeg);
   const JointPositions p = ForwardKinematics(low_hip, q);
   ASSERT_LT(p[1].y(), std::min({p[0].y(), p[2].y(), p[3].y()}));
@@ -849,7 +854,7 @@ TEST(SimLimb, DeterministicUnderRandomCommands) {
 
 void ExpectRejected(const LimbConfig& limb, const std::string& field) {
   try {
-    SimLimb sim(SimConfig{}, limb, LoadConfig{}, TerrainConfig{}, MotorConfig{});
+    SimLimb sim(SimConfig{}, limb, LoadConfig{}, TerrainConfig{}, MotorConfig{}, Wire());
     ADD_FAILURE() << field << " was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
@@ -870,12 +875,13 @@ TEST(SimLimb, InvalidConfigsAreRejectedNamingTheField) {
 
   SimConfig no_substeps;
   no_substeps.substeps = 0;
-  EXPECT_THROW(SimLimb(no_substeps, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      SimLimb(no_substeps, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}, Wire()),
+      std::invalid_argument);
   MotorConfig bad_gain;
   bad_gain.kd_nm_s_per_rad[2] = -1;
   try {
-    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, bad_gain);
+    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, bad_gain, Wire());
     ADD_FAILURE() << "negative kd accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("motor.kd_nm_s_per_rad[2]"), std::string::npos);
@@ -883,7 +889,8 @@ TEST(SimLimb, InvalidConfigsAreRejectedNamingTheField) {
   SensorConfig bad_noise;
   bad_noise.velocity_noise_rad_s = -0.1;
   try {
-    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}, bad_noise);
+    SimLimb sim(SimConfig{}, LimbConfig{}, LoadConfig{}, TerrainConfig{}, MotorConfig{}, Wire(),
+                bad_noise);
     ADD_FAILURE() << "negative noise accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sensor.velocity_noise_rad_s"), std::string::npos);
