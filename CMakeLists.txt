@@ -99,3 +99,7 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Precompiled headers for the app targets and the test executables (cmake/Precompiled.cmake).
+include(Precompiled)
+gaitlab_precompile_headers()
