@@ -27,6 +27,8 @@
 #include "app/lab/experiment.h"
 #include "app/lab/run_folder.h"
 #include "app/lab/sim_task.h"
+#include "app/lab/suite.h"
+#include "app/lab/trainer.h"
 #include "app/lab/usage_error.h"
 #include "app/schema/config_schema.h"
 #include "base/demand.h"
@@ -345,6 +347,64 @@ class Env {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Training
+
+/// A report of the trainer as a dict (EvaluationReport's fields).
+py::dict ToDict(const app::lab::EvaluationReport& r) {
+  py::dict d;
+  d["attempt"] = r.attempt;
+  d["completion"] = r.completion;
+  d["rms_mm"] = r.rms_mm;
+  d["best_completion"] = r.best_completion;
+  d["best_rms_mm"] = r.best_rms_mm;
+  return d;
+}
+
+/// Trains one experiment (not a sweep) into `run_dir` as `gaitlab run` trains it (config.yaml,
+/// train.csv, last.ckpt, policy.ckpt) and stops there, without the final evaluation: a tuner's
+/// trial. `on_evaluation(report) -> bool` hears every greedy evaluation; False ends training (a
+/// pruned trial), an exception it raises ends it too and propagates. The GIL is released while
+/// the C++ trains, so Python's threads (Optuna's heartbeat) go on meanwhile.
+py::dict Train(const std::string& experiment_path, const std::vector<std::string>& sets,
+               const fs::path& run_dir, const std::optional<py::function>& on_evaluation) {
+  const auto experiment = app::lab::LoadExperiment(experiment_path, sets);
+  const app::lab::ExperimentConfig& config = experiment.config;
+  if (!experiment.sweep.empty()) {
+    throw py::value_error(experiment_path + " is a sweep of " +
+                          std::to_string(experiment.sweep.size()) +
+                          " variants: train takes one experiment (set each swept key)");
+  }
+  if (config.controller != "dqn" || !config.policy_from.empty()) {
+    throw py::value_error(experiment_path +
+                          ": train needs controller dqn without policy_from (nothing to train)");
+  }
+  const std::vector<app::lab::ResolvedSuiteCondition> suite = app::lab::ResolveSuite(experiment);
+  fs::create_directories(run_dir);
+  base::WriteFileAtomic(run_dir / "config.yaml", app::lab::EmitExperiment(experiment));
+  app::lab::EvaluationCallback callback;
+  if (on_evaluation) {
+    callback = [&on_evaluation](const app::lab::EvaluationReport& report) {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C: KeyboardInterrupt
+      return (*on_evaluation)(ToDict(report)).cast<bool>();
+    };
+  }
+  app::lab::TrainResult result;
+  {
+    py::gil_scoped_release no_gil;
+    result = app::lab::Train(config, suite, run_dir, false, nullptr, callback);
+  }
+  py::dict d;
+  d["attempts"] = result.attempts;
+  d["steps"] = result.steps;
+  d["wall_s"] = result.wall_s;
+  d["stopped"] = result.stopped_by_callback;
+  d["best_completion"] = result.best_completion;
+  d["best_rms_mm"] = result.best_rms_mm;
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Policy
 
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
@@ -466,6 +526,11 @@ PYBIND11_MODULE(_core, m) {
   m.def("derive_seed", &app::lab::DeriveSeed, py::arg("seed"), py::arg("stream"),
         "A component's seed from the experiment seed (docs/design.md §10: the learner is stream "
         "1, the training env 100 + the checkpoint interval, the evaluation 2)");
+
+  m.def("train", &Train, py::arg("experiment"), py::arg("sets"), py::arg("run_dir"),
+        py::arg("on_evaluation"),
+        "Trains an experiment into run_dir as gaitlab run does, without the final evaluation; "
+        "on_evaluation(report) -> bool hears each greedy evaluation, False stops training");
 
   py::class_<Env>(m, "Env")
       .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("experiment"),

@@ -184,7 +184,8 @@ void ToFloat(const Eigen::VectorXd& v, std::vector<float>& out) {
 }  // namespace
 
 TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuiteCondition>& suite,
-                  const std::filesystem::path& run_dir, bool resume, live::LiveServer* live) {
+                  const std::filesystem::path& run_dir, bool resume, live::LiveServer* live,
+                  const EvaluationCallback& on_evaluation) {
   const TrainConfig& tc = config.train;
   const std::filesystem::path last_ckpt = run_dir / "last.ckpt";
   const std::filesystem::path best_ckpt = run_dir / "policy.ckpt";
@@ -222,9 +223,10 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
   };
   // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error
   // (of its worst validation condition with train.select_on suite).
+  Verdict v;  // the last evaluation's
   auto evaluate_and_keep_best = [&] {
     const ControllerStep greedy = GreedyController(dqn);
-    Verdict v;
+    v = Verdict{};
     if (tc.select_on == "suite") {
       const std::optional<Verdict> best =
           s.have_best ? std::optional<Verdict>(Verdict{s.best_completion, s.best_rms_mm, {}})
@@ -268,6 +270,7 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
                            tc.gait_ellipse_probability > 0.0;
   int chained = 0;              // cycles the limb has completed in a row since its last Reset
   sim2d::PlantVariation plant;  // the chain's
+  bool stopped_by_callback = false;
   while (s.attempt < tc.max_attempts && s.total_steps < tc.max_steps &&
          (tc.max_wall_s <= 0 || wall_now() < tc.max_wall_s)) {
     if (s.attempt > 0 && s.attempt % tc.checkpoint_every_attempts == 0) {
@@ -372,6 +375,8 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
       const EvalMetrics m = evaluate_and_keep_best();
       row.eval_completion = m.completion_rate;
       row.eval_rms_mm = m.tracking_rms_mm;
+      stopped_by_callback = on_evaluation && !on_evaluation({s.attempt, v.completion, v.rms_mm,
+                                                             s.best_completion, s.best_rms_mm});
     }
     row.wall_s = wall_now();
     s.wall_s = row.wall_s;
@@ -392,21 +397,27 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
                     dqn.epsilon(), s.total_steps / std::max(s.wall_s, 1e-9) / 1000.0,
                     std::max(s.best_completion, 0.0)));
     if (tc.stop_when_solved && s.converged_at >= 0 && s.last_eval_completion == 1.0) break;
-    if (hw::StopRequested().load()) break;
+    if (hw::StopRequested().load() || stopped_by_callback) break;
   }
 
-  // The last policy competes with the best one seen (unless a stop was asked for: it is quick).
+  // The last policy competes with the best one seen (unless a stop was asked for: it is quick, or
+  // the callback gave up on this run).
   const bool interrupted = hw::StopRequested().load();
-  if (!interrupted) evaluate_and_keep_best();
+  if (!interrupted && !stopped_by_callback) evaluate_and_keep_best();
   s.wall_s = wall_now();
   dqn.EndEpisode();  // a resumed run starts a new chain
   save_last();
-  progress.Finish(s.attempt,
-                  fmt::format("{} attempts, {} steps, {:.1f} s{}", s.attempt, s.total_steps,
-                              s.wall_s, interrupted ? ", interrupted" : ""));
+  progress.Finish(s.attempt, fmt::format("{} attempts, {} steps, {:.1f} s{}", s.attempt,
+                                         s.total_steps, s.wall_s,
+                                         interrupted           ? ", interrupted"
+                                         : stopped_by_callback ? ", stopped at an evaluation"
+                                                               : ""));
 
   TrainResult result;
   result.interrupted = interrupted;
+  result.stopped_by_callback = stopped_by_callback;
+  result.best_completion = s.best_completion;
+  result.best_rms_mm = s.best_rms_mm;
   result.attempts = s.attempt;
   result.steps = s.total_steps;
   result.wall_s = s.wall_s;

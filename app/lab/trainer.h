@@ -3,6 +3,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include "app/lab/experiment.h"
@@ -28,16 +29,37 @@ struct TrainResult {
   /// A stop was requested (SIGINT, SIGTERM): training ended after the attempt in progress, with
   /// last.ckpt written, and the best policy was not evaluated again.
   bool interrupted = false;
+  /// The evaluation callback ended training (a pruned trial): last.ckpt is written, the last
+  /// policy was not evaluated again.
+  bool stopped_by_callback = false;
+  /// The verdict policy.ckpt was kept by: its (worst validation condition's) completion and rms.
+  double best_completion = 0.0;
+  double best_rms_mm = 0.0;
 };
+
+/// A greedy evaluation during training, as the best policy is chosen by: this evaluation's verdict
+/// and the best one so far (train.select_on: the nominal validation's, or the suite's worst
+/// condition's; an evaluation that lost the suite's screen has only its screen's verdict).
+struct EvaluationReport {
+  int attempt = 0;
+  double completion = 0.0;
+  double rms_mm = 0.0;
+  double best_completion = 0.0;
+  double best_rms_mm = 0.0;
+};
+/// Called after each greedy evaluation during training; false ends training there (a tuner's
+/// pruner stops a hopeless trial so). It may throw: training ends with the exception.
+using EvaluationCallback = std::function<bool(const EvaluationReport&)>;
 
 /// Trains a DQN for `config` and writes RUN_DIR/train.csv, last.ckpt and policy.ckpt (the best
 /// greedy policy seen; with train.select_on `suite`, on the conditions of `suite`, ResolveSuite's).
 /// With `resume`, continues from RUN_DIR/last.ckpt exactly where it was written. A stop request
 /// (hw::StopRequested) ends it after the current attempt. With `live`, each attempt, greedy
-/// evaluation and (while a page watches) step goes to its page.
+/// evaluation and (while a page watches) step goes to its page. `on_evaluation`, when given, hears
+/// every greedy evaluation during training and may end it.
 /// @throws agent::CheckpointError for a bad last.ckpt, std::runtime_error for an unwritable folder.
 TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuiteCondition>& suite,
                   const std::filesystem::path& run_dir, bool resume,
-                  live::LiveServer* live = nullptr);
+                  live::LiveServer* live = nullptr, const EvaluationCallback& on_evaluation = {});
 
 }  // namespace app::lab
