@@ -20,6 +20,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// experiments/tune/ holds search spaces (gaitlab tune) beside the experiments they tune: a file
+// there with a top-level `params:` is a space (tests/app_unit/tune_space_test.cpp loads those).
+bool IsSearchSpace(const fs::path& file) {
+  if (file.parent_path().filename() != "tune") return false;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("params:", 0) == 0) return true;
+  }
+  return false;
+}
+
 // The value of `key` in `config`, as --list-keys shows it.
 std::string ValueOf(const ExperimentConfig& config, const std::string& key) {
   for (const schema::KeyInfo& k : ExperimentSchema().Keys(config)) {
@@ -342,7 +353,7 @@ TEST(ExperimentKeysTest, EveryExperimentFileLoads) {
   int files = 0;
   for (const auto& entry :
        fs::recursive_directory_iterator(fs::path(GAITLAB_SOURCE_DIR) / "experiments")) {
-    if (entry.path().extension() != ".yaml") continue;
+    if (entry.path().extension() != ".yaml" || IsSearchSpace(entry.path())) continue;
     ++files;
     EXPECT_NO_THROW(LoadExperiment(entry.path().string(), {})) << entry.path();
   }
@@ -357,7 +368,7 @@ TEST(ExperimentKeysTest, EverySweepMembersConfigYamlLoadsBack) {
   int members = 0;
   for (const auto& entry :
        fs::recursive_directory_iterator(fs::path(GAITLAB_SOURCE_DIR) / "experiments")) {
-    if (entry.path().extension() != ".yaml") continue;
+    if (entry.path().extension() != ".yaml" || IsSearchSpace(entry.path())) continue;
     const schema::Experiment<ExperimentConfig> experiment =
         LoadExperiment(entry.path().string(), {});
     std::vector<schema::SweepVariant> variants = experiment.sweep;
