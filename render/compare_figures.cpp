@@ -191,8 +191,10 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
     p.AddLegend({EscapeMarkup(bars.series[s]), style.palette[s % style.palette.size()],
                  LegendKind::kPatch});
   }
-  p.AddLegend({"seed", style.foreground, LegendKind::kMarker});
-  p.AddLegend({"mean, 95 % interval (n \u2265 2)", style.foreground, LegendKind::kLine});
+  if (bars.per_seed) {
+    p.AddLegend({"seed", style.foreground, LegendKind::kMarker});
+    p.AddLegend({"mean, 95 % interval (n \u2265 2)", style.foreground, LegendKind::kLine});
+  }
   p.IncludeY(0.0);
   for (const auto& group : stats) {
     for (const Stat& st : group) {
@@ -227,6 +229,7 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
         p.ErrorBar(x, st.interval.lo, st.interval.hi, style.foreground, style.thin_line_pt * 2,
                    style.marker_radius_pt * kCapFactor);
       }
+      if (!bars.per_seed) continue;
       std::vector<double> dx, dy;
       for (size_t k = 0; k < st.seeds.size(); ++k) {
         const double spread = bar_w * kSeedSpread;

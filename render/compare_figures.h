@@ -34,6 +34,9 @@ struct GroupedBars {
   std::vector<std::string> series;
   /// values[group][series][seed]; NaN seeds are skipped, an empty list draws no bar.
   std::vector<std::vector<std::vector<double>>> values;
+  /// false: each bar is one value, not seeds (a tuning study's importances): no dots, no interval,
+  /// and the legend says neither.
+  bool per_seed = true;
 };
 /// @throws std::invalid_argument when the shape of values does not match groups × series;
 /// std::runtime_error on a write error.
