@@ -92,6 +92,10 @@ add_subdirectory(hw)
 add_subdirectory(app)
 if(GAITLAB_PYTHON)
   add_subdirectory(python)
+  # gaitlab tune runs its study loop (python/gaitlab/tune.py) in the module's interpreter.
+  set_source_files_properties(app/tune_command.cpp DIRECTORY app PROPERTIES COMPILE_DEFINITIONS
+    "GAITLAB_PYTHON_EXECUTABLE=\"${Python3_EXECUTABLE}\";GAITLAB_PYTHON_DIR=\"${PROJECT_BINARY_DIR}/python\"")
+  add_dependencies(gaitlab python)
 endif()
 
 include(CTest)

@@ -19,6 +19,7 @@
 #include "app/pose_command.h"
 #include "app/run_command.h"
 #include "app/schema/config_schema.h"
+#include "app/tune_command.h"
 #include "app/view_command.h"
 
 namespace {
@@ -254,6 +255,53 @@ int main(int argc, char** argv) {
   AddSet(real_cmd, &real.sets);
   AddLive(real_cmd, &real.live);
 
+  app::TuneOptions tune;
+  CLI::App* tune_cmd = cli.add_subcommand(
+      "tune",
+      "Choose an experiment's keys by search, on Optuna: each trial trains the experiment on the "
+      "space's tuning seeds (1-3 by default; never a report seed) and scores the worst seed's "
+      "validation score, the one the trainer keeps its best policy by; a pruner stops hopeless "
+      "trials at their evaluations. Workers started with the same command share one study, on "
+      "one machine (SQLite, the default) or many (--storage postgresql://...). The study folder "
+      "gets trials.csv, report.md, history and importance figures, best.yaml (extends "
+      "EXPERIMENT, sets only the chosen keys) and its run on the report seeds. A killed worker's "
+      "trial is marked failed and the same command resumes the study. docs/tuning.md");
+  tune_cmd->add_option("experiment", tune.experiment, "Experiment file to tune (YAML)")
+      ->required()
+      ->type_name("EXPERIMENT.yaml");
+  tune_cmd
+      ->add_option("--space", tune.space,
+                   "Search space: keys with a distribution each (uniform, log_uniform, int, "
+                   "categorical), seeds, sampler, pruner (docs/tuning.md; experiments/tune/)")
+      ->required()
+      ->type_name("SPACE.yaml");
+  tune_cmd
+      ->add_option("--trials", tune.trials,
+                   "Trials the study holds when this worker stops (failed ones not counted; "
+                   "0: only write the report)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  tune_cmd
+      ->add_option("--storage", tune.storage,
+                   "Optuna storage URL: sqlite:///PATH, or postgresql://USER@HOST:PORT/DB for "
+                   "workers on many machines (default: sqlite:///OUT/study.db)")
+      ->type_name("URL");
+  tune_cmd
+      ->add_option("--study", tune.study,
+                   "Study name in the storage (default: EXPERIMENT-NAME_SPACE-STEM); a study of "
+                   "that name made with another space or experiment is refused")
+      ->type_name("NAME");
+  tune_cmd->add_option("--out", tune.out_dir, "Study folder (default: runs/tune/STUDY)")
+      ->type_name("DIR");
+  tune_cmd->add_flag("--no-final-run", tune.no_final_run,
+                     "Skip the run of best.yaml on the report seeds (a job array's workers; "
+                     "`--trials 0` afterwards reports and runs it)");
+  tune_cmd
+      ->add_option("--jobs", tune.jobs,
+                   "Parallel runs of the final run on the report seeds (0: number of cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+
   app::ViewOptions view;
   CLI::App* view_cmd = cli.add_subcommand(
       "view",
@@ -312,6 +360,7 @@ int main(int argc, char** argv) {
     if (emulate_cmd->parsed()) return app::EmulateCommand(emulate);
     if (real_cmd->parsed()) return app::RealCommand(real);
     if (view_cmd->parsed()) return app::ViewCommand(view);
+    if (tune_cmd->parsed()) return app::TuneCommand(tune);
   } catch (const std::bad_alloc&) {
     ReportError("out of memory (see dqn.replay_capacity, eval.cycles and the sweep's size)");
     return kExitRunFailure;

@@ -17,13 +17,17 @@ set_target_properties(base sim2d sim2d_box2d sim2d_engines agent render hw app_s
   app_lab PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/gaitlab)
-add_custom_command(OUTPUT ${package_dir}/__init__.py
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/__init__.py
-    ${package_dir}/__init__.py
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/__init__.py)
+set(package_files)
+foreach(file __init__.py tune.py)  # tune.py: gaitlab tune's study loop on Optuna
+  add_custom_command(OUTPUT ${package_dir}/${file}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/${file}
+      ${package_dir}/${file}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gaitlab/${file})
+  list(APPEND package_files ${package_dir}/${file})
+endforeach()
 
 # NO_EXTRAS: no link-time optimisation, so the module runs the code the gaitlab binary runs.
-pybind11_add_module(python MODULE NO_EXTRAS module.cpp ${package_dir}/__init__.py)
+pybind11_add_module(python MODULE NO_EXTRAS module.cpp ${package_files})
 set_target_properties(python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_compile_definitions(python PRIVATE GAITLAB_VERSION="${PROJECT_VERSION}")
 target_link_libraries(python PRIVATE app_lab yaml-cpp nlohmann_json::nlohmann_json)
