@@ -124,4 +124,20 @@ if(TARGET python)
     set_tests_properties(Python.${name} PROPERTIES LABELS python ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;GAITLAB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GAITLAB_BIN=$<TARGET_FILE:gaitlab>")
   endforeach()
+
+  # gaitlab tune's workers on one PostgreSQL study: a private server for the suite's run, started
+  # and stopped around the tests that need it (tests/tune_postgres.sh; 127.0.0.1 only). Its folder
+  # is under /tmp, where the postgres user it runs as (as root) can reach it, one per build folder.
+  string(MD5 build_tag "${PROJECT_BINARY_DIR}")
+  string(SUBSTRING ${build_tag} 0 8 build_tag)
+  set(postgres_dir /tmp/gaitlab-tune-postgres-${build_tag})
+  add_test(NAME TunePostgres.start
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tune_postgres.sh start ${postgres_dir})
+  add_test(NAME TunePostgres.stop
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tune_postgres.sh stop ${postgres_dir})
+  set_tests_properties(TunePostgres.start PROPERTIES FIXTURES_SETUP TunePostgres LABELS python)
+  set_tests_properties(TunePostgres.stop PROPERTIES FIXTURES_CLEANUP TunePostgres LABELS python)
+  set_tests_properties(Python.tune_postgres_test PROPERTIES FIXTURES_REQUIRED TunePostgres)
+  set_property(TEST Python.tune_postgres_test APPEND PROPERTY ENVIRONMENT
+    "GAITLAB_TEST_PG_DIR=${postgres_dir}")
 endif()
