@@ -24,13 +24,18 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
+// What a stale-feedback stop asks to check.
+constexpr const char* kStaleAdvice =
+    "; check the motor's power and wiring, the link (cannelloni's -t), a peer on the same machine "
+    "(an emulator starved of the CPU logs its lag), and real.stale_periods";
+
 }  // namespace
 
 const char* ToString(StopCause cause) {
   static constexpr std::array<const char*, kNumStopCauses> kNames{
-      "stop request",   "stale feedback", "error frame",        "bus-off",
-      "write failed",   "silent motor",   "out of soft limits", "motor fault",
-      "homing timeout", "temperature",    "past soft limit"};
+      "stop request",    "stale feedback",     "error frame",  "bus-off",        "write failed",
+      "silent motor",    "out of soft limits", "motor fault",  "homing timeout", "temperature",
+      "past soft limit", "drive watchdog",     "encoder drift"};
   return kNames[static_cast<std::size_t>(cause)];
 }
 
@@ -63,6 +68,13 @@ const CanLimbConfig& Checked(const CanLimbConfig& config, const LimbModel& model
         "real.poll_lead_s = " + base::FormatFixed(config.poll_lead_s * kMsPerS, 3) +
         " ms: expected below the control period of " +
         base::FormatFixed(model.control_period_s * kMsPerS, 3) + " ms");
+  }
+  if (!(config.drive_watchdog_s > model.control_period_s)) {
+    throw std::invalid_argument(
+        "real.drive_watchdog_s = " + base::FormatFixed(config.drive_watchdog_s * kMsPerS, 3) +
+        " ms: expected over the control period of " +
+        base::FormatFixed(model.control_period_s * kMsPerS, 3) +
+        " ms (the motors would go limp between two steps)");
   }
   if (!(model.gravity_m_s2 >= 0 && model.gravity_m_s2 <= 50)) {
     throw std::invalid_argument("gravity " + base::FormatFixed(model.gravity_m_s2, 3) +
@@ -121,9 +133,13 @@ void CanLimb::Stop(StopCause cause, int joint, const std::string& detail) {
   if (joint >= 0) message += ": " + JointName(joint);
   message += ": " + detail + " [bus " + bus_.name() + "]";
   if (in_motor_mode()) {
-    message += SendZeroVelocityAndExit()
-                   ? "; sent zero velocity and exit motor mode"
-                   : "; tried to send zero velocity and exit motor mode, but the bus refused (" +
+    // Motors gone limp for want of commands are not commanded again: a limb that dropped meanwhile
+    // must not be jerked back by a hold computed from readings taken before the drop.
+    const bool hold = cause != StopCause::kDriveWatchdog;
+    const char* what = hold ? "zero velocity and exit motor mode" : "exit motor mode only";
+    message += SendZeroVelocityAndExit(hold)
+                   ? std::string("; sent ") + what
+                   : std::string("; tried to send ") + what + ", but the bus refused (" +
                          bus_.last_error() + ")";
   }
   lifecycle_ = LimbLifecycle::kStopped;
@@ -153,7 +169,7 @@ std::array<CanFrame, sim2d::kNumJoints> CanLimb::ZeroVelocityFrames(
   return frames;
 }
 
-bool CanLimb::SendZeroVelocityAndExit() {
+bool CanLimb::SendZeroVelocityAndExit(bool hold) {
   // Zero velocity under the normal law (damping, feed-forward) holds the limb briefly; then motor
   // mode is left and the motors go limp. Frames received meanwhile are drained, not acted on: the
   // limb is already stopping.
@@ -168,10 +184,10 @@ bool CanLimb::SendZeroVelocityAndExit() {
           : sim2d::JointVector::Zero();
   lifecycle_ = LimbLifecycle::kStopping;
   safe_omega_.setZero();
-  const bool zero_sent = bus_.SendBatch(ZeroVelocityFrames(q, bias, &last_sent_));
+  const bool zero_sent = !hold || bus_.SendBatch(ZeroVelocityFrames(q, bias, &last_sent_));
   const Clock::time_point hold_end =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(config_.stop_hold_s));
+                         std::chrono::duration<double>(hold ? config_.stop_hold_s : 0.0));
   for (Clock::time_point now = Clock::now(); now < hold_end; now = Clock::now()) {
     bus_.Receive(hold_end - now);
   }
@@ -210,6 +226,7 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   const int j = feedback.joint;
   const MotorReading& reading = feedback.reading;
   JointFeedback& fb = feedback_[j];
+  if (!first_reply_latency_s_[j]) first_reply_latency_s_[j] = Seconds(now - enable_sent_time_);
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
     // frame (the protocol's speed range, ±50 rad/s for an AK80-9, would let 0.5 rad per 10 ms by).
@@ -220,6 +237,7 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
       return std::nullopt;
     }
   }
+  if (fb.valid) CheckDrift(j, fb, reading.q_rad, reading.omega_rad_s, now);
   fb.valid = true;
   fb.time = now;
   fb.q_rad = reading.q_rad;
@@ -264,6 +282,25 @@ void CanLimb::CheckTemperature(int j, int temperature_c) {
             base::FormatFixed(config_.temperature_limit_c, 0) + " °C");
     }
   }
+}
+
+void CanLimb::CheckDrift(int j, const JointFeedback& previous, double q_rad, double omega_rad_s,
+                         Clock::time_point now) {
+  // What the angle moved that the speed (trapezoid over the two readings) does not account for,
+  // in a window that forgets at drift_window_s: a steady drift of d rad/s settles at d times it.
+  const double dt = Seconds(now - previous.time);
+  const double unexplained =
+      (q_rad - previous.q_rad) - 0.5 * (omega_rad_s + previous.omega_rad_s) * dt;
+  double& residual = drift_residual_rad_[j];
+  residual = residual * std::exp(-dt / config_.drift_window_s) + unexplained;
+  if (std::abs(residual) <= config_.drift_tolerance_deg * kRadPerDeg) return;
+  Stop(StopCause::kEncoderDrift, j,
+       "its reported angle moved " + base::FormatFixed(residual * kDegPerRad, 1) +
+           " deg more than its reported speed accounts for (window " +
+           base::FormatFixed(config_.drift_window_s, 2) + " s, tolerance " +
+           base::FormatFixed(config_.drift_tolerance_deg, 1) +
+           " deg): a drifting or slipping encoder" +
+           (lifecycle_ == LimbLifecycle::kEnabled ? ", while homing" : ""));
 }
 
 void CanLimb::CheckSoftLimits(int j) {
@@ -312,7 +349,7 @@ void CanLimb::CheckStale() {
          "no reply to the last " + std::to_string(missed_in_a_row_[j]) + " commands (feedback " +
              base::FormatFixed(age_ms, 1) + " ms old, limit " +
              std::to_string(config_.stale_periods) + " control periods of " +
-             base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)");
+             base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)" + kStaleAdvice);
   }
 }
 
@@ -370,6 +407,9 @@ void CanLimb::Start() {
   CheckStopFlag();
   feedback_ = {};
   awaiting_reply_.fill(false);
+  last_command_sent_ = {};
+  first_reply_latency_s_ = {};
+  drift_residual_rad_ = {};
   // From here a stop must take the motors out of motor mode again, even a crash's: zero velocity
   // (kp = 0, so the angle in the frames does not matter) held as an orderly stop would, then exit.
   lifecycle_ = LimbLifecycle::kEnabled;
@@ -382,6 +422,7 @@ void CanLimb::Start() {
     const std::vector<CanFrame> joint = protocol_->EnableFrames(j);
     enable.insert(enable.end(), joint.begin(), joint.end());
   }
+  enable_sent_time_ = Clock::now();
   if (!bus_.SendBatch(enable)) {
     Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
   }
@@ -416,6 +457,22 @@ void CanLimb::Start() {
            "no reply to 'enter motor mode' within " +
                base::FormatFixed(config_.startup_timeout_s, 2) +
                " s; check its power, wiring and CAN id");
+    }
+  }
+  // Nothing else was in flight: the first reply answers the first 'enter motor mode' (or a later
+  // one, when frames were lost: then later than it came). A link that delays it past the stale
+  // limit delays every reply so: the readings would be that old throughout, yet each step would
+  // find some reply (to an older frame) in it.
+  const double stale_limit_s = config_.stale_periods * model_.control_period_s;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const double latency_s = first_reply_latency_s_[j].value_or(0.0);
+    if (latency_s > stale_limit_s) {
+      Stop(StopCause::kStaleFeedback, j,
+           "its first reply came " + base::FormatFixed(latency_s * kMsPerS, 1) +
+               " ms after 'enter motor mode', over the limit of " +
+               std::to_string(config_.stale_periods) + " control periods of " +
+               base::FormatFixed(model_.control_period_s * kMsPerS, 1) +
+               " ms: every reply would be that old" + kStaleAdvice);
     }
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
@@ -491,6 +548,34 @@ std::string CanLimb::TimingSummary() const {
   return timing_.Summary(counters_.replies_missed, counters_.replies_rejected, counters_.overruns);
 }
 
+void CanLimb::SendCommands() {
+  const Clock::time_point now = Clock::now();
+  double longest_s = 0.0;
+  int longest_joint = -1;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (!last_command_sent_[j]) continue;  // limp since 'enter motor mode' until its first
+    const double gap_s = Seconds(now - *last_command_sent_[j]);
+    if (longest_joint < 0 || gap_s > longest_s) {
+      longest_s = gap_s;
+      longest_joint = j;
+    }
+  }
+  if (longest_joint >= 0) {
+    timing_.AddCommandGap(longest_s);
+    if (longest_s > config_.drive_watchdog_s) {
+      Stop(StopCause::kDriveWatchdog, -1,
+           "no command for " + base::FormatFixed(longest_s * kMsPerS, 1) +
+               " ms, over the motors' watchdog of " +
+               base::FormatFixed(config_.drive_watchdog_s * kMsPerS, 1) +
+               " ms (real.drive_watchdog_s): the motors went limp meanwhile; the control loop "
+               "itself was paused (a loaded machine, SIGSTOP, a debugger), see the command gap "
+               "beside the jitter");
+    }
+  }
+  if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
+  last_command_sent_.fill(now);
+}
+
 void CanLimb::Advance() {
   if (stopped_) throw *stopped_;
   GAITLAB_DEMAND((lifecycle_ == LimbLifecycle::kEnabled || lifecycle_ == LimbLifecycle::kRunning) &&
@@ -525,7 +610,7 @@ void CanLimb::Advance() {
     if (nudged) ++counters_.nudged_commands;
   }
   step_send_time_ = Clock::now();
-  if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
+  SendCommands();
   awaiting_reply_.fill(true);
   fresh_this_step_.fill(false);
 
@@ -535,7 +620,7 @@ void CanLimb::Advance() {
   if (config_.poll_lead_s > 0 && protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) {
     Pump(deadline_ - std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(config_.poll_lead_s)));
-    if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
+    SendCommands();
   }
   Pump(deadline_);
   timing_.AddJitter(Seconds(Clock::now() - deadline_));

@@ -19,11 +19,16 @@
 /// its newest reply is more than stale_periods periods old), an error frame, bus-off, a failed
 /// write, any non-zero error code of a motor, a motor temperature at temperature_limit_c or below
 /// the sensor's range, a joint measured past a soft limit by more than soft_limit_tolerance_deg
-/// (homing included), or a stop request (the signals of InstallStopSignalHandlers) stops the limb:
-/// zero velocity is sent, held for stop_hold_s, motor mode is exited (the protocol's disable
-/// frames), and hw::LimbStopped is thrown naming the cause and joint. From entering motor mode to
-/// exiting it, the same stop is armed as the process's emergency stop (hw/emergency_stop.h), for a
-/// crash.
+/// (homing included), a reported angle that parts from the integrated reported speed by more than
+/// drift_tolerance_deg within drift_window_s (a drifting encoder, homing included), a first reply
+/// after 'enter motor mode' later than stale_periods periods (a link that delays every reply), or
+/// a stop request (the signals of InstallStopSignalHandlers) stops the limb: zero velocity is sent,
+/// held for stop_hold_s, motor mode is exited (the protocol's disable frames), and hw::LimbStopped
+/// is thrown naming the cause and joint. A gap between two commands to a motor longer than
+/// drive_watchdog_s (the loop itself paused: a loaded machine, SIGSTOP) means its firmware went
+/// limp meanwhile: the limb stops without commanding the motors again (the disable frames only).
+/// From entering motor mode to exiting it, the same stop is armed as the process's emergency stop
+/// (hw/emergency_stop.h), for a crash.
 
 #include <array>
 #include <atomic>
@@ -63,8 +68,10 @@ enum class StopCause {
   kHomingTimeout,  ///< the homing move did not reach the home posture in time
   kTemperature,    ///< a motor reported temperature_limit_c or more, or an impossible reading
   kSoftLimit,      ///< a joint was measured past a soft limit by more than the tolerance
+  kDriveWatchdog,  ///< no command for longer than the drives' watchdog: the motors went limp
+  kEncoderDrift,   ///< a reported angle parted from the integrated reported speed
 };
-inline constexpr int kNumStopCauses = static_cast<int>(StopCause::kSoftLimit) + 1;
+inline constexpr int kNumStopCauses = static_cast<int>(StopCause::kEncoderDrift) + 1;
 
 const char* ToString(StopCause cause);
 
@@ -182,10 +189,17 @@ class CanLimb final : public sim2d::Limb {
   const std::array<std::optional<int>, sim2d::kNumJoints>& max_temperatures_c() const {
     return max_temperature_c_;
   }
-  /// Loop jitter (how late each step's wait ended after its deadline) and command-to-reply
-  /// latency (the first reply of each motor after each command).
+  /// Loop jitter (how late each step's wait ended after its deadline), the gaps between commands
+  /// (the longest of the three motors at each send) and command-to-reply latency (the first reply
+  /// of each motor after each command).
   const LoopTiming& timing() const { return timing_; }
-  /// One line for the log: jitter and latency percentiles, missed and rejected replies.
+  /// Each motor's first reply after the first 'enter motor mode' frame, s: with nothing else in
+  /// flight, the one reply that is matched to its frame for sure (a link's constant delay).
+  const std::array<std::optional<double>, sim2d::kNumJoints>& first_reply_latency_s() const {
+    return first_reply_latency_s_;
+  }
+  /// One line for the log: jitter, command gap and latency percentiles, missed and rejected
+  /// replies.
   std::string TimingSummary() const;
 
  private:
@@ -198,8 +212,13 @@ class CanLimb final : public sim2d::Limb {
   };
 
   [[noreturn]] void Stop(StopCause cause, int joint, const std::string& detail);
-  // Enabled/running/stopping → stopped. Returns false if the bus refused a frame.
-  bool SendZeroVelocityAndExit();
+  // Enabled/running/stopping → stopped: zero velocity held for stop_hold_s, then the disable
+  // frames; without `hold` (limp motors) the disable frames only. Returns false if the bus refused
+  // a frame.
+  bool SendZeroVelocityAndExit(bool hold = true);
+  // Sends this step's commands (the command, or the poll), after checking each motor's gap since
+  // its last command against the drives' watchdog.
+  void SendCommands();
   // Zero velocity under the normal law at the joints' angles `q` with feed-forward `bias`; the
   // joint-side commands go to `*commands` when given.
   std::array<CanFrame, sim2d::kNumJoints> ZeroVelocityFrames(
@@ -216,6 +235,10 @@ class CanLimb final : public sim2d::Limb {
   std::optional<int> HandleFrame(const CanFrame& frame, Clock::time_point now);
   void CheckTemperature(int joint, int temperature_c);
   void CheckSoftLimits(int joint);
+  // The reading `reading` at `now` against the one before it (`previous`): the reported angle must
+  // move as the reported speed integrates, within drift_tolerance_deg over drift_window_s.
+  void CheckDrift(int joint, const JointFeedback& previous, double q_rad, double omega_rad_s,
+                  Clock::time_point now);
   sim2d::JointVector SafeOmega(const sim2d::JointVector& omega_cmd);
   void UpdateState();
   std::string JointName(int joint) const;
@@ -240,6 +263,12 @@ class CanLimb final : public sim2d::Limb {
   std::array<std::optional<int>, sim2d::kNumJoints> temperature_c_{};
   std::array<std::optional<int>, sim2d::kNumJoints> max_temperature_c_{};
   std::array<bool, sim2d::kNumJoints> warned_hot_{};
+  // The drives' watchdog: when each motor got its last command, once it got one.
+  std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> last_command_sent_{};
+  Clock::time_point enable_sent_time_{};
+  std::array<std::optional<double>, sim2d::kNumJoints> first_reply_latency_s_{};
+  // Per joint: reported angle change less integrated reported speed, in an exponential window.
+  std::array<double, sim2d::kNumJoints> drift_residual_rad_{};
   WarningSink warn_;
   sim2d::JointVector omega_cmd_ = sim2d::JointVector::Zero();
   sim2d::JointVector safe_omega_ = sim2d::JointVector::Zero();

@@ -43,6 +43,9 @@ struct CanLimbConfig {
   /// A motor that leaves this many commands in a row unanswered (its feedback then older than this
   /// many control periods) stops the limb.
   int stale_periods{3};
+  /// The AK80-9's firmware (and the emulator's model, emulator.limp_timeout_s) goes limp when no
+  /// command came for 25 ms: a longer gap of the host's own (a paused loop) has dropped the limb.
+  double drive_watchdog_s{0.025};
   double startup_timeout_s{0.5};
   /// At most velocity_limit_rad_s.
   double homing_speed_rad_s{0.5};
@@ -59,6 +62,11 @@ struct CanLimbConfig {
   /// A joint coasts ~1.5° past a soft limit at 1 rad/s before the cut-back command holds it; the
   /// defaults' joint limits lie 5° past the soft limits.
   double soft_limit_tolerance_deg{3.0};
+  /// A joint's reported angle is checked against its reported speed, integrated, over a sliding
+  /// window (an exponential one of this time constant): an encoder that slips or drifts moves the
+  /// one without the other. The speed's quantisation (AK80-9: 24 mrad/s) costs 0.7° over 0.5 s.
+  double drift_window_s{0.5};
+  double drift_tolerance_deg{3.0};
   /// Below the AK driver's own over-temperature fault.
   double temperature_warn_c{65.0};
   double temperature_limit_c{80.0};
@@ -83,6 +91,9 @@ struct CanLimbConfig {
             "to the previous one)");
     v.Field("stale_periods", stale_periods, "1", Range::Closed(1, 100),
             "commands a motor may leave unanswered before the limb stops");
+    v.Field("drive_watchdog_s", drive_watchdog_s, "s", Range::LeftOpen(0, 10),
+            "the motors go limp this long after their last command (AK80-9 firmware: 25 ms): a "
+            "longer gap between two commands of the loop stops the limb");
     v.Field("startup_timeout_s", startup_timeout_s, "s", Range::LeftOpen(0, 10),
             "how long startup waits for every motor");
     v.Field("homing_speed_rad_s", homing_speed_rad_s, "rad/s", Range::LeftOpen(0, 100),
@@ -101,6 +112,12 @@ struct CanLimbConfig {
             "slack on that bound for quantisation and timing");
     v.Field("soft_limit_tolerance_deg", soft_limit_tolerance_deg, "deg", Range::Closed(0, 30),
             "a joint measured past a soft limit by more than this stops the limb");
+    v.Field("drift_window_s", drift_window_s, "s", Range::LeftOpen(0.01, 10),
+            "time constant of the window over which a joint's reported angle must agree with its "
+            "reported speed, integrated");
+    v.Field("drift_tolerance_deg", drift_tolerance_deg, "deg", Range::Closed(0.1, 360),
+            "a reported angle that moved more than this apart from the integrated reported speed "
+            "within that window stops the limb (a drifting or slipping encoder)");
     v.Field("temperature_warn_c", temperature_warn_c, "°C", Range::Closed(-20, 127),
             "a motor reporting this temperature or more is warned about once");
     v.Field("temperature_limit_c", temperature_limit_c, "°C", Range::Closed(-20, 127),

@@ -32,6 +32,12 @@ struct EmulatorConfig {
   int fault_error_code{0};
   double fault_heating_c_per_s{0.0};
   double fault_drift_rad_s{0.0};
+  /// The firmware it stands in for never waits for a CPU: the emulator asks for SCHED_FIFO (root
+  /// or CAP_SYS_NICE; refused, it runs on under the default scheduler and says so).
+  int realtime_priority{20};
+  /// A tick later than this behind the wall clock is logged (at most once a second): a starved
+  /// emulator's replies and simulated limb are that late, which the limb reads as a faulty motor.
+  double lag_warn_ms{5.0};
   /// Seed of the fault generator (not a key: derived from the experiment's seed).
   uint64_t seed{1};
   /// Keep a log of every frame received and sent, for tests and post-mortems (not a key).
@@ -45,6 +51,10 @@ struct EmulatorConfig {
     v.Flag("long_replies", long_replies, "8-byte replies with temperature and error code");
     v.Field("temperature_c", temperature_c, "°C", Range::Closed(-20, 127),
             "temperature the emulated motors report");
+    v.Field("realtime_priority", realtime_priority, "1", Range::Closed(0, 99),
+            "SCHED_FIFO priority the emulator asks for (0: the default scheduler)");
+    v.Field("lag_warn_ms", lag_warn_ms, "ms", Range::Closed(0.1, 1000),
+            "a tick that runs this late behind the wall clock is logged");
     v.Field("drop_probability", drop_probability, "1", Range::Closed(0, 1),
             "probability that a received frame is lost");
     v.Field("delay_ms", delay_ms, "ms", Range::Closed(0, 1000),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/format.h"
 #include "hw/realtime.h"
 
 namespace hw {
@@ -75,6 +76,7 @@ void MotorEmulator::Run(CanBus& bus, const std::atomic<bool>& stop) {
     Clock::time_point now = Clock::now();
     if (now >= next_tick) {
       std::lock_guard lock(mutex_);
+      NoteLag(next_tick, now);
       // The limb rests where it was posed until the first frame: how long the emulator waited
       // for its peer does not change what the peer finds.
       if (seen_first_frame_) Tick(bus, now);
@@ -103,6 +105,23 @@ void MotorEmulator::Run(CanBus& bus, const std::atomic<bool>& stop) {
       HandleFrame(bus, *frame, Clock::now());
     }
   }
+}
+
+void MotorEmulator::NoteLag(Clock::time_point due, Clock::time_point now) {
+  const double lag_s = std::chrono::duration<double>(now - due).count();
+  counters_.max_lag_s = std::max(counters_.max_lag_s, lag_s);
+  if (lag_s * kMsPerS <= config_.lag_warn_ms) return;
+  ++counters_.lagged_ticks;
+  ++lags_unreported_;
+  if (!lag_sink_ || (last_lag_report_ && now - *last_lag_report_ < std::chrono::seconds(1))) return;
+  last_lag_report_ = now;
+  lag_sink_("emulator ran " + base::FormatFixed(lag_s * kMsPerS, 1) +
+            " ms behind the wall clock (" + std::to_string(lags_unreported_) +
+            " tick(s) over emulator.lag_warn_ms = " + base::FormatFixed(config_.lag_warn_ms, 1) +
+            " ms since the last report, longest " +
+            base::FormatFixed(counters_.max_lag_s * kMsPerS, 1) +
+            " ms): it did not get the CPU, so its replies and simulated limb were that late");
+  lags_unreported_ = 0;
 }
 
 void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
@@ -223,7 +242,15 @@ void MotorEmulator::SendNow(CanBus& bus, const CanFrame& frame) {
 
 EmulatorThread::EmulatorThread(MotorEmulator& emulator, CanBus& bus, int realtime_priority)
     : thread_([this, &emulator, &bus, realtime_priority] {
-        if (realtime_priority > 0) RequestRealtimeScheduling(realtime_priority, false);
+        std::string scheduling = "default";
+        if (realtime_priority > 0) {
+          const std::string failed = RequestRealtimeScheduling(realtime_priority, false);
+          scheduling = failed.empty() ? "SCHED_FIFO " + std::to_string(realtime_priority) : failed;
+        }
+        {
+          std::lock_guard lock(mutex_);
+          scheduling_ = scheduling;
+        }
         try {
           emulator.Run(bus, stop_);
         } catch (...) {
@@ -234,6 +261,11 @@ EmulatorThread::EmulatorThread(MotorEmulator& emulator, CanBus& bus, int realtim
 EmulatorThread::~EmulatorThread() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+}
+
+std::string EmulatorThread::scheduling() const {
+  std::lock_guard lock(mutex_);
+  return scheduling_;
 }
 
 void EmulatorThread::Stop() {
@@ -251,13 +283,14 @@ sim2d::SimConfig EmulatorSimConfig(const sim2d::SimConfig& sim) {
 }
 
 DryRunBus::DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
-                     CanLog& out)
+                     CanLog& out, MotorEmulator::LagSink lag_sink)
     : name_("dry-run:" + out.interface_name()) {
   auto [limb_end, motor_end] = MakeMemoryBusPair();
   motor_end_ = std::move(motor_end);
   printed_ = std::make_unique<LoggingBus>(std::move(limb_end), out, /*log_received=*/false);
   emulator_ = std::make_unique<MotorEmulator>(config, bus, sim);
-  thread_ = std::make_unique<EmulatorThread>(*emulator_, *motor_end_);
+  emulator_->SetLagSink(std::move(lag_sink));
+  thread_ = std::make_unique<EmulatorThread>(*emulator_, *motor_end_, config.realtime_priority);
 }
 
 DryRunBus::~DryRunBus() {

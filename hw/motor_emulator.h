@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -49,6 +50,8 @@ struct EmulatorCounters {
   uint64_t limp_events{0};       ///< times a motor went limp for want of commands
   uint64_t ticks{0};             ///< simulated control steps
   uint64_t late_ticks{0};        ///< ticks more than a period behind real time (schedule reset)
+  uint64_t lagged_ticks{0};      ///< ticks later than lag_warn_ms behind the wall clock
+  double max_lag_s{0.0};         ///< how late the latest tick ran behind the wall clock, at most
 };
 
 /// One frame on the emulator's side of the wire.
@@ -60,6 +63,9 @@ struct WireEvent {
 
 class MotorEmulator {
  public:
+  /// Where lag reports go, one line each (by default they are only counted).
+  using LagSink = std::function<void(const std::string&)>;
+
   /// `limb` is the simulated limb; the caller poses it (Reset) first, and must not touch it while
   /// Run runs. `protocol` is what the motors speak (default: MakeMotorProtocol(bus,
   /// limb.motor())). @throws base::InvalidField for a bad config.
@@ -69,6 +75,10 @@ class MotorEmulator {
   /// Answers frames on `bus` and advances the limb in real time until `stop` is set (checked at
   /// least once per control period). The motors start outside motor mode, limp.
   void Run(CanBus& bus, const std::atomic<bool>& stop);
+
+  /// Sends a line to `sink` for each tick later than lag_warn_ms, at most once a second. Call
+  /// before Run.
+  void SetLagSink(LagSink sink) { lag_sink_ = std::move(sink); }
 
   /// Thread-safe copies, readable while Run runs.
   EmulatorCounters counters() const;
@@ -99,6 +109,8 @@ class MotorEmulator {
   std::optional<double> SecondsInto(double onset_s, int which, int joint,
                                     Clock::time_point now) const;
   bool Silent(int joint, Clock::time_point now) const;
+  // A tick due at `due` ran at `now`: counts and reports the lag.
+  void NoteLag(Clock::time_point due, Clock::time_point now);
 
   EmulatorConfig config_;
   MotorBusConfig bus_;
@@ -122,6 +134,9 @@ class MotorEmulator {
   Clock::time_point first_frame_{};
   Clock::time_point last_tick_{};
   std::vector<PendingReply> pending_;
+  LagSink lag_sink_;
+  std::optional<Clock::time_point> last_lag_report_;
+  uint64_t lags_unreported_{0};
 };
 
 /// The simulation an emulator's limb runs: one sub-step per control period, so that a tick is the
@@ -139,9 +154,14 @@ class EmulatorThread {
   EmulatorThread& operator=(const EmulatorThread&) = delete;
   /// Stops and joins; rethrows what Run threw, if anything.
   void Stop();
+  /// What the thread runs under: "default", "SCHED_FIFO N", or why FIFO was refused; "" until
+  /// the thread asked.
+  std::string scheduling() const;
 
  private:
   std::atomic<bool> stop_{false};
+  mutable std::mutex mutex_;
+  std::string scheduling_;
   std::exception_ptr error_;
   std::thread thread_;
 };
@@ -156,9 +176,10 @@ class EmulatorThread {
 class DryRunBus final : public CanBus {
  public:
   /// `sim` and `out` must outlive this bus; the caller poses `sim` (Reset) first and leaves it
-  /// alone after. The emulated motors speak MakeMotorProtocol(bus, sim.motor()).
-  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim,
-            CanLog& out);
+  /// alone after. The emulated motors speak MakeMotorProtocol(bus, sim.motor()), on a thread
+  /// under config.realtime_priority; their lag reports go to `lag_sink`.
+  DryRunBus(const EmulatorConfig& config, const MotorBusConfig& bus, sim2d::Plant& sim, CanLog& out,
+            MotorEmulator::LagSink lag_sink = nullptr);
   ~DryRunBus() override;
 
   bool Send(const CanFrame& frame) override { return printed_->Send(frame); }
@@ -174,6 +195,8 @@ class DryRunBus final : public CanBus {
     return printed_->PrepareRawWrites(frames);
   }
   const MotorEmulator& emulator() const { return *emulator_; }
+  /// What the emulator's thread runs under (EmulatorThread::scheduling).
+  std::string emulator_scheduling() const { return thread_->scheduling(); }
 
  private:
   std::unique_ptr<CanBus> motor_end_;

@@ -113,7 +113,8 @@ class UdpBus final : public internal::CanBusBase {
         ++counters_.receive_failures;
         return std::nullopt;
       }
-      ReadDatagrams();
+      ReadDatagrams(deadline);
+      if (pending_.empty() && Clock::now() >= deadline) return std::nullopt;
     }
     const CanFrame frame = pending_.front();
     pending_.pop_front();
@@ -121,10 +122,12 @@ class UdpBus final : public internal::CanBusBase {
   }
 
  private:
-  // Drains the socket: every datagram waiting is checked, decoded and queued, or counted and
-  // dropped.
-  void ReadDatagrams() {
-    for (;;) {
+  // Reads the datagrams waiting, each checked, decoded and queued, or counted and dropped, until
+  // one brought frames, none is left, or `deadline` passed (one datagram at least): a peer that
+  // floods the socket with junk or with huge datagrams cannot hold the caller past its deadline.
+  void ReadDatagrams(std::chrono::steady_clock::time_point deadline) {
+    for (bool first = true;; first = false) {
+      if (!first && (!pending_.empty() || std::chrono::steady_clock::now() >= deadline)) return;
       sockaddr_in from{};
       socklen_t from_len = sizeof from;
       const ssize_t n = ::recvfrom(fd_->get(), rx_buffer_.data(), rx_buffer_.size(), 0,

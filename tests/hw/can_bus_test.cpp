@@ -1,11 +1,15 @@
 #include "hw/can_bus.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <thread>
+#include <vector>
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
@@ -18,6 +22,7 @@
 #include "hw/udp_bus.h"
 
 #include "tests/hw/candump_log.h"
+#include "tests/hw/rig.h"
 #include "tests/hw/test_ports.h"
 
 namespace hw {
@@ -306,6 +311,68 @@ TEST(UdpBusTest, MalformedAndForeignDatagramsAreCountedAndDropped) {
   EXPECT_EQ(bus->counters().malformed_datagrams, 3u);
   EXPECT_EQ(bus->counters().foreign_datagrams, 1u);
   EXPECT_EQ(bus->counters().frames_received, 1u);
+}
+
+// Issue 4 of #24: a peer flooding the socket, with datagrams of 5,000 frames or with small junk,
+// held a Receive (and so the control step) until the flood paused: the old drain read every
+// datagram waiting, with no look at the deadline. Each Receive now ends within a bound of its
+// deadline, the flood going on.
+TEST(UdpBusTest, AFloodOfHugeOrJunkDatagramsCannotHoldAReceivePastItsDeadline) {
+  std::unique_ptr<CanBus> bus;
+  std::unique_ptr<RawUdp> peer;
+  uint16_t bus_port = 0;
+  for (int i = 0; i < 50 && !bus; ++i) {
+    bus_port = testing::RandomPort();
+    const uint16_t peer_port = testing::RandomPort();
+    if (peer_port == bus_port) continue;
+    peer = std::make_unique<RawUdp>(peer_port);
+    if (!peer->ok()) continue;
+    try {
+      bus = OpenUdpBus(bus_port, "127.0.0.1", peer_port);
+    } catch (const std::runtime_error&) {
+    }
+  }
+  ASSERT_TRUE(bus) << "no free port pair";
+  // 5,000 frames for no one (65 kB), and a byte that is no datagram at all.
+  const std::vector<CanFrame> ignored(5000, MakeFrame(0x7F0, {1, 2, 3, 4, 5, 6, 7, 8}));
+  const std::vector<uint8_t> huge = EncodeCannelloni(ignored, 0);
+  ASSERT_LE(huge.size(), 65507u);
+  const std::vector<uint8_t> junk{0xAB};
+  constexpr auto kTimeout = milliseconds(5);
+  constexpr auto kFlood = milliseconds(400);
+  for (const auto* datagram : {&huge, &junk}) {
+    SCOPED_TRACE(datagram == &huge ? "huge datagrams" : "junk datagrams");
+    std::atomic<bool> flooding{true};
+    std::thread flood([&] {
+      const auto end = std::chrono::steady_clock::now() + kFlood;
+      while (std::chrono::steady_clock::now() < end) peer->SendTo(bus_port, *datagram);
+      flooding.store(false);
+    });
+    std::this_thread::sleep_for(milliseconds(20));
+    double worst_late_ms = 0.0;
+    int calls = 0;
+    // Under SCHED_FIFO where allowed, as a control loop runs: the default scheduler of a loaded
+    // machine would add its own delays to the bus's.
+    testing::RunRealtime([&] {
+      while (flooding.load() && calls < 40) {
+        const auto t0 = std::chrono::steady_clock::now();
+        bus->Receive(kTimeout);
+        const double late_ms = std::chrono::duration<double, std::milli>(
+                                   std::chrono::steady_clock::now() - t0 - kTimeout)
+                                   .count();
+        worst_late_ms = std::max(worst_late_ms, late_ms);
+        ++calls;
+      }
+    });
+    flood.join();
+    while (bus->Receive(milliseconds(20))) {
+    }
+    std::printf("[flood] %zu-byte datagrams: %d receives of 5 ms, the latest %.2f ms late\n",
+                datagram->size(), calls, worst_late_ms);
+    EXPECT_GE(calls, 5);
+    EXPECT_LE(worst_late_ms, 5.0);
+  }
+  EXPECT_GT(bus->counters().malformed_datagrams, 0u);
 }
 
 TEST(UdpBusTest, PortInUseIsARuntimeError) {

@@ -649,20 +649,25 @@ TEST_P(CanLimbSafetyTest, SigtermStopsTheLimb) {
 
 // A limb against motors with `emulated`'s faults, over the in-memory bus.
 struct FaultRig {
-  FaultRig(const EmulatorConfig& emulated, ProtocolKind protocol)
+  FaultRig(const EmulatorConfig& emulated, ProtocolKind protocol,
+           const CanLimbConfig& config = CanLimbConfig{})
       : rig(emulated, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority, {}, protocol),
-        limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, rig.LimbProtocol()) {}
+        limb(config, LimbModel{}, *rig.limb_bus, &stop, rig.LimbProtocol()) {}
 
   // Homes to `home` and runs at `omega` (at most `steps` steps) until the limb stops; checks that
-  // the stop came and that zero velocity, then exit motor mode, reached every motor.
+  // the stop came and that zero velocity, then exit motor mode, reached every motor. The loop
+  // runs under SCHED_FIFO where allowed: a pause of a loaded machine's default scheduler past the
+  // drives' watchdog would stop it for that instead.
   LimbStopped RunUntilStopped(const JointVector& home, const JointVector& omega, int steps) {
     const Clock::time_point began = Clock::now();
     try {
-      limb.Reset(home);
-      for (int k = 0; k < steps; ++k) {
-        limb.Command(omega);
-        limb.Advance();
-      }
+      testing::RunRealtime([&] {
+        limb.Reset(home);
+        for (int k = 0; k < steps; ++k) {
+          limb.Command(omega);
+          limb.Advance();
+        }
+      });
     } catch (const LimbStopped& e) {
       rig.StopEmulator();
       ExpectZeroVelocityThenExit(*rig.emulator, began);
@@ -742,7 +747,11 @@ TEST_P(CanLimbSafetyTest, AJointMeasuredPastItsSoftLimitStopsTheLimbEvenWhileHom
   EmulatorConfig emulated;
   emulated.fault_joint = 1;
   emulated.fault_drift_rad_s = 2.0;  // faster than homing (0.5 rad/s) can follow
-  FaultRig f(emulated, GetParam());
+  // The drift check (ADriftingEncoderStopsTheLimbWhileHoming…) would stop it first: this test is
+  // about the soft limit, which must hold on its own.
+  CanLimbConfig config;
+  config.drift_tolerance_deg = 360.0;
+  FaultRig f(emulated, GetParam(), config);
   const Clock::time_point began = Clock::now();
   const LimbStopped stop =
       f.RunUntilStopped(ClearPose() + JointVector(-10, 0, 0) * kDeg, JointVector::Zero(), 1);
@@ -767,11 +776,139 @@ TEST_P(CanLimbSafetyTest, RepliesFasterThanTheLimbCanTurnAreDropped) {
   emulated.fault_after_s = 0.3;
   emulated.fault_joint = 2;
   emulated.fault_drift_rad_s = 20.0;  // over 5 + 5 rad/s, well under 50 rad/s
-  FaultRig f(emulated, GetParam());
+  // The drift check would stop it on the first readings past the onset that the jump filter
+  // lets by: this test is about the filter.
+  CanLimbConfig config;
+  config.drift_tolerance_deg = 360.0;
+  FaultRig f(emulated, GetParam(), config);
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector::Zero(), 200);
   EXPECT_EQ(stop.cause(), StopCause::kStaleFeedback) << stop.what();
   EXPECT_EQ(stop.joint(), 1);
   EXPECT_GE(f.limb.counters().replies_rejected, 1u);
+  // The message says what to check.
+  EXPECT_NE(std::string(stop.what()).find("a peer on the same machine"), std::string::npos)
+      << stop.what();
+  EXPECT_NE(std::string(stop.what()).find("real.stale_periods"), std::string::npos) << stop.what();
+}
+
+// Issue 17 of #24: an encoder that drifts as fast as homing moves (0.5 rad/s) keeps the reported
+// angle where it was while the true joint runs away; on the old limb it ran until the homing
+// timeout (20 s). The reported angle no longer agrees with the reported speed: stopped within
+// a fraction of a second, the true joint a few degrees from where it started.
+TEST_P(CanLimbSafetyTest, ADriftingEncoderStopsTheLimbWhileHomingLongBeforeTheTimeout) {
+  EmulatorConfig emulated;
+  emulated.fault_joint = 1;
+  emulated.fault_drift_rad_s = 0.5;
+  FaultRig f(emulated, GetParam());
+  const Clock::time_point began = Clock::now();
+  // Home lies 10° below: homing turns J1 down at its cap while the reading drifts up as fast.
+  const LimbStopped stop =
+      f.RunUntilStopped(ClearPose() + JointVector(-10, 0, 0) * kDeg, JointVector::Zero(), 1);
+  const double took_s = std::chrono::duration<double>(Clock::now() - began).count();
+  const double true_moved_deg = std::abs(f.rig.sim.state().q_rad[0] - ClearPose()[0]) / kDeg;
+  std::printf("[drift] %s\n[drift] stopped after %.2f s; the true J1 moved %.1f deg\n", stop.what(),
+              took_s, true_moved_deg);
+  EXPECT_EQ(stop.cause(), StopCause::kEncoderDrift) << stop.what();
+  EXPECT_EQ(stop.joint(), 0);
+  EXPECT_NE(std::string(stop.what()).find("while homing"), std::string::npos) << stop.what();
+  EXPECT_LT(took_s, 2.0);
+  EXPECT_LT(true_moved_deg, 10.0);
+}
+
+// A pause of the loop's own (a loaded machine, SIGSTOP) past the drives' watchdog: the motors
+// went limp meanwhile (the emulated firmware counts it), so the limb stops with that cause,
+// commands nothing more (the disable frames only) and reports the gap; before the fix the loop
+// carried on commanding as if nothing happened.
+TEST_P(CanLimbSafetyTest, APauseOfTheLoopPastTheDrivesWatchdogStopsTheLimbUncommanded) {
+  Rig rig = MakeRig(EmulatorConfig{});
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+  Clock::time_point resumed{};
+  try {
+    // Under SCHED_FIFO where allowed: no pause but the test's own.
+    testing::RunRealtime([&] {
+      limb.Reset(ClearPose());
+      for (int k = 0; k < 20; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(80));
+      resumed = Clock::now();
+      for (int k = 0; k < 20; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+    });
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kDriveWatchdog) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the motors went limp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sent exit motor mode only"), std::string::npos)
+        << e.what();
+    std::printf("[watchdog] %s\n", e.what());
+  }
+  EXPECT_FALSE(limb.in_motor_mode());
+  const Percentiles gap = limb.timing().command_gap_s();
+  std::printf("[watchdog] command gap p50/p99/max %.1f/%.1f/%.1f ms\n", gap.p50 * 1e3,
+              gap.p99 * 1e3, gap.max * 1e3);
+  EXPECT_GE(gap.max, 0.080);
+  rig.StopEmulator();
+  EXPECT_GE(rig.emulator->counters().limp_events, 1u);
+  // After the pause no command reached a motor: only the disable frames.
+  int commands = 0, disables = 0;
+  for (const WireEvent& e : rig.emulator->wire()) {
+    if (e.sent || e.time < resumed) continue;
+    const MotorRequest request = rig.emulator->protocol().DecodeRequest(e.frame);
+    commands += request.kind == MotorRequest::Kind::kCommand;
+    disables += request.kind == MotorRequest::Kind::kDisable;
+  }
+  EXPECT_EQ(commands, 0);
+  EXPECT_EQ(disables, 3);
+  for (bool on : rig.emulator->motor_mode()) EXPECT_FALSE(on);
+}
+
+// Issue 1 of #24: a link that delays every reply by the same time. Each step still finds some
+// reply in it (to an older frame), so counting unanswered steps never stopped the limb. The
+// first reply after 'enter motor mode' answers that frame for sure: its latency is the link's,
+// and past the stale limit the limb stops before it moves.
+TEST_P(CanLimbSafetyTest, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
+  for (const double delay_ms : {35.0, 100.0, 250.0}) {
+    SCOPED_TRACE(delay_ms);
+    EmulatorConfig emulated;
+    emulated.delay_ms = delay_ms;
+    Rig rig = MakeRig(emulated);
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+    try {
+      limb.Reset(ClearPose());
+      for (int k = 0; k < 100; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+      ADD_FAILURE() << "expected LimbStopped";
+    } catch (const LimbStopped& e) {
+      EXPECT_EQ(e.cause(), StopCause::kStaleFeedback) << e.what();
+      EXPECT_NE(std::string(e.what()).find("first reply came"), std::string::npos) << e.what();
+      std::printf("[delay %.0f ms] %s\n", delay_ms, e.what());
+    }
+    for (const std::optional<double>& latency : limb.first_reply_latency_s()) {
+      ASSERT_TRUE(latency.has_value());
+      EXPECT_GE(*latency, delay_ms / 1000.0);
+    }
+    EXPECT_EQ(limb.counters().steps, 0u);  // nothing was commanded
+  }
+  // Under the stale limit the run goes on, and the latency is the delay's.
+  EmulatorConfig emulated;
+  emulated.delay_ms = 4.0;
+  Rig rig = MakeRig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+  limb.Start();
+  for (const std::optional<double>& latency : limb.first_reply_latency_s()) {
+    ASSERT_TRUE(latency.has_value());
+    EXPECT_GE(*latency, 0.004);
+  }
+  limb.Shutdown();
 }
 
 // A bus decorator that injects an error frame or fails a write on request.

@@ -1,11 +1,17 @@
 #include "hw/motor_emulator.h"
 
 #include <chrono>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include "hw/mit_protocol.h"
+#include "hw/realtime.h"
 
 #include "tests/hw/rig.h"
 
@@ -107,6 +113,58 @@ TEST(MotorEmulatorTest, GoesLimpWithoutCommands) {
   EXPECT_EQ(limp.tau_ff_nm, 0.0);
   EXPECT_EQ(rig.emulator->counters().limp_events, 1u);
   EXPECT_TRUE(rig.emulator->motor_mode()[0]);  // still in motor mode, just without a command
+}
+
+// A starved emulator (another thread holds its CPU) measures how far behind the wall clock its
+// ticks ran, logs it and counts it: the limb's stale-feedback stop then has a why beside it.
+// The emulator thread inherits this thread's CPU mask: both are pinned to one CPU, where a
+// SCHED_FIFO busy loop takes it for 60 ms.
+TEST(MotorEmulatorTest, AStarvedEmulatorMeasuresAndLogsItsLag) {
+  cpu_set_t all;
+  ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof all, &all), 0);
+  int cpu = 0;
+  while (!CPU_ISSET(cpu, &all)) ++cpu;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof one, &one), 0);
+  sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
+                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+  sim.Reset(ClearPose());
+  MotorEmulator emulator(EmulatorConfig{}, MotorBusConfig{}, sim);
+  std::mutex mutex;
+  std::vector<std::string> lines;
+  emulator.SetLagSink([&](const std::string& line) {
+    std::lock_guard lock(mutex);
+    lines.push_back(line);
+  });
+  auto [limb_end, motor_end] = MakeMemoryBusPair();
+  std::string hog_error;
+  {
+    EmulatorThread thread(emulator, *motor_end, /*realtime_priority=*/0);
+    std::this_thread::sleep_for(milliseconds(30));
+    EXPECT_EQ(thread.scheduling(), "default");
+    std::thread hog([&] {
+      hog_error = RequestRealtimeScheduling(kTestRealtimePriority, /*lock_memory=*/false);
+      if (!hog_error.empty()) return;
+      const auto end = Clock::now() + milliseconds(60);
+      while (Clock::now() < end) {
+      }
+    });
+    hog.join();
+    std::this_thread::sleep_for(milliseconds(30));
+    thread.Stop();
+  }
+  ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof all, &all), 0);
+  if (!hog_error.empty()) GTEST_SKIP() << "no SCHED_FIFO to starve it with: " << hog_error;
+  const EmulatorCounters c = emulator.counters();
+  std::printf("[lag] longest lag %.1f ms, %llu ticks over 5 ms; %s\n", c.max_lag_s * 1e3,
+              static_cast<unsigned long long>(c.lagged_ticks),
+              lines.empty() ? "(no line)" : lines.front().c_str());
+  EXPECT_GE(c.max_lag_s, 0.040);
+  EXPECT_GE(c.lagged_ticks, 1u);
+  ASSERT_EQ(lines.size(), 1u);  // at most one line a second
+  EXPECT_NE(lines[0].find("behind the wall clock"), std::string::npos) << lines[0];
 }
 
 TEST(MotorEmulatorTest, SetZeroRezeroesThePosition) {
