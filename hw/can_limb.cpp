@@ -226,7 +226,11 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   const int j = feedback.joint;
   const MotorReading& reading = feedback.reading;
   JointFeedback& fb = feedback_[j];
-  if (!first_reply_latency_s_[j]) first_reply_latency_s_[j] = Seconds(now - enable_sent_time_);
+  if (lifecycle_ == LimbLifecycle::kEnabled && !first_reply_latency_s_[j]) {
+    // Start is still matching its replies (a jumped one answers a frame too).
+    ++startup_readings_[j];
+    if (!first_reading_time_[j]) first_reading_time_[j] = now;
+  }
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
     // frame (the protocol's speed range, ±50 rad/s for an AK80-9, would let 0.5 rad per 10 ms by).
@@ -286,11 +290,17 @@ void CanLimb::CheckTemperature(int j, int temperature_c) {
 
 void CanLimb::CheckDrift(int j, const JointFeedback& previous, double q_rad, double omega_rad_s,
                          Clock::time_point now) {
-  // What the angle moved that the speed (trapezoid over the two readings) does not account for,
-  // in a window that forgets at drift_window_s: a steady drift of d rad/s settles at d times it.
+  // What the angle moved that the speed does not account for, in a window that forgets at
+  // drift_window_s: a steady drift of d rad/s settles at d times it. The speed over the interval is
+  // the median of the last three readings': a garbled speed that the angle's jump filter cannot
+  // see counts for nothing (the angle's own garbles cancel: the next reading moves it back).
   const double dt = Seconds(now - previous.time);
-  const double unexplained =
-      (q_rad - previous.q_rad) - 0.5 * (omega_rad_s + previous.omega_rad_s) * dt;
+  double& before = drift_omega_before_rad_s_[j];
+  const double a = std::isnan(before) ? previous.omega_rad_s : before;
+  const double b = previous.omega_rad_s;
+  const double median = std::max(std::min(a, b), std::min(std::max(a, b), omega_rad_s));
+  before = previous.omega_rad_s;
+  const double unexplained = (q_rad - previous.q_rad) - median * dt;
   double& residual = drift_residual_rad_[j];
   residual = residual * std::exp(-dt / config_.drift_window_s) + unexplained;
   if (std::abs(residual) <= config_.drift_tolerance_deg * kRadPerDeg) return;
@@ -409,7 +419,11 @@ void CanLimb::Start() {
   awaiting_reply_.fill(false);
   last_command_sent_ = {};
   first_reply_latency_s_ = {};
+  enables_sent_ = {};
+  startup_readings_ = {};
+  first_reading_time_ = {};
   drift_residual_rad_ = {};
+  drift_omega_before_rad_s_.fill(std::numeric_limits<double>::quiet_NaN());
   // From here a stop must take the motors out of motor mode again, even a crash's: zero velocity
   // (kp = 0, so the angle in the frames does not matter) held as an orderly stop would, then exit.
   lifecycle_ = LimbLifecycle::kEnabled;
@@ -422,7 +436,7 @@ void CanLimb::Start() {
     const std::vector<CanFrame> joint = protocol_->EnableFrames(j);
     enable.insert(enable.end(), joint.begin(), joint.end());
   }
-  enable_sent_time_ = Clock::now();
+  for (auto& sent : enables_sent_) sent.push_back(Clock::now());
   if (!bus_.SendBatch(enable)) {
     Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
   }
@@ -439,7 +453,9 @@ void CanLimb::Start() {
     if (now >= resend) {
       // A lost frame must not fail the start: ask the silent motors again every period.
       for (int j = 0; j < sim2d::kNumJoints; ++j) {
-        if (!feedback_[j].valid && !bus_.SendBatch(protocol_->EnableFrames(j))) {
+        if (feedback_[j].valid) continue;
+        enables_sent_[j].push_back(Clock::now());
+        if (!bus_.SendBatch(protocol_->EnableFrames(j))) {
           Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
         }
       }
@@ -459,11 +475,39 @@ void CanLimb::Start() {
                " s; check its power, wiring and CAN id");
     }
   }
-  // Nothing else was in flight: the first reply answers the first 'enter motor mode' (or a later
-  // one, when frames were lost: then later than it came). A link that delays it past the stale
-  // limit delays every reply so: the readings would be that old throughout, yet each step would
-  // find some reply (to an older frame) in it.
+  // Nothing else is in flight: a motor that replies per frame answers every 'enter motor mode' it
+  // got, in order. Its replies are counted until each was answered or none came for the stale
+  // limit (each reading answers one frame, so this ends); the enables left unanswered were the
+  // first ones (sent before the motor listened), so its first reply answers the first enable after
+  // those. A link that delays every reply past the stale limit delays them all so: the readings
+  // would be that old throughout, yet each step would find some reply (to an older frame) in it. A
+  // cyclic drive's readings begin with its enable: the first is timed from the first enable.
   const double stale_limit_s = config_.stale_periods * model_.control_period_s;
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const Clock::duration quiet = std::max(
+      2 * period_,
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stale_limit_s)));
+  auto unanswered = [&] {
+    for (int j = 0; j < sim2d::kNumJoints; ++j) {
+      if (startup_readings_[j] < static_cast<int>(enables_sent_[j].size())) return true;
+    }
+    return false;
+  };
+  for (Clock::time_point last = Clock::now(), now = last;
+       per_frame && unanswered() && now - last < quiet; now = Clock::now()) {
+    CheckStopFlag();
+    const std::optional<CanFrame> frame = bus_.Receive(last + quiet - now);
+    if (bus_.state() == BusState::kBusOff)
+      Stop(StopCause::kBusOff, -1, "the controller is bus-off");
+    if (frame && HandleFrame(*frame, Clock::now())) last = Clock::now();
+  }
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const int lost =
+        per_frame ? std::max(0, static_cast<int>(enables_sent_[j].size()) - startup_readings_[j])
+                  : 0;
+    const int answered = std::min(lost, static_cast<int>(enables_sent_[j].size()) - 1);
+    first_reply_latency_s_[j] = Seconds(*first_reading_time_[j] - enables_sent_[j][answered]);
+  }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     const double latency_s = first_reply_latency_s_[j].value_or(0.0);
     if (latency_s > stale_limit_s) {

@@ -193,8 +193,9 @@ class CanLimb final : public sim2d::Limb {
   /// (the longest of the three motors at each send) and command-to-reply latency (the first reply
   /// of each motor after each command).
   const LoopTiming& timing() const { return timing_; }
-  /// Each motor's first reply after the first 'enter motor mode' frame, s: with nothing else in
-  /// flight, the one reply that is matched to its frame for sure (a link's constant delay).
+  /// Each motor's first reply after the 'enter motor mode' frame it answers, s: at startup nothing
+  /// else is in flight, so the replies are matched to the frames by count (a motor that was not
+  /// listening yet lost the first ones), and this is the link's own delay.
   const std::array<std::optional<double>, sim2d::kNumJoints>& first_reply_latency_s() const {
     return first_reply_latency_s_;
   }
@@ -265,10 +266,16 @@ class CanLimb final : public sim2d::Limb {
   std::array<bool, sim2d::kNumJoints> warned_hot_{};
   // The drives' watchdog: when each motor got its last command, once it got one.
   std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> last_command_sent_{};
-  Clock::time_point enable_sent_time_{};
+  // Startup's matching: when each 'enter motor mode' went to each motor, the readings each motor
+  // sent back meanwhile, and when the first came.
+  std::array<std::vector<Clock::time_point>, sim2d::kNumJoints> enables_sent_{};
+  std::array<int, sim2d::kNumJoints> startup_readings_{};
+  std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> first_reading_time_{};
   std::array<std::optional<double>, sim2d::kNumJoints> first_reply_latency_s_{};
-  // Per joint: reported angle change less integrated reported speed, in an exponential window.
+  // Per joint: reported angle change less integrated reported speed, in an exponential window,
+  // and the speed of the reading before the previous one (NaN: none yet).
   std::array<double, sim2d::kNumJoints> drift_residual_rad_{};
+  std::array<double, sim2d::kNumJoints> drift_omega_before_rad_s_{};
   WarningSink warn_;
   sim2d::JointVector omega_cmd_ = sim2d::JointVector::Zero();
   sim2d::JointVector safe_omega_ = sim2d::JointVector::Zero();

@@ -255,7 +255,7 @@ TEST(CanLimbTest, HomingSpeedIsCapped) {
   config.homing_speed_rad_s = 0.8;
   CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop);
   const JointVector home = ClearPose() + JointVector(-10, 15, -10) * kDeg;
-  limb.Reset(home);
+  testing::RunRealtime([&] { limb.Reset(home); });
   EXPECT_LE((limb.state().q_rad - home).cwiseAbs().maxCoeff(), 0.5 * kDeg + 1e-3);
   double fastest = 0.0;
   int commands = 0;
@@ -1011,9 +1011,11 @@ TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
     auto out = CanLog::Create(path, std::uint64_t{1} << 24, "can0");
     DryRunBus bus(EmulatorConfig{}, MotorBusConfig{}, sim, *out);
     CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop);
-    limb.Reset(home);
-    limb.Command(JointVector::Zero());
-    limb.Advance();
+    testing::RunRealtime([&] {
+      limb.Reset(home);
+      limb.Command(JointVector::Zero());
+      limb.Advance();
+    });
     // The emulated limb really moved home.
     EXPECT_LE((limb.state().q_rad - home).cwiseAbs().maxCoeff(), 0.5 * kDeg + 1e-3);
     EXPECT_GT(bus.emulator().counters().commands_applied, 3u * 5);
