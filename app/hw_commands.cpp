@@ -13,6 +13,7 @@
 #include "hw/can_bus.h"
 #include "hw/can_log.h"
 #include "hw/motor_emulator.h"
+#include "hw/realtime.h"
 #include "hw/stop_signal.h"
 #include "sim2d/plant.h"
 
@@ -46,6 +47,7 @@ int EmulateCommand(const EmulateOptions& options) {
 
   const std::unique_ptr<sim2d::Plant> sim = lab::EmulatedLimb(config);
   hw::MotorEmulator emulator(lab::EmulatorOf(config), config.real.bus, *sim);
+  emulator.SetLagSink([](const std::string& lag) { spdlog::warn("{}", lag); });
   hw::InstallStopSignalHandlers();
   std::thread timer;
   if (options.duration_s) {
@@ -67,14 +69,27 @@ int EmulateCommand(const EmulateOptions& options) {
                config.real.bus.can_id[0], config.real.bus.can_id[1], config.real.bus.can_id[2],
                bus->name());
   spdlog::default_logger()->flush();
+  // Last, so that the threads started above stay under the default scheduler.
+  std::string scheduling = "default";
+  if (config.emulator.realtime_priority > 0) {
+    const std::string failed =
+        hw::RequestRealtimeScheduling(config.emulator.realtime_priority, /*lock_memory=*/false);
+    if (failed.empty()) {
+      scheduling = "SCHED_FIFO " + std::to_string(config.emulator.realtime_priority);
+    } else {
+      scheduling = failed;
+      spdlog::warn("emulator.realtime_priority {}: {}", config.emulator.realtime_priority, failed);
+    }
+  }
   emulator.Run(*bus, hw::StopRequested());
   if (timer.joinable()) timer.join();
   const hw::EmulatorCounters c = emulator.counters();
   spdlog::info(
       "emulator stopped: {} frames received, {} commands applied, {} replies sent, {} dropped, "
-      "{} garbled, {} silenced, {} limp events",
+      "{} garbled, {} silenced, {} limp events; longest lag behind the wall clock {:.1f} ms ({} "
+      "ticks over {:.1f} ms) under {}",
       c.frames_received, c.commands_applied, c.replies_sent, c.dropped, c.garbled, c.silenced,
-      c.limp_events);
+      c.limp_events, c.max_lag_s * 1e3, c.lagged_ticks, config.emulator.lag_warn_ms, scheduling);
   return 0;
 }
 

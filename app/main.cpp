@@ -253,6 +253,12 @@ int main(int argc, char** argv) {
       "... when that holds a run: every real run is kept)");
   AddSet(real_cmd, &real.sets);
   AddLive(real_cmd, &real.live);
+  real_cmd->footer(
+      "While it runs, q and Enter stop the limb (as STOP on the live page does).\n"
+      "Exit codes: 0 the cycles ran; 1 the limb stopped (a stop condition, SIGINT or SIGTERM) or "
+      "a failure; 2 bad usage or config, nothing sent; " +
+      std::to_string(app::lab::kExitStoppedOnRequest) +
+      " stopped on request (q, or STOP on the live page).");
 
   app::ViewOptions view;
   CLI::App* view_cmd = cli.add_subcommand(

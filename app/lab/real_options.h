@@ -9,6 +9,10 @@
 
 namespace app::lab {
 
+/// `gaitlab real`'s exit code when the limb stopped because the user asked (STOP on the live page,
+/// q on stdin): a normal end. A stop condition, SIGINT or SIGTERM exits 1.
+inline constexpr int kExitStoppedOnRequest = 3;
+
 struct RealOptions {
   std::string run_dir;
   std::string bus;

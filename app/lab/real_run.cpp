@@ -66,6 +66,11 @@ std::string Schedule(int priority) {
   return "SCHED_FIFO " + std::to_string(priority);
 }
 
+// A stop the user asked for (STOP on the live page, q): the stop flag with no signal behind it.
+bool OnRequest(const hw::LimbStopped& stop) {
+  return stop.cause() == hw::StopCause::kStopRequest && hw::StopSignal() == 0;
+}
+
 /// summary.json of a run the limb stopped: what was run before the stop, and the stop.
 nlohmann::json StoppedSummary(const std::string& name, const ExperimentConfig& config,
                               const nlohmann::json& extra, const hw::LimbStopped& stop,
@@ -79,6 +84,7 @@ nlohmann::json StoppedSummary(const std::string& name, const ExperimentConfig& c
   j["completed_cycles"] = completed_cycles;
   const int joint = stop.joint();
   j["stopped"] = {{"cause", hw::ToString(stop.cause())},
+                  {"on_request", OnRequest(stop)},
                   {"joint", joint >= 0 ? nlohmann::json(joint + 1) : nlohmann::json(nullptr)},
                   {"can_id", joint >= 0 ? nlohmann::json(config.real.bus.can_id[joint])
                                         : nlohmann::json(nullptr)},
@@ -119,14 +125,23 @@ fs::path RealRunFolder(const fs::path& run_dir, const std::string& out) {
   }
 }
 
+// Whether `fd` may be read without stopping the process: a terminal only when this process is in
+// its foreground (a background job that reads its terminal gets SIGTTIN and stops, motors and
+// all).
+bool MayRead(int fd) {
+  if (!isatty(fd)) return true;
+  return tcgetpgrp(fd) == getpgrp();
+}
+
 }  // namespace
 
-/// Under --step: reads lines from a descriptor on a thread of its own and sets the run's release
-/// flag at each; polls, so that the run's end stops and joins it even while no line comes.
+/// Reads lines from a descriptor on a thread of its own: `q` raises the stop request (as STOP on
+/// the live page does), and under --step (`on_line` given) any other line sets the run's release
+/// flag. Polls, so that the run's end stops and joins it even while no line comes.
 class RealRun::LineReader {
  public:
-  LineReader(int fd, std::atomic<bool>& on_line)
-      : thread_([this, fd, &on_line] { Read(fd, on_line); }) {}
+  LineReader(int fd, std::atomic<bool>* on_line)
+      : thread_([this, fd, on_line] { Read(fd, on_line); }) {}
   ~LineReader() {
     done_.store(true);
     thread_.join();
@@ -135,8 +150,9 @@ class RealRun::LineReader {
   LineReader& operator=(const LineReader&) = delete;
 
  private:
-  void Read(int fd, std::atomic<bool>& on_line) {
+  void Read(int fd, std::atomic<bool>* on_line) {
     std::array<char, 256> buffer{};
+    std::string line;
     while (!done_.load()) {
       pollfd p{fd, POLLIN, 0};
       const int ready = poll(&p, 1, kLinePollMs);
@@ -147,7 +163,20 @@ class RealRun::LineReader {
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) return;  // end of input: no more steps are released from here
       for (ssize_t i = 0; i < n; ++i) {
-        if (buffer[i] == '\n') on_line.store(true);
+        if (buffer[i] != '\n') {
+          if (line.size() < buffer.size()) line.push_back(buffer[i]);
+          continue;
+        }
+        const std::size_t begin = line.find_first_not_of(" \t\r");
+        const std::size_t end = line.find_last_not_of(" \t\r");
+        const std::string word =
+            begin == std::string::npos ? "" : line.substr(begin, end - begin + 1);
+        line.clear();
+        if (word == "q") {
+          hw::StopRequested().store(true, std::memory_order_release);
+        } else if (on_line != nullptr) {
+          on_line->store(true);
+        }
       }
     }
   }
@@ -187,8 +216,11 @@ void RealRun::BuildBusStack() {
   if (options_.dry_run) {
     printed_ = hw::CanLog::OnDescriptor(io_.dry_run_frames_fd, interface_name_);
     dry_sim_ = EmulatedLimb(config);
-    bus =
-        std::make_unique<hw::DryRunBus>(EmulatorOf(config), config.real.bus, *dry_sim_, *printed_);
+    auto dry =
+        std::make_unique<hw::DryRunBus>(EmulatorOf(config), config.real.bus, *dry_sim_, *printed_,
+                                        [](const std::string& lag) { spdlog::warn("{}", lag); });
+    dry_bus_ = dry.get();
+    bus = std::move(dry);
   } else {
     bus = hw::OpenBus(options_.bus);
   }
@@ -213,11 +245,14 @@ void RealRun::BuildBusStack() {
   limb_->SetWarningSink([](const std::string& warning) { spdlog::warn("{}", warning); });
   env_ = std::make_unique<sim2d::TrackingEnv>(*limb_, config.limb, config.terrain, config.task,
                                               EvalSeed(config));
-  if (options_.step) {
-    // Enter releases one control step; meanwhile the limb holds its pose under live feedback.
-    step_lines_ = std::make_unique<LineReader>(io_.step_lines_fd, step_release_);
-    if (live_) live_->EnableStep(&step_release_);
+  // q and Enter stop the limb as STOP on the page does; under --step, Enter releases one control
+  // step and meanwhile the limb holds its pose under live feedback.
+  if (MayRead(io_.step_lines_fd)) {
+    step_lines_ =
+        std::make_unique<LineReader>(io_.step_lines_fd, options_.step ? &step_release_ : nullptr);
+    spdlog::info("q and Enter stop the limb (exit {})", kExitStoppedOnRequest);
   }
+  if (options_.step && live_) live_->EnableStep(&step_release_);
   extra_ = TrainingSummary(std::nullopt);
   extra_["scheduling"] = Schedule(config.real.realtime_priority);
   extra_["bus"] = logged_->name();
@@ -233,7 +268,11 @@ void RealRun::KeepStop(const hw::LimbStopped& stop) {
     spdlog::warn("{} more signal(s) arrived during the stop and waited for it to finish",
                  hw::StopSignalCount() - 1);
   }
-  spdlog::error("error: {}", stop.what());
+  if (OnRequest(stop)) {
+    spdlog::info("stopped on request: {}", stop.what());
+  } else {
+    spdlog::error("error: {}", stop.what());
+  }
   if (live_) live_->PublishStatus("stopped", stop.what());
   stop_ = stop;
 }
@@ -291,7 +330,20 @@ void RealRun::RunCycles() {
 nlohmann::json RealRun::LimbSummary() const {
   nlohmann::json j;
   j["loop_jitter_ms"] = ToJson(limb_->timing().jitter_s(), 1e3);
+  j["command_gap_ms"] = ToJson(limb_->timing().command_gap_s(), 1e3);
   j["reply_latency_ms"] = ToJson(limb_->timing().latency_s(), 1e3);
+  nlohmann::json first = nlohmann::json::array();
+  for (const std::optional<double>& s : limb_->first_reply_latency_s()) {
+    first.push_back(s ? nlohmann::json(*s * 1e3) : nlohmann::json(nullptr));
+  }
+  j["first_reply_latency_ms"] = first;
+  if (dry_bus_ != nullptr) {
+    const hw::EmulatorCounters c = dry_bus_->emulator().counters();
+    j["emulator"] = {{"longest_lag_ms", c.max_lag_s * 1e3},
+                     {"lagged_ticks", c.lagged_ticks},
+                     {"limp_events", c.limp_events},
+                     {"scheduling", dry_bus_->emulator_scheduling()}};
+  }
   nlohmann::json temperatures = nlohmann::json::array();
   for (const std::optional<int>& t : limb_->max_temperatures_c()) {
     temperatures.push_back(OrNull(t));
@@ -324,7 +376,7 @@ int RealRun::Finish() {
   if (stop_) {
     spdlog::info("stopped after {} steps ({} cycles completed) → {}", steps_, completed_cycles_,
                  (out_dir_ / "summary.json").string());
-    return 1;
+    return OnRequest(*stop_) ? kExitStoppedOnRequest : 1;
   }
   const ExperimentConfig& config = experiment_.config;
   if (config.output.figures) {

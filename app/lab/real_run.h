@@ -8,7 +8,7 @@
 ///     run.Start();           // motor mode on every motor
 ///     run.RunCycles();       // homing and the policy's cycles; a stop is kept, not thrown
 ///     run.WriteSummary();    // summary.json, once
-///     int exit_code = run.Finish();  // figures; 0, or 1 when the limb stopped
+///     int exit_code = run.Finish();  // figures; 0, 1 when the limb stopped, 3 on request
 ///
 /// A LimbStopped (a stop condition, SIGINT) is caught by the step it happens in, logged and kept:
 /// the motors are out of motor mode already and the later steps only record what happened. Any
@@ -38,6 +38,7 @@ class LiveServer;
 }  // namespace app::live
 namespace hw {
 class CanLog;
+class DryRunBus;
 class LoggingBus;
 }  // namespace hw
 namespace sim2d {
@@ -47,8 +48,8 @@ class TrackingEnv;
 
 namespace app::lab {
 
-/// Where a RealRun's console-side I/O goes: the dry run's frames, and the lines that release a
-/// step under --step.
+/// Where a RealRun's console-side I/O goes: the dry run's frames, and the lines typed: `q` stops
+/// the limb, and under --step any other line releases a step.
 struct RealRunIo {
   int dry_run_frames_fd = STDOUT_FILENO;
   int step_lines_fd = STDIN_FILENO;
@@ -81,7 +82,8 @@ class RealRun {
   /// timing, temperatures and frame log either way.
   void WriteSummary();
   /// Draws the figures (output.figures, after a completed run) and says whether the frame log
-  /// lost frames. Returns the command's exit code: 0, or 1 when the limb stopped.
+  /// lost frames. Returns the command's exit code: 0, 1 when the limb stopped, or
+  /// kExitStoppedOnRequest when the user stopped it.
   int Finish();
 
   const std::filesystem::path& out_dir() const { return out_dir_; }
@@ -114,6 +116,7 @@ class RealRun {
   std::unique_ptr<live::LiveServer> live_;
   std::unique_ptr<hw::CanLog> printed_;
   std::unique_ptr<sim2d::Plant> dry_sim_;
+  const hw::DryRunBus* dry_bus_ = nullptr;  // a dry run's, owned by logged_
   std::unique_ptr<hw::CanLog> can_log_;
   std::unique_ptr<hw::LoggingBus> logged_;
   std::unique_ptr<hw::CanLimb> limb_;

@@ -384,7 +384,7 @@ TEST(Adversary, ASecondRealRunOfAFolderKeepsTheFirst) {
       gaitlab_test::StartEmulator(kReference / "config.yaml", dir, "", dir / "emulator.log");
   const std::string real =
       "real run --cycles 1 --set output.figures=false --set "
-      "real.stale_periods=20 --bus " +
+      "real.stale_periods=20 --set real.drive_watchdog_s=0.5 --bus " +
       emulator.LimbBus();
   const auto first = Gaitlab(real, dir);
   ASSERT_EQ(first.exit_code, 0) << first.err;

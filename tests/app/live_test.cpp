@@ -239,8 +239,8 @@ TEST(Live, BadFlagsAreUsageErrorsAndAPortInUseIsNamed) {
 }
 
 // These tests are about the page, not the limb's timing: a loaded test machine (ctest -j2) must
-// not stop the limb for stale feedback before the test presses STOP.
-constexpr const char* kPatientLimb = "--set real.stale_periods=20 ";
+// not stop the limb for stale feedback or a late step before the test presses STOP.
+constexpr const char* kPatientLimb = "--set real.stale_periods=20 --set real.drive_watchdog_s=0.5 ";
 
 /// A copy of the reference run, an emulator with its own page, and the limb's process.
 struct LimbRig {
@@ -307,10 +307,14 @@ TEST(Live, RealLimbPageShowsItsSignalsAndItsStopGivesTheMotorsTheStopFrames) {
   ASSERT_TRUE(WaitUntil([&] { return gaitlab_test::MotorFrames(wire).size() > frames + 30; }));
   ASSERT_TRUE(rig.real->running()) << rig.RealErr();
 
-  // STOP with it: the stop SIGINT gives, zero velocity then exit motor mode at every motor.
+  // STOP with it: the stop SIGINT gives, zero velocity then exit motor mode at every motor; asked
+  // for, it is a normal end (info, exit 3), not a failure.
   ASSERT_EQ(limb->Post("/api/stop", Token(token), "", "text/plain")->status, 200);
-  EXPECT_EQ(rig.real->Wait(), 1) << rig.RealErr();
-  EXPECT_NE(rig.RealErr().find("limb stopped (stop request)"), std::string::npos) << rig.RealErr();
+  EXPECT_EQ(rig.real->Wait(), 3) << rig.RealErr();
+  EXPECT_NE(rig.RealErr().find("stopped on request: limb stopped (stop request)"),
+            std::string::npos)
+      << rig.RealErr();
+  EXPECT_EQ(rig.RealErr().find("error:"), std::string::npos) << rig.RealErr();
   EXPECT_EQ(json::parse(Slurp(rig.dir / "run/real/summary.json"))["stopped"]["cause"],
             "stop request");
   // The emulator's page saw the motors leave motor mode and go limp.

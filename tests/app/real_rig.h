@@ -43,13 +43,15 @@ inline bool WaitUntil(const std::function<bool()>& done, Clock::duration bound =
   return true;
 }
 
-/// `gaitlab ARGS` (ARGS already shell-quoted) running in `cwd`, its stdout and stderr in files.
+/// `gaitlab ARGS` (ARGS already shell-quoted) running in `cwd`, its stdout and stderr in files,
+/// its stdin from `in`.
 class Background {
  public:
-  Background(const std::string& args, const fs::path& cwd, const fs::path& out,
-             const fs::path& err) {
+  Background(const std::string& args, const fs::path& cwd, const fs::path& out, const fs::path& err,
+             const fs::path& in = "/dev/null") {
     const std::string script = "cd '" + cwd.string() + "' && exec '" GAITLAB_BIN "' " + args +
-                               " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+                               " >'" + out.string() + "' 2>'" + err.string() + "' <'" +
+                               in.string() + "'";
     const char* argv[] = {"/bin/sh", "-c", script.c_str(), nullptr};
     if (posix_spawn(&pid_, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
       pid_ = -1;

@@ -7,8 +7,11 @@
 #include <string>
 #include <thread>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "hw/mit_protocol.h"
 #include "hw/realtime.h"
@@ -94,6 +97,19 @@ void ExpectStoppedRun(Rig& rig, const gaitlab_test::Result& r, const std::string
   ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors());
 }
 
+/// The frames the motors received after wall-clock time `since_s`, from the emulator's log.
+std::vector<hw::CanFrame> ReceivedAfter(const fs::path& can_log, double since_s) {
+  std::vector<hw::CanFrame> frames;
+  for (const hw::testing::CandumpLine& l : hw::testing::ReadCandumpFile(can_log).lines) {
+    if (l.time_s > since_s && !l.frame.error() && l.frame.can_id() != 0) frames.push_back(l.frame);
+  }
+  return frames;
+}
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
 TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
   Rig rig("real");
   const auto r = rig.Real("--cycles 1");
@@ -122,6 +138,96 @@ TEST(Real, PolicyCompletesACycleThroughTheEmulator) {
   const std::vector<hw::CanFrame> received = rig.ReceivedByTheMotors();
   EXPECT_EQ(received.size(), sent.size());
   ExpectZeroVelocityThenExit(received);
+  // The emulator says how far behind the wall clock it ran at worst, and under what.
+  EXPECT_NE(Slurp(rig.emulator.err).find("longest lag behind the wall clock"), std::string::npos)
+      << Slurp(rig.emulator.err);
+}
+
+// Issue 24: a pause of gaitlab's own (SIGSTOP for 80 ms mid-cycle, then SIGCONT) past the motors'
+// watchdog of 25 ms. The emulated firmware went limp meanwhile; the old loop carried on and
+// exited 0. Now it stops with that cause, sends no command after the pause (exit motor mode
+// only), and summary.json says so and reports the gap.
+TEST(Real, APauseOfItsOwnPastTheDrivesWatchdogStopsTheLimb) {
+  Rig rig("real_sigstop");
+  const fs::path real_log = rig.dir / "run/real/can.log";
+  Background real(
+      "real run --bus " + rig.emulator.LimbBus() + " --cycles 20 --set output.figures=false",
+      rig.dir, rig.dir / "real.out", rig.dir / "real.err");
+  ASSERT_TRUE(WaitUntil([&] { return rig.Log().find("homed:") != std::string::npos; }))
+      << Slurp(rig.dir / "real.err");
+  const std::size_t homed = MotorFrames(real_log).size();
+  ASSERT_TRUE(WaitUntil([&] { return MotorFrames(real_log).size() > homed + 100; }));
+  ::kill(real.pid(), SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  const double resumed_s = WallSeconds();
+  ::kill(real.pid(), SIGCONT);
+  EXPECT_EQ(real.Wait(), 1) << Slurp(rig.dir / "real.err");
+  const std::string err = Slurp(rig.dir / "real.err");
+  EXPECT_NE(err.find("limb stopped (drive watchdog)"), std::string::npos) << err;
+  EXPECT_NE(err.find("the motors went limp"), std::string::npos) << err;
+  const nlohmann::json summary = rig.Summary();
+  EXPECT_EQ(summary["stopped"]["cause"], "drive watchdog") << summary.dump(2);
+  EXPECT_GE(summary["command_gap_ms"]["max"].get<double>(), 80.0);
+  EXPECT_EQ(rig.emulator.Stop(), 0);
+  const std::string emulator_err = Slurp(rig.emulator.err);
+  EXPECT_EQ(emulator_err.find(", 0 limp events"), std::string::npos) << emulator_err;
+  // After the pause the motors got the exit frames and no command.
+  const std::vector<hw::CanFrame> after = ReceivedAfter(rig.dir / "emulator.log", resumed_s);
+  int exits = 0;
+  for (const hw::CanFrame& f : after) {
+    const std::span<const uint8_t> data(f.data.data(), 8);
+    EXPECT_TRUE(hw::ClassifySpecial(data).has_value()) << "a command after the pause";
+    exits += hw::ClassifySpecial(data) == hw::MitSpecial::kExitMotorMode;
+  }
+  EXPECT_EQ(exits, 3);
+}
+
+// Issue 1 of #24: a constant reply delay (`gaitlab emulate --delay-ms`) exited 0, every step
+// finding a reply to an older command in it, and summary.json gave a latency p99 of a few ms.
+// The first reply after 'enter motor mode' is matched to its frame for sure: past the stale limit
+// (3 periods, 30 ms) the limb stops before it moves, and summary.json has that latency.
+TEST(Real, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
+  for (const char* delay : {"35", "250"}) {
+    SCOPED_TRACE(delay);
+    Rig rig(std::string("real_delay_") + delay, std::string("--delay-ms ") + delay);
+    const auto r = rig.Real("--cycles 1");
+    EXPECT_NE(r.err.find("first reply came"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("a peer on the same machine"), std::string::npos) << r.err;
+    const nlohmann::json summary = rig.Summary();
+    for (const nlohmann::json& latency : summary["first_reply_latency_ms"]) {
+      EXPECT_GE(latency.get<double>(), std::stod(delay)) << summary.dump(2);
+    }
+    EXPECT_EQ(summary["eval_steps"], 0);
+    ExpectStoppedRun(rig, r, "stale feedback", 1);
+  }
+}
+
+// A stop the user asks for (q and Enter on stdin, as STOP on the page) is a normal end: info, not
+// an error, and exit 3 as `gaitlab real --help` documents; before, it read as a failure (exit 1).
+TEST(Real, QOnStdinIsANormalEndWithItsOwnExitCode) {
+  Rig rig("real_q");
+  const fs::path fifo = rig.dir / "stdin";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const int in = ::open(fifo.c_str(), O_RDWR);  // open both ends: the shell's open does not wait
+  ASSERT_GE(in, 0);
+  Background real(
+      "real run --bus " + rig.emulator.LimbBus() + " --cycles 20 --set output.figures=false",
+      rig.dir, rig.dir / "real.out", rig.dir / "real.err", fifo);
+  ASSERT_TRUE(WaitUntil([&] { return rig.Log().find("homed:") != std::string::npos; }))
+      << Slurp(rig.dir / "real.err");
+  ASSERT_EQ(::write(in, "q\n", 2), 2);
+  EXPECT_EQ(real.Wait(), 3) << Slurp(rig.dir / "real.err");
+  ::close(in);
+  const std::string log = rig.Log();
+  EXPECT_NE(log.find("[info] stopped on request: limb stopped (stop request)"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("error"), std::string::npos) << log;
+  const nlohmann::json summary = rig.Summary();
+  EXPECT_EQ(summary["stopped"]["cause"], "stop request");
+  EXPECT_EQ(summary["stopped"]["on_request"], true);
+  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors());
+  const auto help = Gaitlab("real --help", rig.dir);
+  EXPECT_NE(help.out.find("3 stopped on request"), std::string::npos) << help.out;
 }
 
 // real.realtime_priority puts the control loop under SCHED_FIFO where this machine allows it (as
@@ -171,9 +277,26 @@ TEST(Real, DriftPastASoftLimitStopsTheLimb) {
   Rig rig("real_drift",
           "--set emulator.fault_after_s=0.5 --set emulator.fault_joint=1 "
           "--set emulator.fault_drift_rad_s=2");
-  const auto r = rig.Real("--cycles 5");
+  // Without the drift check, which would stop it first (EncoderDrift… below): the soft limit must
+  // hold on its own.
+  const auto r = rig.Real("--cycles 5 --set real.drift_tolerance_deg=360");
   EXPECT_NE(r.err.find("past its soft upper limit of 115.0 deg"), std::string::npos) << r.err;
   ExpectStoppedRun(rig, r, "past soft limit", 1);
+}
+
+// Issue 17 of #24: an encoder that drifts (0.5 rad/s, as fast as homing turns) moves the reading
+// without the reported speed; the old limb followed such a reading until a soft limit or the
+// homing timeout (20 s). It stops now within a second (CanLimbSafetyTest's drift test: homing).
+TEST(Real, EncoderDriftStopsTheLimbWithinASecond) {
+  Rig rig("real_encoder_drift",
+          "--set emulator.fault_joint=2 --set emulator.fault_drift_rad_s=0.5");
+  const auto began = std::chrono::steady_clock::now();
+  const auto r = rig.Real("--cycles 1");
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  EXPECT_NE(r.err.find("a drifting or slipping encoder"), std::string::npos) << r.err;
+  EXPECT_LT(took_s, 10.0);
+  ExpectStoppedRun(rig, r, "encoder drift", 2);
 }
 
 // A second SIGINT while the limb holds zero velocity does not cut the stop short: exit motor mode
@@ -258,7 +381,7 @@ TEST(Real, DryRunTorqueFigureSaysTheEmulatorRanAndNamesTheLimit) {
   // About the figure, not the timing: a reply late on a loaded machine must not stop the limb.
   const auto r = Gaitlab(
       "real run --bus socketcan:can0 --dry-run --cycles 1 --set 'render.format=[svg]' "
-      "--set real.stale_periods=50",
+      "--set real.stale_periods=50 --set real.drive_watchdog_s=0.5",
       dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string svg = Slurp(dir / "run/real/figures/torque.svg");

@@ -44,8 +44,8 @@ struct DryRun {
     options.dry_run = true;
     options.bus = "socketcan:can0";  // unused by a dry run but for the frame log's interface
     // These tests drive the steps, not the loop's timing: a loaded machine's late wake-ups must
-    // not stop the limb for stale feedback here (CanLimb's own tests judge that).
-    options.sets = {"output.figures=false", "real.stale_periods=20"};
+    // not stop the limb for stale feedback or a late step here (CanLimb's own tests judge that).
+    options.sets = {"output.figures=false", "real.stale_periods=20", "real.drive_watchdog_s=0.5"};
     io.dry_run_frames_fd = null_fd;
     hw::ClearStopRequest();
   }
@@ -96,12 +96,18 @@ TEST(RealRunTest, EachStepLeavesTheRunWhereTheNextExpectsIt) {
             static_cast<long long>(run.limb().timing().jitter_samples_s().size()));
   EXPECT_EQ(summary["motor_temperature_max_c"], nlohmann::json({30, 30, 30}));
   EXPECT_FALSE(summary.contains("stopped"));
+  // The loop's own gaps between commands; each motor's first reply; the dry run's emulator: its
+  // longest lag and what it ran under.
+  EXPECT_GT(summary["command_gap_ms"]["max"].get<double>(), 0.0);
+  EXPECT_EQ(summary["first_reply_latency_ms"].size(), 3u);
+  EXPECT_GE(summary["emulator"]["longest_lag_ms"].get<double>(), 0.0);
+  EXPECT_FALSE(summary["emulator"]["scheduling"].get<std::string>().empty());
 
   EXPECT_EQ(run.Finish(), 0);
 }
 
-// A stop during the cycles is kept by the step, not thrown: the summary records it once and the
-// exit code is 1.
+// A stop during the cycles is kept by the step, not thrown: the summary records it once. Raised by
+// hand (as STOP on the page and q do), with no signal behind it, it is a stop on request: exit 3.
 TEST(RealRunTest, AStopDuringTheCyclesIsKeptAndSummarised) {
   DryRun dry("real_run_stop");
   dry.options.cycles = 3;
@@ -125,7 +131,8 @@ TEST(RealRunTest, AStopDuringTheCyclesIsKeptAndSummarised) {
   EXPECT_TRUE(summary["stopped"]["joint"].is_null());
   EXPECT_TRUE(summary.contains("loop_jitter_ms"));
   EXPECT_EQ(summary["completed_cycles"], 0);
-  EXPECT_EQ(run.Finish(), 1);
+  EXPECT_EQ(summary["stopped"]["on_request"], true);
+  EXPECT_EQ(run.Finish(), kExitStoppedOnRequest);
 }
 
 // Under --step each line on the step descriptor releases one control step, and the reader ends
