@@ -129,7 +129,8 @@ TEST(MotorEmulatorTest, AStarvedEmulatorMeasuresAndLogsItsLag) {
   CPU_SET(cpu, &one);
   ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof one, &one), 0);
   sim2d::testing::JointPlant sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{},
-                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{});
+                                 sim2d::TerrainConfig{}, sim2d::MotorConfig{},
+                                 MakeMotorProtocol(MotorBusConfig{}, sim2d::MotorConfig{}));
   sim.Reset(ClearPose());
   MotorEmulator emulator(EmulatorConfig{}, MotorBusConfig{}, sim);
   std::mutex mutex;
