@@ -347,8 +347,9 @@ TEST(Live, StepButtonReleasesExactlyOneControlStep) {
         << "press " << press << ": " << GetJson(*limb, "/api/status").dump();
   }
   EXPECT_EQ(waiting(), 3);
+  // STOP asked for: a normal end, exit 3.
   ASSERT_EQ(limb->Post("/api/stop", Token(token), "", "text/plain")->status, 200);
-  EXPECT_EQ(rig.real->Wait(), 1) << rig.RealErr();
+  EXPECT_EQ(rig.real->Wait(), 3) << rig.RealErr();
   EXPECT_EQ(rig.emulator.Stop(), 0);
   hw::testing::ExpectZeroVelocityThenExit(gaitlab_test::MotorFrames(rig.dir / "emulator.log"));
 }
