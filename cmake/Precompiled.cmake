@@ -45,7 +45,8 @@ function(gaitlab_precompile_headers)
     ${PROJECT_BINARY_DIR}/app/live/view_page.cpp TARGET_DIRECTORY app_live PROPERTIES
     SKIP_PRECOMPILE_HEADERS ON)
   gaitlab_pch(gaitlab ${eigen} ${json} ${log})
-  gaitlab_pch(base_tests <gtest/gtest.h>)
+  # Not base_tests: its three files are small, and demand_test.cpp is compiled with NDEBUG, which
+  # a header precompiled without it cannot serve.
   gaitlab_pch(sim2d_tests <gtest/gtest.h> ${eigen})
   gaitlab_pch(agent_tests <gtest/gtest.h> ${eigen})
   gaitlab_pch(hw_tests <gtest/gtest.h> ${eigen})
