@@ -47,6 +47,13 @@ struct TrainConfig {
   std::string select_on{"validation"};
   int validation_chains{4};
   int validation_chain_cycles{5};
+  /// Finalists against the winner's curse: the screening above keeps its best `finalists`
+  /// policies (finalist_<n>.ckpt), and after training each is graded again on the validation
+  /// suite's conditions in finalist_chains independent chains of validation_chain_cycles cycles,
+  /// on seeds of their own (SeedStream::kFinalist); the best of that grade becomes policy.ckpt
+  /// (finalists.csv lists them). 0: the screening's best is the policy.
+  int finalists{0};
+  int finalist_chains{20};
   int checkpoint_every_attempts{100};
   /// A larger file, but --resume continues exactly.
   bool checkpoint_replay{true};
@@ -106,7 +113,12 @@ struct TrainConfig {
     v.Field("validation_chains", validation_chains, "1", Range::Closed(1, 10000),
             "select_on suite: independent chains per condition");
     v.Field("validation_chain_cycles", validation_chain_cycles, "1", Range::Closed(1, 10000),
-            "select_on suite: cycles per chain");
+            "select_on suite and finalists: cycles per chain");
+    v.Field("finalists", finalists, "1", Range::Closed(0, 100),
+            "the screening keeps this many best policies, graded again after training on "
+            "finalist_chains chains per validation-suite condition (0: the screening's best)");
+    v.Field("finalist_chains", finalist_chains, "1", Range::Closed(1, 10000),
+            "finalists: independent chains of validation_chain_cycles per condition");
     v.Field("checkpoint_every_attempts", checkpoint_every_attempts, "1", Range::Closed(1, 1e6),
             "last.ckpt interval, attempts");
     v.Flag("checkpoint_replay", checkpoint_replay,
@@ -349,6 +361,7 @@ enum class SeedStream : std::uint64_t {
   kValidationSuite,  ///< the validation suite; index: condition
   kEvaluation,       ///< the final evaluation
   kSuite,            ///< the test suite; index: condition
+  kFinalist,         ///< the finalists' second grade (train.finalists); index: condition
 };
 /// The evaluation streams (kValidation on) carry eval.seed_offset, which moves them all at once.
 /// The largest index of a stream is kMaxSeedIndex, the largest offset kMaxSeedOffset.

@@ -39,6 +39,10 @@ std::uint64_t ValidationSuiteSeed(const ExperimentConfig& config, int condition)
   return RunSeed(config, SeedStream::kValidationSuite, static_cast<std::uint64_t>(condition));
 }
 
+std::uint64_t FinalistSeed(const ExperimentConfig& config, int condition) {
+  return RunSeed(config, SeedStream::kFinalist, static_cast<std::uint64_t>(condition));
+}
+
 std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition) {
   return RunSeed(config, SeedStream::kSuite, static_cast<std::uint64_t>(condition));
 }

@@ -30,6 +30,9 @@ std::uint64_t EvalSeed(const ExperimentConfig& config);
 std::uint64_t ValidationSeed(const ExperimentConfig& config);
 /// The seed of the validation suite's condition number `condition` (train.select_on: suite).
 std::uint64_t ValidationSuiteSeed(const ExperimentConfig& config, int condition);
+/// The seed of the finalists' second grade in the validation suite's condition `condition`
+/// (train.finalists).
+std::uint64_t FinalistSeed(const ExperimentConfig& config, int condition);
 /// The seed of the test suite's condition number `condition`.
 std::uint64_t SuiteSeed(const ExperimentConfig& config, int condition);
 /// The plant of training attempt `attempt` (1-based): randomize's draws from its ranges narrowed to

@@ -1,5 +1,6 @@
 #include "app/lab/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -64,6 +65,16 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttemptRow, attempt, steps, tota
                                                 fail_cause, ret, epsilon, loss, wall_s,
                                                 eval_completion, eval_rms_mm, reward)
 
+/// A policy the screening kept for the second grade (train.finalists): the evaluation's attempt,
+/// its file's slot (FinalistFile) and its screening verdict.
+struct Finalist {
+  int attempt = 0;
+  int slot = 0;
+  double completion = 0.0;
+  double rms_mm = 0.0;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(Finalist, attempt, slot, completion, rms_mm)
+
 /// Everything the loop carries across attempts; stored in last.ckpt for --resume.
 struct LoopState {
   int attempt = 0;
@@ -87,13 +98,14 @@ struct LoopState {
   /// Plants attempts failed on (train.hard_plant_*), a ring whose next slot is hard_plants_next.
   std::vector<sim2d::PlantVariation> hard_plants;
   int hard_plants_next = 0;
+  std::vector<Finalist> finalists;  ///< at most train.finalists, in no order
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
                                                 converged_at, first_accurate, have_best,
                                                 best_completion, best_rms_mm, last_eval_completion,
                                                 fail_causes, rows, env_generator, randomize_width,
                                                 block_attempts, block_completed, hard_plants,
-                                                hard_plants_next)
+                                                hard_plants_next, finalists)
 
 // The torque-balance term's share of its weight at attempt `attempt` (train.torque_start).
 double TorqueBalanceScale(const TrainConfig& tc, int attempt, int first_accurate) {
@@ -137,11 +149,13 @@ void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::p
 }
 
 /// What the best policy is chosen by: the completion and rms of the condition it did worst in
-/// (the nominal validation's, with train.select_on validation), and the first condition's metrics.
+/// (the nominal validation's, with train.select_on validation), the first condition's metrics, and
+/// how many conditions ran (fewer than the suite's: the verdict is only known to lose).
 struct Verdict {
   double completion = 0.0;
   double rms_mm = 0.0;
   EvalMetrics first;
+  int conditions = 0;
 };
 
 // Ranks by completion, then the lower rms.
@@ -149,30 +163,84 @@ bool Better(double completion, double rms_mm, double than_completion, double tha
   return completion > than_completion || (completion == than_completion && rms_mm < than_rms_mm);
 }
 
-// The validation suite (train.select_on suite): each condition of `suite` on a validation seed of
-// its own, in independent chains with ramps drawn per cycle; the verdict is the worst condition's.
-// With a best policy already kept (`best`), a policy stops running conditions once its worst so far
-// cannot beat the best's (the first condition is the cheap screen), and its verdict is then only
-// known to lose.
+// The validation suite (train.select_on suite, and the finalists' second grade): each condition of
+// `suite` on the episodes of seed(config, condition), in `chains` independent chains of
+// train.validation_chain_cycles with ramps drawn per cycle; the verdict is the worst condition's.
+// With a verdict to beat (`bar`), a policy stops running conditions once its worst so far cannot
+// beat it (the first condition is the cheap screen), and its verdict is then only known to lose.
 Verdict ValidateOnSuite(const ExperimentConfig& config,
                         const std::vector<ResolvedSuiteCondition>& suite,
-                        const ControllerStep& greedy, const std::optional<Verdict>& best) {
-  const TrainConfig& tc = config.train;
+                        const ControllerStep& greedy, int chains,
+                        std::uint64_t (*seed)(const ExperimentConfig&, int),
+                        const std::optional<Verdict>& bar) {
+  const int chain_cycles = config.train.validation_chain_cycles;
   Verdict v;
   for (std::size_t i = 0; i < suite.size(); ++i) {
     ExperimentConfig c = suite[i].config;
     c.task.ramp.per_cycle = true;
-    const EvalMetrics m =
-        EvaluateFresh(c, greedy, tc.validation_chains * tc.validation_chain_cycles,
-                      tc.validation_chain_cycles, ValidationSuiteSeed(config, static_cast<int>(i)));
+    const EvalMetrics m = EvaluateFresh(c, greedy, chains * chain_cycles, chain_cycles,
+                                        seed(config, static_cast<int>(i)));
     if (i == 0) v.first = m;
     if (i == 0 || Better(v.completion, v.rms_mm, m.completion_rate, m.tracking_rms_mm)) {
       v.completion = m.completion_rate;
       v.rms_mm = m.tracking_rms_mm;
     }
-    if (best && !Better(v.completion, v.rms_mm, best->completion, best->rms_mm)) break;
+    ++v.conditions;
+    if (bar && !Better(v.completion, v.rms_mm, bar->completion, bar->rms_mm)) break;
   }
   return v;
+}
+
+// A finalist's checkpoint in the run folder.
+std::string FinalistFile(int slot) {
+  return "finalist_" + std::to_string(slot) + ".ckpt";
+}
+
+// The finalists' second grade (train.finalists): each graded on the validation suite in
+// train.finalist_chains chains per condition on FinalistSeed's episodes, best screened first (so
+// that the early stop against the best graded so far cuts the most). The best of that grade is
+// copied to policy.ckpt; finalists.csv lists both grades.
+void RegradeFinalists(const ExperimentConfig& config,
+                      const std::vector<ResolvedSuiteCondition>& suite,
+                      std::vector<Finalist> finalists, const std::filesystem::path& run_dir) {
+  std::sort(finalists.begin(), finalists.end(), [](const Finalist& a, const Finalist& b) {
+    return Better(a.completion, a.rms_mm, b.completion, b.rms_mm) ||
+           (!Better(b.completion, b.rms_mm, a.completion, a.rms_mm) && a.attempt < b.attempt);
+  });
+  std::vector<Verdict> grades;
+  std::size_t chosen = 0;
+  for (std::size_t i = 0; i < finalists.size(); ++i) {
+    const LoadedController policy =
+        LoadController(config, run_dir, FinalistFile(finalists[i].slot));
+    const std::optional<Verdict> bar =
+        grades.empty() ? std::nullopt : std::optional<Verdict>(grades[chosen]);
+    grades.push_back(ValidateOnSuite(config, suite, policy.step, config.train.finalist_chains,
+                                     FinalistSeed, bar));
+    if (bar && Better(grades[i].completion, grades[i].rms_mm, bar->completion, bar->rms_mm))
+      chosen = i;
+  }
+  const std::filesystem::path policy = run_dir / "policy.ckpt";
+  const std::filesystem::path staged = run_dir / "policy.ckpt.tmp";
+  std::filesystem::copy_file(run_dir / FinalistFile(finalists[chosen].slot), staged,
+                             std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::rename(staged, policy);
+
+  render::CsvWriter t({"rank", "attempt", "file", "screen_completion", "screen_rms_mm",
+                       "grade_completion", "grade_rms_mm", "grade_conditions", "chosen"});
+  for (std::size_t i = 0; i < finalists.size(); ++i) {
+    const Finalist& f = finalists[i];
+    t.Row().Add(static_cast<int>(i + 1)).Add(f.attempt).Add(FinalistFile(f.slot));
+    t.Add(f.completion).Add(f.rms_mm).Add(grades[i].completion).Add(grades[i].rms_mm);
+    t.Add(grades[i].conditions).Add(i == chosen ? 1 : 0);
+  }
+  t.Write((run_dir / "finalists.csv").string());
+  spdlog::info(
+      "finalists: {} graded again on {} cycles per condition; policy.ckpt is attempt {}'s "
+      "(worst condition {:.3f}, {:.2f} mm), screened {} of {} (the screening's best: attempt {}, "
+      "{:.3f} there)",
+      finalists.size(), config.train.finalist_chains * config.train.validation_chain_cycles,
+      finalists[chosen].attempt, grades[chosen].completion, grades[chosen].rms_mm, chosen + 1,
+      finalists.size(), finalists[0].attempt, grades[0].completion);
 }
 
 // The agent's float copy of a state, into a buffer the caller keeps (no allocation once sized).
@@ -220,16 +288,49 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
     dqn.Save(last_ckpt.string(), tc.checkpoint_replay, NanToNull(s).dump());
     WriteTrainCsv(s.rows, run_dir / "train.csv");
   };
+  // The worst of the finalists kept (train.finalists), which a policy must beat to join them.
+  auto worst_finalist = [&] {
+    return std::min_element(s.finalists.begin(), s.finalists.end(),
+                            [](const Finalist& a, const Finalist& b) {
+                              return Better(b.completion, b.rms_mm, a.completion, a.rms_mm);
+                            });
+  };
+  // The verdict a policy must beat to be kept: the best's, or with train.finalists the worst
+  // finalist's once there are as many as kept (none before).
+  auto screen_bar = [&]() -> std::optional<Verdict> {
+    if (tc.finalists == 0) {
+      if (!s.have_best) return std::nullopt;
+      return Verdict{s.best_completion, s.best_rms_mm, {}, 0};
+    }
+    if (static_cast<int>(s.finalists.size()) < tc.finalists) return std::nullopt;
+    const Finalist& worst = *worst_finalist();
+    return Verdict{worst.completion, worst.rms_mm, {}, 0};
+  };
+  // Keeps the policy among the finalists when there is room, or in the slot of the worst one kept
+  // when it beats that one (once: the last policy is evaluated again after the last attempt).
+  auto keep_finalist = [&](const Verdict& v) {
+    if (std::any_of(s.finalists.begin(), s.finalists.end(),
+                    [&](const Finalist& k) { return k.attempt == s.attempt; }))
+      return;
+    Finalist f{s.attempt, static_cast<int>(s.finalists.size()), v.completion, v.rms_mm};
+    if (static_cast<int>(s.finalists.size()) < tc.finalists) {
+      s.finalists.push_back(f);
+    } else {
+      const auto worst = worst_finalist();
+      if (!Better(v.completion, v.rms_mm, worst->completion, worst->rms_mm)) return;
+      f.slot = worst->slot;
+      *worst = f;
+    }
+    dqn.Save((run_dir / FinalistFile(f.slot)).string(), false);
+  };
   // Greedy evaluation: keep the policy with the best completion, then the lowest tracking error
   // (of its worst validation condition with train.select_on suite).
   auto evaluate_and_keep_best = [&] {
     const ControllerStep greedy = GreedyController(dqn);
     Verdict v;
     if (tc.select_on == "suite") {
-      const std::optional<Verdict> best =
-          s.have_best ? std::optional<Verdict>(Verdict{s.best_completion, s.best_rms_mm, {}})
-                      : std::nullopt;
-      v = ValidateOnSuite(config, suite, greedy, best);
+      v = ValidateOnSuite(config, suite, greedy, tc.validation_chains, ValidationSuiteSeed,
+                          screen_bar());
     } else {
       v.first = EvaluateFresh(config, greedy, tc.eval_cycles, 0, ValidationSeed(config));
       v.completion = v.first.completion_rate;
@@ -249,6 +350,7 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
       s.best_rms_mm = v.rms_mm;
       dqn.Save(best_ckpt.string(), false);
     }
+    if (tc.finalists > 0) keep_finalist(v);
     return m;
   };
 
@@ -398,6 +500,7 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
   // The last policy competes with the best one seen (unless a stop was asked for: it is quick).
   const bool interrupted = hw::StopRequested().load();
   if (!interrupted) evaluate_and_keep_best();
+  if (!interrupted && !s.finalists.empty()) RegradeFinalists(config, suite, s.finalists, run_dir);
   s.wall_s = wall_now();
   dqn.EndEpisode();  // a resumed run starts a new chain
   save_last();

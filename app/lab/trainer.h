@@ -31,7 +31,9 @@ struct TrainResult {
 };
 
 /// Trains a DQN for `config` and writes RUN_DIR/train.csv, last.ckpt and policy.ckpt (the best
-/// greedy policy seen; with train.select_on `suite`, on the conditions of `suite`, ResolveSuite's).
+/// greedy policy seen; with train.select_on `suite`, on the conditions of `suite`, ResolveSuite's;
+/// with train.finalists, the best of the screening's finalists graded again on those conditions,
+/// finalist_<n>.ckpt and finalists.csv beside it).
 /// With `resume`, continues from RUN_DIR/last.ckpt exactly where it was written. A stop request
 /// (hw::StopRequested) ends it after the current attempt. With `live`, each attempt, greedy
 /// evaluation and (while a page watches) step goes to its page.

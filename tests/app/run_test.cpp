@@ -146,9 +146,10 @@ TEST(Run, ResumeContinuesExactly) {
 }
 
 // Issue 23's training keys all at once, on a task easy enough that cycles complete and chains
-// form: chained cycles, the validation suite, the randomization curriculum, hard plants, the late
-// torque term, n-step returns, the learning-rate schedule, the greedy average, a command history
-// and ramps per cycle. Stopped at a checkpoint and resumed, the run is the uninterrupted one.
+// form: chained cycles, the validation suite and its finalists, the randomization curriculum, hard
+// plants, the late torque term, n-step returns, the learning-rate schedule, the greedy average, a
+// command history and ramps per cycle. Stopped at a checkpoint and resumed, the run is the
+// uninterrupted one.
 TEST(Run, TailsTrainingKeysResumeExactly) {
   const auto dir = TempDir("tails");
   WriteText(dir / "easy.yaml", R"(name: easy
@@ -158,7 +159,8 @@ task: {reach_threshold_m: 0.03, home_spread_deg: 5, max_steps_per_point: 12}
 train: {max_attempts: 40, eval_every_attempts: 10, eval_cycles: 1, checkpoint_every_attempts: 20,
   chain_cycles: 3, select_on: suite, validation_chains: 2, validation_chain_cycles: 2,
   randomize_width_start: 0, randomize_widen_window: 2, randomize_widen_completion: 0.5,
-  hard_plant_probability: 0.5, torque_start: accurate, torque_ramp_attempts: 3}
+  hard_plant_probability: 0.5, torque_start: accurate, torque_ramp_attempts: 3, finalists: 2,
+  finalist_chains: 2}
 randomize: {payload_scale: [0.7, 1.3], latency_s: [0, 0.02]}
 reward: {torque_balance: 0.1}
 dqn: {learning_starts: 50, epsilon_decay_steps: 2000, replay_capacity: 5000, n_step: 3,
@@ -180,6 +182,62 @@ output: {figures: false}
   EXPECT_NE(train.find(",1,none,"), std::string::npos) << train;
   EXPECT_NE(train.find(",0,timeout,"), std::string::npos) << train;
   EXPECT_NE(Slurp(dir / "whole/easy/log.txt").find("randomization widened to 1.00"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
+// train.finalists: the screening keeps its best policies, each is graded again on the validation
+// suite, and the best of that second grade (not the screening's best) is the policy. Training is
+// the same with and without them, and without them (the default) nothing of theirs is written.
+TEST(Run, FinalistsGradedAgainChooseThePolicy) {
+  const auto dir = TempDir("finalists");
+  WriteText(dir / "easy.yaml", R"(name: easy
+load: {mass_kg: 3}
+gait: {points_per_cycle: 4, stride_m: 0.03, step_height_m: 0.01}
+task: {reach_threshold_m: 0.03, home_spread_deg: 5, max_steps_per_point: 12}
+train: {max_attempts: 40, eval_every_attempts: 4, eval_cycles: 2, validation_chain_cycles: 2,
+  finalist_chains: 3}
+dqn: {learning_starts: 50, epsilon_decay_steps: 2000, replay_capacity: 5000}
+eval: {cycles: 2, suite: {nominal: {}, lighter: {load.mass_kg: 2.1, load.model_mass_kg: 3}}}
+output: {figures: false}
+)");
+  ASSERT_EQ(Gaitlab("run easy.yaml --out plain", dir).exit_code, 0);
+  const auto r = Gaitlab("run easy.yaml --out final --set train.finalists=3", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path plain = dir / "plain/easy", final = dir / "final/easy";
+  EXPECT_EQ(TrainRowsWithoutWall(plain), TrainRowsWithoutWall(final));
+  EXPECT_FALSE(fs::exists(plain / "finalists.csv"));
+  EXPECT_FALSE(fs::exists(plain / "finalist_0.ckpt"));
+
+  // Ten evaluations and the last policy's compete for three places.
+  const Csv f = ReadCsv(final / "finalists.csv");
+  ASSERT_EQ(f.rows.size(), 3u);
+  auto better = [](double c, double rms, double than_c, double than_rms) {
+    return c > than_c || (c == than_c && rms < than_rms);
+  };
+  std::size_t chosen = f.rows.size();
+  for (std::size_t i = 0; i < f.rows.size(); ++i) {
+    if (f.Cell(i, "chosen") == "1") {
+      ASSERT_EQ(chosen, f.rows.size()) << "two chosen";
+      chosen = i;
+    }
+    // Best screened first.
+    if (i > 0) {
+      EXPECT_FALSE(better(f.Number(i, "screen_completion"), f.Number(i, "screen_rms_mm"),
+                          f.Number(i - 1, "screen_completion"), f.Number(i - 1, "screen_rms_mm")));
+    }
+  }
+  ASSERT_LT(chosen, f.rows.size());
+  // The chosen one ran every condition, and none graded beats it.
+  EXPECT_EQ(f.Cell(chosen, "grade_conditions"), "2");
+  for (std::size_t i = 0; i < f.rows.size(); ++i) {
+    EXPECT_FALSE(better(f.Number(i, "grade_completion"), f.Number(i, "grade_rms_mm"),
+                        f.Number(chosen, "grade_completion"), f.Number(chosen, "grade_rms_mm")))
+        << "row " << i << " beats the chosen row " << chosen;
+  }
+  // policy.ckpt is that finalist, byte for byte, and the final evaluation ran it.
+  EXPECT_EQ(Slurp(final / "policy.ckpt"), Slurp(final / f.Cell(chosen, "file")));
+  EXPECT_NE(Slurp(final / "log.txt").find("finalists: 3 graded again on 6 cycles per condition"),
             std::string::npos);
   fs::remove_all(dir);
 }

@@ -21,7 +21,7 @@ std::vector<std::uint64_t> AllSeeds(const ExperimentConfig& config, std::uint64_
   }
   for (const SeedStream indexed :
        {SeedStream::kTrainingEnv, SeedStream::kRandomize, SeedStream::kGait, SeedStream::kHardPlant,
-        SeedStream::kValidationSuite, SeedStream::kSuite}) {
+        SeedStream::kValidationSuite, SeedStream::kSuite, SeedStream::kFinalist}) {
     for (std::uint64_t i = 0; i < indices; ++i) seeds.push_back(RunSeed(config, indexed, i));
   }
   seeds.push_back(RunSeed(config, SeedStream::kTrainingEnv, kMaxSeedIndex));
@@ -52,6 +52,7 @@ TEST(SeedStreamsTest, TrainingNeverMeetsTheSuite) {
     ASSERT_NE(env, RunSeed(config, SeedStream::kSuite, 0)) << interval;
     ASSERT_NE(env, RunSeed(config, SeedStream::kEvaluation)) << interval;
     ASSERT_NE(env, RunSeed(config, SeedStream::kValidationSuite, 0)) << interval;
+    ASSERT_NE(env, RunSeed(config, SeedStream::kFinalist, 0)) << interval;
   }
 }
 
@@ -63,8 +64,9 @@ TEST(SeedStreamsTest, TheOffsetMovesTheEvaluationStreamsOnly) {
         SeedStream::kHardPlant, SeedStream::kEmulator}) {
     EXPECT_EQ(RunSeed(a, training, 3), RunSeed(b, training, 3));
   }
-  for (const SeedStream evaluation : {SeedStream::kValidation, SeedStream::kValidationSuite,
-                                      SeedStream::kEvaluation, SeedStream::kSuite}) {
+  for (const SeedStream evaluation :
+       {SeedStream::kValidation, SeedStream::kValidationSuite, SeedStream::kEvaluation,
+        SeedStream::kSuite, SeedStream::kFinalist}) {
     EXPECT_NE(RunSeed(a, evaluation, 3), RunSeed(b, evaluation, 3));
   }
   // And another run seed gives other seeds throughout.
