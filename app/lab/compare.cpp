@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <iterator>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -136,6 +138,25 @@ std::string GroupName(const RunRecord& r, const std::vector<std::string>& by) {
   return name.empty() ? "all runs" : name;
 }
 
+/// The groups in order of their sorted key values.
+std::vector<std::string> OrderedGroups(const std::vector<RunRecord>& runs,
+                                       const CompareSpec& spec) {
+  std::vector<RunRecord> sorted = runs;
+  for (auto k = spec.by.rbegin(); k != spec.by.rend(); ++k) {
+    const std::vector<std::string> order = Values(runs, *k);
+    std::stable_sort(sorted.begin(), sorted.end(), [&](const RunRecord& a, const RunRecord& b) {
+      return std::find(order.begin(), order.end(), a.keys.at(*k)) <
+             std::find(order.begin(), order.end(), b.keys.at(*k));
+    });
+  }
+  std::vector<std::string> groups;
+  for (const RunRecord& r : sorted) {
+    const std::string g = GroupName(r, spec.by);
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  return groups;
+}
+
 /// "300 (runs/a, runs/b), 100 (runs/c)": each value of a differing key and its runs.
 std::string ValuesText(const KeyDifference& d) {
   constexpr std::size_t kRunsNamed = 3;  // per value; more are counted
@@ -214,6 +235,55 @@ Stats ComputeStats(const std::vector<double>& values) {
 double RelativeChangePercent(double a, double b) {
   if (std::isnan(a) || std::isnan(b) || a == 0.0) return kNaN;
   return 100.0 * (b - a) / a;
+}
+
+double InterquartileMean(std::vector<double> values) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }),
+               values.end());
+  if (values.empty()) return kNaN;
+  std::sort(values.begin(), values.end());
+  const std::size_t cut = values.size() / 4;
+  double sum = 0.0;
+  for (std::size_t i = cut; i < values.size() - cut; ++i) sum += values[i];
+  return sum / static_cast<double>(values.size() - 2 * cut);
+}
+
+double OptimalityGap(const std::vector<double>& values, double target) {
+  double sum = 0.0;
+  int n = 0;
+  for (const double v : values) {
+    if (std::isnan(v)) continue;
+    sum += std::max(0.0, target - v);
+    ++n;
+  }
+  return n > 0 ? sum / n : kNaN;
+}
+
+Interval IqmBootstrapInterval(const std::vector<std::vector<double>>& strata, int resamples,
+                              std::uint64_t seed) {
+  std::vector<std::vector<double>> clean;
+  for (const std::vector<double>& stratum : strata) {
+    std::vector<double> c;
+    std::copy_if(stratum.begin(), stratum.end(), std::back_inserter(c),
+                 [](double v) { return !std::isnan(v); });
+    if (!c.empty()) clean.push_back(std::move(c));
+  }
+  if (clean.empty() || resamples < 1) return {kNaN, kNaN};
+  std::mt19937_64 rng(seed);
+  std::vector<double> iqms, pooled;
+  for (int r = 0; r < resamples; ++r) {
+    pooled.clear();
+    for (const std::vector<double>& stratum : clean) {
+      std::uniform_int_distribution<std::size_t> pick(0, stratum.size() - 1);
+      for (std::size_t i = 0; i < stratum.size(); ++i) pooled.push_back(stratum[pick(rng)]);
+    }
+    iqms.push_back(InterquartileMean(pooled));
+  }
+  std::sort(iqms.begin(), iqms.end());
+  const auto at = [&](double index) {
+    return iqms[std::clamp<std::size_t>(static_cast<std::size_t>(index), 0, iqms.size() - 1)];
+  };
+  return {at(std::floor(0.025 * resamples)), at(std::ceil(0.975 * resamples) - 1)};
 }
 
 std::vector<fs::path> FindRuns(const std::vector<fs::path>& dirs) {
@@ -325,6 +395,101 @@ std::string MeanIntervalCell(const std::vector<double>& values) {
          ")";
 }
 
+void WriteTails(const std::vector<RunRecord>& runs, const CompareSpec& spec, const fs::path& out) {
+  constexpr double kTarget = 0.95;  // issue 23's bar for every condition
+  constexpr int kResamples = 10000;
+  constexpr std::uint64_t kBootstrapSeed = 23;
+  const std::string suffix = ".completion_rate";
+  std::vector<std::string> metrics;
+  for (const std::string& m : spec.metrics) {
+    if (m == "completion_rate" || (m.size() > suffix.size() &&
+                                   m.compare(m.size() - suffix.size(), suffix.size(), suffix) == 0))
+      metrics.push_back(m);
+  }
+  if (metrics.empty() || runs.empty()) return;
+  const std::vector<std::string> columns =
+      spec.against.empty() ? std::vector<std::string>{""} : Values(runs, spec.against);
+  render::CsvWriter csv({"group", "against", "metric", "n", "worst", "mean", "iqm", "iqm_ci95_lo",
+                         "iqm_ci95_hi", "gap_to_0.95"});
+  std::ostringstream md;
+  md << "# Tails of completion\n\n"
+     << "Per group, each run (by seed) and per completion metric: the **worst** run, the mean, the "
+        "IQM (mean of the middle half of the runs) with its 95 % stratified-bootstrap interval ("
+     << kResamples
+     << " resamples of the runs; per metric one stratum, over the metrics pooled one stratum "
+        "each), and the optimality gap to "
+     << FormatNumber(kTarget, 2)
+     << " (the mean shortfall below it). The worst run is the figure: the IQM hides tails.\n";
+  const auto row_of = [](const std::string& label, const std::vector<std::string>& cells) {
+    std::string line = "| " + label + " |";
+    for (const std::string& c : cells) line += " " + c + " |";
+    return line + "\n";
+  };
+  for (const std::string& g : OrderedGroups(runs, spec)) {
+    for (const std::string& c : columns) {
+      std::vector<const RunRecord*> members;
+      for (const RunRecord& r : runs) {
+        if (GroupName(r, spec.by) == g && (c.empty() || r.keys.at(spec.against) == c))
+          members.push_back(&r);
+      }
+      if (members.empty()) continue;
+      md << "\n## " << g << (c.empty() ? "" : ", " + spec.against + "=" + c) << "\n\n";
+      std::vector<std::string> names;
+      for (const std::string& m : metrics)
+        names.push_back(m == "completion_rate" ? m : m.substr(0, m.size() - suffix.size()));
+      std::string rule = "|---|";
+      for (std::size_t i = 0; i < metrics.size(); ++i) rule += "---:|";
+      md << row_of("seed", names) << rule << "\n";
+      std::vector<std::vector<double>> values(metrics.size());
+      for (const RunRecord* r : members) {
+        std::vector<std::string> cells;
+        for (std::size_t i = 0; i < metrics.size(); ++i) {
+          values[i].push_back(r->metrics.at(metrics[i]));
+          cells.push_back(FormatNumber(values[i].back()));
+        }
+        const auto seed = r->config.find("seed");
+        md << row_of(seed == r->config.end() ? r->dir.filename().string() : seed->second, cells);
+      }
+      auto add = [&](const std::string& metric, const std::vector<std::vector<double>>& strata,
+                     std::vector<std::string>* worst, std::vector<std::string>* mean,
+                     std::vector<std::string>* iqm, std::vector<std::string>* gap) {
+        std::vector<double> all;
+        for (const auto& s : strata) all.insert(all.end(), s.begin(), s.end());
+        std::vector<double> finite;
+        std::copy_if(all.begin(), all.end(), std::back_inserter(finite),
+                     [](double v) { return !std::isnan(v); });
+        const double w = finite.empty() ? kNaN : *std::min_element(finite.begin(), finite.end());
+        const Stats st = ComputeStats(all);
+        const double q = InterquartileMean(all);
+        const Interval ci = IqmBootstrapInterval(strata, kResamples, kBootstrapSeed);
+        const double gp = OptimalityGap(all, kTarget);
+        csv.Row().Add(g).Add(c).Add(metric).Add(st.n).Add(w).Add(st.mean).Add(q);
+        csv.Add(ci.lo).Add(ci.hi).Add(gp);
+        worst->push_back("**" + FormatNumber(w) + "**");
+        mean->push_back(FormatNumber(st.mean));
+        iqm->push_back(FormatNumber(q) + " [" + FormatNumber(ci.lo) + ", " + FormatNumber(ci.hi) +
+                       "]");
+        gap->push_back(FormatNumber(gp));
+      };
+      std::vector<std::string> worst, mean, iqm, gap;
+      for (std::size_t i = 0; i < metrics.size(); ++i)
+        add(metrics[i], {values[i]}, &worst, &mean, &iqm, &gap);
+      md << row_of("**worst**", worst) << row_of("mean", mean) << row_of("IQM [95 % CI]", iqm)
+         << row_of("gap to " + FormatNumber(kTarget, 2), gap);
+      if (metrics.size() > 1) {
+        std::vector<std::string> w, mn, q, gp;
+        add("all", values, &w, &mn, &q, &gp);
+        md << "\nAll " << metrics.size() << " metrics pooled (" << members.size() * metrics.size()
+           << " run × metric values, stratified by metric): worst " << w[0] << ", mean " << mn[0]
+           << ", IQM " << q[0] << ", gap " << gp[0] << ".\n";
+      }
+    }
+  }
+  csv.Write((out / "tails.csv").string());
+  base::WriteFileAtomic(out / "tails.md", md.str());
+  std::cout << "\n" << md.str();
+}
+
 void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec,
                      const fs::path& out, bool no_figures) {
   if (runs.empty())
@@ -336,22 +501,7 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
   const std::vector<std::string> columns =
       spec.against.empty() ? std::vector<std::string>{""} : Values(runs, spec.against);
 
-  // Groups in order of their sorted key values.
-  std::vector<std::string> groups;
-  {
-    std::vector<RunRecord> sorted = runs;
-    for (auto k = spec.by.rbegin(); k != spec.by.rend(); ++k) {
-      const std::vector<std::string> order = Values(runs, *k);
-      std::stable_sort(sorted.begin(), sorted.end(), [&](const RunRecord& a, const RunRecord& b) {
-        return std::find(order.begin(), order.end(), a.keys.at(*k)) <
-               std::find(order.begin(), order.end(), b.keys.at(*k));
-      });
-    }
-    for (const RunRecord& r : sorted) {
-      const std::string g = GroupName(r, spec.by);
-      if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
-    }
-  }
+  const std::vector<std::string> groups = OrderedGroups(runs, spec);
   auto values_of = [&](const std::string& group, const std::string& column,
                        const std::string& metric) {
     std::vector<double> v;
@@ -437,6 +587,7 @@ void WriteComparison(const std::vector<RunRecord>& runs, const CompareSpec& spec
   base::WriteFileAtomic(out / "table.md", md.str());
   render::DrawTable(table, (out / "table.png").string());
   std::cout << md.str();
+  WriteTails(runs, spec, out);
   if (no_figures) return;
 
   // Bars of the first metric that is not completion (the torque difference in the paper's table).

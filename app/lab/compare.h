@@ -5,6 +5,7 @@
 /// keys other than the compared ones.
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -71,11 +72,42 @@ std::vector<KeyDifference> DifferingKeys(const std::vector<RunRecord>& runs,
 /// (runs/b)"; empty when there are none.
 std::string DifferenceWarning(const std::vector<KeyDifference>& differences);
 
+/// The interquartile mean of `values` (NaN skipped): the mean of what is left when ⌊n/4⌋ values are
+/// cut off each end of the sorted values (rliable's IQM, scipy's trim_mean at 0.25). NaN for none.
+double InterquartileMean(std::vector<double> values);
+
+/// The optimality gap to `target`: the mean over `values` (NaN skipped) of max(0, target − value),
+/// how far the runs fall short of the target on average, overshoot not counting. NaN for none.
+double OptimalityGap(const std::vector<double>& values, double target);
+
+/// A percentile interval.
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+/// The 95 % stratified-bootstrap interval of the IQM (Agarwal et al. 2021, "Deep RL at the edge of
+/// the statistical precipice"): each of `resamples` resamples draws, within each stratum (a task or
+/// condition: its runs are its seeds), as many values as it holds with replacement, and takes the
+/// IQM of all strata pooled; the interval is the 2.5th and 97.5th percentiles of those IQMs
+/// (sorted, the values at ⌊0.025 R⌋ and ⌈0.975 R⌉ − 1). Deterministic in `seed`; NaN skipped.
+Interval IqmBootstrapInterval(const std::vector<std::vector<double>>& strata, int resamples,
+                              std::uint64_t seed);
+
 /// A table cell: "mean ± h (n)" with h the half-width of the 95 % interval of the mean
 /// (render::MeanWithInterval), "mean (1)" for one run, "n/a" for none.
 std::string MeanIntervalCell(const std::vector<double>& values);
 
-/// Writes table.csv, table.md, table.png and (unless `no_figures`) the comparison plots into `out`:
+/// The tails of the completion metrics (each metric of `spec` named completion_rate or
+/// <...>.completion_rate), per group and `against` value: tails.md prints a table of the runs (by
+/// seed) and their worst, mean, IQM with its 95 % bootstrap interval (one stratum) and optimality
+/// gap to issue 23's bar of 0.95 per metric, and the same over every completion metric pooled
+/// (stratified by metric); tails.csv holds the statistics. Printed too. Nothing when `spec` has
+/// no completion metric.
+void WriteTails(const std::vector<RunRecord>& runs, const CompareSpec& spec,
+                const std::filesystem::path& out);
+
+/// Writes table.csv, table.md, table.png, WriteTails's files and (unless `no_figures`) the
+/// comparison plots into `out`:
 /// bars, the torque comparison, the gaits, and from the runs' train.csv the learning curves across
 /// seeds and the performance profile of completion. The warning of DifferingKeys goes to stderr
 /// and into table.md.

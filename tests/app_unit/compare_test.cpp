@@ -106,5 +106,80 @@ TEST(CompareTest, RunsThatDifferInAnotherKeyAreWarnedAbout) {
   fs::remove_all(root);
 }
 
+// The tails' statistics on hand-computed cases (issue 23's report: worst seed, IQM with a
+// stratified-bootstrap interval, optimality gap).
+TEST(CompareTest, InterquartileMeanCutsAQuarterOffEachEnd) {
+  // 8 values: 2 cut off each end, the mean of 3, 4, 5, 6.
+  EXPECT_DOUBLE_EQ(InterquartileMean({8, 1, 7, 2, 6, 3, 5, 4}), 4.5);
+  // 5 values: 1 cut off each end; the outliers do not count.
+  EXPECT_DOUBLE_EQ(InterquartileMean({0.0, 1.0, 1.0, 1.0, 100.0}), 1.0);
+  // Fewer than 4: nothing is cut. NaN is skipped.
+  EXPECT_DOUBLE_EQ(InterquartileMean({0.2, 0.4, std::nan("")}), 0.3);
+  EXPECT_TRUE(std::isnan(InterquartileMean({})));
+}
+
+TEST(CompareTest, OptimalityGapIsTheMeanShortfall) {
+  // (0 + 0.05 + 0.45) / 3: the run above the bar does not make up for the others.
+  EXPECT_NEAR(OptimalityGap({1.0, 0.9, 0.5}, 0.95), 0.5 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(OptimalityGap({0.96, 1.0}, 0.95), 0.0);
+}
+
+TEST(CompareTest, TheBootstrapResamplesWithinEachStratum) {
+  // Two conditions, one all 0 and one all 1: every stratified resample pools four 0s and four 1s,
+  // whose IQM is 0.5, so the interval is the point 0.5.
+  const Interval stratified = IqmBootstrapInterval({{0, 0, 0, 0}, {1, 1, 1, 1}}, 2000, 7);
+  EXPECT_DOUBLE_EQ(stratified.lo, 0.5);
+  EXPECT_DOUBLE_EQ(stratified.hi, 0.5);
+  // The same eight values as one stratum: resamples draw more 0s or more 1s, the interval opens.
+  const Interval pooled = IqmBootstrapInterval({{0, 0, 0, 0, 1, 1, 1, 1}}, 2000, 7);
+  EXPECT_LT(pooled.lo, 0.5);
+  EXPECT_GT(pooled.hi, 0.5);
+  EXPECT_GE(pooled.lo, 0.0);
+  EXPECT_LE(pooled.hi, 1.0);
+  // Constant values: the point; the same seed: the same interval.
+  const Interval constant = IqmBootstrapInterval({{0.9, 0.9, 0.9}}, 100, 1);
+  EXPECT_DOUBLE_EQ(constant.lo, 0.9);
+  EXPECT_DOUBLE_EQ(constant.hi, 0.9);
+  const Interval again = IqmBootstrapInterval({{0, 0, 0, 0, 1, 1, 1, 1}}, 2000, 7);
+  EXPECT_EQ(again.lo, pooled.lo);
+  EXPECT_EQ(again.hi, pooled.hi);
+}
+
+TEST(CompareTest, TailsTableShowsEveryRunAndTheWorst) {
+  const fs::path root = fs::temp_directory_path() / "gaitlab_compare_tails";
+  fs::remove_all(root);
+  std::vector<fs::path> dirs;
+  const double nominal[] = {1.0, 0.9, 0.5};
+  const double lighter[] = {0.0, 1.0, 1.0};
+  for (int i = 0; i < 3; ++i) {
+    const fs::path dir = root / ("seed=" + std::to_string(101 + i));
+    WriteText(dir / "summary.json",
+              "{\"completion_rate\": " + std::to_string(nominal[i]) +
+                  ", \"tracking_rms_mm\": 0.5, \"suite\": {\"lighter\": {\"completion_rate\": " +
+                  std::to_string(lighter[i]) + "}}}\n");
+    WriteText(dir / "config.yaml", "name: fake\nseed: " + std::to_string(101 + i) + "\n");
+    dirs.push_back(dir);
+  }
+  CompareSpec spec;
+  spec.metrics = {"completion_rate", "tracking_rms_mm", "suite.lighter.completion_rate"};
+  Compare(dirs, spec, root / "cmp");
+  const std::string md = Slurp(root / "cmp/tails.md");
+  // Only the completion metrics, each run by its seed, the worst of each, and the gap:
+  // (0 + 0.05 + 0.45) / 3 and (0.95 + 0 + 0) / 3.
+  EXPECT_NE(md.find("| seed | completion_rate | suite.lighter |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("tracking_rms_mm"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 102 | 0.900 | 1.000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| **worst** | **0.500** | **0.000** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| gap to 0.95 | 0.167 | 0.317 |"), std::string::npos) << md;
+  // Pooled: six values, the worst 0.
+  EXPECT_NE(md.find("All 2 metrics pooled (6 run × metric values, stratified by metric): worst "
+                    "**0.000**"),
+            std::string::npos)
+      << md;
+  const std::string csv = Slurp(root / "cmp/tails.csv");
+  EXPECT_NE(csv.find("all runs,,suite.lighter.completion_rate,3,0,"), std::string::npos) << csv;
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace app::lab
