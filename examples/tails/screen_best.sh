@@ -6,6 +6,8 @@
 set -euo pipefail
 for run in "$@"; do
   run=${run%/}
+  [[ $run == *.screen ]] && continue
+  if [[ -e $run.screen/done ]]; then echo "$run: done before"; continue; fi
   rank1=$(awk -F, 'NR == 2 { print $3 }' "$run/finalists.csv")
   chosen=$(awk -F, 'NR > 1 && $9 == 1 { print $3 }' "$run/finalists.csv")
   rm -rf "$run.screen" && mkdir -p "$run.screen"
@@ -21,4 +23,5 @@ for run in "$@"; do
     nice -n 10 "$g" eval "$run.screen" --suite >> "$run.screen/eval.log" 2>&1
     echo "$run: evaluated $rank1 (chosen: $chosen)"
   fi
+  touch "$run.screen/done"
 done
