@@ -273,23 +273,33 @@ class RawUdp {
   bool ok_ = false;
 };
 
-TEST(UdpBusTest, MalformedAndForeignDatagramsAreCountedAndDropped) {
-  // The bus expects its peer at `peer_port`; a raw socket bound there plays the peer.
+// A UDP bus on a free loopback port whose peer port a raw socket holds: the raw socket plays the
+// peer, sending whatever datagrams a test wants.
+struct BusWithRawPeer {
+  BusWithRawPeer() {
+    for (int i = 0; i < 50 && !bus; ++i) {
+      bus_port = testing::RandomPort();
+      const uint16_t peer_port = testing::RandomPort();
+      if (peer_port == bus_port) continue;
+      peer = std::make_unique<RawUdp>(peer_port);
+      if (!peer->ok()) continue;
+      try {
+        bus = OpenUdpBus(bus_port, "127.0.0.1", peer_port);
+      } catch (const std::runtime_error&) {
+      }
+    }
+  }
   std::unique_ptr<CanBus> bus;
   std::unique_ptr<RawUdp> peer;
   uint16_t bus_port = 0;
-  for (int i = 0; i < 50 && !bus; ++i) {
-    bus_port = testing::RandomPort();
-    const uint16_t peer_port = testing::RandomPort();
-    if (peer_port == bus_port) continue;
-    peer = std::make_unique<RawUdp>(peer_port);
-    if (!peer->ok()) continue;
-    try {
-      bus = OpenUdpBus(bus_port, "127.0.0.1", peer_port);
-    } catch (const std::runtime_error&) {
-    }
-  }
-  ASSERT_TRUE(bus) << "no free port pair";
+};
+
+TEST(UdpBusTest, MalformedAndForeignDatagramsAreCountedAndDropped) {
+  BusWithRawPeer rig;
+  ASSERT_TRUE(rig.bus) << "no free port pair";
+  CanBus* bus = rig.bus.get();
+  RawUdp* peer = rig.peer.get();
+  const uint16_t bus_port = rig.bus_port;
 
   const CanFrame good_frame = MakeFrame(0x005, {9, 8, 7});
   const std::vector<uint8_t> good = EncodeCannelloni(std::span(&good_frame, 1), 0);
@@ -318,21 +328,11 @@ TEST(UdpBusTest, MalformedAndForeignDatagramsAreCountedAndDropped) {
 // datagram waiting, with no look at the deadline. Each Receive now ends within a bound of its
 // deadline, the flood going on.
 TEST(UdpBusTest, AFloodOfHugeOrJunkDatagramsCannotHoldAReceivePastItsDeadline) {
-  std::unique_ptr<CanBus> bus;
-  std::unique_ptr<RawUdp> peer;
-  uint16_t bus_port = 0;
-  for (int i = 0; i < 50 && !bus; ++i) {
-    bus_port = testing::RandomPort();
-    const uint16_t peer_port = testing::RandomPort();
-    if (peer_port == bus_port) continue;
-    peer = std::make_unique<RawUdp>(peer_port);
-    if (!peer->ok()) continue;
-    try {
-      bus = OpenUdpBus(bus_port, "127.0.0.1", peer_port);
-    } catch (const std::runtime_error&) {
-    }
-  }
-  ASSERT_TRUE(bus) << "no free port pair";
+  BusWithRawPeer rig;
+  ASSERT_TRUE(rig.bus) << "no free port pair";
+  CanBus* bus = rig.bus.get();
+  RawUdp* peer = rig.peer.get();
+  const uint16_t bus_port = rig.bus_port;
   // 5,000 frames for no one (65 kB), and a byte that is no datagram at all.
   const std::vector<CanFrame> ignored(5000, MakeFrame(0x7F0, {1, 2, 3, 4, 5, 6, 7, 8}));
   const std::vector<uint8_t> huge = EncodeCannelloni(ignored, 0);
