@@ -176,16 +176,27 @@ void DrawGroupedBars(const GroupedBars& bars, const std::string& out_png, const 
     }
   }
 
-  const double width =
-      std::max(style.width_mm, kBarsWidthPerGroupMm * bars.groups.size()) * kPtPerMm;
+  // Each group at least kBarsWidthPerGroupMm, and as wide as its label (a tuning study's keys are
+  // long) with the y axis beside them.
+  std::vector<std::string> groups;
+  for (const auto& g : bars.groups) groups.push_back(EscapeMarkup(g));
+  double label_pt = 0.0;
+  for (const auto& g : groups) {
+    label_pt =
+        std::max(label_pt, MeasureText(style, g, TextRole::kBody).width + 2 * style.padding_pt);
+  }
+  const double y_axis_pt = MeasureText(style, "\u22120.00", TextRole::kBody).width +
+                           MeasureText(style, EscapeMarkup(bars.y_label), TextRole::kLabel).height +
+                           4 * style.padding_pt;
+  const double n = static_cast<double>(groups.size());
+  const double width = std::max(
+      {style.width_mm * kPtPerMm, kBarsWidthPerGroupMm * kPtPerMm * n, label_pt * n + y_axis_pt});
   const double height = style.panel_height_mm * kPtPerMm * kBarsHeightFactor;
   Figure fig(width, height, style);
   Panel p(fig, {0, 0, width, height});
   p.SetTitle(EscapeMarkup(bars.title));
   p.SetXLabel(EscapeMarkup(bars.x_label));
   p.SetYLabel(EscapeMarkup(bars.y_label));
-  std::vector<std::string> groups;
-  for (const auto& g : bars.groups) groups.push_back(EscapeMarkup(g));
   p.SetCategories(groups);
   for (size_t s = 0; s < bars.series.size(); ++s) {
     p.AddLegend({EscapeMarkup(bars.series[s]), style.palette[s % style.palette.size()],
