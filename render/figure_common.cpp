@@ -115,6 +115,20 @@ double HeaderHeight(const PlotStyle& style, const std::string& title,
   return h;
 }
 
+namespace {
+double PanelHeight(const PlotStyle& style, double rows) {
+  return style.panel_height_mm * kPtPerMm * rows;
+}
+}  // namespace
+
+HeadedPanelFigure::HeadedPanelFigure(const PlotStyle& style, const std::string& title,
+                                     const std::vector<LegendEntry>& legend, double rows)
+    : header(HeaderHeight(style, title, legend, style.width_mm * kPtPerMm)),
+      fig(style.width_mm * kPtPerMm, header + PanelHeight(style, rows), style),
+      // The header is drawn before the panel is made, as each figure did by hand.
+      panel((DrawHeader(fig, title, legend), fig),
+            {0, header, style.width_mm * kPtPerMm, PanelHeight(style, rows)}) {}
+
 double XAxisTextHeight(const PlotStyle& style) {
   // As Panel::Layout's bottom margin: tick labels, then the title under them.
   return MeasureText(style, "0", TextRole::kBody).height + style.padding_pt / 2 +

@@ -42,6 +42,16 @@ double DrawHeader(Figure& fig, const std::string& title, const std::vector<Legen
 double HeaderHeight(const PlotStyle& style, const std::string& title,
                     const std::vector<LegendEntry>& legend, double width_pt);
 
+/// A figure one column wide holding one panel, `rows` panel heights tall, under its title and
+/// legend (drawn): the panel is left to fill.
+struct HeadedPanelFigure {
+  HeadedPanelFigure(const PlotStyle& style, const std::string& title,
+                    const std::vector<LegendEntry>& legend, double rows);
+  double header;  ///< pt, the title's and legend's height (first: the members below use it)
+  Figure fig;
+  Panel panel;
+};
+
 /// The height a panel's x tick labels and axis title take under its plot: a panel that shows them
 /// is this much taller than its neighbours, so that all their plots are alike.
 double XAxisTextHeight(const PlotStyle& style);

@@ -283,12 +283,9 @@ void DrawPerformanceProfile(const std::vector<ProfileSeries>& series, const std:
     legend.push_back({text, style.foreground, LegendKind::kDashed});
   }
   const std::string title = "Performance profile: completion of every run";
-  const double width = style.width_mm * kPtPerMm;
-  const double height = style.panel_height_mm * kPtPerMm * kProfileRows;
-  const double header = detail::HeaderHeight(style, title, legend, width);
-  Figure fig(width, header + height, style);
-  detail::DrawHeader(fig, title, legend);
-  Panel p(fig, {0, header, width, height});
+  detail::HeadedPanelFigure figure(style, title, legend, kProfileRows);
+  Figure& fig = figure.fig;
+  Panel& p = figure.panel;
   p.SetXLabel("completion level $c$");
   p.SetYLabel("share of runs with completion \u2265 $c$");
   p.SetXLimits(-kRatePad, 1 + kRatePad);

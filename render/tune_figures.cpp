@@ -62,12 +62,9 @@ void DrawOptimizationHistory(const std::vector<TrialPoint>& trials, bool maximiz
        LegendKind::kMarker},
       {"best so far", style.foreground, LegendKind::kLine}};
   const std::string title = "Optimisation history";
-  const double width = style.width_mm * kPtPerMm;
-  const double height = style.panel_height_mm * kPtPerMm * kHistoryRows;
-  const double header = detail::HeaderHeight(style, title, legend, width);
-  Figure fig(width, header + height, style);
-  detail::DrawHeader(fig, title, legend);
-  Panel p(fig, {0, header, width, height});
+  detail::HeadedPanelFigure figure(style, title, legend, kHistoryRows);
+  Figure& fig = figure.fig;
+  Panel& p = figure.panel;
   p.SetXLabel("trial");
   p.SetYLabel(y_label);
   p.Include(done_x, done_y);
