@@ -24,6 +24,12 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
+// A reply is taken to answer the oldest frame its motor left unanswered, unless that would make
+// its latency rise by more than this fraction of the gap to the next frame (sent before the reply
+// came): then the oldest frame was lost, and the next explains the reply with about the last
+// latency. A delay that creeps up by less than this per frame is followed frame by frame.
+constexpr double kLostFrameRise = 0.75;
+
 // What a stale-feedback stop asks to check.
 constexpr const char* kStaleAdvice =
     "; check the motor's power and wiring, the link (cannelloni's -t), a peer on the same machine "
@@ -231,6 +237,9 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
     ++startup_readings_[j];
     if (!first_reading_time_[j]) first_reading_time_[j] = now;
   }
+  // After startup a reply answers a frame too, garbled or not.
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const std::optional<SentFrame> answered = per_frame ? MatchReply(j, now) : std::nullopt;
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
     // frame (the protocol's speed range, ±50 rad/s for an AK80-9, would let 0.5 rad per 10 ms by).
@@ -248,7 +257,10 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   fb.omega_rad_s = reading.omega_rad_s;
   fb.tau_nm = reading.tau_nm;
   ++counters_.replies;
-  if (awaiting_reply_[j]) {
+  if (answered) {
+    answered_[j] = *answered;
+    timing_.AddLatency(Seconds(now - answered->time));
+  } else if (!per_frame && awaiting_reply_[j]) {
     timing_.AddLatency(Seconds(now - step_send_time_));
     awaiting_reply_[j] = false;
   }
@@ -345,19 +357,45 @@ void CanLimb::Pump(Clock::time_point until) {
   }
 }
 
+std::optional<CanLimb::SentFrame> CanLimb::MatchReply(int j, Clock::time_point now) {
+  // A motor's replies come back in order, but with no sequence number: a frame lost on the way (or
+  // its reply unreadable) would make every later reply look one frame older than it is.
+  std::deque<SentFrame>& frames = unanswered_[j];
+  if (frames.empty()) return std::nullopt;
+  const double last_latency_s = matched_latency_s_[j];
+  while (frames.size() >= 2 && frames[1].time <= now) {
+    const double rise_s = Seconds(now - frames[0].time) - last_latency_s;
+    if (rise_s <= kLostFrameRise * Seconds(frames[1].time - frames[0].time)) break;
+    frames.pop_front();
+  }
+  const SentFrame answered = frames.front();
+  frames.pop_front();
+  matched_latency_s_[j] = Seconds(now - answered.time);
+  return answered;
+}
+
 void CanLimb::CheckStale() {
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const int64_t step = static_cast<int64_t>(counters_.steps) - 1;  // the one just judged
+  const Clock::time_point now = Clock::now();
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    if (fresh_this_step_[j]) {
-      missed_in_a_row_[j] = 0;
-      continue;
-    }
+    // A reply per command: how many steps old the command is that the newest reading answers (a
+    // delay that creeps up keeps replies coming, to ever older commands). Cyclic feedback answers
+    // no command: steps in a row without a reading.
+    missed_in_a_row_[j] = fresh_this_step_[j] ? 0 : missed_in_a_row_[j] + 1;
+    const int64_t behind = per_frame ? step - answered_[j].step : missed_in_a_row_[j];
+    if (behind == 0) continue;
     ++counters_.replies_missed;
-    if (++missed_in_a_row_[j] < config_.stale_periods) continue;
-    const double age_ms = feedback_[j].valid ? Seconds(Clock::now() - feedback_[j].time) * kMsPerS
+    if (behind < config_.stale_periods) continue;
+    const double age_ms = feedback_[j].valid ? Seconds(now - feedback_[j].time) * kMsPerS
                                              : std::numeric_limits<double>::infinity();
+    const std::string answers =
+        per_frame ? "its newest reading answers a command sent " +
+                        base::FormatFixed(Seconds(now - answered_[j].time) * kMsPerS, 1) +
+                        " ms ago, its last reply came " + base::FormatFixed(age_ms, 1) + " ms ago"
+                  : "feedback " + base::FormatFixed(age_ms, 1) + " ms old";
     Stop(StopCause::kStaleFeedback, j,
-         "no reply to the last " + std::to_string(missed_in_a_row_[j]) + " commands (feedback " +
-             base::FormatFixed(age_ms, 1) + " ms old, limit " +
+         "no reply to the last " + std::to_string(behind) + " commands (" + answers + "; limit " +
              std::to_string(config_.stale_periods) + " control periods of " +
              base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)" + kStaleAdvice);
   }
@@ -532,6 +570,12 @@ void CanLimb::Start() {
   omega_cmd_.setZero();
   for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
   missed_in_a_row_.fill(0);
+  // From here each reply is matched to the command it answers, starting from the link's delay.
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    unanswered_[j].clear();
+    answered_[j] = SentFrame{Clock::now(), static_cast<int64_t>(counters_.steps) - 1};
+    matched_latency_s_[j] = first_reply_latency_s_[j].value_or(0.0);
+  }
   deadline_ = Clock::now();
   UpdateState();
   state_.t_s = 0.0;
@@ -618,6 +662,10 @@ void CanLimb::SendCommands() {
   }
   if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
   last_command_sent_.fill(now);
+  if (protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) {
+    for (auto& frames : unanswered_)
+      frames.push_back(SentFrame{now, static_cast<int64_t>(counters_.steps)});
+  }
 }
 
 void CanLimb::Advance() {

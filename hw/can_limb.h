@@ -34,6 +34,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -190,8 +191,9 @@ class CanLimb final : public sim2d::Limb {
     return max_temperature_c_;
   }
   /// Loop jitter (how late each step's wait ended after its deadline), the gaps between commands
-  /// (the longest of the three motors at each send) and command-to-reply latency (the first reply
-  /// of each motor after each command).
+  /// (the longest of the three motors at each send) and command-to-reply latency: each reply timed
+  /// from the frame it answers (a protocol that replies per command; see MatchReply), each cyclic
+  /// drive's first reading after each command.
   const LoopTiming& timing() const { return timing_; }
   /// Each motor's first reply after the 'enter motor mode' frame it answers, s: at startup nothing
   /// else is in flight, so the replies are matched to the frames by count (a motor that was not
@@ -230,8 +232,17 @@ class CanLimb final : public sim2d::Limb {
   void CheckStopFlag();
   // Receives and handles frames until `until`, with the soft limits checked on every reading.
   void Pump(Clock::time_point until);
-  // Stops the limb if a motor has left stale_periods commands in a row unanswered.
+  // Stops the limb if a motor's newest reading answers a command stale_periods or more steps old
+  // (a protocol that replies per command), or if it has had no reading for stale_periods steps in
+  // a row (cyclic feedback).
   void CheckStale();
+  // A reply per command: the frame to `joint` that a reply arriving at `now` answers, taken off
+  // the motor's unanswered frames, or none (every frame answered already).
+  struct SentFrame {
+    Clock::time_point time;
+    int64_t step;  // counters_.steps when it was sent
+  };
+  std::optional<SentFrame> MatchReply(int joint, Clock::time_point now);
   // Handles one frame; returns the joint whose reading it accepted, if any.
   std::optional<int> HandleFrame(const CanFrame& frame, Clock::time_point now);
   void CheckTemperature(int joint, int temperature_c);
@@ -272,6 +283,12 @@ class CanLimb final : public sim2d::Limb {
   std::array<int, sim2d::kNumJoints> startup_readings_{};
   std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> first_reading_time_{};
   std::array<std::optional<double>, sim2d::kNumJoints> first_reply_latency_s_{};
+  // After startup (a reply per command): each motor's frames not answered yet, oldest first; the
+  // frame its newest accepted reading answers (step −1 before the first step: startup's); the
+  // latency of its last matched reply, s.
+  std::array<std::deque<SentFrame>, sim2d::kNumJoints> unanswered_{};
+  std::array<SentFrame, sim2d::kNumJoints> answered_{};
+  std::array<double, sim2d::kNumJoints> matched_latency_s_{};
   // Per joint: reported angle change less integrated reported speed, in an exponential window,
   // and the speed of the reading before the previous one (NaN: none yet).
   std::array<double, sim2d::kNumJoints> drift_residual_rad_{};

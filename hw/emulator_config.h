@@ -32,6 +32,7 @@ struct EmulatorConfig {
   int fault_error_code{0};
   double fault_heating_c_per_s{0.0};
   double fault_drift_rad_s{0.0};
+  double fault_delay_growth_ms_per_s{0.0};
   /// The firmware it stands in for never waits for a CPU: the emulator asks for SCHED_FIFO (root
   /// or CAP_SYS_NICE; refused, it runs on under the default scheduler and says so).
   int realtime_priority{20};
@@ -75,6 +76,9 @@ struct EmulatorConfig {
             "its temperature then changes at this rate from temperature_c (within −128…127 °C)");
     v.Field("fault_drift_rad_s", fault_drift_rad_s, "rad/s", Range::Closed(-100, 100),
             "its reported joint angle then drifts from the true one at this rate");
+    v.Field("fault_delay_growth_ms_per_s", fault_delay_growth_ms_per_s, "ms/s",
+            Range::Closed(0, 1000),
+            "its replies' delay then grows at this rate from delay_ms (up to 1000 ms)");
   }
 };
 

@@ -10,6 +10,8 @@ namespace hw {
 namespace {
 
 constexpr double kMsPerS = 1000.0;
+// The longest reply delay the delay faults make (emulator.delay_ms's range).
+constexpr double kMaxDelay_ms = 1000.0;
 
 }  // namespace
 
@@ -206,10 +208,12 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
   double q = s.q_rad[j] + s.omega_rad_s[j] * since_tick;
   double temperature_c = config_.temperature_c;
   uint8_t error_code = 0;
+  double delay_ms = config_.delay_ms;
   if (const auto faulty_s = SecondsInto(config_.fault_after_s, config_.fault_joint, j, now)) {
     q += config_.fault_drift_rad_s * *faulty_s;
     temperature_c += config_.fault_heating_c_per_s * *faulty_s;
     error_code = static_cast<uint8_t>(config_.fault_error_code);
+    delay_ms = std::min(delay_ms + config_.fault_delay_growth_ms_per_s * *faulty_s, kMaxDelay_ms);
   }
   MotorReading reading;
   reading.q_rad = q - encoder_shift_rad_[j];
@@ -225,9 +229,9 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     protocol_->Garble(&frame, rng_);
     ++counters_.garbled;
   }
-  if (config_.delay_ms > 0) {
+  if (delay_ms > 0) {
     const auto delay = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(config_.delay_ms / kMsPerS));
+        std::chrono::duration<double>(delay_ms / kMsPerS));
     pending_.push_back(PendingReply{now + delay, frame});
   } else {
     SendNow(bus, frame);

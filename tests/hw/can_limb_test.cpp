@@ -908,6 +908,75 @@ TEST_P(CanLimbSafetyTest, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
   limb.Shutdown();
 }
 
+// Issue 1 of #24, after startup: a delay that creeps in mid-run, by ~1 ms per step (far below the
+// stale limit per step), keeps replies coming every step, to ever older commands: counting steps
+// without a reply never fired, and the latency ("first reply after each command") stayed small.
+// Each reply is matched to the command it answers: the limb stops once the newest reading answers
+// a command stale_periods steps old, and the latency it records is the delay's. A cyclic drive's
+// readings answer no command (nothing to match): not tested there.
+TEST_P(CanLimbSafetyTest, ACreepingReplyDelayStopsTheLimbOnceTheFeedbackIsStale) {
+  if (GetParam() == ProtocolKind::kTestCyclic) GTEST_SKIP() << "cyclic readings answer no command";
+  testing::RunRealtime([&] {
+    EmulatorConfig emulated;
+    emulated.fault_after_s = 1.0;  // 1 s of cycles without delay, then 100 ms/s
+    emulated.fault_delay_growth_ms_per_s = 100.0;
+    Rig rig = MakeRig(emulated, EndToEnd());
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+    limb.Reset(ClearPose());
+    const Clock::time_point start = Clock::now();
+    try {
+      for (int k = 0; k < 300; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+      ADD_FAILURE() << "expected LimbStopped";
+    } catch (const LimbStopped& e) {
+      EXPECT_EQ(e.cause(), StopCause::kStaleFeedback) << e.what();
+      EXPECT_NE(std::string(e.what()).find("answers a command sent"), std::string::npos)
+          << e.what();
+      std::printf("[creeping delay] %s\n", e.what());
+    }
+    const double stopped_s = std::chrono::duration<double>(Clock::now() - start).count();
+    const Percentiles latency = limb.timing().latency_s();
+    std::printf("[creeping delay] stopped %.2f s into the cycles; latency p50/max %.1f/%.1f ms\n",
+                stopped_s, latency.p50 * 1e3, latency.max * 1e3);
+    // Not before the delay began, and well before it reached 100 ms: the stale limit is 30 ms.
+    EXPECT_GT(stopped_s, 1.0);
+    EXPECT_LT(stopped_s, 1.0 + 0.8);
+    // The latency recorded is the delay's, up to the limit; the first second's is the link's.
+    EXPECT_GE(latency.max, 0.020);
+    EXPECT_LT(latency.p50, 0.005);
+    rig.StopEmulator();
+    EXPECT_GT(rig.emulator->counters().replies_sent, 3u * 200);  // replies kept coming
+  });
+}
+
+// A delay that creeps up and stays under the stale limit runs on, and the latency follows it.
+TEST_P(CanLimbSafetyTest, ACreepingDelayUnderTheStaleLimitRunsOn) {
+  if (GetParam() == ProtocolKind::kTestCyclic) GTEST_SKIP() << "cyclic readings answer no command";
+  testing::RunRealtime([&] {
+    EmulatorConfig emulated;
+    emulated.fault_after_s = 0.2;
+    emulated.fault_delay_growth_ms_per_s = 12.0;  // 0.12 ms per step, 14 ms after 1.2 s
+    Rig rig = MakeRig(emulated, EndToEnd());
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+    limb.Reset(ClearPose());
+    for (int k = 0; k < 120; ++k) {
+      limb.Command(JointVector(0.1, -0.1, 0.1));
+      limb.Advance();
+    }
+    const Percentiles latency = limb.timing().latency_s();
+    std::printf("[creeping delay, under the limit] latency p50/max %.1f/%.1f ms\n",
+                latency.p50 * 1e3, latency.max * 1e3);
+    // The delay is 6 ms at the median step: main's "first reply after each command" read 0.1 ms.
+    EXPECT_GE(latency.p50, 0.003);
+    EXPECT_GE(latency.max, 0.010);
+    limb.Shutdown();
+  });
+}
+
 // A bus decorator that injects an error frame or fails a write on request.
 class FaultyBus final : public CanBus {
  public:
