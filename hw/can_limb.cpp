@@ -24,11 +24,12 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
-// A reply is taken to answer the oldest frame its motor left unanswered, unless that would make
-// its latency rise by more than this fraction of the gap to the next frame (sent before the reply
-// came): then the oldest frame was lost, and the next explains the reply with about the last
-// latency. A delay that creeps up by less than this per frame is followed frame by frame.
-constexpr double kLostFrameRise = 0.75;
+// A reply is taken to answer the oldest frame its motor left unanswered, unless its latency from
+// that frame differs from the last reply's by more than this fraction of the gap to the next
+// frame, and a later frame (already sent when it came) explains it within this fraction of the gap
+// to the frame before: then the frames before that one were lost. A delay that creeps up, by less
+// than this fraction of a gap per frame or by more, matches none of the later frames.
+constexpr double kLostFrameTolerance = 0.25;
 
 // What a stale-feedback stop asks to check.
 constexpr const char* kStaleAdvice =
@@ -361,17 +362,30 @@ std::optional<CanLimb::SentFrame> CanLimb::MatchReply(int j, Clock::time_point n
   // A motor's replies come back in order, but with no sequence number: a frame lost on the way (or
   // its reply unreadable) would make every later reply look one frame older than it is.
   std::deque<SentFrame>& frames = unanswered_[j];
-  if (frames.empty()) return std::nullopt;
   const double last_latency_s = matched_latency_s_[j];
-  while (frames.size() >= 2 && frames[1].time <= now) {
-    const double rise_s = Seconds(now - frames[0].time) - last_latency_s;
-    if (rise_s <= kLostFrameRise * Seconds(frames[1].time - frames[0].time)) break;
-    frames.pop_front();
+  auto off_s = [&](std::size_t i) {
+    return std::abs(Seconds(now - frames[i].time) - last_latency_s);
+  };
+  auto gap_s = [&](std::size_t i) { return Seconds(frames[i].time - frames[i - 1].time); };
+  if (frames.empty()) {
+    // More replies than frames unanswered: a frame taken for lost was answered after all, so this
+    // reply answers the last one matched.
+    matched_latency_s_[j] = Seconds(now - answered_[j].time);
+    return std::nullopt;
   }
-  const SentFrame answered = frames.front();
-  frames.pop_front();
-  matched_latency_s_[j] = Seconds(now - answered.time);
-  return answered;
+  std::size_t answered = 0;
+  if (frames.size() >= 2 && frames[1].time <= now && off_s(0) > kLostFrameTolerance * gap_s(1)) {
+    for (std::size_t i = 1; i < frames.size() && frames[i].time <= now; ++i) {
+      if (off_s(i) <= kLostFrameTolerance * gap_s(i)) {
+        answered = i;
+        break;
+      }
+    }
+  }
+  const SentFrame match = frames[answered];
+  frames.erase(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(answered) + 1);
+  matched_latency_s_[j] = Seconds(now - match.time);
+  return match;
 }
 
 void CanLimb::CheckStale() {
