@@ -492,9 +492,12 @@ void CanLimb::Start() {
   if (!bus_.SendBatch(enable)) {
     Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
   }
-  const Clock::time_point give_up =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(config_.startup_timeout_s));
+  // A drive with cyclic feedback may come up later than one that answers each frame (powered up
+  // late, booting): it has a wait of its own.
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const double wait_s = per_frame ? config_.startup_timeout_s : config_.cyclic_start_timeout_s;
+  const Clock::time_point give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(wait_s));
   auto all_answered = [&] {
     return std::all_of(feedback_.begin(), feedback_.end(),
                        [](const JointFeedback& fb) { return fb.valid; });
@@ -520,11 +523,18 @@ void CanLimb::Start() {
     if (frame) HandleFrame(*frame, Clock::now());
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (!feedback_[j].valid && per_frame) {
+      Stop(StopCause::kSilentMotor, j,
+           "no reply to 'enter motor mode' within " + base::FormatFixed(wait_s, 2) +
+               " s (real.startup_timeout_s); check its power, wiring and CAN id");
+    }
     if (!feedback_[j].valid) {
       Stop(StopCause::kSilentMotor, j,
-           "no reply to 'enter motor mode' within " +
-               base::FormatFixed(config_.startup_timeout_s, 2) +
-               " s; check its power, wiring and CAN id");
+           std::string("no state from its ") + protocol_->name() + " drive within " +
+               base::FormatFixed(wait_s, 2) +
+               " s of 'enter motor mode' (real.cyclic_start_timeout_s): a drive with cyclic "
+               "feedback reports on its own once enabled; check its power (a drive that boots "
+               "slowly needs a longer wait), wiring, CAN id and cyclic message rate");
     }
   }
   // Nothing else is in flight: a motor that replies per frame answers every 'enter motor mode' it
@@ -533,9 +543,10 @@ void CanLimb::Start() {
   // first ones (sent before the motor listened), so its first reply answers the first enable after
   // those. A link that delays every reply past the stale limit delays them all so: the readings
   // would be that old throughout, yet each step would find some reply (to an older frame) in it. A
-  // cyclic drive's readings begin with its enable: the first is timed from the first enable.
+  // cyclic drive's readings begin with the enable it heard, which for one powered up late is not
+  // the first: the first reading is timed from the last enable before it (so a cyclic link's delay
+  // shows here only up to a control period).
   const double stale_limit_s = config_.stale_periods * model_.control_period_s;
-  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
   const Clock::duration quiet = std::max(
       2 * period_,
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stale_limit_s)));
@@ -557,7 +568,13 @@ void CanLimb::Start() {
     const int lost =
         per_frame ? std::max(0, static_cast<int>(enables_sent_[j].size()) - startup_readings_[j])
                   : 0;
-    const int answered = std::min(lost, static_cast<int>(enables_sent_[j].size()) - 1);
+    int answered = std::min(lost, static_cast<int>(enables_sent_[j].size()) - 1);
+    if (!per_frame) {
+      while (answered + 1 < static_cast<int>(enables_sent_[j].size()) &&
+             enables_sent_[j][answered + 1] <= *first_reading_time_[j]) {
+        ++answered;
+      }
+    }
     first_reply_latency_s_[j] = Seconds(*first_reading_time_[j] - enables_sent_[j][answered]);
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {

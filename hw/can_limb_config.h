@@ -47,6 +47,9 @@ struct CanLimbConfig {
   /// command came for 25 ms: a longer gap of the host's own (a paused loop) has dropped the limb.
   double drive_watchdog_s{0.025};
   double startup_timeout_s{0.5};
+  /// A drive with cyclic feedback (ODrive, CANopen) that was powered up late or is still booting
+  /// begins its feedback later than one that answers each frame.
+  double cyclic_start_timeout_s{2.0};
   /// At most velocity_limit_rad_s.
   double homing_speed_rad_s{0.5};
   double homing_gain_1_s{4.0};
@@ -95,7 +98,11 @@ struct CanLimbConfig {
             "the motors go limp this long after their last command (AK80-9 firmware: 25 ms): a "
             "longer gap between two commands of the loop stops the limb");
     v.Field("startup_timeout_s", startup_timeout_s, "s", Range::LeftOpen(0, 10),
-            "how long startup waits for every motor");
+            "how long startup waits for every motor's reply (a protocol that replies per "
+            "command)");
+    v.Field("cyclic_start_timeout_s", cyclic_start_timeout_s, "s", Range::LeftOpen(0, 60),
+            "how long startup waits for a drive with cyclic feedback to send its first state "
+            "after its enable (one powered up late or still booting)");
     v.Field("homing_speed_rad_s", homing_speed_rad_s, "rad/s", Range::LeftOpen(0, 100),
             "speed cap of the homing move");
     v.Field("homing_gain_1_s", homing_gain_1_s, "1/s", Range::LeftOpen(0, 100),

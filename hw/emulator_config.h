@@ -24,6 +24,7 @@ struct EmulatorConfig {
   double delay_ms{0.0};
   /// A flipped bit, a cut length or a wrong motor id.
   double garble_probability{0.0};
+  double powered_after_s{0.0};
   double silent_after_s{0.0};
   int silent_joint{0};
   /// The motor faults below are off at their defaults (0).
@@ -62,6 +63,9 @@ struct EmulatorConfig {
             "every reply is sent this much later");
     v.Field("garble_probability", garble_probability, "1", Range::Closed(0, 1),
             "probability that a reply is corrupted");
+    v.Field("powered_after_s", powered_after_s, "s", Range::Closed(0, 1e6),
+            "the motors hear and send nothing until this long after the first frame addressed to "
+            "them (a drive powered up late; 0 = at once); the faults' times count from power-up");
     v.Field("silent_after_s", silent_after_s, "s", Range::Closed(0, 1e6),
             "the motors stop answering this long after the first frame they see (0 = never)");
     v.Field("silent_joint", silent_joint, "1", Range::Closed(0, 3),

@@ -57,6 +57,11 @@ std::optional<double> MotorEmulator::SecondsInto(double onset_s, int which, int 
   return since;
 }
 
+bool MotorEmulator::Unpowered(Clock::time_point now) const {
+  return config_.powered_after_s > 0 &&
+         std::chrono::duration<double>(now - *first_on_bus_).count() < config_.powered_after_s;
+}
+
 bool MotorEmulator::Silent(int joint, Clock::time_point now) const {
   return config_.silent_after_s > 0 &&
          SecondsInto(config_.silent_after_s, config_.silent_joint, joint, now).has_value();
@@ -152,6 +157,12 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
     return;
   }
   const int j = request.joint;
+  // Unpowered, the motors hear nothing and their limb rests (it settled long before).
+  if (!first_on_bus_) first_on_bus_ = now;
+  if (Unpowered(now)) {
+    ++counters_.unpowered;
+    return;
+  }
   if (!seen_first_frame_) {
     seen_first_frame_ = true;
     first_frame_ = now;

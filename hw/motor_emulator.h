@@ -47,6 +47,7 @@ struct EmulatorCounters {
   uint64_t dropped{0};           ///< frames dropped by the drop fault
   uint64_t garbled{0};           ///< replies corrupted by the garble fault
   uint64_t silenced{0};          ///< frames ignored because the motor fell silent
+  uint64_t unpowered{0};         ///< frames ignored before the motors were powered up
   uint64_t limp_events{0};       ///< times a motor went limp for want of commands
   uint64_t ticks{0};             ///< simulated control steps
   uint64_t late_ticks{0};        ///< ticks more than a period behind real time (schedule reset)
@@ -109,6 +110,8 @@ class MotorEmulator {
   std::optional<double> SecondsInto(double onset_s, int which, int joint,
                                     Clock::time_point now) const;
   bool Silent(int joint, Clock::time_point now) const;
+  // Before emulator.powered_after_s: the motors hear nothing.
+  bool Unpowered(Clock::time_point now) const;
   // A tick due at `due` ran at `now`: counts and reports the lag.
   void NoteLag(Clock::time_point due, Clock::time_point now);
 
@@ -130,6 +133,8 @@ class MotorEmulator {
   // Set by "set zero": the joint angle the motor reads as its mounting's zero offset, less that
   // offset (what the re-zeroed encoder subtracts, joint side).
   std::array<double, sim2d::kNumJoints> encoder_shift_rad_{};
+  // The first frame addressed to a motor, powered or not.
+  std::optional<Clock::time_point> first_on_bus_;
   bool seen_first_frame_{false};
   Clock::time_point first_frame_{};
   Clock::time_point last_tick_{};
