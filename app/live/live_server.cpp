@@ -568,7 +568,8 @@ struct LiveServer::Impl {
         SetError(res, 409, std::string("nothing to stop in gaitlab ") + ToString(mode));
         return;
       }
-      spdlog::warn("live page: STOP pressed (the same stop as SIGINT)");
+      // A stop the user asked for: information, not a warning.
+      spdlog::info("live page: STOP pressed (the same stop as SIGINT)");
       hw::StopRequested().store(true, std::memory_order_release);
       SetJson(res, {{"stop", "requested"}});
     });

@@ -160,7 +160,7 @@ TEST(Live, TrainingRunServesItsPageDataAndEventsAndStopsOnItsButton) {
   ASSERT_TRUE(stop);
   EXPECT_EQ(stop->status, 200);
   EXPECT_EQ(run.process->Wait(), 1) << run.Err();
-  EXPECT_NE(run.Err().find("live page: STOP pressed"), std::string::npos) << run.Err();
+  EXPECT_NE(run.Err().find("[info] live page: STOP pressed"), std::string::npos) << run.Err();
   EXPECT_NE(run.Err().find("interrupted after attempt"), std::string::npos) << run.Err();
   EXPECT_TRUE(fs::exists(run.dir / "runs/tiny/last.ckpt"));
   EXPECT_NE(Slurp(run.dir / "runs/tiny/log.txt").find("live: http://127.0.0.1:"),
@@ -315,6 +315,10 @@ TEST(Live, RealLimbPageShowsItsSignalsAndItsStopGivesTheMotorsTheStopFrames) {
             std::string::npos)
       << rig.RealErr();
   EXPECT_EQ(rig.RealErr().find("error:"), std::string::npos) << rig.RealErr();
+  // The server's own line of it is information too, not a warning (#24).
+  EXPECT_NE(rig.RealErr().find("[info] live page: STOP pressed"), std::string::npos)
+      << rig.RealErr();
+  EXPECT_EQ(rig.RealErr().find("[warning]"), std::string::npos) << rig.RealErr();
   EXPECT_EQ(json::parse(Slurp(rig.dir / "run/real/summary.json"))["stopped"]["cause"],
             "stop request");
   // The emulator's page saw the motors leave motor mode and go limp.
