@@ -663,7 +663,7 @@ void Panel::Fit() {
     const double plot_h = outer_.height - top - bottom;
     if (plot_w < 1 || plot_h < 1) {
       // Reachable from the config (a narrow figure, a large font): the user's to fix, not a bug.
-      throw std::runtime_error(
+      throw PanelTooSmall(
           "render: a panel of " + std::to_string(int(outer_.width / kPtPerMm)) + " x " +
           std::to_string(int(outer_.height / kPtPerMm)) +
           " mm is too small for its text; raise render.width_mm / render.panel_height_mm or "

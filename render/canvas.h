@@ -190,7 +190,7 @@ class Panel {
   void AddLegend(const LegendEntry& entry) { legend_.push_back(entry); }
 
   /// Fixes limits, ticks, margins and the mapping; fills the plot area and draws the grid.
-  /// @throws std::runtime_error when the panel is too small for its text (a config's to fix).
+  /// @throws PanelTooSmall when the panel is too small for its text (a config's to fix).
   void Layout();
   /// Layout() without drawing: the mapping for a layer drawn over a background that already has
   /// the grid (the video's moving parts).

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,13 @@ struct PlotStyle {
     v.Field("video_height_px", video_height_px, "px", Range::Closed(120, 4000),
             "video frame height");
   }
+};
+
+/// A figure's sizes (width, panel height) leave a panel too small for its text (fonts, padding):
+/// in-range keys that do not fit together, the user's to fix.
+class PanelTooSmall : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 }  // namespace render

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 
 #include "render/canvas.h"
@@ -257,10 +259,11 @@ void DrawErrorPanel(Panel& p, const std::vector<EvalStep>& eval, const PlotStyle
 
 }  // namespace
 
-void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
-                    const std::string& out, const PlotStyle& style) {
-  RequireEval(eval, out);
-  base::Check(style, "render");
+namespace {
+
+// Each figure drawn and not yet saved: the Draw functions save it, CheckRunFigureLayout does not.
+Figure TrajectoryFigure(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                        const PlotStyle& style) {
   const double width = style.width_mm * kPtPerMm;
   const double row_h = style.panel_height_mm * kPtPerMm;
 
@@ -321,13 +324,11 @@ void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoi
   DrawGeometricPanel(g, eval, gait, FrameView{true}, style);
   Panel e(fig, box_err);
   DrawErrorPanel(e, eval, style);
-  fig.Save(out);
+  return fig;
 }
 
-void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out, const std::string& title,
-                const std::array<double, 3>& limit_nm, const PlotStyle& style) {
-  RequireEval(eval, out);
-  base::Check(style, "render");
+Figure TorqueFigure(const std::vector<EvalStep>& eval, const std::string& title,
+                    const std::array<double, 3>& limit_nm, const PlotStyle& style) {
   const double width = style.width_mm * kPtPerMm;
   const double row_h = style.panel_height_mm * kPtPerMm;
   const detail::TorqueAxis axis = detail::FitTorqueAxis({&eval}, limit_nm);
@@ -365,19 +366,12 @@ void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out, const
   d.Layout();
   detail::DrawDifferencePanel(d, eval, style);
   d.Finish();
-  fig.Save(out);
+  return fig;
 }
 
-void DrawLearningCurve(const std::vector<TrainAttempt>& train,
-                       std::optional<int> cycles_to_converge, int window, const std::string& out,
-                       const PlotStyle& style) {
-  if (train.empty()) throw std::runtime_error(out + ": no training attempts to draw");
-  if (window < 1) {
-    throw std::runtime_error(out + ": learning window " + std::to_string(window) +
-                             " must be at least 1");
-  }
-  base::Check(style, "render");
-
+Figure LearningCurveFigure(const std::vector<TrainAttempt>& train,
+                           std::optional<int> cycles_to_converge, int window,
+                           const PlotStyle& style) {
   std::vector<double> attempt, steps_k, completed, ret, eval, eval_rms, epsilon, loss;
   for (const TrainAttempt& a : train) {
     attempt.push_back(a.attempt);
@@ -512,7 +506,112 @@ void DrawLearningCurve(const std::vector<TrainAttempt>& train,
     }
     p.Finish();
   }
-  fig.Save(out);
+  return fig;
+}
+
+// A stand-in run as wide in its numbers as a real one: two cycles of a 100 mm stride under a limb
+// of three 0.1 m links, torques of ±5 N·m, three-digit attempts and six-digit steps.
+struct StandInRun {
+  std::vector<EvalStep> eval;
+  std::vector<GaitPoint> gait;
+  std::vector<TrainAttempt> train;
+};
+
+StandInRun MakeStandInRun() {
+  constexpr int kCycles = 2, kStepsPerCycle = 100, kAttempts = 300;
+  constexpr double kPeriod_s = 0.01, kStride_m = 0.1, kLift_m = 0.02, kFoot_m = -0.25;
+  StandInRun run;
+  for (int c = 0; c < kCycles; ++c) {
+    for (int k = 0; k < kStepsPerCycle; ++k) {
+      const double phase = static_cast<double>(k) / kStepsPerCycle;
+      const bool stance = phase < 0.5;
+      const double x = stance ? kStride_m * (0.5 - 2 * phase) : kStride_m * (2 * phase - 1.5);
+      const double y = kFoot_m + (stance ? 0.0 : kLift_m * std::sin(2 * std::numbers::pi * phase));
+      EvalStep step;
+      step.cycle = c;
+      step.step = c * kStepsPerCycle + k;
+      step.t_s = step.step * kPeriod_s;
+      step.stance = stance;
+      step.target_W = {x, y};
+      step.joints_W = {Point2{0.0, 0.0}, Point2{0.05, -0.09}, Point2{x / 2, -0.17},
+                       Point2{x + 0.0005, y}};
+      step.ground_offset_m = c * kStride_m;
+      step.tau_nm = {5 * std::sin(2 * std::numbers::pi * phase),
+                     -4 * std::cos(2 * std::numbers::pi * phase), 2.5};
+      step.path_err_m = 0.0005 * (1 + std::sin(6 * std::numbers::pi * phase));
+      run.eval.push_back(step);
+      run.gait.push_back({c, k, {x, y}, stance, step.ground_offset_m, {}});
+    }
+  }
+  for (int a = 1; a <= kAttempts; ++a) {
+    TrainAttempt t;
+    t.attempt = a;
+    t.total_steps = 1000LL * a;
+    t.completed = a > kAttempts / 2;
+    t.episode_return = -250.0 + a;
+    t.epsilon = std::max(0.05, 1.0 - 2.0 * a / kAttempts);
+    t.loss = 0.1 / a;
+    if (a % 10 == 0) {
+      t.eval_completion = t.completed ? 1.0 : 0.5;
+      t.eval_rms_mm = 100.0 / a;
+    }
+    run.train.push_back(t);
+  }
+  return run;
+}
+
+}  // namespace
+
+void DrawTrajectory(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
+                    const std::string& out, const PlotStyle& style) {
+  RequireEval(eval, out);
+  base::Check(style, "render");
+  TrajectoryFigure(eval, gait, style).Save(out);
+}
+
+void DrawTorque(const std::vector<EvalStep>& eval, const std::string& out, const std::string& title,
+                const std::array<double, 3>& limit_nm, const PlotStyle& style) {
+  RequireEval(eval, out);
+  base::Check(style, "render");
+  TorqueFigure(eval, title, limit_nm, style).Save(out);
+}
+
+void DrawLearningCurve(const std::vector<TrainAttempt>& train,
+                       std::optional<int> cycles_to_converge, int window, const std::string& out,
+                       const PlotStyle& style) {
+  if (train.empty()) throw std::runtime_error(out + ": no training attempts to draw");
+  if (window < 1) {
+    throw std::runtime_error(out + ": learning window " + std::to_string(window) +
+                             " must be at least 1");
+  }
+  base::Check(style, "render");
+  LearningCurveFigure(train, cycles_to_converge, window, style).Save(out);
+}
+
+void CheckRunFigureLayout(const RunFigureOptions& options) {
+  base::Check(options, "render");
+  // One back end is enough to lay out (the text is measured apart from the back ends).
+  PlotStyle style = options.style;
+  style.format = {"svg"};
+  static const StandInRun run = MakeStandInRun();
+  const std::array<double, 3> limit_nm{12.0, 12.0, 12.0};
+  const struct {
+    const char* name;
+    std::function<void()> lay_out;
+  } figures[] = {
+      {"trajectory", [&] { TrajectoryFigure(run.eval, run.gait, style); }},
+      {"torque",
+       [&] { TorqueFigure(run.eval, "Motor torques: a stand-in, simulation", limit_nm, style); }},
+      {"learning curve",
+       [&] { LearningCurveFigure(run.train, 150, options.learning_window, style); }},
+  };
+  for (const auto& figure : figures) {
+    try {
+      figure.lay_out();
+    } catch (const PanelTooSmall& e) {
+      throw PanelTooSmall(std::string("the ") + figure.name + " figure: " + e.what());
+    }
+  }
 }
 
 void DrawRunFigures(const std::string& run_dir, double control_period_s,
@@ -537,9 +636,17 @@ void DrawRunFigures(const std::string& run_dir, double control_period_s,
   }
   if (!about.empty()) torque_title += ": " + about;
 
+  const auto check_stop = [&](const char* next) {
+    if (context.stop_requested && context.stop_requested()) {
+      throw DrawingStopped(run_dir + ": stopped before the " + next);
+    }
+  };
+  check_stop("trajectory figure");
   DrawTrajectory(eval, gait, (figures / "trajectory").string(), style);
+  check_stop("torque figure");
   DrawTorque(eval, (figures / "torque").string(), torque_title, context.torque_limit_nm, style);
   if (fs::exists(dir / "train.csv")) {
+    check_stop("learning curve");
     if (!summary)
       throw std::runtime_error((dir / "summary.json").string() + ": cannot open the file");
     const std::vector<TrainAttempt> train = ReadTrainCsv((dir / "train.csv").string());
@@ -549,7 +656,7 @@ void DrawRunFigures(const std::string& run_dir, double control_period_s,
   }
   if (options.video) {
     WriteRolloutVideo(eval, gait, (figures / "rollout.mp4").string(), options.video_every_n_steps,
-                      control_period_s, style);
+                      control_period_s, style, context.stop_requested);
   }
 }
 

@@ -4,12 +4,14 @@
 /// file atomically (a temporary name in the same folder, then rename).
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "render/plot_style.h"
 #include "render/run_records.h"
+#include "render/video.h"
 
 namespace render {
 
@@ -41,15 +43,26 @@ struct RunContext {
   std::string source;
   /// Each motor's torque limit at its joint, N·m, drawn as ± lines (NaN: not drawn).
   std::array<double, 3> torque_limit_nm{kNaN, kNaN, kNaN};
+  /// Asked before each figure and each video frame: true stops the drawing (DrawingStopped).
+  /// Empty: never.
+  std::function<bool()> stop_requested;
 };
 
 /// Reads RUN_DIR/{train,eval,gait}.csv and summary.json and writes RUN_DIR/figures/trajectory,
 /// torque and learning_curve (in each format) and rollout.mp4 (rollout.avi if MP4 cannot be
 /// written); the video's frame rate follows the run's control period. A missing train.csv (an
 /// evaluation-only run) skips the learning curve, and then summary.json is optional.
-/// @throws std::runtime_error naming the file and what is wrong (a missing column names it).
+/// @throws std::runtime_error naming the file and what is wrong (a missing column names it);
+/// DrawingStopped when context.stop_requested says so (the figures written until then stay).
 void DrawRunFigures(const std::string& run_dir, double control_period_s,
                     const RunFigureOptions& options = {}, const RunContext& context = {});
+
+/// Lays out the run figures (trajectory, torque, learning curve) of a stand-in run at the sizes of
+/// `options` and writes nothing, in milliseconds: sizes that leave a panel too small for its text
+/// are found before a run trains, not after. The stand-in's numbers are as wide as a run's; a run
+/// whose data make wider tick labels can still fail at its figures.
+/// @throws PanelTooSmall naming the figure; base::InvalidField for a bad style.
+void CheckRunFigureLayout(const RunFigureOptions& options);
 
 /// Figures 3 and 4: the target gait (a light band), the endpoint's path and faded limb postures
 /// in the rig frame W with the ground and the ramp (`postures_per_cycle` of one cycle: the first

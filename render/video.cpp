@@ -207,7 +207,8 @@ cv::Mat FrameImage(const std::vector<EvalStep>& eval, const std::vector<GaitPoin
 
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                               const std::string& out_mp4, int every_n_steps,
-                              double control_period_s, const PlotStyle& style) {
+                              double control_period_s, const PlotStyle& style,
+                              const std::function<bool()>& stop_requested) {
   if (eval.empty()) throw std::runtime_error(out_mp4 + ": no evaluation steps to draw");
   if (every_n_steps < 1 || !(control_period_s > 0)) {
     throw std::invalid_argument(out_mp4 + ": every_n_steps = " + std::to_string(every_n_steps) +
@@ -245,6 +246,13 @@ std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vect
   Figure still = FramePage(style, width, height), frame = FramePage(style, width, height);
   size_t cycle = 0, still_cycle = cycles.size();
   for (size_t i = 0; i < eval.size(); i += every_n_steps) {
+    if (stop_requested && stop_requested()) {
+      writer.release();
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw DrawingStopped(out_mp4 + ": stopped at step " + std::to_string(i) + " of " +
+                           std::to_string(eval.size()));
+    }
     while (cycle + 1 < cycles.size() && i >= cycles[cycle].second) ++cycle;
     if (still_cycle != cycle) {  // a new cycle: its gait, its ramp
       still = FramePage(style, width, height);

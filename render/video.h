@@ -5,6 +5,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,13 @@
 
 namespace render {
 
+/// A figure or the video was cut short because a stop was requested (SIGINT, the live page's
+/// STOP): what was being drawn is not written.
+class DrawingStopped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// The rollout video: the limb, the gait, the target, the ramp, a torque bar per motor and the
 /// time, one frame per `every_n_steps` control steps at real time (fps = 1 / (every_n_steps ·
 /// period)). Tries H.264 (`avc1`) then MPEG-4 (`mp4v`) into out_mp4; if neither opens, writes MJPG
@@ -20,9 +29,12 @@ namespace render {
 /// @return the path written (out_mp4 or its .avi sibling).
 /// @throws std::runtime_error when eval is empty, the arguments are out of range, or no writer
 /// opens.
+/// `stop_requested` (when given) is asked before each frame: true ends the video there, leaves no
+/// file and throws DrawingStopped.
 std::string WriteRolloutVideo(const std::vector<EvalStep>& eval, const std::vector<GaitPoint>& gait,
                               const std::string& out_mp4, int every_n_steps,
-                              double control_period_s, const PlotStyle& style = {});
+                              double control_period_s, const PlotStyle& style = {},
+                              const std::function<bool()>& stop_requested = {});
 
 /// The fixed limits of a rollout frame, so the picture does not jump from frame to frame: the limb
 /// view in W (mm) and the torque bars' scale (N·m).

@@ -5,6 +5,7 @@
 
 #include "agent/replay_memory.h"
 #include "base/demand.h"
+#include "base/format.h"
 
 namespace app::lab {
 
@@ -103,6 +104,27 @@ void CheckSuite(const schema::Experiment<ExperimentConfig>& experiment, const st
   if (!issues.empty()) throw schema::ConfigError(std::move(issues));
 }
 
+// The figures' sizes leave every panel room for its text: checked at load on a stand-in run, so a
+// run does not fail at its figures after its training (or a real limb's run).
+void CheckFigureSizes(const ExperimentConfig& config, const std::string& source,
+                      const std::string& where) {
+  if (!config.output.figures) return;
+  try {
+    render::CheckRunFigureLayout(config.render);
+  } catch (const render::PanelTooSmall& e) {
+    const render::PlotStyle& s = config.render.style;
+    throw schema::ConfigError(
+        {{source, 0, "render",
+          where + "render.width_mm = " + base::FormatNumber(s.width_mm) +
+              ", render.panel_height_mm = " + base::FormatNumber(s.panel_height_mm) +
+              ", render.font_size_pt = " + base::FormatNumber(s.font_size_pt) +
+              ", render.label_font_size_pt = " + base::FormatNumber(s.label_font_size_pt) +
+              ", render.title_font_size_pt = " + base::FormatNumber(s.title_font_size_pt) +
+              ", render.padding_pt = " + base::FormatNumber(s.padding_pt) +
+              " do not fit together: " + e.what() + " (or set output.figures: false)"}});
+  }
+}
+
 }  // namespace
 
 schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
@@ -112,6 +134,17 @@ schema::Experiment<ExperimentConfig> LoadExperiment(const std::string& path,
   for (const std::string& warning : experiment.warnings)
     std::cerr << "warning: " << warning << "\n";
   CheckSuite(experiment, path);
+  CheckFigureSizes(experiment.config, path, "");
+  for (const schema::SweepVariant& variant : experiment.sweep) {
+    const bool sets_figures = std::any_of(
+        variant.assignments.begin(), variant.assignments.end(), [](const schema::Assignment& a) {
+          return a.key.rfind("render.", 0) == 0 || a.key.rfind("output.", 0) == 0;
+        });
+    if (sets_figures) {
+      CheckFigureSizes(SweepMember(experiment, variant).config, path,
+                       "sweep member '" + variant.name + "': ");
+    }
+  }
   return experiment;
 }
 

@@ -349,5 +349,63 @@ TEST(RunFigures, OptionsAreChecked) {
   }
 }
 
+// Item 12 of #24: in-range sizes that leave a panel too small for its text are found by the check
+// on a stand-in run (no files) exactly when drawing a run's figures fails on them, so a run can be
+// refused before it trains. Tried beyond the case: each size key alone at its extreme, and
+// pairs of them.
+TEST(RunFigures, TheLayoutCheckFailsExactlyWhenTheFiguresWould) {
+  const std::string dir = TempDir("layout_check");
+  render_test::WriteFixtureRun(dir);
+  struct Sizes {
+    double width_mm, panel_height_mm, font_pt, label_pt, title_pt, padding_pt;
+  };
+  const PlotStyle d;
+  const Sizes cases[] = {
+      {d.width_mm, d.panel_height_mm, d.font_size_pt, d.label_font_size_pt, d.title_font_size_pt,
+       d.padding_pt},
+      {40, 15, 4, 4, 4, 0},        // everything small: fits
+      {400, 300, 24, 24, 30, 30},  // everything large: fits
+      {40, d.panel_height_mm, 24, d.label_font_size_pt, d.title_font_size_pt, d.padding_pt},
+      {d.width_mm, 15, d.font_size_pt, 24, d.title_font_size_pt, d.padding_pt},
+      {40, d.panel_height_mm, d.font_size_pt, d.label_font_size_pt, d.title_font_size_pt, 30},
+      {d.width_mm, 15, 24, 24, 30, d.padding_pt},
+      {40, 15, d.font_size_pt, d.label_font_size_pt, d.title_font_size_pt, d.padding_pt},
+      {d.width_mm, d.panel_height_mm, 24, 24, 30, 30},
+      {40, 300, 24, 24, 30, 3},
+  };
+  int refused = 0;
+  for (const Sizes& c : cases) {
+    RunFigureOptions o;
+    o.video = false;
+    o.style.format = {"svg"};
+    o.style.width_mm = c.width_mm;
+    o.style.panel_height_mm = c.panel_height_mm;
+    o.style.font_size_pt = c.font_pt;
+    o.style.label_font_size_pt = c.label_pt;
+    o.style.title_font_size_pt = c.title_pt;
+    o.style.padding_pt = c.padding_pt;
+    SCOPED_TRACE(std::to_string(c.width_mm) + " x " + std::to_string(c.panel_height_mm) +
+                 " mm, fonts " + std::to_string(c.font_pt) + "/" + std::to_string(c.label_pt) +
+                 "/" + std::to_string(c.title_pt) + " pt, padding " + std::to_string(c.padding_pt));
+    bool check_refused = false, drawing_failed = false;
+    try {
+      CheckRunFigureLayout(o);
+    } catch (const PanelTooSmall& e) {
+      check_refused = true;
+      EXPECT_NE(std::string(e.what()).find(" figure: render: a panel of"), std::string::npos)
+          << e.what();
+    }
+    try {
+      DrawRunFigures(dir, kPeriod_s, o);
+    } catch (const PanelTooSmall&) {
+      drawing_failed = true;
+    }
+    EXPECT_EQ(check_refused, drawing_failed);
+    refused += check_refused;
+  }
+  EXPECT_GE(refused, 3);  // the cases do reach the failure
+  EXPECT_LE(refused, 7);
+}
+
 }  // namespace
 }  // namespace render
