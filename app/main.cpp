@@ -155,6 +155,11 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--force", run.force,
                     "Write over a run folder that holds a run (without it, such a run is refused)");
   run_cmd->add_flag("--no-figures", run.no_figures, "Skip the figures and the video");
+  run_cmd->footer(
+      "SIGINT, SIGTERM or STOP on the live page interrupt a run: in training after the attempt "
+      "(last.ckpt written; --resume continues), in the final evaluation or the figures at once "
+      "(summary.json then says which figures were not drawn).\n"
+      "Exit codes: 0 done; 1 a failure or interrupted; 2 bad usage or config, nothing trained.");
   run_cmd->add_flag("--list-keys", run.list_keys,
                     "Print every experiment key with its default, unit and range, then exit");
   run_cmd->add_flag("--list-keys-markdown", run.list_keys_markdown,

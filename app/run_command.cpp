@@ -210,6 +210,12 @@ int RunSingle(const schema::Experiment<lab::ExperimentConfig>& experiment, const
                           lab::TrainingSummary(trained), config.output.figures && !no_figures);
   } catch (const EvaluationInterrupted&) {
     return interrupted("the final evaluation");
+  } catch (const render::DrawingStopped& e) {
+    // The evaluation is whole and summary.json written: it records that its figures are not.
+    nlohmann::json summary = lab::ReadRunJson(run_dir / "summary.json");
+    summary["figures_interrupted"] = e.what();
+    base::WriteFileAtomic(run_dir / "summary.json", summary.dump(2) + "\n");
+    return interrupted("the figures");
   }
   if (hw::StopRequested().load()) return interrupted("the figures");
   if (config.eval.run_suite)

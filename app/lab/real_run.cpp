@@ -382,8 +382,18 @@ int RealRun::Finish() {
   if (config.output.figures) {
     render::RunFigureOptions figure_options = config.render;
     figure_options.video = false;
-    render::DrawRunFigures(out_dir_.string(), config.sim.control_period_s, figure_options,
-                           FigureContext(config, RealRunSource(options_)));
+    try {
+      render::DrawRunFigures(out_dir_.string(), config.sim.control_period_s, figure_options,
+                             FigureContext(config, RealRunSource(options_)));
+    } catch (const render::DrawingStopped& e) {
+      // The limb is already out of motor mode and every cycle recorded: only the figures stop.
+      nlohmann::json summary = ReadRunJson(out_dir_ / "summary.json");
+      summary["figures_interrupted"] = e.what();
+      base::WriteFileAtomic(out_dir_ / "summary.json", summary.dump(2) + "\n");
+      const bool on_request = hw::StopSignal() == 0;
+      spdlog::info("stopped {}during the figures: {}", on_request ? "on request " : "", e.what());
+      return on_request ? kExitStoppedOnRequest : 1;
+    }
   }
   return 0;
 }

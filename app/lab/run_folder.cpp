@@ -17,6 +17,7 @@
 #include "app/lab/controllers.h"
 #include "app/lab/usage_error.h"
 #include "base/files.h"
+#include "hw/stop_signal.h"
 #include "render/csv.h"
 
 namespace app::lab {
@@ -176,7 +177,9 @@ LoadedController LoadController(const ExperimentConfig& config, const fs::path& 
 }
 
 render::RunContext FigureContext(const ExperimentConfig& config, const std::string& source) {
-  render::RunContext context{source, {}};
+  render::RunContext context{source, {}, {}};
+  // A stop (SIGINT, SIGTERM, the live page's STOP) ends the drawing too: the video takes minutes.
+  context.stop_requested = [] { return hw::StopRequested().load(std::memory_order_acquire); };
   for (int j = 0; j < sim2d::kNumJoints; ++j)
     context.torque_limit_nm[j] = config.motor.joint_torque_limit_nm(j);
   return context;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/stat.h>
 
@@ -255,6 +256,75 @@ TEST(Adversary, SigintDuringTheFinalEvaluationEndsTheRun) {
       << Slurp(dir / "err");
   EXPECT_TRUE(fs::exists(dir / "runs/tiny/policy.ckpt"));
   EXPECT_FALSE(fs::exists(dir / "runs/tiny/summary.json")) << "no summary of half an evaluation";
+  fs::remove_all(dir);
+}
+
+// Item 11 of #24, the figures' half: a stop during the figures waited for them (the video of a
+// long evaluation: 36 s after SIGINT on main). The drawing stops at the next frame, summary.json
+// says which figure was cut short, the video is not left half written, and the run exits 1.
+TEST(Adversary, SigintDuringTheFiguresStopsThemAtOnce) {
+  const auto dir = TempDir("sigint_figures");
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  Background run(
+      "run tiny.yaml --out runs --set output.figures=true --set eval.cycles=20 --set "
+      "render.video_every_n_steps=1",
+      dir, dir / "out", dir / "err");
+  ASSERT_TRUE(WaitUntil([&] {
+    return Slurp(dir / "err").find("evaluation over 20 cycles") != std::string::npos ||
+           !run.running();
+  })) << Slurp(dir / "err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // into the figures
+  ASSERT_TRUE(run.running()) << Slurp(dir / "err");
+  run.Signal(SIGINT);
+  const auto signalled = std::chrono::steady_clock::now();
+  EXPECT_EQ(run.Wait(), 1) << Slurp(dir / "err");
+  EXPECT_LT(std::chrono::steady_clock::now() - signalled, std::chrono::seconds(10));
+  const std::string err = Slurp(dir / "err");
+  EXPECT_NE(err.find("interrupted during the figures"), std::string::npos) << err;
+  EXPECT_EQ(err.find("figures in "), std::string::npos) << err;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(dir / "runs/tiny/summary.json"));
+  ASSERT_TRUE(summary.contains("figures_interrupted")) << summary.dump(2);
+  EXPECT_NE(summary["figures_interrupted"].get<std::string>().find("stopped"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "runs/tiny/figures/rollout.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "runs/tiny/figures/rollout.avi"));
+  fs::remove_all(dir);
+}
+
+// Item 12 of #24, the render half: in-range render sizes that leave a panel too small for its
+// text failed after the whole training (exit 1, the figures not drawn). They are refused at load
+// (exit 2, the keys named), before anything is trained or written; the same keys with figures off
+// run.
+TEST(Adversary, RenderSizesThatLeaveAPanelTooSmallAreRefusedBeforeTraining) {
+  const auto dir = TempDir("panel_too_small");
+  WriteText(dir / "tiny.yaml", gaitlab_test::kTinyExperiment);
+  for (const char* sizes : {"--set render.width_mm=40 --set render.font_size_pt=24",
+                            "--set render.panel_height_mm=15 --set render.label_font_size_pt=24",
+                            "--set render.width_mm=40 --set render.padding_pt=30"}) {
+    SCOPED_TRACE(sizes);
+    const auto r = Gaitlab(
+        std::string(
+            "run tiny.yaml --out runs --set output.figures=true --set render.video=false ") +
+            sizes,
+        dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("render.width_mm = "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("do not fit together"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("too small for its text"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "runs/tiny")) << "nothing is written";
+  }
+  // A sweep member that sets them is refused too, naming the member.
+  WriteText(dir / "sweep.yaml",
+            std::string(gaitlab_test::kTinyExperiment) + "sweep:\n  render.width_mm: [85, 40]\n");
+  const auto sweep = Gaitlab(
+      "run sweep.yaml --out runs --print-runs --set output.figures=true --set "
+      "render.font_size_pt=24",
+      dir);
+  EXPECT_EQ(sweep.exit_code, 2) << sweep.err;
+  EXPECT_NE(sweep.err.find("sweep member '"), std::string::npos) << sweep.err;
+  EXPECT_NE(sweep.err.find("render.width_mm = 40"), std::string::npos) << sweep.err;
+  const auto off = Gaitlab(
+      "run tiny.yaml --out runs --set render.width_mm=40 --set render.font_size_pt=24", dir);
+  EXPECT_EQ(off.exit_code, 0) << off.err;
   fs::remove_all(dir);
 }
 
