@@ -590,6 +590,18 @@ void CanLimb::Start() {
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     const double q = feedback_[j].q_rad;
+    // Past the joint's mechanical range no hand can have put it: the reading is not the posture.
+    const double tolerance = config_.soft_limit_tolerance_deg;
+    const double stop_lo = model_.limb.joint_lower_deg[j], stop_hi = model_.limb.joint_upper_deg[j];
+    if (!(q * kDegPerRad >= stop_lo - tolerance && q * kDegPerRad <= stop_hi + tolerance)) {
+      Stop(StopCause::kOutOfLimits, j,
+           "its first reading, " + base::FormatFixed(q * kDegPerRad, 1) +
+               " deg, lies beyond the joint's mechanical range [" + base::FormatFixed(stop_lo, 1) +
+               ", " + base::FormatFixed(stop_hi, 1) +
+               "] deg (limb.joint_*_deg), where no posture is: a garbled reply, a wrong encoder "
+               "zero or another motor on this CAN id; check the wiring, the CAN ids and the "
+               "motor's zero, then start again (nothing moved)");
+    }
     if (!(q >= lower_rad_[j] && q <= upper_rad_[j])) {
       Stop(StopCause::kOutOfLimits, j,
            "measured at " + base::FormatFixed(q * kDegPerRad, 1) +

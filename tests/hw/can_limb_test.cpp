@@ -1079,6 +1079,55 @@ class FaultyBus final : public CanBus {
   std::string error_;
 };
 
+// Item 14 of #24: a garbled first reply (386.6 deg on J1) read as "outside its soft limits … move
+// it inside by hand": no hand puts a joint past its mechanical range. Beyond it the message says
+// what the reading is (a garbled reply, a wrong zero, another motor) and that nothing moved; a
+// joint really outside its soft limits but inside that range keeps the advice to move it.
+TEST_P(CanLimbSafetyTest, AFirstReadingNoPostureGivesIsNotAskedToBeMovedByHand) {
+  for (const double reading_deg :
+       {386.6, -200.0, 121.0 + CanLimbConfig{}.soft_limit_tolerance_deg}) {
+    SCOPED_TRACE(reading_deg);
+    Rig rig = MakeRig(EmulatorConfig{});
+    FaultyBus bus(*rig.limb_bus);
+    MotorReading garbled;
+    garbled.q_rad = reading_deg * kDeg;
+    garbled.temperature_c = 30;
+    garbled.fault_code = 0;
+    bus.inject = rig.LimbProtocol()->EncodeReading(0, garbled);
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
+    try {
+      limb.Start();
+      FAIL() << "expected LimbStopped";
+    } catch (const LimbStopped& e) {
+      EXPECT_EQ(e.cause(), StopCause::kOutOfLimits) << e.what();
+      EXPECT_EQ(e.joint(), 0) << e.what();
+      const std::string what = e.what();
+      EXPECT_NE(what.find("beyond the joint's mechanical range [-90.0, 120.0] deg"),
+                std::string::npos)
+          << what;
+      EXPECT_EQ(what.find("by hand"), std::string::npos) << what;
+    }
+  }
+  // Outside the soft limits (115°) but inside the range: moved there by hand, moved back by hand.
+  Rig rig = MakeRig(EmulatorConfig{});
+  FaultyBus bus(*rig.limb_bus);
+  MotorReading outside;
+  outside.q_rad = 118.0 * kDeg;
+  outside.temperature_c = 30;
+  outside.fault_code = 0;
+  bus.inject = rig.LimbProtocol()->EncodeReading(0, outside);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
+  try {
+    limb.Start();
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kOutOfLimits) << e.what();
+    EXPECT_NE(std::string(e.what()).find("move it inside by hand"), std::string::npos) << e.what();
+  }
+}
+
 struct BusFault {
   const char* name;
   StopCause cause;
