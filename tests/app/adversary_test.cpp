@@ -317,7 +317,7 @@ TEST(Adversary, RenderSizesThatLeaveAPanelTooSmallAreRefusedBeforeTraining) {
             std::string(gaitlab_test::kTinyExperiment) + "sweep:\n  render.width_mm: [85, 40]\n");
   const auto sweep = Gaitlab(
       "run sweep.yaml --out runs --print-runs --set output.figures=true --set "
-      "render.font_size_pt=24",
+      "render.font_size_pt=10",
       dir);
   EXPECT_EQ(sweep.exit_code, 2) << sweep.err;
   EXPECT_NE(sweep.err.find("sweep member '"), std::string::npos) << sweep.err;
