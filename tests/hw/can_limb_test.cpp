@@ -1042,7 +1042,8 @@ TEST_P(CanLimbSafetyTest, ACreepingDelayUnderTheStaleLimitRunsOn) {
   });
 }
 
-// A bus decorator that injects an error frame or fails a write on request.
+// A bus decorator that injects a frame (an error frame, a garbled reply) or fails a write on
+// request.
 class FaultyBus final : public CanBus {
  public:
   explicit FaultyBus(CanBus& inner) : inner_(inner) {}
@@ -1059,7 +1060,7 @@ class FaultyBus final : public CanBus {
   std::optional<CanFrame> Receive(std::chrono::nanoseconds timeout) override {
     if (inject) {
       CanFrame f = *std::exchange(inject, std::nullopt);
-      state_ = NextBusState(state_, f);
+      if (f.error()) state_ = NextBusState(state_, f);
       return f;
     }
     return inner_.Receive(timeout);
