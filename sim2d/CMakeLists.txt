@@ -2,6 +2,7 @@
 # model and the wire model it is given, gaits, the tracking task and the configs (docs/design.md §2).
 # No physics engine and no motor protocol here.
 add_library(sim2d STATIC
+  cyclic_feedback.cpp
   dynamics.cpp
   gait.cpp
   ik_controller.cpp

@@ -13,6 +13,7 @@
 #include <box2d/box2d.h>
 
 #include "base/demand.h"
+#include "sim2d/cyclic_feedback.h"
 #include "sim2d/kinematics.h"
 
 // Box2D 2.4 times each phase of every b2World::Step with b2Timer, two gettimeofday calls a phase,
@@ -74,7 +75,8 @@ struct SimLimb::Impl {
         sensor(se),
         dynamics(l, ld, t.gravity_m_s2),
         model(l, ld.Modelled(), t.gravity_m_s2),
-        controller(mo, s.control_period_s) {}
+        controller(mo, s.control_period_s),
+        feedback(mo) {}
 
   void ApplyVariation();
   void BuildWorld();
@@ -104,6 +106,10 @@ struct SimLimb::Impl {
   LimbDynamics dynamics;  // the true plant
   LimbDynamics model;     // the host controller's model (load.model_mass_kg)
   MotorController controller;
+  MotorDrives drives;
+  // What the host reads under odrive_cascade: the drives' cyclic estimates, not the present state.
+  CyclicFeedback feedback;
+  bool cyclic_feedback() const { return motor.law() == MotorLaw::kOdriveCascade; }
   double h_s = 0.0;
   JointVector lower_rad, upper_rad;
   double limit_tolerance_rad = 0.0;
@@ -257,8 +263,8 @@ void SimLimb::Impl::SubStep(const ImpedanceCommands& commands, JointVector& tau_
   // The motors' law over this sub-step, evaluated implicitly against the true mechanics.
   JointVector q, omega;
   ReadJoints(q, omega);
-  const MotorTorques tau = ImplicitMotorTorques(
-      commands, plant_motor, q, omega, dynamics.MassMatrix(q), dynamics.BiasTorques(q, omega), h_s);
+  const MotorTorques tau = drives.SubStep(commands, plant_motor, q, omega, dynamics.MassMatrix(q),
+                                          dynamics.BiasTorques(q, omega), h_s);
   // Motor i turns link i (below) and reacts on link i−1 (the static rig for the hip). The links
   // get what is left after the rotor's inertia and the friction.
   for (int i = 0; i < kNumJoints; ++i) {
@@ -312,6 +318,11 @@ void SimLimb::Impl::ControlStep() {
       if (mode[i] == JointMode::kImpedance) commands[i] = impedance[i];
     }
     SubStep(commands, tau_sum, contacts, at_limit);
+    if (cyclic_feedback()) {
+      JointVector q, omega;
+      ReadJoints(q, omega);
+      feedback.Sample(t + h_s, q, omega);
+    }
   }
 
   LimbState& s = state;
@@ -338,6 +349,9 @@ void SimLimb::Impl::ControlStep() {
 
 void SimLimb::Impl::Measure() {
   Measurement& m = state.measured;
+  const CyclicFeedback::Estimate truth =
+      cyclic_feedback() ? feedback.Received(state.t_s)
+                        : CyclicFeedback::Estimate{state.q_rad, state.omega_rad_s};
   std::normal_distribution<double> unit(0.0, 1.0);
   for (int i = 0; i < kNumJoints; ++i) {
     // Both draws always happen, so the noise's sequence does not depend on its size.
@@ -345,7 +359,7 @@ void SimLimb::Impl::Measure() {
     const double n_w = unit(noise_rng);
     const JointReading reading = wire->ReadingOverTheWire(
         motor, i,
-        {state.q_rad[i] + angle_noise_rad * n_q, state.omega_rad_s[i] + velocity_noise_rad_s * n_w,
+        {truth.q_rad[i] + angle_noise_rad * n_q, truth.omega_rad_s[i] + velocity_noise_rad_s * n_w,
          state.tau_nm[i]});
     m.q_rad[i] = reading.q_rad;
     m.omega_rad_s[i] = reading.omega_rad_s;
@@ -425,6 +439,8 @@ void SimLimb::Reset(const JointVector& q_home_rad) {
   m.omega_cmd.setZero();
   // The motors start under a hold command at once: nothing was in flight before the reset.
   m.controller.Reset(q_home_rad);
+  m.drives.Reset();
+  m.feedback.Restart(m.state.q_rad, m.state.omega_rad_s);
   m.queue.clear();
   m.QueueCommand(JointVector::Zero());
   m.active = m.queue.front().commands;
@@ -432,6 +448,11 @@ void SimLimb::Reset(const JointVector& q_home_rad) {
   // Settle under a hold command: joint impulses and contacts warm up, the pose stays put.
   for (int k = 0; k < m.sim.settle_steps; ++k) Advance();
   m.state.t_s = 0.0;
+  if (m.cyclic_feedback()) {
+    // The estimates' clock restarts with the attempt's: the host holds the settled state.
+    m.feedback.Restart(m.state.q_rad, m.state.omega_rad_s);
+    m.Measure();
+  }
 }
 
 void SimLimb::Command(const JointVector& omega_cmd_rad_s) {

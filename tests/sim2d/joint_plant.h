@@ -19,6 +19,7 @@
 
 #include "base/demand.h"
 #include "base/fields.h"
+#include "sim2d/cyclic_feedback.h"
 #include "sim2d/dynamics.h"
 #include "sim2d/kinematics.h"
 #include "sim2d/limb.h"
@@ -45,7 +46,8 @@ class JointPlant final : public Plant {
         plant_motor_(motor),
         dynamics_(limb, load, terrain.gravity_m_s2),
         model_(limb, load.Modelled(), terrain.gravity_m_s2),
-        controller_(motor, sim.control_period_s) {
+        controller_(motor, sim.control_period_s),
+        feedback_(motor) {
     base::Check(sim, "sim");
     base::Check(limb, "limb");
     base::Check(load, "load");
@@ -71,10 +73,16 @@ class JointPlant final : public Plant {
     impedance_mode_.fill(false);
     omega_cmd_.setZero();
     controller_.Reset(q_home_rad);
+    drives_.Reset();
+    feedback_.Restart(state_.q_rad, state_.omega_rad_s);
     queue_.clear();
     active_ = HostCommands(JointVector::Zero());
     for (int k = 0; k < sim_.settle_steps; ++k) Advance();
     state_.t_s = 0.0;
+    if (cyclic_feedback()) {
+      feedback_.Restart(state_.q_rad, state_.omega_rad_s);
+      Measure();
+    }
   }
   void Command(const JointVector& omega_cmd_rad_s) override {
     const double limit = limb_.velocity_limit_rad_s;
@@ -103,8 +111,8 @@ class JointPlant final : public Plant {
         if (impedance_mode_[i]) commands[i] = impedance_[i];
       }
       const MotorTorques tau =
-          ImplicitMotorTorques(commands, plant_motor_, q, omega, dynamics_.MassMatrix(q),
-                               dynamics_.BiasTorques(q, omega), h);
+          drives_.SubStep(commands, plant_motor_, q, omega, dynamics_.MassMatrix(q),
+                          dynamics_.BiasTorques(q, omega), h);
       omega += h * tau.accel_rad_s2;
       q += h * omega;
       tau_sum += tau.motor_nm;
@@ -119,6 +127,7 @@ class JointPlant final : public Plant {
           at_limit[i] = true;
         }
       }
+      if (cyclic_feedback()) feedback_.Sample(state_.t_s + (k + 1) * h, q, omega);
     }
     state_.t_s += sim_.control_period_s;
     state_.q_rad = q;
@@ -190,9 +199,12 @@ class JointPlant final : public Plant {
   void Measure() {
     std::normal_distribution<double> unit(0.0, 1.0);
     Measurement& m = state_.measured;
+    const CyclicFeedback::Estimate truth =
+        cyclic_feedback() ? feedback_.Received(state_.t_s)
+                          : CyclicFeedback::Estimate{state_.q_rad, state_.omega_rad_s};
     for (int i = 0; i < kNumJoints; ++i) {
-      const double q = state_.q_rad[i] + angle_noise_rad_ * unit(noise_rng_);
-      const double w = state_.omega_rad_s[i] + velocity_noise_rad_s_ * unit(noise_rng_);
+      const double q = truth.q_rad[i] + angle_noise_rad_ * unit(noise_rng_);
+      const double w = truth.omega_rad_s[i] + velocity_noise_rad_s_ * unit(noise_rng_);
       const JointReading r = wire_->ReadingOverTheWire(motor_, i, {q, w, state_.tau_nm[i]});
       m.q_rad[i] = r.q_rad;
       m.omega_rad_s[i] = r.omega_rad_s;
@@ -212,6 +224,9 @@ class JointPlant final : public Plant {
   LimbDynamics dynamics_;
   LimbDynamics model_;
   MotorController controller_;
+  MotorDrives drives_;
+  CyclicFeedback feedback_;  // what the host reads under odrive_cascade
+  bool cyclic_feedback() const { return motor_.law() == MotorLaw::kOdriveCascade; }
   double angle_noise_rad_ = 0.0;
   double velocity_noise_rad_s_ = 0.0;
   JointVector lower_rad_, upper_rad_;

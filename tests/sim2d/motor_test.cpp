@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <string>
 
 #include <Eigen/LU>
@@ -201,6 +202,166 @@ TEST(Motor, FrictionOpposesMotionAndRotorInertiaSlowsTheJoint) {
                                               m, JointVector::Zero(), 1e-3);
   EXPECT_NEAR(t.accel_rad_s2[0], 1.0 / (0.01 + motor.armature_kg_m2[0]), 1e-9);
   EXPECT_NEAR(t.link_nm[0], 0.01 * t.accel_rad_s2[0], 1e-12);
+}
+
+// ODrive's controller (motor.model: odrive_cascade), by hand against controller.cpp at f9b5419c.
+OdriveGains HandGains() {
+  OdriveGains g;
+  g.pos_gain_rad_s_per_rad = 10.0;
+  g.vel_gain_nm_s_per_rad = 2.0;
+  g.vel_integrator_gain_nm_per_rad = 0.0;
+  g.vel_limit_rad_s = 3.0;
+  g.torque_limit_nm = 18.0;
+  g.loop_hz = 8000.0;
+  return g;
+}
+constexpr double kTick = 1.0 / 8000.0;
+
+TEST(Motor, OdriveCascadeProportionalTerms) {
+  const OdriveGains g = HandGains();
+  // vel_des = 10·(0.1 − 0) + 0.2 = 1.2; v_err = 1.2 − 0.5 = 0.7; torque = 0.3 + 2·0.7.
+  const ImpedanceCommand input{0.1, 0.2, 123.0, 456.0, 0.3};  // kp, kd are not the drive's
+  const CascadeTick t = OdriveCascade(g, input, 0.0, 0.5, 0.0, kTick);
+  EXPECT_NEAR(t.torque_nm, 0.3 + 2.0 * 0.7, 1e-12);
+  EXPECT_FALSE(t.limited);
+  EXPECT_EQ(t.vel_integrator_nm, 0.0);  // no integrator gain
+  // The integrator's torque adds before the limit.
+  EXPECT_NEAR(OdriveCascade(g, input, 0.0, 0.5, -0.4, kTick).torque_nm, 1.7 - 0.4, 1e-12);
+}
+
+TEST(Motor, OdriveCascadeIntegratorAccumulatesAndIsClamped) {
+  OdriveGains g = HandGains();
+  g.vel_integrator_gain_nm_per_rad = 5.0;
+  const ImpedanceCommand input{0.1, 0.2, 0, 0, 0.3};
+  double integrator = 0.0;
+  for (int k = 0; k < 8; ++k)
+    integrator = OdriveCascade(g, input, 0.0, 0.5, integrator, kTick).vel_integrator_nm;
+  // Eight ticks of 5 N·m/rad × 125 µs × 0.7 rad/s.
+  EXPECT_NEAR(integrator, 8 * 5.0 * kTick * 0.7, 1e-15);
+  // A plant's sub-step of eight ticks at once accumulates the same.
+  EXPECT_NEAR(OdriveCascade(g, input, 0.0, 0.5, 0.0, 8 * kTick).vel_integrator_nm, integrator,
+              1e-15);
+  g.vel_integrator_limit_nm = 0.001;
+  EXPECT_DOUBLE_EQ(OdriveCascade(g, input, 0.0, 0.5, 0.0009, 1.0).vel_integrator_nm, 0.001);
+  EXPECT_DOUBLE_EQ(OdriveCascade(g, input, 0.0, 5.0, -0.0009, 1.0).vel_integrator_nm, -0.001);
+}
+
+TEST(Motor, OdriveCascadeSaturatesAndDecaysItsIntegrator) {
+  OdriveGains g = HandGains();
+  g.vel_integrator_gain_nm_per_rad = 5.0;
+  // τ_ff alone is clamped to ±Tlim before use; with the velocity term it is far beyond.
+  const ImpedanceCommand input{0.0, 0.0, 0, 0, 30.0};
+  const CascadeTick t = OdriveCascade(g, input, 0.0, -1.0, 2.0, kTick);
+  EXPECT_TRUE(t.limited);
+  EXPECT_DOUBLE_EQ(t.torque_nm, 18.0);
+  EXPECT_NEAR(t.vel_integrator_nm, 2.0 * 0.99, 1e-15);  // the firmware's 0.99 per tick
+  EXPECT_NEAR(OdriveCascade(g, input, 0.0, -1.0, 2.0, 8 * kTick).vel_integrator_nm,
+              2.0 * std::pow(0.99, 8), 1e-12);
+  const ImpedanceCommand pull{0.0, 0.0, 0, 0, -30.0};
+  EXPECT_DOUBLE_EQ(OdriveCascade(g, pull, 0.0, 1.0, 0.0, kTick).torque_nm, -18.0);
+}
+
+TEST(Motor, OdriveCascadeLimitsTheVelocitySetpoint) {
+  OdriveGains g = HandGains();
+  // 10 × 1 rad + 0.5 rad/s asks for 10.5 rad/s: the setpoint stops at 3.
+  const ImpedanceCommand far{1.0, 0.5, 0, 0, 0.0};
+  EXPECT_NEAR(OdriveCascade(g, far, 0.0, 1.0, 0.0, kTick).torque_nm, 2.0 * (3.0 - 1.0), 1e-12);
+  EXPECT_NEAR(OdriveCascade(g, ImpedanceCommand{-1.0, 0, 0, 0, 0}, 0.0, 1.0, 0.0, kTick).torque_nm,
+              2.0 * (-3.0 - 1.0), 1e-12);
+  // Vel_FF itself is clamped before the position term adds to it: 3 + 10·0.01, then clamped.
+  const ImpedanceCommand fast_ff{0.01, 5.0, 0, 0, 0.0};
+  EXPECT_NEAR(OdriveCascade(g, fast_ff, 0.0, 0.0, 0.0, kTick).torque_nm, 2.0 * 3.0, 1e-12);
+  const ImpedanceCommand back_ff{-0.05, 5.0, 0, 0, 0.0};  // 3 − 0.5 = 2.5, not 5 − 0.5
+  EXPECT_NEAR(OdriveCascade(g, back_ff, 0.0, 0.0, 0.0, kTick).torque_nm, 2.0 * 2.5, 1e-12);
+  g.enable_vel_limit = false;
+  EXPECT_NEAR(OdriveCascade(g, far, 0.0, 5.0, 0.0, kTick).torque_nm, 2.0 * (10.5 - 5.0), 1e-12);
+}
+
+// The implicit form the plants solve is the tick's law at the sub-step's end, in and out of the
+// velocity limit, and the defaults are the firmware's in its own units.
+TEST(Motor, OdriveCascadeLawIsTheTickAtTheSubStepsEnd) {
+  OdriveGains g = HandGains();
+  g.torque_limit_nm = 1e9;
+  constexpr double kH = 1e-3;
+  for (const ImpedanceCommand& input :
+       {ImpedanceCommand{0.12, 0.3, 0, 0, 0.4}, ImpedanceCommand{0.9, 0.3, 0, 0, 0.4}}) {
+    const double q = 0.05, integrator = 0.25;
+    const LinearLaw law = OdriveCascadeLaw(g, input, q, integrator, kH);
+    for (double w_end : {-0.5, 0.0, 0.8}) {
+      const double tick = OdriveCascade(g, input, q + kH * w_end, w_end, integrator, kH).torque_nm;
+      // Within the limit the two agree exactly; at it the law holds the setpoint of θ, the tick
+      // that of θ⁺ (both at the limit here).
+      EXPECT_NEAR(law.tau0_nm - law.damping_nm_s_per_rad * w_end, tick, 1e-12)
+          << input.p_ref_rad << " " << w_end;
+    }
+  }
+}
+
+TEST(Motor, OdriveDefaultsAreTheFirmwaresInItsUnits) {
+  MotorConfig motor;
+  EXPECT_EQ(motor.law(), MotorLaw::kMitImpedance);
+  const OdriveFirmwareGains fw = OdriveFirmwareUnits(motor.odrive(1), motor.gear_ratio[1]);
+  EXPECT_NEAR(fw.pos_gain, 20.0, 1e-12);
+  EXPECT_NEAR(fw.vel_gain, 1.0 / 6.0, 1e-12);
+  EXPECT_NEAR(fw.vel_integrator_gain, 2.0 / 6.0, 1e-12);
+  EXPECT_NEAR(fw.vel_limit, 2.0, 1e-12);
+  EXPECT_TRUE(std::isinf(fw.vel_integrator_limit));
+  // Behind a 9:1 reduction the drive turns 9 times as far for the same joint gains.
+  OdriveGains g = HandGains();
+  g.vel_integrator_gain_nm_per_rad = 4.0;
+  g.vel_integrator_limit_nm = 9.0;
+  const OdriveFirmwareGains geared = OdriveFirmwareUnits(g, 9.0);
+  EXPECT_NEAR(geared.pos_gain, 10.0, 1e-12);
+  EXPECT_NEAR(geared.vel_gain, 2.0 * 2.0 * std::numbers::pi / 81.0, 1e-12);
+  EXPECT_NEAR(geared.vel_integrator_gain, 4.0 * 2.0 * std::numbers::pi / 81.0, 1e-12);
+  EXPECT_NEAR(geared.vel_integrator_limit, 1.0, 1e-12);
+  EXPECT_NEAR(geared.vel_limit, 3.0 * 9.0 / (2.0 * std::numbers::pi), 1e-12);
+}
+
+TEST(Motor, TheDrivesRunTheLawTheModelNames) {
+  const JointVector q(0.6, -1.1, 0.4), w(0.3, -0.2, 0.5);
+  const Plant plant = PlantAt(3.0, q, w);
+  const ImpedanceCommands commands{ImpedanceCommand{0.61, 0.5, 10, 5, 1.0},
+                                   ImpedanceCommand{-1.1, -0.1, 20, 5, -2.0},
+                                   ImpedanceCommand{0.35, 0.0, 60, 4, 0.0}};
+  constexpr double kH = 1e-3;
+  MotorConfig motor;
+  MotorDrives drives;
+  // The default is the MIT law, bit for bit.
+  const MotorTorques mit = drives.SubStep(commands, motor, q, w, plant.m, plant.b, kH);
+  const MotorTorques direct = ImplicitMotorTorques(commands, motor, q, w, plant.m, plant.b, kH);
+  EXPECT_EQ(mit.motor_nm, direct.motor_nm);
+  EXPECT_EQ(mit.accel_rad_s2, direct.accel_rad_s2);
+  EXPECT_EQ(drives.vel_integrator_nm(), JointVector::Zero());
+  // The cascade: its torque is the tick's at the end of the sub-step, and the integrator moves.
+  motor.model = "odrive_cascade";
+  motor.odrive_vel_gain_nm_s_per_rad = {3.0, 3.0, 1.0};
+  motor.odrive_vel_integrator_gain_nm_per_rad = {20.0, 20.0, 5.0};
+  const MotorTorques cascade = drives.SubStep(commands, motor, q, w, plant.m, plant.b, kH);
+  const JointVector w_end = w + kH * cascade.accel_rad_s2;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const CascadeTick tick =
+        OdriveCascade(motor.odrive(i), commands[i], q[i] + kH * w_end[i], w_end[i], 0.0, kH);
+    EXPECT_NEAR(cascade.motor_nm[i], tick.torque_nm, 1e-9) << i;
+    EXPECT_NEAR(drives.vel_integrator_nm()[i], tick.vel_integrator_nm, 1e-12) << i;
+    EXPECT_NE(drives.vel_integrator_nm()[i], 0.0) << i;
+  }
+  EXPECT_NE(cascade.motor_nm, mit.motor_nm);
+  drives.Reset();
+  EXPECT_EQ(drives.vel_integrator_nm(), JointVector::Zero());
+}
+
+TEST(Motor, TheFeedbacksPhaseIsWithinItsPeriod) {
+  MotorConfig motor;
+  motor.odrive_feedback_phase_s = 0.02;
+  try {
+    base::Check(motor, "motor");
+    ADD_FAILURE() << "a phase beyond the period accepted";
+  } catch (const base::InvalidField& e) {
+    EXPECT_EQ(e.key(), "motor.odrive_feedback_phase_s");
+  }
+  motor.model = "odrive";
+  EXPECT_THROW(base::Check(motor, "motor"), base::InvalidField);
 }
 
 }  // namespace

@@ -252,6 +252,75 @@ TEST_P(PlantTest, CommandsCrossTheInjectedWire) {
   }
 }
 
+// motor.model: odrive_cascade with gains for the 3 kg limb (pos_gain × vel_gain near the MIT
+// law's kp, the integrator's zero below the position loop's bandwidth).
+MotorConfig OdriveMotor() {
+  MotorConfig motor;
+  motor.model = "odrive_cascade";
+  motor.odrive_pos_gain_rad_s_per_rad = {4.0, 4.0, 15.0};
+  motor.odrive_vel_gain_nm_s_per_rad = {5.0, 5.0, 4.0};
+  motor.odrive_vel_integrator_gain_nm_per_rad = {10.0, 10.0, 8.0};
+  return motor;
+}
+
+// A position step through the emulator's path (Set_Input_Pos with no feed-forward): the drive's
+// integrator carries the loaded leg's weight and the error goes to zero; without it the joints sag
+// by the weight over the cascade's stiffness, vel_gain × pos_gain.
+TEST_P(PlantTest, OdriveCascadeStepResponseSettles) {
+  const JointVector q0 = ClearPose();
+  const JointVector target = q0 + JointVector(5, -5, 5) * kDeg;
+  for (const bool integrator : {true, false}) {
+    MotorConfig motor = OdriveMotor();
+    if (!integrator) motor.odrive_vel_integrator_gain_nm_per_rad = {0, 0, 0};
+    const std::unique_ptr<Plant> plant =
+        GetParam()(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, motor);
+    plant->Reset(q0);
+    for (int i = 0; i < kNumJoints; ++i) {
+      plant->SetImpedance(i, ImpedanceCommand{target[i], 0.0, 0.0, 0.0, 0.0});
+    }
+    for (int k = 0; k < 1000; ++k) plant->Advance();  // 10 s: the integrator's mode rings down
+    const LimbState& s = plant->state();
+    EXPECT_LT(s.omega_rad_s.cwiseAbs().maxCoeff(), 1e-3) << integrator;
+    if (integrator) {
+      EXPECT_LT((s.q_rad - target).cwiseAbs().maxCoeff(), 1e-4) << (s.q_rad - target).transpose();
+    } else {
+      const JointVector g = StaticTorques(plant->limb_config(), Load(3.0), 9.81, s.q_rad);
+      for (int i = 0; i < kNumJoints; ++i) {
+        const double stiffness = motor.position_stiffness_nm_per_rad(i);
+        EXPECT_NEAR(target[i] - s.q_rad[i], g[i] / stiffness, 0.05 * std::abs(g[i] / stiffness))
+            << i;
+      }
+    }
+  }
+}
+
+// Under odrive_cascade the host reads the drives' cyclic estimates: sampled at each control step's
+// end (phase = period = the control period) and arriving 0.5 ms later, the reading a step holds is
+// the state one step before; arriving at once, the present state.
+TEST_P(PlantTest, OdriveFeedbackIsTheLastEstimateReceived) {
+  for (const double latency_s : {0.0005, 0.0}) {
+    MotorConfig motor = OdriveMotor();
+    motor.quantize = false;
+    motor.odrive_feedback_period_s = SimConfig{}.control_period_s;
+    motor.odrive_feedback_phase_s = motor.odrive_feedback_period_s;
+    motor.odrive_feedback_latency_s = latency_s;
+    const std::unique_ptr<Plant> plant =
+        GetParam()(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, motor);
+    plant->Reset(ClearPose());
+    plant->Command(JointVector(0.3, -0.3, 0.3));
+    LimbState before = plant->state();
+    for (int k = 0; k < 30; ++k) {
+      plant->Advance();
+      const LimbState& s = plant->state();
+      const LimbState& sampled = latency_s > 0 ? before : s;
+      EXPECT_EQ(s.measured.q_rad, sampled.q_rad) << latency_s << " step " << k;
+      EXPECT_EQ(s.measured.omega_rad_s, sampled.omega_rad_s) << latency_s << " step " << k;
+      before = s;
+    }
+    EXPECT_GT(std::abs(before.omega_rad_s[0]), 0.2);  // the joints were moving
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plants, PlantTest, ::testing::ValuesIn(testing::AllPlants()),
                          testing::PlantName);
 
