@@ -350,7 +350,7 @@ LinearLaw MitLaw(const ImpedanceCommand& command, double q_rad, double h_s);
 ///   and is clamped to ±vel_integrator_limit (:407-420).
 /// `dt_s` may span several ticks of 1/loop_hz (a plant's sub-step): the decay is 0.99 per tick.
 /// Gain scheduling, anticogging and the overspeed error are off here (their defaults, but the
-/// last).
+/// last); limitVel's torque clamp (:137-141, :387-394) acts in torque control only.
 struct CascadeTick {
   double torque_nm = 0.0;          ///< what the drive commands, saturated
   double vel_integrator_nm = 0.0;  ///< the integrator after the tick
