@@ -90,8 +90,12 @@ bool IsInteger(const std::string& type) {
 // Numbers other than `current` inside the key's range, most natural first.
 std::vector<std::string> OtherNumbers(const schema::KeyInfo& k, const std::string& current) {
   const Bounds b = ParseBounds(k.allowed);
-  // An unset number (.nan: "follow another key") starts from 0.
-  const double x = current.empty() || current == ".nan" ? 0.0 : std::stod(current);
+  // An unset number (.nan: "follow another key") starts from 0; YAML writes infinity (a limit that
+  // is off, as ODrive's vel_integrator_limit by default) as .inf.
+  const double x = current.empty() || current == ".nan" ? 0.0
+                   : current == ".inf"                  ? INFINITY
+                   : current == "-.inf"                 ? -INFINITY
+                                                        : std::stod(current);
   std::vector<double> tries = {x * 1.5, x + 1, x * 0.5, x - 1, -x, x + 0.01, x - 0.01};
   if (b.lo > -1e300 && b.hi < 1e300) tries.insert(tries.begin(), 0.5 * (b.lo + b.hi));
   if (!b.lo_open) tries.push_back(b.lo);
