@@ -24,5 +24,7 @@ motor:
   odrive_pos_gain_rad_s_per_rad: [2, 4, 15]
   odrive_vel_gain_nm_s_per_rad: [5, 5, 4]
   odrive_vel_integrator_gain_nm_per_rad: [0, 0, 0]
+  # The estimates at the firmware's 10 ms (motor.odrive_feedback_period_s default): every 2 ms (1.5 ms old on
+  # average) tracked no better on seeds 1-3 (0.644 (0.821) mm against 0.581 (0.767)).
   # CANSimple carries IEEE floats: nothing to quantise (the MIT codec's 12/16-bit fields are not this drive's).
   quantize: false
