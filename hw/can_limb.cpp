@@ -33,9 +33,9 @@ constexpr const char* kStaleAdvice =
 
 const char* ToString(StopCause cause) {
   static constexpr std::array<const char*, kNumStopCauses> kNames{
-      "stop request",    "stale feedback",     "error frame",  "bus-off",        "write failed",
-      "silent motor",    "out of soft limits", "motor fault",  "homing timeout", "temperature",
-      "past soft limit", "drive watchdog",     "encoder drift"};
+      "stop request",    "stale feedback",     "error frame",   "bus-off",        "write failed",
+      "silent motor",    "out of soft limits", "motor fault",   "homing timeout", "temperature",
+      "past soft limit", "drive watchdog",     "encoder drift", "heartbeat lost"};
   return kNames[static_cast<std::size_t>(cause)];
 }
 
@@ -182,6 +182,12 @@ bool CanLimb::SendZeroVelocityAndExit(bool hold) {
       model_.motor.bias_feedforward && q.allFinite() && omega.allFinite()
           ? dynamics_.BiasTorques(q, omega)
           : sim2d::JointVector::Zero();
+  // A hold that names its angle (ODrive's position input) would pull an unmeasured joint to 0.
+  if (protocol_->hold_needs_angle() &&
+      !std::all_of(feedback_.begin(), feedback_.end(),
+                   [](const JointFeedback& fb) { return fb.valid; })) {
+    hold = false;
+  }
   lifecycle_ = LimbLifecycle::kStopping;
   safe_omega_.setZero();
   const bool zero_sent = !hold || bus_.SendBatch(ZeroVelocityFrames(q, bias, &last_sent_));
@@ -220,6 +226,13 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
     case Feedback::Kind::kRejected:
       ++counters_.replies_rejected;
       return std::nullopt;
+    case Feedback::Kind::kTorque:
+      // Its reading's torque, sent apart (ODrive's Get_Iq).
+      feedback_[feedback.joint].tau_nm = feedback.reading.tau_nm;
+      return std::nullopt;
+    case Feedback::Kind::kStatus:
+      HandleStatus(feedback.joint, feedback.reading, now);
+      return std::nullopt;
     case Feedback::Kind::kReading:
       break;
   }
@@ -246,7 +259,7 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   fb.time = now;
   fb.q_rad = reading.q_rad;
   fb.omega_rad_s = reading.omega_rad_s;
-  fb.tau_nm = reading.tau_nm;
+  if (feedback.with_torque) fb.tau_nm = reading.tau_nm;
   ++counters_.replies;
   if (awaiting_reply_[j]) {
     timing_.AddLatency(Seconds(now - step_send_time_));
@@ -261,6 +274,16 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   }
   if (reading.temperature_c) CheckTemperature(j, *reading.temperature_c);
   return j;
+}
+
+void CanLimb::HandleStatus(int j, const MotorReading& status, Clock::time_point now) {
+  status_time_[j] = now;
+  status_seen_[j] = true;
+  // The drive disarms itself on every error it reports (ODrive: the axis goes IDLE).
+  if (status.fault_code.value_or(0) != 0) {
+    Stop(StopCause::kMotorFault, j,
+         "the drive reports " + protocol_->FaultName(*status.fault_code));
+  }
 }
 
 void CanLimb::CheckTemperature(int j, int temperature_c) {
@@ -346,20 +369,46 @@ void CanLimb::Pump(Clock::time_point until) {
 }
 
 void CanLimb::CheckStale() {
+  const Clock::time_point now = Clock::now();
+  // A drive that polls is stale after stale_periods unanswered commands; a cyclic one when its
+  // newest reading is stale_periods of its own period (or the control period, if longer) old.
+  const bool cyclic = protocol_->feedback_mode() == FeedbackMode::kCyclic;
+  const double period_s = std::max(model_.control_period_s, protocol_->reading_period_s());
+  const double limit_s = config_.stale_periods * period_s;
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     if (fresh_this_step_[j]) {
       missed_in_a_row_[j] = 0;
-      continue;
+    } else {
+      ++counters_.replies_missed;
+      ++missed_in_a_row_[j];
     }
-    ++counters_.replies_missed;
-    if (++missed_in_a_row_[j] < config_.stale_periods) continue;
-    const double age_ms = feedback_[j].valid ? Seconds(Clock::now() - feedback_[j].time) * kMsPerS
-                                             : std::numeric_limits<double>::infinity();
+    const double age_s = feedback_[j].valid ? Seconds(now - feedback_[j].time)
+                                            : std::numeric_limits<double>::infinity();
+    const bool stale = cyclic ? age_s > limit_s : missed_in_a_row_[j] >= config_.stale_periods;
+    if (!stale) continue;
+    const std::string limit = "limit " + std::to_string(config_.stale_periods) +
+                              (cyclic ? " periods of " : " control periods of ") +
+                              base::FormatFixed(period_s * kMsPerS, 1) + " ms";
     Stop(StopCause::kStaleFeedback, j,
-         "no reply to the last " + std::to_string(missed_in_a_row_[j]) + " commands (feedback " +
-             base::FormatFixed(age_ms, 1) + " ms old, limit " +
-             std::to_string(config_.stale_periods) + " control periods of " +
-             base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)" + kStaleAdvice);
+         cyclic ? "no reading for " + base::FormatFixed(age_s * kMsPerS, 1) + " ms (" + limit +
+                      ")" + kStaleAdvice
+                : "no reply to the last " + std::to_string(missed_in_a_row_[j]) +
+                      " commands (feedback " + base::FormatFixed(age_s * kMsPerS, 1) + " ms old, " +
+                      limit + ")" + kStaleAdvice);
+  }
+  const double status_period_s = protocol_->status_period_s();
+  if (status_period_s <= 0) return;
+  const double status_limit_s = config_.stale_periods * status_period_s;
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    const double age_s = Seconds(now - status_time_[j]);
+    if (age_s <= status_limit_s) continue;
+    Stop(StopCause::kHeartbeatLost, j,
+         std::string(status_seen_[j] ? "its last heartbeat came "
+                                     : "no heartbeat since enabling, ") +
+             base::FormatFixed(age_s * kMsPerS, 1) + " ms ago (limit " +
+             std::to_string(config_.stale_periods) + " heartbeats of " +
+             base::FormatFixed(status_period_s * kMsPerS, 1) +
+             " ms): the drive is off the bus or hung; check its power and heartbeat_rate_ms");
   }
 }
 
@@ -424,13 +473,21 @@ void CanLimb::Start() {
   first_reading_time_ = {};
   drift_residual_rad_ = {};
   drift_omega_before_rad_s_.fill(std::numeric_limits<double>::quiet_NaN());
+  status_time_.fill(Clock::now());
+  status_seen_.fill(false);
   // From here a stop must take the motors out of motor mode again, even a crash's: zero velocity
   // (kp = 0, so the angle in the frames does not matter) held as an orderly stop would, then exit.
+  // A protocol whose hold names an angle (ODrive) gets the disable frames alone: a crash knows no
+  // angle to hold at.
   lifecycle_ = LimbLifecycle::kEnabled;
-  ArmEmergencyStop(this,
-                   bus_.PrepareRawWrites(
-                       ZeroVelocityFrames(sim2d::JointVector::Zero(), sim2d::JointVector::Zero())),
-                   config_.stop_hold_s, bus_.PrepareRawWrites(DisableFrames()));
+  if (protocol_->hold_needs_angle()) {
+    ArmEmergencyStop(this, {}, 0.0, bus_.PrepareRawWrites(DisableFrames()));
+  } else {
+    ArmEmergencyStop(this,
+                     bus_.PrepareRawWrites(ZeroVelocityFrames(sim2d::JointVector::Zero(),
+                                                              sim2d::JointVector::Zero())),
+                     config_.stop_hold_s, bus_.PrepareRawWrites(DisableFrames()));
+  }
   std::vector<CanFrame> enable;
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     const std::vector<CanFrame> joint = protocol_->EnableFrames(j);

@@ -12,6 +12,9 @@
 /// (to a protocol that replies per command), and its replies are the state the new command is
 /// computed from (what motor.latency_s models).
 ///
+/// A drive with cyclic feedback (ODrive) is stale when its newest reading is more than
+/// stale_periods of the longer of the control period and its reading period old.
+///
 /// Safety: every speed is clamped to velocity_limit_rad_s; a joint is never commanded further into
 /// a soft limit (at or over one it may only move away); a reply whose angle jumped further than the
 /// limb can turn (velocity_limit_rad_s + reply_speed_margin_rad_s) is dropped as garbled. Stale
@@ -21,8 +24,10 @@
 /// the sensor's range, a joint measured past a soft limit by more than soft_limit_tolerance_deg
 /// (homing included), a reported angle that parts from the integrated reported speed by more than
 /// drift_tolerance_deg within drift_window_s (a drifting encoder, homing included), a first reply
-/// after 'enter motor mode' later than stale_periods periods (a link that delays every reply), or
-/// a stop request (the signals of InstallStopSignalHandlers) stops the limb: zero velocity is sent,
+/// after 'enter motor mode' later than stale_periods periods (a link that delays every reply), a
+/// drive with status frames (ODrive's heartbeat) whose newest is more than stale_periods of their
+/// periods old or names an error, or a stop request (the signals of InstallStopSignalHandlers)
+/// stops the limb: zero velocity is sent,
 /// held for stop_hold_s, motor mode is exited (the protocol's disable frames), and hw::LimbStopped
 /// is thrown naming the cause and joint. A gap between two commands to a motor longer than
 /// drive_watchdog_s (the loop itself paused: a loaded machine, SIGSTOP) means its firmware went
@@ -70,8 +75,9 @@ enum class StopCause {
   kSoftLimit,      ///< a joint was measured past a soft limit by more than the tolerance
   kDriveWatchdog,  ///< no command for longer than the drives' watchdog: the motors went limp
   kEncoderDrift,   ///< a reported angle parted from the integrated reported speed
+  kHeartbeatLost,  ///< a drive's status frames (ODrive's heartbeat) stopped coming
 };
-inline constexpr int kNumStopCauses = static_cast<int>(StopCause::kEncoderDrift) + 1;
+inline constexpr int kNumStopCauses = static_cast<int>(StopCause::kHeartbeatLost) + 1;
 
 const char* ToString(StopCause cause);
 
@@ -234,6 +240,8 @@ class CanLimb final : public sim2d::Limb {
   void CheckStale();
   // Handles one frame; returns the joint whose reading it accepted, if any.
   std::optional<int> HandleFrame(const CanFrame& frame, Clock::time_point now);
+  // A drive's status frame: it is alive; a fault in it stops the limb.
+  void HandleStatus(int joint, const MotorReading& status, Clock::time_point now);
   void CheckTemperature(int joint, int temperature_c);
   void CheckSoftLimits(int joint);
   // The reading `reading` at `now` against the one before it (`previous`): the reported angle must
@@ -261,6 +269,9 @@ class CanLimb final : public sim2d::Limb {
   std::array<bool, sim2d::kNumJoints> fresh_this_step_{};
   std::array<int, sim2d::kNumJoints> missed_in_a_row_{};
   std::array<JointFeedback, sim2d::kNumJoints> feedback_{};
+  // When each drive's status (heartbeat) came last, or when its enable was sent before it did.
+  std::array<Clock::time_point, sim2d::kNumJoints> status_time_{};
+  std::array<bool, sim2d::kNumJoints> status_seen_{};
   std::array<std::optional<int>, sim2d::kNumJoints> temperature_c_{};
   std::array<std::optional<int>, sim2d::kNumJoints> max_temperature_c_{};
   std::array<bool, sim2d::kNumJoints> warned_hot_{};

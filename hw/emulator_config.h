@@ -70,9 +70,11 @@ struct EmulatorConfig {
     v.Field("fault_joint", fault_joint, "1", Range::Closed(0, 3),
             "which motor the faults below hit: 1–3, or 0 for all three");
     v.Field("fault_error_code", fault_error_code, "1", Range::Closed(0, 255),
-            "error code it then reports (AK: 1 over-temperature … 6 phase current unbalance)");
+            "error code it then reports (AK: 1 over-temperature … 6 phase current unbalance; "
+            "ODrive: the heartbeat's axis error, e.g. 64 motor failed)");
     v.Field("fault_heating_c_per_s", fault_heating_c_per_s, "°C/s", Range::Closed(-1000, 1000),
-            "its temperature then changes at this rate from temperature_c (within −128…127 °C)");
+            "its temperature then changes at this rate from temperature_c (within −128…127 °C; an "
+            "ODrive reports none, its thermistor's over-temperature error from 120 °C)");
     v.Field("fault_drift_rad_s", fault_drift_rad_s, "rad/s", Range::Closed(-100, 100),
             "its reported joint angle then drifts from the true one at this rate");
   }

@@ -310,7 +310,7 @@ MotorRequest MitProtocol::DecodeRequest(const CanFrame& frame) const {
   return request;
 }
 
-CanFrame MitProtocol::EncodeReading(int joint, const MotorReading& reading) const {
+std::vector<CanFrame> MitProtocol::EncodeReading(int joint, const MotorReading& reading) const {
   const sim2d::JointMount mount = motor_.mount(joint);
   MitReply reply;
   reply.motor_id = static_cast<uint8_t>(bus_.can_id[joint]);
@@ -325,7 +325,7 @@ CanFrame MitProtocol::EncodeReading(int joint, const MotorReading& reading) cons
   frame.len = static_cast<uint8_t>(
       PackReply(reply, motor_.ranges, long_form,
                 std::span<uint8_t, kMitLongReplyLen>(frame.data.data(), kMitLongReplyLen)));
-  return frame;
+  return {frame};
 }
 
 void MitProtocol::Garble(CanFrame* frame, std::mt19937_64& rng) const {

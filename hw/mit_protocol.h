@@ -142,7 +142,7 @@ class MitProtocol final : public MotorProtocol {
   int lowest_temperature_c() const override { return kMinMotorTemperature_c; }
   MotorRequest DecodeRequest(const CanFrame& frame) const override;
   /// The 8-byte reply when the reading has a temperature or a fault code, else the 6-byte one.
-  CanFrame EncodeReading(int joint, const MotorReading& reading) const override;
+  std::vector<CanFrame> EncodeReading(int joint, const MotorReading& reading) const override;
   /// One of: a flipped bit in the position, speed or torque bytes; a cut length; a wrong motor id.
   void Garble(CanFrame* frame, std::mt19937_64& rng) const override;
 

@@ -135,9 +135,28 @@ void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
   limb_.Advance();
   last_tick_ = now;
   ++counters_.ticks;
-  if (protocol_->feedback_mode() != FeedbackMode::kCyclic) return;
+  // Cyclic readings of the enabled motors and every drive's status, each on its own schedule
+  // (every tick when the protocol names no period).
+  auto due = [&](std::optional<Clock::time_point>& next, double period_s) {
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+    if (next && now < *next) return false;
+    next = next && now - *next < period ? *next + period : now + period;
+    return true;
+  };
+  const bool cyclic = protocol_->feedback_mode() == FeedbackMode::kCyclic;
+  const double status_period_s = protocol_->status_period_s();
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    if (motor_mode_[j] && !Silent(j, now)) Reply(bus, j, now);
+    if (Silent(j, now)) continue;
+    if (cyclic && motor_mode_[j] && due(next_reading_[j], protocol_->reading_period_s())) {
+      Reply(bus, j, now);
+    }
+    if (status_period_s > 0 && due(next_status_[j], status_period_s)) {
+      for (const CanFrame& frame :
+           protocol_->EncodeStatus(j, ReadingNow(j, now), motor_mode_[j] && !limp_[j])) {
+        Send(bus, frame, now);
+      }
+    }
   }
 }
 
@@ -179,6 +198,9 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
       motor_mode_[j] = false;
       GoLimp(j);
       break;
+    case MotorRequest::Kind::kSetting:
+      ++counters_.specials;
+      break;
     case MotorRequest::Kind::kSetZero:
       ++counters_.specials;
       encoder_shift_rad_[j] = limb_.state().q_rad[j] - limb_.motor().zero_offset_rad[j];
@@ -197,7 +219,7 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
   if (protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) Reply(bus, j, now);
 }
 
-void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
+MotorReading MotorEmulator::ReadingNow(int j, Clock::time_point now) const {
   const sim2d::LimbState& s = limb_.state();
   // The limb's state is from the last tick; extrapolate the angle to now, as a motor reading its
   // encoder between the simulator's steps would see it.
@@ -205,11 +227,11 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
       std::min(std::chrono::duration<double>(now - last_tick_).count(), limb_.control_period_s());
   double q = s.q_rad[j] + s.omega_rad_s[j] * since_tick;
   double temperature_c = config_.temperature_c;
-  uint8_t error_code = 0;
+  uint32_t error_code = 0;
   if (const auto faulty_s = SecondsInto(config_.fault_after_s, config_.fault_joint, j, now)) {
     q += config_.fault_drift_rad_s * *faulty_s;
     temperature_c += config_.fault_heating_c_per_s * *faulty_s;
-    error_code = static_cast<uint8_t>(config_.fault_error_code);
+    error_code = static_cast<uint32_t>(config_.fault_error_code);
   }
   MotorReading reading;
   reading.q_rad = q - encoder_shift_rad_[j];
@@ -220,7 +242,16 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     reading.temperature_c = static_cast<int>(std::lround(std::clamp(temperature_c, -128.0, 127.0)));
     reading.fault_code = error_code;
   }
-  CanFrame frame = protocol_->EncodeReading(j, reading);
+  return reading;
+}
+
+void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
+  for (const CanFrame& frame : protocol_->EncodeReading(j, ReadingNow(j, now))) {
+    Send(bus, frame, now);
+  }
+}
+
+void MotorEmulator::Send(CanBus& bus, CanFrame frame, Clock::time_point now) {
   if (unit_(rng_) < config_.garble_probability) {
     protocol_->Garble(&frame, rng_);
     ++counters_.garbled;

@@ -5,7 +5,9 @@
 /// τff (sim2d::Plant::SetImpedance: the motor section's model, saturation, rotor inertia and
 /// friction included, as in training); a protocol that replies per command has every frame
 /// addressed to a motor answered at once with its position, speed and torque, quantised on the
-/// wire, and one with cyclic feedback has every enabled motor report them each tick; a motor with
+/// wire, and one with cyclic feedback has every enabled motor report them each tick (or at the
+/// protocol's reading period), and every drive its status at the protocol's status period (ODrive's
+/// heartbeat, the fault code and temperature faults in it); a motor with
 /// no command for limp_timeout_s goes limp (zero torque) as the firmware does. The simulated limb
 /// advances in real time, one of its control periods per tick (EmulatorSimConfig: the simulation's
 /// sub-step), from the first frame on (it rests where it was posed until then). Faults on request:
@@ -42,8 +44,8 @@ struct EmulatorCounters {
   uint64_t frames_received{0};   ///< frames read from the bus
   uint64_t frames_ignored{0};    ///< not for any motor, or not 8 bytes
   uint64_t commands_applied{0};  ///< commands applied to a joint
-  uint64_t specials{0};          ///< enable/disable/zero frames handled
-  uint64_t replies_sent{0};      ///< replies (readings) put on the bus
+  uint64_t specials{0};          ///< enable/disable/zero frames and settings handled
+  uint64_t replies_sent{0};      ///< replies (readings, status frames) put on the bus
   uint64_t dropped{0};           ///< frames dropped by the drop fault
   uint64_t garbled{0};           ///< replies corrupted by the garble fault
   uint64_t silenced{0};          ///< frames ignored because the motor fell silent
@@ -100,7 +102,12 @@ class MotorEmulator {
   };
 
   void HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_point now);
+  // The reading `joint`'s motor reports at `now`, faults included.
+  MotorReading ReadingNow(int joint, Clock::time_point now) const;
+  // Sends `joint`'s reading.
   void Reply(CanBus& bus, int joint, Clock::time_point now);
+  // Sends a frame through the garble and delay faults.
+  void Send(CanBus& bus, CanFrame frame, Clock::time_point now);
   void SendNow(CanBus& bus, const CanFrame& frame);
   void Tick(CanBus& bus, Clock::time_point now);
   void GoLimp(int joint);
@@ -134,6 +141,9 @@ class MotorEmulator {
   Clock::time_point first_frame_{};
   Clock::time_point last_tick_{};
   std::vector<PendingReply> pending_;
+  // When each motor's next cyclic reading and its drive's next status are due (cyclic protocols).
+  std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> next_reading_{};
+  std::array<std::optional<Clock::time_point>, sim2d::kNumJoints> next_status_{};
   LagSink lag_sink_;
   std::optional<Clock::time_point> last_lag_report_;
   uint64_t lags_unreported_{0};

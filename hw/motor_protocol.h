@@ -7,8 +7,9 @@
 /// protocol owns the mounting (sim2d::JointMount) and the wire's units and resolutions (the fixed
 /// point of MIT's fields lives in hw/mit_protocol.h, nowhere in sim2d).
 ///
-/// MitProtocol (hw/mit_protocol.h) is the MIT format of T-Motor AK and CubeMars actuators. A new
-/// drive family is a new implementation in hw/ and one line in MakeMotorProtocol.
+/// MitProtocol (hw/mit_protocol.h) is the MIT format of T-Motor AK and CubeMars actuators,
+/// OdriveProtocol (hw/odrive_protocol.h) ODrive's CANSimple. A new drive family is a new
+/// implementation in hw/ and one line in MakeMotorProtocol.
 
 #include <cstdint>
 #include <memory>
@@ -46,11 +47,15 @@ struct Feedback {
   enum class Kind {
     kIgnored,   ///< not a motor's feedback (another node's traffic, a command echo)
     kRejected,  ///< meant as feedback but unreadable: too short, an unknown motor
-    kReading,   ///< one motor's state
+    kReading,   ///< one motor's state (its torque too when `with_torque`)
+    kTorque,    ///< one motor's torque alone, reading.tau_nm (a drive that sends it apart)
+    kStatus,    ///< one drive's status (a heartbeat): it is alive; reading.fault_code
   };
   Kind kind = Kind::kIgnored;
-  int joint = -1;  ///< kReading: the joint, 0-based
+  int joint = -1;  ///< kReading, kTorque, kStatus: the joint, 0-based
   MotorReading reading;
+  /// kReading: whether reading.tau_nm is on this frame (else a kTorque frame carries it).
+  bool with_torque = true;
 };
 
 /// What a frame on the bus asks of a motor (the motor side's view).
@@ -62,6 +67,7 @@ struct MotorRequest {
     kDisable,    ///< leave it: the motor goes limp
     kSetZero,    ///< the current position becomes the encoder's zero
     kCommand,    ///< put the joint under `command`
+    kSetting,    ///< a setting of the drive's own (modes, gains, limits, clear errors)
   };
   Kind kind = Kind::kNone;
   int joint = -1;                   ///< all but kNone: the joint, 0-based
@@ -76,6 +82,16 @@ class MotorProtocol : public sim2d::WireModel {
   /// The protocol's name for logs, e.g. "MIT".
   virtual const char* name() const = 0;
   virtual FeedbackMode feedback_mode() const = 0;
+  /// kCyclic: how often the drive sends each motor's reading, s; 0: every control period of the
+  /// emulated motors (the simulation's sub-step).
+  virtual double reading_period_s() const { return 0.0; }
+  /// How often the drive sends its status (EncodeStatus, a heartbeat) on its own, s; 0: never (a
+  /// drive whose readings are its only sign of life).
+  virtual double status_period_s() const { return 0.0; }
+  /// Whether a zero-velocity command holds the angle it carries (ODrive's position input), so that
+  /// a hold must be computed from the measured angles; false when the hold is damping alone (MIT
+  /// with kp = 0) and the emergency stop may send it pre-encoded at any angle.
+  virtual bool hold_needs_angle() const { return false; }
 
   // The host's side.
 
@@ -100,11 +116,17 @@ class MotorProtocol : public sim2d::WireModel {
 
   /// What `frame` asks of a motor.
   virtual MotorRequest DecodeRequest(const CanFrame& frame) const = 0;
-  /// The frame that reports `reading` of `joint`'s motor. The reading's temperature and fault code
-  /// go on the wire when present (MIT: the 8-byte reply).
-  virtual CanFrame EncodeReading(int joint, const MotorReading& reading) const = 0;
-  /// The emulator's garble fault: corrupts a reading's frame in one of the ways a noisy bus would
-  /// and the host must catch, drawing from `rng`.
+  /// The frames that report `reading` of `joint`'s motor. The reading's temperature and fault code
+  /// go on the wire when present and the protocol carries them there (MIT: the 8-byte reply).
+  virtual std::vector<CanFrame> EncodeReading(int joint, const MotorReading& reading) const = 0;
+  /// The status frames of `joint`'s drive (status_period_s > 0), from the reading's fault code and
+  /// temperature, `closed_loop` whether the motor is enabled. None by default.
+  virtual std::vector<CanFrame> EncodeStatus(int /*joint*/, const MotorReading& /*reading*/,
+                                             bool /*closed_loop*/) const {
+    return {};
+  }
+  /// The emulator's garble fault: corrupts a reading's or a status frame in one of the ways a noisy
+  /// bus would and the host must catch, drawing from `rng`.
   virtual void Garble(CanFrame* frame, std::mt19937_64& rng) const = 0;
 };
 

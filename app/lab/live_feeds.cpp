@@ -207,11 +207,13 @@ void LiveBus::SeeCommand(const hw::CanFrame& frame, Clock::time_point now) {
 
 void LiveBus::SeeReply(const hw::CanFrame& frame, Clock::time_point now) {
   const hw::Feedback feedback = protocol_->Decode(frame);
-  if (feedback.kind != hw::Feedback::Kind::kReading) return;
   const int j = feedback.joint;
+  // A drive that sends its torque apart (ODrive's Get_Iq) updates it alone.
+  if (feedback.kind == hw::Feedback::Kind::kTorque) sample_.tau_nm[j] = feedback.reading.tau_nm;
+  if (feedback.kind != hw::Feedback::Kind::kReading) return;
   sample_.q_rad[j] = feedback.reading.q_rad;
   sample_.omega_rad_s[j] = feedback.reading.omega_rad_s;
-  sample_.tau_nm[j] = feedback.reading.tau_nm;
+  if (feedback.with_torque) sample_.tau_nm[j] = feedback.reading.tau_nm;
   if (awaiting_[j]) {
     latency_ms_[j] = std::chrono::duration<double, std::milli>(now - command_time_[j]).count();
     awaiting_[j] = false;

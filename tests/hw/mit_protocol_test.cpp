@@ -188,7 +188,7 @@ TEST(MitProtocolTest, ThePlantsWireIsTheCodecs) {
   truth.q_rad = 0.5;
   truth.omega_rad_s = 0.3;
   truth.tau_nm = 2.0;
-  const Feedback reply = mit.Decode(mit.EncodeReading(0, truth));
+  const Feedback reply = mit.Decode(mit.EncodeReading(0, truth).front());
   ASSERT_EQ(reply.kind, Feedback::Kind::kReading);
   EXPECT_EQ(r.q_rad, reply.reading.q_rad);
   EXPECT_EQ(r.omega_rad_s, reply.reading.omega_rad_s);

@@ -105,10 +105,10 @@ class TestProtocol final : public MotorProtocol {
     request.command = CommandOf(motor_.mount(request.joint), frame);
     return request;
   }
-  CanFrame EncodeReading(int joint, const MotorReading& reading) const override {
+  std::vector<CanFrame> EncodeReading(int joint, const MotorReading& reading) const override {
     CanFrame f = ReadingPayload(motor_.mount(joint), reading);
     f.id = kReadingBase + Node(joint);
-    return f;
+    return {f};
   }
   void Garble(CanFrame* frame, std::mt19937_64& rng) const override {
     switch (static_cast<int>(rng() % 3)) {
