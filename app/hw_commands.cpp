@@ -65,9 +65,9 @@ int EmulateCommand(const EmulateOptions& options) {
   }
   // The bus is open (a peer's frames wait in its socket from now on): say so, for whoever waits
   // to start a limb on it.
-  spdlog::info("ready: emulating three MIT motors (CAN ids {}, {}, {}) on {}; Ctrl-C stops",
-               config.real.bus.can_id[0], config.real.bus.can_id[1], config.real.bus.can_id[2],
-               bus->name());
+  spdlog::info("ready: emulating three {} motors (CAN ids {}, {}, {}) on {}; Ctrl-C stops",
+               emulator.protocol().name(), config.real.bus.can_id[0], config.real.bus.can_id[1],
+               config.real.bus.can_id[2], bus->name());
   spdlog::default_logger()->flush();
   // Last, so that the threads started above stay under the default scheduler.
   std::string scheduling = "default";

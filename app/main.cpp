@@ -216,7 +216,8 @@ int main(int argc, char** argv) {
   app::EmulateOptions emulate;
   CLI::App* emulate_cmd = cli.add_subcommand(
       "emulate",
-      "Serve the simulated limb as three MIT-protocol motors on a bus (for tests and dry runs)");
+      "Serve the simulated limb as three motors on a bus, speaking real.protocol (MIT, or ODrive "
+      "CANSimple with --set real.protocol=odrive), for tests and dry runs");
   emulate_cmd->add_option("experiment", emulate.experiment, "Experiment file")->required();
   AddBus(emulate_cmd, &emulate.bus);
   emulate_cmd->add_option("--drop", emulate.drop,

@@ -282,7 +282,8 @@ void CanLimb::HandleStatus(int j, const MotorReading& status, Clock::time_point 
   // The drive disarms itself on every error it reports (ODrive: the axis goes IDLE).
   if (status.fault_code.value_or(0) != 0) {
     Stop(StopCause::kMotorFault, j,
-         "the drive reports " + protocol_->FaultName(*status.fault_code));
+         "the drive reports error code " + std::to_string(*status.fault_code) + ": " +
+             protocol_->FaultName(*status.fault_code));
   }
 }
 

@@ -75,6 +75,9 @@ struct CanLimbConfig {
   /// The memory is not locked: mlockall needs a memlock limit that CAP_SYS_NICE alone does not give
   /// (measurements in docs/design.md §8).
   int realtime_priority{0};
+  /// A policy is driven only on the drives it was trained for (the same real.protocol) unless
+  /// this says their motor model matches.
+  bool motor_model_matches{false};
 
   template <class V>
   void Describe(V& v) {
@@ -124,6 +127,8 @@ struct CanLimbConfig {
             "a motor reporting this temperature or more stops the limb");
     v.Field("realtime_priority", realtime_priority, "1", Range::Closed(0, 99),
             "SCHED_FIFO priority of gaitlab real's control loop (0: the default scheduler)");
+    v.Flag("motor_model_matches", motor_model_matches,
+           "drive a policy trained for another protocol's drives: their motor model matches");
   }
   /// Soft limits ordered, homing no faster than the velocity limit, the warning temperature at
   /// most the limit. @throws base::RuleBroken.

@@ -195,8 +195,11 @@ RealRun::RealRun(const RealOptions& options, const RealRunIo& io)
   const fs::path run_dir = options_.run_dir;
   const ExperimentConfig& config = experiment_.config;
   RequireRealControlPeriod(config, (run_dir / "config.yaml").string());
-  // A policy that does not fit would abort in motor mode.
+  // A policy that does not fit would abort in motor mode; one trained for other drives would drive
+  // these as it learnt to drive those.
   try {
+    CheckDriveFits(LoadExperiment((run_dir / "config.yaml").string(), {}).config, config,
+                   run_dir / "config.yaml");
     controller_ = LoadController(config, run_dir);
   } catch (const UsageError& e) {
     throw UsageError(std::string(e.what()) + "; nothing was sent to the limb");

@@ -78,6 +78,13 @@ LoadedController LoadController(const ExperimentConfig& config,
 void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
                      const std::filesystem::path& checkpoint);
 
+/// The drives of `config` (an experiment about to drive motors) are those the policy was trained
+/// for (`trained`, the run folder's own experiment, read from `trained_file`): the same protocol
+/// (real.protocol, whose wire and drive the training's plant simulated), unless `config` says the
+/// motor model matches (real.motor_model_matches). @throws UsageError naming both drives.
+void CheckDriveFits(const ExperimentConfig& trained, const ExperimentConfig& config,
+                    const std::filesystem::path& trained_file);
+
 /// What the run folder's figures say of where the evaluation ran: `source` ("simulation",
 /// "emulator", "real limb") in the torque figure's title, and each joint's torque limit (the
 /// motor's limit times its gear ratio, motor.*) drawn as ± lines.

@@ -30,8 +30,8 @@ double QuantisedSpeed(double omega) {
   return OverTheWire(omega, m.v_min_rad_s, m.v_max_rad_s, kMitVelocityBits);
 }
 
-// The limb's safety tests, run against MIT and against the test protocol (a reply per command, and
-// cyclic feedback): every stop cause holds whatever the motors speak.
+// The limb's safety tests, run against MIT, ODrive's CANSimple and the test protocol (a reply per
+// command, and cyclic feedback): every stop cause holds whatever the motors speak.
 class CanLimbSafetyTest : public ::testing::TestWithParam<ProtocolKind> {
  protected:
   // The emulated motors on the default bus, speaking the parameter's protocol.
@@ -570,6 +570,75 @@ void ExpectZeroVelocityThenExit(const MotorEmulator& emulator, Clock::time_point
   testing::ExpectZeroVelocityThenExit(received, emulator.protocol());
 }
 
+// ODrive: a drive whose heartbeat stops while its readings still come (the emulated one sends one
+// heartbeat, then none for 10 s) stops the limb after stale_periods heartbeat periods (3 × 100 ms),
+// naming it; one that falls silent altogether is stale after 3 of its reading periods, the
+// heartbeat's loss not waited for.
+MotorBusConfig OdriveBusWithHeartbeat(double heartbeat_rate_ms) {
+  MotorBusConfig bus;
+  bus.protocol = "odrive";
+  bus.odrive_heartbeat_rate_ms = heartbeat_rate_ms;
+  return bus;
+}
+
+LimbStopped RunOdriveUntilStopped(Rig& rig, Clock::time_point* stopped) {
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, rig.LimbProtocol());
+  try {
+    testing::RunRealtime([&] {
+      limb.Reset(ClearPose());
+      for (int k = 0; k < 300; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+    });
+  } catch (const LimbStopped& e) {
+    *stopped = Clock::now();
+    return e;
+  }
+  ADD_FAILURE() << "the limb did not stop";
+  return LimbStopped(StopCause::kStopRequest, -1, "did not stop");
+}
+
+TEST(CanLimbOdriveTest, ADriveWhoseHeartbeatStopsStopsTheLimb) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority,
+          OdriveBusWithHeartbeat(10000.0), ProtocolKind::kOdrive);
+  const Clock::time_point began = Clock::now();
+  Clock::time_point stopped{};
+  const LimbStopped stop = RunOdriveUntilStopped(rig, &stopped);
+  const std::string what = stop.what();
+  EXPECT_EQ(stop.cause(), StopCause::kHeartbeatLost) << what;
+  EXPECT_NE(what.find("its last heartbeat came"), std::string::npos) << what;
+  EXPECT_NE(what.find("limit 3 heartbeats of 100.0 ms"), std::string::npos) << what;
+  EXPECT_NE(what.find("sent zero velocity and exit motor mode"), std::string::npos) << what;
+  const double after_ms = Ms(stopped - began);
+  EXPECT_GE(after_ms, 300.0);
+  EXPECT_LE(after_ms, 600.0);
+  rig.StopEmulator();
+  ExpectZeroVelocityThenExit(*rig.emulator, began);
+}
+
+TEST(CanLimbOdriveTest, ASilentDriveIsStaleByItsReadingsAge) {
+  EmulatorConfig emulated;
+  emulated.silent_after_s = 0.4;
+  emulated.silent_joint = 3;
+  Rig rig(emulated, Rig::Transport::kMemory, ClearPose(), kTestRealtimePriority,
+          OdriveBusWithHeartbeat(100.0), ProtocolKind::kOdrive);
+  const Clock::time_point began = Clock::now();
+  Clock::time_point stopped{};
+  const LimbStopped stop = RunOdriveUntilStopped(rig, &stopped);
+  const std::string what = stop.what();
+  EXPECT_EQ(stop.cause(), StopCause::kStaleFeedback) << what;
+  EXPECT_EQ(stop.joint(), 2);
+  EXPECT_NE(what.find("no reading for"), std::string::npos) << what;
+  EXPECT_NE(what.find("limit 3 periods of 10.0 ms"), std::string::npos) << what;
+  // Silent from 0.4 s after the first frame: stale 30 ms later, well before a lost heartbeat
+  // (300 ms) would be.
+  EXPECT_LE(Ms(stopped - began), 400.0 + 200.0);
+  rig.StopEmulator();
+  ExpectZeroVelocityThenExit(*rig.emulator, began);
+}
+
 // A stop request ends the run with zero velocity and exit motor mode on the wire before return.
 TEST_P(CanLimbSafetyTest, StopRequestSendsZeroVelocityAndExitBeforeReturning) {
   testing::RunRealtime([&] {
@@ -713,6 +782,15 @@ TEST_P(CanLimbSafetyTest, AHotMotorIsWarnedAboutThenStopsTheLimb) {
   std::vector<std::string> warnings;
   f.limb.SetWarningSink([&](const std::string& w) { warnings.push_back(w); });
   const LimbStopped stop = f.RunUntilStopped(ClearPose(), JointVector(0.1, 0.1, 0.1), 300);
+  if (GetParam() == ProtocolKind::kOdrive) {
+    // CANSimple reports no temperature: the drive's thermistor disarms the axis at 120 °C (0.6 s
+    // in) and its heartbeat names the over-temperature.
+    EXPECT_EQ(stop.cause(), StopCause::kMotorFault) << stop.what();
+    EXPECT_EQ(stop.joint(), 2);
+    EXPECT_NE(std::string(stop.what()).find("over-temperature"), std::string::npos) << stop.what();
+    EXPECT_TRUE(warnings.empty());
+    return;
+  }
   EXPECT_EQ(stop.cause(), StopCause::kTemperature) << stop.what();
   EXPECT_EQ(stop.joint(), 2);
   EXPECT_NE(std::string(stop.what()).find("temperature limit of 80 °C"), std::string::npos)
@@ -727,6 +805,7 @@ TEST_P(CanLimbSafetyTest, AHotMotorIsWarnedAboutThenStopsTheLimb) {
 
 // A reading below the sensor's range (−128 °C: a broken sensor) stops the limb too.
 TEST_P(CanLimbSafetyTest, AnImpossibleTemperatureStopsTheLimb) {
+  if (GetParam() == ProtocolKind::kOdrive) GTEST_SKIP() << "CANSimple reports no temperature";
   EmulatorConfig emulated;
   emulated.fault_after_s = 0.2;
   emulated.fault_joint = 1;
@@ -1040,7 +1119,7 @@ TEST(CanLimbTest, DryRunLogsTheFramesCanLimbSends) {
 
 INSTANTIATE_TEST_SUITE_P(Protocols, CanLimbSafetyTest,
                          ::testing::Values(ProtocolKind::kMit, ProtocolKind::kTestReplies,
-                                           ProtocolKind::kTestCyclic),
+                                           ProtocolKind::kTestCyclic, ProtocolKind::kOdrive),
                          [](const ::testing::TestParamInfo<ProtocolKind>& info) {
                            return std::string(ToString(info.param));
                          });

@@ -16,12 +16,14 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include "hw/mit_protocol.h"
 #include "hw/motor_bus.h"
 #include "hw/motor_protocol.h"
+#include "hw/odrive_protocol.h"
 #include "sim2d/motor.h"
 
 namespace hw::testing {
@@ -214,7 +216,7 @@ class TestProtocol final : public MotorProtocol {
 };
 
 /// The protocols the limb's safety tests run against.
-enum class ProtocolKind { kMit, kTestReplies, kTestCyclic };
+enum class ProtocolKind { kMit, kTestReplies, kTestCyclic, kOdrive };
 
 inline const char* ToString(ProtocolKind kind) {
   switch (kind) {
@@ -224,6 +226,8 @@ inline const char* ToString(ProtocolKind kind) {
       return "TestReplies";
     case ProtocolKind::kTestCyclic:
       return "TestCyclic";
+    case ProtocolKind::kOdrive:
+      return "Odrive";
   }
   return "?";
 }
@@ -238,6 +242,18 @@ inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind,
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kReplyPerCommand);
     case ProtocolKind::kTestCyclic:
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kCyclic);
+    case ProtocolKind::kOdrive: {
+      // A cascade as stiff as the default motor section's law on the hip (kd = 5 N·m·s/rad:
+      // vel_gain = kd·2π per turn/s; kp = 20 N·m/rad: pos_gain = kp/kd): the firmware's defaults
+      // (vel_gain 1/6) hold no limb of this size.
+      OdriveGains gains;
+      gains.vel_gain = 5.0 * 2.0 * std::numbers::pi;
+      gains.pos_gain_1_s = 20.0 / 5.0;
+      gains.vel_integrator_gain = 0.0;
+      gains.vel_limit_turns_s = 10.0;
+      gains.current_limit_a = 100.0;
+      return std::make_unique<OdriveProtocol>(bus, motor, gains);
+    }
   }
   return nullptr;
 }
