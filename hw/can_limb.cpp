@@ -24,6 +24,13 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
+// A reply is taken to answer the oldest frame its motor left unanswered, unless its latency from
+// that frame differs from the last reply's by more than this fraction of the gap to the next
+// frame, and a later frame (already sent when it came) explains it within this fraction of the gap
+// to the frame before: then the frames before that one were lost. A delay that creeps up, by less
+// than this fraction of a gap per frame or by more, matches none of the later frames.
+constexpr double kLostFrameTolerance = 0.25;
+
 // What a stale-feedback stop asks to check.
 constexpr const char* kStaleAdvice =
     "; check the motor's power and wiring, the link (cannelloni's -t), a peer on the same machine "
@@ -244,6 +251,9 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
     ++startup_readings_[j];
     if (!first_reading_time_[j]) first_reading_time_[j] = now;
   }
+  // After startup a reply answers a frame too, garbled or not.
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const std::optional<SentFrame> answered = per_frame ? MatchReply(j, now) : std::nullopt;
   if (fb.valid) {
     // The limb turns no faster than it is commanded, plus a margin: a bigger jump is a corrupted
     // frame (the protocol's speed range, ±50 rad/s for an AK80-9, would let 0.5 rad per 10 ms by).
@@ -261,7 +271,10 @@ std::optional<int> CanLimb::HandleFrame(const CanFrame& frame, Clock::time_point
   fb.omega_rad_s = reading.omega_rad_s;
   if (feedback.with_torque) fb.tau_nm = reading.tau_nm;
   ++counters_.replies;
-  if (awaiting_reply_[j]) {
+  if (answered) {
+    answered_[j] = *answered;
+    timing_.AddLatency(Seconds(now - answered->time));
+  } else if (!per_frame && awaiting_reply_[j]) {
     timing_.AddLatency(Seconds(now - step_send_time_));
     awaiting_reply_[j] = false;
   }
@@ -369,33 +382,68 @@ void CanLimb::Pump(Clock::time_point until) {
   }
 }
 
-void CanLimb::CheckStale() {
-  const Clock::time_point now = Clock::now();
-  // A drive that polls is stale after stale_periods unanswered commands; a cyclic one when its
-  // newest reading is stale_periods of its own period (or the control period, if longer) old.
-  const bool cyclic = protocol_->feedback_mode() == FeedbackMode::kCyclic;
-  const double period_s = std::max(model_.control_period_s, protocol_->reading_period_s());
-  const double limit_s = config_.stale_periods * period_s;
-  for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    if (fresh_this_step_[j]) {
-      missed_in_a_row_[j] = 0;
-    } else {
-      ++counters_.replies_missed;
-      ++missed_in_a_row_[j];
+std::optional<CanLimb::SentFrame> CanLimb::MatchReply(int j, Clock::time_point now) {
+  // A motor's replies come back in order, but with no sequence number: a frame lost on the way (or
+  // its reply unreadable) would make every later reply look one frame older than it is.
+  std::deque<SentFrame>& frames = unanswered_[j];
+  const double last_latency_s = matched_latency_s_[j];
+  auto off_s = [&](std::size_t i) {
+    return std::abs(Seconds(now - frames[i].time) - last_latency_s);
+  };
+  auto gap_s = [&](std::size_t i) { return Seconds(frames[i].time - frames[i - 1].time); };
+  if (frames.empty()) {
+    // More replies than frames unanswered: a frame taken for lost was answered after all, so this
+    // reply answers the last one matched.
+    matched_latency_s_[j] = Seconds(now - answered_[j].time);
+    return std::nullopt;
+  }
+  std::size_t answered = 0;
+  if (frames.size() >= 2 && frames[1].time <= now && off_s(0) > kLostFrameTolerance * gap_s(1)) {
+    for (std::size_t i = 1; i < frames.size() && frames[i].time <= now; ++i) {
+      if (off_s(i) <= kLostFrameTolerance * gap_s(i)) {
+        answered = i;
+        break;
+      }
     }
+  }
+  const SentFrame match = frames[answered];
+  frames.erase(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(answered) + 1);
+  matched_latency_s_[j] = Seconds(now - match.time);
+  return match;
+}
+
+void CanLimb::CheckStale() {
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const int64_t step = static_cast<int64_t>(counters_.steps) - 1;  // the one just judged
+  const Clock::time_point now = Clock::now();
+  // A cyclic drive answers no command: it is stale when its newest reading is stale_periods of its
+  // own reading period (or of the control period, if longer) old.
+  const double period_s = std::max(model_.control_period_s, protocol_->reading_period_s());
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    // A reply per command: how many steps old the command is that the newest reading answers (a
+    // delay that creeps up keeps replies coming, to ever older commands).
+    missed_in_a_row_[j] = fresh_this_step_[j] ? 0 : missed_in_a_row_[j] + 1;
     const double age_s = feedback_[j].valid ? Seconds(now - feedback_[j].time)
                                             : std::numeric_limits<double>::infinity();
-    const bool stale = cyclic ? age_s > limit_s : missed_in_a_row_[j] >= config_.stale_periods;
-    if (!stale) continue;
-    const std::string limit = "limit " + std::to_string(config_.stale_periods) +
-                              (cyclic ? " periods of " : " control periods of ") +
-                              base::FormatFixed(period_s * kMsPerS, 1) + " ms";
+    if (!per_frame) {
+      if (!fresh_this_step_[j]) ++counters_.replies_missed;
+      if (age_s <= config_.stale_periods * period_s) continue;
+      Stop(StopCause::kStaleFeedback, j,
+           "no reading for " + base::FormatFixed(age_s * kMsPerS, 1) + " ms (limit " +
+               std::to_string(config_.stale_periods) + " periods of " +
+               base::FormatFixed(period_s * kMsPerS, 1) + " ms)" + kStaleAdvice);
+    }
+    const int64_t behind = step - answered_[j].step;
+    if (behind == 0) continue;
+    ++counters_.replies_missed;
+    if (behind < config_.stale_periods) continue;
     Stop(StopCause::kStaleFeedback, j,
-         cyclic ? "no reading for " + base::FormatFixed(age_s * kMsPerS, 1) + " ms (" + limit +
-                      ")" + kStaleAdvice
-                : "no reply to the last " + std::to_string(missed_in_a_row_[j]) +
-                      " commands (feedback " + base::FormatFixed(age_s * kMsPerS, 1) + " ms old, " +
-                      limit + ")" + kStaleAdvice);
+         "no reply to the last " + std::to_string(behind) +
+             " commands (its newest reading answers a command sent " +
+             base::FormatFixed(Seconds(now - answered_[j].time) * kMsPerS, 1) +
+             " ms ago, its last reply came " + base::FormatFixed(age_s * kMsPerS, 1) +
+             " ms ago; limit " + std::to_string(config_.stale_periods) + " control periods of " +
+             base::FormatFixed(model_.control_period_s * kMsPerS, 1) + " ms)" + kStaleAdvice);
   }
   const double status_period_s = protocol_->status_period_s();
   if (status_period_s <= 0) return;
@@ -498,9 +546,12 @@ void CanLimb::Start() {
   if (!bus_.SendBatch(enable)) {
     Stop(StopCause::kWriteFailed, -1, "enter motor mode: " + bus_.last_error());
   }
-  const Clock::time_point give_up =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(config_.startup_timeout_s));
+  // A drive with cyclic feedback may come up later than one that answers each frame (powered up
+  // late, booting): it has a wait of its own.
+  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
+  const double wait_s = per_frame ? config_.startup_timeout_s : config_.cyclic_start_timeout_s;
+  const Clock::time_point give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(wait_s));
   auto all_answered = [&] {
     return std::all_of(feedback_.begin(), feedback_.end(),
                        [](const JointFeedback& fb) { return fb.valid; });
@@ -526,11 +577,18 @@ void CanLimb::Start() {
     if (frame) HandleFrame(*frame, Clock::now());
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (!feedback_[j].valid && per_frame) {
+      Stop(StopCause::kSilentMotor, j,
+           "no reply to 'enter motor mode' within " + base::FormatFixed(wait_s, 2) +
+               " s (real.startup_timeout_s); check its power, wiring and CAN id");
+    }
     if (!feedback_[j].valid) {
       Stop(StopCause::kSilentMotor, j,
-           "no reply to 'enter motor mode' within " +
-               base::FormatFixed(config_.startup_timeout_s, 2) +
-               " s; check its power, wiring and CAN id");
+           std::string("no state from its ") + protocol_->name() + " drive within " +
+               base::FormatFixed(wait_s, 2) +
+               " s of 'enter motor mode' (real.cyclic_start_timeout_s): a drive with cyclic "
+               "feedback reports on its own once enabled; check its power (a drive that boots "
+               "slowly needs a longer wait), wiring, CAN id and cyclic message rate");
     }
   }
   // Nothing else is in flight: a motor that replies per frame answers every 'enter motor mode' it
@@ -539,9 +597,10 @@ void CanLimb::Start() {
   // first ones (sent before the motor listened), so its first reply answers the first enable after
   // those. A link that delays every reply past the stale limit delays them all so: the readings
   // would be that old throughout, yet each step would find some reply (to an older frame) in it. A
-  // cyclic drive's readings begin with its enable: the first is timed from the first enable.
+  // cyclic drive's readings begin with the enable it heard, which for one powered up late is not
+  // the first: the first reading is timed from the last enable before it (so a cyclic link's delay
+  // shows here only up to a control period).
   const double stale_limit_s = config_.stale_periods * model_.control_period_s;
-  const bool per_frame = protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand;
   const Clock::duration quiet = std::max(
       2 * period_,
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stale_limit_s)));
@@ -563,7 +622,13 @@ void CanLimb::Start() {
     const int lost =
         per_frame ? std::max(0, static_cast<int>(enables_sent_[j].size()) - startup_readings_[j])
                   : 0;
-    const int answered = std::min(lost, static_cast<int>(enables_sent_[j].size()) - 1);
+    int answered = std::min(lost, static_cast<int>(enables_sent_[j].size()) - 1);
+    if (!per_frame) {
+      while (answered + 1 < static_cast<int>(enables_sent_[j].size()) &&
+             enables_sent_[j][answered + 1] <= *first_reading_time_[j]) {
+        ++answered;
+      }
+    }
     first_reply_latency_s_[j] = Seconds(*first_reading_time_[j] - enables_sent_[j][answered]);
   }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
@@ -590,6 +655,12 @@ void CanLimb::Start() {
   omega_cmd_.setZero();
   for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
   missed_in_a_row_.fill(0);
+  // From here each reply is matched to the command it answers, starting from the link's delay.
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    unanswered_[j].clear();
+    answered_[j] = SentFrame{Clock::now(), static_cast<int64_t>(counters_.steps) - 1};
+    matched_latency_s_[j] = first_reply_latency_s_[j].value_or(0.0);
+  }
   deadline_ = Clock::now();
   UpdateState();
   state_.t_s = 0.0;
@@ -676,6 +747,10 @@ void CanLimb::SendCommands() {
   }
   if (!bus_.SendBatch(last_frames_)) Stop(StopCause::kWriteFailed, -1, bus_.last_error());
   last_command_sent_.fill(now);
+  if (protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) {
+    for (auto& frames : unanswered_)
+      frames.push_back(SentFrame{now, static_cast<int64_t>(counters_.steps)});
+  }
 }
 
 void CanLimb::Advance() {

@@ -24,6 +24,7 @@ struct EmulatorConfig {
   double delay_ms{0.0};
   /// A flipped bit, a cut length or a wrong motor id.
   double garble_probability{0.0};
+  double powered_after_s{0.0};
   double silent_after_s{0.0};
   int silent_joint{0};
   /// The motor faults below are off at their defaults (0).
@@ -32,6 +33,7 @@ struct EmulatorConfig {
   int fault_error_code{0};
   double fault_heating_c_per_s{0.0};
   double fault_drift_rad_s{0.0};
+  double fault_delay_growth_ms_per_s{0.0};
   /// The firmware it stands in for never waits for a CPU: the emulator asks for SCHED_FIFO (root
   /// or CAP_SYS_NICE; refused, it runs on under the default scheduler and says so).
   int realtime_priority{20};
@@ -61,6 +63,9 @@ struct EmulatorConfig {
             "every reply is sent this much later");
     v.Field("garble_probability", garble_probability, "1", Range::Closed(0, 1),
             "probability that a reply is corrupted");
+    v.Field("powered_after_s", powered_after_s, "s", Range::Closed(0, 1e6),
+            "the motors hear and send nothing until this long after the first frame addressed to "
+            "them (a drive powered up late; 0 = at once); the faults' times count from power-up");
     v.Field("silent_after_s", silent_after_s, "s", Range::Closed(0, 1e6),
             "the motors stop answering this long after the first frame they see (0 = never)");
     v.Field("silent_joint", silent_joint, "1", Range::Closed(0, 3),
@@ -77,6 +82,9 @@ struct EmulatorConfig {
             "ODrive reports none, its thermistor's over-temperature error from 120 °C)");
     v.Field("fault_drift_rad_s", fault_drift_rad_s, "rad/s", Range::Closed(-100, 100),
             "its reported joint angle then drifts from the true one at this rate");
+    v.Field("fault_delay_growth_ms_per_s", fault_delay_growth_ms_per_s, "ms/s",
+            Range::Closed(0, 1000),
+            "its replies' delay then grows at this rate from delay_ms (up to 1000 ms)");
   }
 };
 

@@ -10,6 +10,8 @@ namespace hw {
 namespace {
 
 constexpr double kMsPerS = 1000.0;
+// The longest reply delay the delay faults make (emulator.delay_ms's range).
+constexpr double kMaxDelay_ms = 1000.0;
 
 }  // namespace
 
@@ -53,6 +55,11 @@ std::optional<double> MotorEmulator::SecondsInto(double onset_s, int which, int 
   const double since = std::chrono::duration<double>(now - first_frame_).count() - onset_s;
   if (since < 0) return std::nullopt;
   return since;
+}
+
+bool MotorEmulator::Unpowered(Clock::time_point now) const {
+  return config_.powered_after_s > 0 &&
+         std::chrono::duration<double>(now - *first_on_bus_).count() < config_.powered_after_s;
 }
 
 bool MotorEmulator::Silent(int joint, Clock::time_point now) const {
@@ -154,7 +161,7 @@ void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
     if (status_period_s > 0 && due(next_status_[j], status_period_s)) {
       for (const CanFrame& frame :
            protocol_->EncodeStatus(j, ReadingNow(j, now), motor_mode_[j] && !limp_[j])) {
-        Send(bus, frame, now);
+        Send(bus, j, frame, now);
       }
     }
   }
@@ -169,6 +176,12 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
     return;
   }
   const int j = request.joint;
+  // Unpowered, the motors hear nothing and their limb rests (it settled long before).
+  if (!first_on_bus_) first_on_bus_ = now;
+  if (Unpowered(now)) {
+    ++counters_.unpowered;
+    return;
+  }
   if (!seen_first_frame_) {
     seen_first_frame_ = true;
     first_frame_ = now;
@@ -247,18 +260,25 @@ MotorReading MotorEmulator::ReadingNow(int j, Clock::time_point now) const {
 
 void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
   for (const CanFrame& frame : protocol_->EncodeReading(j, ReadingNow(j, now))) {
-    Send(bus, frame, now);
+    Send(bus, j, frame, now);
   }
 }
 
-void MotorEmulator::Send(CanBus& bus, CanFrame frame, Clock::time_point now) {
+double MotorEmulator::DelayMs(int j, Clock::time_point now) const {
+  const auto faulty_s = SecondsInto(config_.fault_after_s, config_.fault_joint, j, now);
+  if (!faulty_s) return config_.delay_ms;
+  return std::min(config_.delay_ms + config_.fault_delay_growth_ms_per_s * *faulty_s, kMaxDelay_ms);
+}
+
+void MotorEmulator::Send(CanBus& bus, int j, CanFrame frame, Clock::time_point now) {
   if (unit_(rng_) < config_.garble_probability) {
     protocol_->Garble(&frame, rng_);
     ++counters_.garbled;
   }
-  if (config_.delay_ms > 0) {
+  const double delay_ms = DelayMs(j, now);
+  if (delay_ms > 0) {
     const auto delay = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(config_.delay_ms / kMsPerS));
+        std::chrono::duration<double>(delay_ms / kMsPerS));
     pending_.push_back(PendingReply{now + delay, frame});
   } else {
     SendNow(bus, frame);

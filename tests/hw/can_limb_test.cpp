@@ -40,6 +40,8 @@ class CanLimbSafetyTest : public ::testing::TestWithParam<ProtocolKind> {
     return Rig(config, transport, ClearPose(), kTestRealtimePriority, mount, GetParam());
   }
   std::unique_ptr<const MotorProtocol> Protocol() const { return MakeProtocol(GetParam()); }
+  // Whether the parameter's drive reports on its own (the test protocol's cyclic mode, ODrive).
+  bool Cyclic() const { return Protocol()->feedback_mode() == FeedbackMode::kCyclic; }
   // MIT end to end over UDP on 127.0.0.1 as on the robot; the test protocol, which proves the
   // seam and not the transport, over the in-memory pair (less exposed to a loaded machine).
   Rig::Transport EndToEnd() const {
@@ -346,6 +348,64 @@ TEST_P(CanLimbSafetyTest, SilentMotorAtStartupIsNamed) {
     EXPECT_NE(what.find("joint J2 (CAN id 2)"), std::string::npos) << what;
     EXPECT_NE(what.find("enter motor mode"), std::string::npos) << what;
   }
+  EXPECT_FALSE(limb.in_motor_mode());
+}
+
+// A drive powered up late hears none of the first 'enter motor mode' frames. One that replies per
+// frame answers a resent one (its reply timed from that); a cyclic drive begins its readings with
+// it, which startup took for a link that delays every reading by the wait and stopped the limb
+// (stale feedback, "first reply came 300 ms after"). It has a declared wait,
+// real.cyclic_start_timeout_s, and past it a message that names it.
+TEST_P(CanLimbSafetyTest, ADriveThatComesUpLateStartsWithinItsWait) {
+  EmulatorConfig emulated;
+  emulated.powered_after_s = 0.3;
+  Rig rig = MakeRig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.startup_timeout_s = 0.6;  // for MIT and the per-frame protocol (the default is 0.5 s)
+  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+  testing::RunRealtime([&] {
+    limb.Reset(ClearPose());
+    for (int k = 0; k < 20; ++k) {
+      limb.Command(JointVector(0.1, -0.1, 0.1));
+      limb.Advance();
+    }
+  });
+  EXPECT_EQ(limb.lifecycle(), LimbLifecycle::kRunning);
+  for (const std::optional<double>& latency : limb.first_reply_latency_s()) {
+    ASSERT_TRUE(latency.has_value());
+    EXPECT_LT(*latency, 0.010);  // from the enable it heard
+  }
+  limb.Shutdown();
+  rig.StopEmulator();
+  EXPECT_GT(rig.emulator->counters().unpowered, 3u * 10);  // it missed 30 enables
+}
+
+TEST_P(CanLimbSafetyTest, ADriveThatNeverComesUpIsNamedWithItsWait) {
+  const bool cyclic = Cyclic();
+  EmulatorConfig emulated;
+  emulated.powered_after_s = 100.0;
+  Rig rig = MakeRig(emulated);
+  std::atomic<bool> stop{false};
+  CanLimbConfig config;
+  config.startup_timeout_s = 0.2;
+  config.cyclic_start_timeout_s = 0.3;
+  CanLimb limb(config, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+  const Clock::time_point start = Clock::now();
+  try {
+    limb.Start();
+    FAIL() << "expected LimbStopped";
+  } catch (const LimbStopped& e) {
+    EXPECT_EQ(e.cause(), StopCause::kSilentMotor) << e.what();
+    EXPECT_EQ(e.joint(), 0) << e.what();
+    const std::string what = e.what();
+    std::printf("[never up] %s\n", what.c_str());
+    EXPECT_NE(what.find(cyclic ? "within 0.30 s of 'enter motor mode' (real.cyclic_start_timeout_s)"
+                               : "within 0.20 s (real.startup_timeout_s)"),
+              std::string::npos)
+        << what;
+  }
+  EXPECT_GE(Ms(Clock::now() - start), cyclic ? 300.0 : 200.0);
   EXPECT_FALSE(limb.in_motor_mode());
 }
 
@@ -947,8 +1007,12 @@ TEST_P(CanLimbSafetyTest, APauseOfTheLoopPastTheDrivesWatchdogStopsTheLimbUncomm
 // reply in it (to an older frame), so counting unanswered steps never stopped the limb. The
 // first reply after 'enter motor mode' answers that frame for sure: its latency is the link's,
 // and past the stale limit the limb stops before it moves.
+// A cyclic drive's readings answer no frame, and one powered up late begins them with the first
+// enable it heard, not the first sent (ACyclicDriveThatComesUpLateStarts): its link's delay shows
+// at startup only up to a control period, so only the latency under the limit is checked there.
 TEST_P(CanLimbSafetyTest, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
-  for (const double delay_ms : {35.0, 100.0, 250.0}) {
+  const bool cyclic = Cyclic();
+  for (const double delay_ms : cyclic ? std::vector<double>{} : std::vector{35.0, 100.0, 250.0}) {
     SCOPED_TRACE(delay_ms);
     EmulatorConfig emulated;
     emulated.delay_ms = delay_ms;
@@ -982,9 +1046,81 @@ TEST_P(CanLimbSafetyTest, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
   limb.Start();
   for (const std::optional<double>& latency : limb.first_reply_latency_s()) {
     ASSERT_TRUE(latency.has_value());
-    EXPECT_GE(*latency, 0.004);
+    // A cyclic reading timed from the last enable before it can be one resent after the enable
+    // it answers (a loaded machine delayed the first reading past a period).
+    EXPECT_GE(*latency, cyclic ? 0.0 : 0.004);
+    EXPECT_LE(*latency, 0.004 + (cyclic ? 0.010 : 0.030));
   }
   limb.Shutdown();
+}
+
+// Issue 1 of #24, after startup: a delay that creeps in mid-run, by ~1 ms per step (far below the
+// stale limit per step), keeps replies coming every step, to ever older commands: counting steps
+// without a reply never fired, and the latency ("first reply after each command") stayed small.
+// Each reply is matched to the command it answers: the limb stops once the newest reading answers
+// a command stale_periods steps old, and the latency it records is the delay's. A cyclic drive's
+// readings answer no command (nothing to match): not tested there.
+TEST_P(CanLimbSafetyTest, ACreepingReplyDelayStopsTheLimbOnceTheFeedbackIsStale) {
+  if (Cyclic()) GTEST_SKIP() << "cyclic readings answer no command";
+  testing::RunRealtime([&] {
+    EmulatorConfig emulated;
+    emulated.fault_after_s = 1.0;  // 1 s of cycles without delay, then 100 ms/s
+    emulated.fault_delay_growth_ms_per_s = 100.0;
+    Rig rig = MakeRig(emulated, EndToEnd());
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+    limb.Reset(ClearPose());
+    const Clock::time_point start = Clock::now();
+    try {
+      for (int k = 0; k < 300; ++k) {
+        limb.Command(JointVector(0.1, -0.1, 0.1));
+        limb.Advance();
+      }
+      ADD_FAILURE() << "expected LimbStopped";
+    } catch (const LimbStopped& e) {
+      EXPECT_EQ(e.cause(), StopCause::kStaleFeedback) << e.what();
+      EXPECT_NE(std::string(e.what()).find("answers a command sent"), std::string::npos)
+          << e.what();
+      std::printf("[creeping delay] %s\n", e.what());
+    }
+    const double stopped_s = std::chrono::duration<double>(Clock::now() - start).count();
+    const Percentiles latency = limb.timing().latency_s();
+    std::printf("[creeping delay] stopped %.2f s into the cycles; latency p50/max %.1f/%.1f ms\n",
+                stopped_s, latency.p50 * 1e3, latency.max * 1e3);
+    // Not before the delay began, and well before it reached 100 ms: the stale limit is 30 ms.
+    EXPECT_GT(stopped_s, 1.0);
+    EXPECT_LT(stopped_s, 1.0 + 0.8);
+    // The latency recorded is the delay's, up to the limit; the first second's is the link's.
+    EXPECT_GE(latency.max, 0.020);
+    EXPECT_LT(latency.p50, 0.005);
+    rig.StopEmulator();
+    EXPECT_GT(rig.emulator->counters().replies_sent, 3u * 200);  // replies kept coming
+  });
+}
+
+// A delay that creeps up and stays under the stale limit runs on, and the latency follows it.
+TEST_P(CanLimbSafetyTest, ACreepingDelayUnderTheStaleLimitRunsOn) {
+  if (Cyclic()) GTEST_SKIP() << "cyclic readings answer no command";
+  testing::RunRealtime([&] {
+    EmulatorConfig emulated;
+    emulated.fault_after_s = 0.2;
+    emulated.fault_delay_growth_ms_per_s = 12.0;  // 0.12 ms per step, 14 ms after 1.2 s
+    Rig rig = MakeRig(emulated, EndToEnd());
+    std::atomic<bool> stop{false};
+    CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop, Protocol());
+    limb.Reset(ClearPose());
+    for (int k = 0; k < 120; ++k) {
+      limb.Command(JointVector(0.1, -0.1, 0.1));
+      limb.Advance();
+    }
+    const Percentiles latency = limb.timing().latency_s();
+    std::printf("[creeping delay, under the limit] latency p50/max %.1f/%.1f ms\n",
+                latency.p50 * 1e3, latency.max * 1e3);
+    // The delay is 6 ms at the median step: main's "first reply after each command" read 0.1 ms.
+    EXPECT_GE(latency.p50, 0.003);
+    EXPECT_GE(latency.max, 0.010);
+    limb.Shutdown();
+  });
 }
 
 // A bus decorator that injects an error frame or fails a write on request.
