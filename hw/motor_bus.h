@@ -20,10 +20,8 @@ struct MotorBusConfig {
   std::array<int, sim2d::kNumJoints> can_id{1, 2, 3};
   /// The MIT firmware's CAN_MASTER.
   int master_can_id{0};
-  /// ODrive: what each axis was configured with (axis.config.can.*, firmware defaults 10 and
-  /// 100 ms; Iq is off by default and must be set to send the torque).
-  double odrive_encoder_rate_ms{10.0};
-  double odrive_iq_rate_ms{10.0};
+  /// ODrive: what each axis was configured with (axis.config.can.heartbeat_rate_ms, firmware
+  /// default 100 ms; encoder_rate_ms and iq_rate_ms are motor.odrive_feedback_period_s).
   double odrive_heartbeat_rate_ms{100.0};
   /// ODrive: motor.config.torque_constant, 8.27/Kv (firmware default 0.04 N·m/A).
   double odrive_torque_constant_nm_per_a{0.04};
@@ -38,11 +36,6 @@ struct MotorBusConfig {
             "CAN id of each joint's motor (ODrive: the axis's node id, 0–63), J1 J2 J3");
     v.Field("master_can_id", master_can_id, "", Range::Closed(0, 0x7FF),
             "CAN id the motors reply to (MIT)");
-    v.Field(
-        "odrive_encoder_rate_ms", odrive_encoder_rate_ms, "ms", Range::Closed(1, 1000),
-        "ODrive: period of each axis's Get_Encoder_Estimates (axis.config.can.encoder_rate_ms)");
-    v.Field("odrive_iq_rate_ms", odrive_iq_rate_ms, "ms", Range::Closed(1, 1000),
-            "ODrive: period of each axis's Get_Iq, its torque (axis.config.can.iq_rate_ms)");
     v.Field("odrive_heartbeat_rate_ms", odrive_heartbeat_rate_ms, "ms", Range::Closed(1, 10000),
             "ODrive: period of each axis's Heartbeat (axis.config.can.heartbeat_rate_ms)");
     v.Field("odrive_torque_constant_nm_per_a", odrive_torque_constant_nm_per_a, "N·m/A",

@@ -43,8 +43,17 @@ std::array<bool, sim2d::kNumJoints> MotorEmulator::motor_mode() const {
   return motor_mode_;
 }
 
+sim2d::ImpedanceCommand MotorEmulator::LimpCommand(int joint) const {
+  // The MIT law with zero gains makes no torque. ODrive's cascade has no such command (an idle
+  // axis leaves its loop): there the command follows the joint, tick by tick, so that the
+  // cascade's errors, and its torque, stay near zero.
+  if (limb_.motor().law() != sim2d::MotorLaw::kOdriveCascade) return {};
+  const sim2d::LimbState& s = limb_.state();
+  return {s.q_rad[joint], s.omega_rad_s[joint], 0.0, 0.0, 0.0};
+}
+
 void MotorEmulator::GoLimp(int joint) {
-  commands_[joint] = sim2d::ImpedanceCommand{};
+  commands_[joint] = LimpCommand(joint);
   limb_.SetImpedance(joint, commands_[joint]);
   limp_[joint] = true;
 }
@@ -138,6 +147,9 @@ void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
       GoLimp(j);
       ++counters_.limp_events;
     }
+  }
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (limp_[j]) GoLimp(j);
   }
   limb_.Advance();
   last_tick_ = now;

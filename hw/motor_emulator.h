@@ -86,7 +86,8 @@ class MotorEmulator {
   /// Thread-safe copies, readable while Run runs.
   EmulatorCounters counters() const;
   std::vector<WireEvent> wire() const;
-  /// The joint-side command each motor is under (zero gains when limp).
+  /// The joint-side command each motor is under (when limp: zero gains, or for ODrive's cascade
+  /// the joint's own angle and speed at the last tick).
   std::array<sim2d::ImpedanceCommand, sim2d::kNumJoints> commands() const;
   /// Whether each motor is in motor mode.
   std::array<bool, sim2d::kNumJoints> motor_mode() const;
@@ -113,6 +114,8 @@ class MotorEmulator {
   void Send(CanBus& bus, int joint, CanFrame frame, Clock::time_point now);
   void SendNow(CanBus& bus, const CanFrame& frame);
   void Tick(CanBus& bus, Clock::time_point now);
+  // What a limp motor is under: zero gains, or (ODrive's cascade) the joint's own state.
+  sim2d::ImpedanceCommand LimpCommand(int joint) const;
   void GoLimp(int joint);
   // Seconds since `onset_s` after the first frame, if that time has come and `which` (1–3, or 0
   // for every joint) names `joint`.

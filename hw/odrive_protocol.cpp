@@ -361,13 +361,11 @@ OdriveDecoded DecodeOdrive(const CanFrame& f) {
 
 OdriveWire OdriveWireOf(const MotorBusConfig& bus) {
   constexpr double kSPerMs = 1e-3;
-  return {bus.odrive_encoder_rate_ms * kSPerMs, bus.odrive_iq_rate_ms * kSPerMs,
-          bus.odrive_heartbeat_rate_ms * kSPerMs, bus.odrive_torque_constant_nm_per_a};
+  return {bus.odrive_heartbeat_rate_ms * kSPerMs, bus.odrive_torque_constant_nm_per_a};
 }
 
-OdriveProtocol::OdriveProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor,
-                               OdriveGains gains)
-    : bus_(bus), motor_(motor), wire_(OdriveWireOf(bus)), gains_(gains) {
+OdriveProtocol::OdriveProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor)
+    : bus_(bus), motor_(motor), wire_(OdriveWireOf(bus)) {
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     GAITLAB_DEMAND(bus.can_id[j] >= 0 && bus.can_id[j] <= kOdriveMaxNodeId);
   }
@@ -382,15 +380,19 @@ int OdriveProtocol::JointOf(int node_id) const {
 
 std::vector<CanFrame> OdriveProtocol::EnableFrames(int joint) const {
   const int n = Node(joint);
+  const sim2d::OdriveFirmwareGains g =
+      sim2d::OdriveFirmwareUnits(motor_.odrive(joint), motor_.gear_ratio[joint]);
+  // current_lim × torque_constant is the drive's torque limit (motor.torque_limit_nm).
+  const double current_limit_a = motor_.torque_limit_nm / wire_.torque_constant_nm_per_a;
   return {
       EncodeOdrive(n, OdriveClearErrors{}),
       EncodeOdrive(
           n, OdriveSetControllerMode{kOdriveControlModePosition, kOdriveInputModePassthrough}),
-      EncodeOdrive(n, OdriveSetLimits{static_cast<float>(gains_.vel_limit_turns_s),
-                                      static_cast<float>(gains_.current_limit_a)}),
-      EncodeOdrive(n, OdriveSetPosGain{static_cast<float>(gains_.pos_gain_1_s)}),
-      EncodeOdrive(n, OdriveSetVelGains{static_cast<float>(gains_.vel_gain),
-                                        static_cast<float>(gains_.vel_integrator_gain)}),
+      EncodeOdrive(
+          n, OdriveSetLimits{static_cast<float>(g.vel_limit), static_cast<float>(current_limit_a)}),
+      EncodeOdrive(n, OdriveSetPosGain{static_cast<float>(g.pos_gain)}),
+      EncodeOdrive(n, OdriveSetVelGains{static_cast<float>(g.vel_gain),
+                                        static_cast<float>(g.vel_integrator_gain)}),
       EncodeOdrive(n, OdriveSetAxisState{kOdriveAxisStateClosedLoop}),
   };
 }
@@ -490,11 +492,6 @@ MotorRequest OdriveProtocol::DecodeRequest(const CanFrame& frame) const {
             c.p_ref_rad = sim2d::JointAngleFromMotor(mount, m.pos_turns * kRadPerTurn);
             c.omega_ref_rad_s = mount.direction * m.vel_ff_turns_s * kRadPerTurn / mount.gear_ratio;
             c.tau_ff_nm = mount.direction * mount.gear_ratio * m.torque_ff_nm;
-            // The cascade's proportional part as an impedance (τ = vel_gain·(pos_gain·Δp + Δv)
-            // with turns), joint side, for a plant that runs the impedance law.
-            const double g2 = mount.gear_ratio * mount.gear_ratio;
-            c.kp_nm_per_rad = gains_.vel_gain * gains_.pos_gain_1_s / kRadPerTurn * g2;
-            c.kd_nm_s_per_rad = gains_.vel_gain / kRadPerTurn * g2;
           },
           [&](const OdriveSetControllerMode&) { request.kind = MotorRequest::Kind::kSetting; },
           [&](const OdriveSetInputVel&) { request.kind = MotorRequest::Kind::kSetting; },

@@ -195,44 +195,36 @@ struct OdriveDecoded {
 /// than its command's fields is refused with the reason in `error`.
 OdriveDecoded DecodeOdrive(const CanFrame& frame);
 
-/// The drive's side of the wire besides the frames, from the `real` section's odrive_* keys
-/// (hw::MotorBusConfig): what the axes were configured with.
+/// The drive's side of the wire besides the frames and the motor section: the `real` section's
+/// odrive_* keys (hw::MotorBusConfig), what the axes were configured with.
 struct OdriveWire {
-  double encoder_period_s = 0.010;
-  double iq_period_s = 0.010;
   double heartbeat_period_s = 0.100;
   double torque_constant_nm_per_a = 0.04;
 };
 OdriveWire OdriveWireOf(const MotorBusConfig& bus);
 
-/// The cascade's settings gaitlab sends once at enable, motor side, in the firmware's units
-/// (defaults: the firmware's, controller.hpp and motor.hpp).
-struct OdriveGains {
-  double pos_gain_1_s = 20.0;              ///< (turn/s)/turn
-  double vel_gain = 1.0 / 6.0;             ///< N·m/(turn/s)
-  double vel_integrator_gain = 2.0 / 6.0;  ///< N·m/(turn/s·s)
-  double vel_limit_turns_s = 2.0;          ///< turn/s
-  double current_limit_a = 10.0;           ///< A
-};
-
 /// CANSimple behind the seam. Each joint's motor is the axis whose node id is the bus's can_id;
 /// its readings are cyclic (kCyclic): Encoder_Estimates (angle, speed), Get_Iq (torque = Iq ·
 /// torque constant) and the Heartbeat (status).
 ///
-/// Enable: Clear_Errors, Set_Controller_Mode (position, passthrough), Set_Limits, Set_Pos_Gain,
-/// Set_Vel_Gains, Set_Axis_State CLOSED_LOOP_CONTROL. Disable: Set_Axis_State IDLE (the motor goes
-/// limp). A command is Set_Input_Pos(p_ref, ω_ref, τ_ff) in the motor's terms; the command's kp and
-/// kd are not sent: the drive's cascade runs on the gains sent at enable.
+/// Enable: Clear_Errors, Set_Controller_Mode (position, passthrough), Set_Limits (the motor
+/// section's odrive_vel_limit_rad_s, and torque_limit_nm as a current through the torque constant),
+/// Set_Pos_Gain, Set_Vel_Gains (the motor section's odrive_* gains in the firmware's units,
+/// sim2d::OdriveFirmwareUnits), Set_Axis_State CLOSED_LOOP_CONTROL. CANSimple 0.5 has no message
+/// for vel_integrator_limit or enable_vel_limit: those are the axis's own configuration. Disable:
+/// Set_Axis_State IDLE (the motor goes limp). A command is Set_Input_Pos(p_ref, ω_ref, τ_ff) in the
+/// motor's terms; the command's kp and kd are not sent: the drive's cascade runs on the gains sent
+/// at enable. The readings come every motor.odrive_feedback_period_s (encoder_rate_ms; iq_rate_ms
+/// must be the same).
 class OdriveProtocol final : public MotorProtocol {
  public:
-  /// The bus's node ids (demanded 0–63) and odrive_* keys, the motor section's mounting and
-  /// cascade gains.
-  OdriveProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor,
-                 OdriveGains gains = {});
+  /// The bus's node ids (demanded 0–63) and odrive_* keys, the motor section's mounting, cascade
+  /// gains and feedback period.
+  OdriveProtocol(const MotorBusConfig& bus, const sim2d::MotorConfig& motor);
 
   const char* name() const override { return "ODrive CANSimple"; }
   FeedbackMode feedback_mode() const override { return FeedbackMode::kCyclic; }
-  double reading_period_s() const override { return wire_.encoder_period_s; }
+  double reading_period_s() const override { return motor_.odrive_feedback_period_s; }
   double status_period_s() const override { return wire_.heartbeat_period_s; }
   /// A Set_Input_Pos holds the angle it names: a hold needs the measured angle.
   bool hold_needs_angle() const override { return true; }
@@ -250,8 +242,8 @@ class OdriveProtocol final : public MotorProtocol {
   /// CANSimple reports no temperature: the drive's thermistors raise an axis error instead.
   int lowest_temperature_c() const override { return kLowestTemperature_c; }
   /// Set_Axis_State CLOSED_LOOP is an enable, IDLE and Estop a disable, Set_Input_Pos a command
-  /// (kp, kd: the cascade's stiffness and damping from the gains, joint side); the other settings
-  /// are kSetting; a short frame or another command is malformed.
+  /// (kp, kd 0: not on the wire); the other settings are kSetting; a short frame or another
+  /// command is malformed.
   MotorRequest DecodeRequest(const CanFrame& frame) const override;
   /// Encoder_Estimates and Get_Iq.
   std::vector<CanFrame> EncodeReading(int joint, const MotorReading& reading) const override;
@@ -271,7 +263,6 @@ class OdriveProtocol final : public MotorProtocol {
                                          const sim2d::JointReading& truth) const override;
 
   const OdriveWire& wire() const { return wire_; }
-  const OdriveGains& gains() const { return gains_; }
 
  private:
   // Nothing below the sensor's range can be reported: no temperature is.
@@ -283,7 +274,6 @@ class OdriveProtocol final : public MotorProtocol {
   MotorBusConfig bus_;
   sim2d::MotorConfig motor_;
   OdriveWire wire_;
-  OdriveGains gains_;
 };
 
 }  // namespace hw

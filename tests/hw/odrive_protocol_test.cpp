@@ -253,17 +253,17 @@ TEST(OdriveProtocolTest, NodeIdsPastSixBitsAreRefusedByTheConfig) {
   EXPECT_NO_THROW(base::Check(bus, "real"));
 }
 
+// The motor section's odrive_* defaults are the firmware's (pos_gain 20, vel_gain 1/6, 1/3,
+// vel_limit 2 turn/s) in joint-side SI; at gear ratio 1 they go out as the firmware's numbers. The
+// AK80-9's 18 N·m over the default torque constant 0.04 N·m/A is a 450 A current limit
+// (450.0f = 43E10000).
 TEST(OdriveProtocolTest, EnableSetsModeLimitsGainsThenClosedLoopAndDisableGoesIdle) {
-  OdriveGains gains;
-  gains.pos_gain_1_s = 20.0;
-  gains.vel_limit_turns_s = 2.0;
-  gains.current_limit_a = 10.0;
-  const OdriveProtocol odrive(OdriveBus(), {}, gains);
+  const OdriveProtocol odrive(OdriveBus(), sim2d::MotorConfig{});
   const std::vector<CanFrame> enable = odrive.EnableFrames(1);  // node 2: ids 0x40 | cmd
   ASSERT_EQ(enable.size(), 6u);
   EXPECT_EQ(enable[0], Frame(0x58, {}));  // Clear_Errors
   EXPECT_EQ(enable[1], Frame(0x4B, {0x03, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00}));
-  EXPECT_EQ(enable[2], Frame(0x4F, {0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x20, 0x41}));
+  EXPECT_EQ(enable[2], Frame(0x4F, {0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0xE1, 0x43}));
   EXPECT_EQ(enable[3], Frame(0x5A, {0x00, 0x00, 0xA0, 0x41, 0x00, 0x00, 0x00, 0x00}));
   EXPECT_EQ(enable[4], Frame(0x5B, {0xAB, 0xAA, 0x2A, 0x3E, 0xAB, 0xAA, 0xAA, 0x3E}));
   EXPECT_EQ(enable[5], Frame(0x47, {0x08, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00}));
@@ -277,6 +277,25 @@ TEST(OdriveProtocolTest, EnableSetsModeLimitsGainsThenClosedLoopAndDisableGoesId
   for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(odrive.DecodeRequest(enable[i]).kind, MotorRequest::Kind::kSetting) << i;
   }
+}
+
+// The motor section's joint-side gains go out in the firmware's units at the drive
+// (sim2d::OdriveFirmwareUnits): through J2's 2:1 reduction vel_gain 5 N·m·s/rad is 5·2π/4 N·m per
+// turn/s, vel_limit 4π rad/s is 4 turn/s.
+TEST(OdriveProtocolTest, GainsGoOutInTheFirmwaresUnitsAtTheDrive) {
+  sim2d::MotorConfig motor = GearedMotor();
+  motor.model = "odrive_cascade";
+  motor.odrive_vel_gain_nm_s_per_rad = {5.0, 5.0, 5.0};
+  const OdriveProtocol odrive(OdriveBus(), motor);
+  const std::vector<CanFrame> enable = odrive.EnableFrames(1);
+  const auto limits = std::get<OdriveSetLimits>(*DecodeOdrive(enable[2]).message);
+  const auto pos = std::get<OdriveSetPosGain>(*DecodeOdrive(enable[3]).message);
+  const auto vel = std::get<OdriveSetVelGains>(*DecodeOdrive(enable[4]).message);
+  EXPECT_FLOAT_EQ(limits.vel_limit_turns_s, 4.0f);
+  EXPECT_FLOAT_EQ(limits.current_limit_a, 18.0f / 0.04f);
+  EXPECT_FLOAT_EQ(pos.pos_gain_1_s, 20.0f);
+  EXPECT_FLOAT_EQ(vel.vel_gain, static_cast<float>(5.0 * 2.0 * std::numbers::pi / 4.0));
+  EXPECT_FLOAT_EQ(vel.vel_integrator_gain, static_cast<float>(1.0 / 3.0 / 4.0));
 }
 
 // Joint J2 turns its motor through a 2:1 reduction the other way round, zero at 0.1 rad: a joint

@@ -64,7 +64,7 @@ struct Rig {
                int realtime_priority = kTestRealtimePriority, const MotorBusConfig& mount = {},
                ProtocolKind protocol = ProtocolKind::kMit)
       : sim(sim2d::SimConfig{}, sim2d::LimbConfig{}, sim2d::LoadConfig{}, sim2d::TerrainConfig{},
-            sim2d::MotorConfig{}, MakeProtocol(protocol, mount)),
+            MotorFor(protocol), MakeProtocol(protocol, mount, MotorFor(protocol))),
         kind(protocol) {
     sim.Reset(start);
     config.record_wire = true;
@@ -90,7 +90,7 @@ struct Rig {
     thread.reset();
   }
 
-  /// The protocol for the limb's side, on the default bus and motors.
+  /// The protocol for the limb's side, on the default bus and the protocol's motors (MotorFor).
   std::unique_ptr<const MotorProtocol> LimbProtocol() const { return MakeProtocol(kind); }
 
   sim2d::testing::JointPlant sim;

@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
@@ -232,9 +231,22 @@ inline const char* ToString(ProtocolKind kind) {
   return "?";
 }
 
+/// The motors each protocol's rigs emulate: the default section, or for ODrive the drive's cascade
+/// at the MIT law's stiffness (vel_gain = kd, pos_gain = kp/kd, no drive integrator, as
+/// experiments/motors/quickstart_odrive.yaml: the firmware's defaults hold no limb of this size).
+inline sim2d::MotorConfig MotorFor(ProtocolKind kind) {
+  sim2d::MotorConfig motor;
+  if (kind != ProtocolKind::kOdrive) return motor;
+  motor.model = "odrive_cascade";
+  motor.odrive_pos_gain_rad_s_per_rad = {2.0, 4.0, 15.0};
+  motor.odrive_vel_gain_nm_s_per_rad = {5.0, 5.0, 4.0};
+  motor.odrive_vel_integrator_gain_nm_per_rad = {0.0, 0.0, 0.0};
+  return motor;
+}
+
 inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind,
-                                                         const MotorBusConfig& bus = {},
-                                                         const sim2d::MotorConfig& motor = {}) {
+                                                         const MotorBusConfig& bus,
+                                                         const sim2d::MotorConfig& motor) {
   switch (kind) {
     case ProtocolKind::kMit:
       return std::make_unique<MitProtocol>(bus, motor);
@@ -242,20 +254,14 @@ inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind,
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kReplyPerCommand);
     case ProtocolKind::kTestCyclic:
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kCyclic);
-    case ProtocolKind::kOdrive: {
-      // A cascade as stiff as the default motor section's law on the hip (kd = 5 N·m·s/rad:
-      // vel_gain = kd·2π per turn/s; kp = 20 N·m/rad: pos_gain = kp/kd): the firmware's defaults
-      // (vel_gain 1/6) hold no limb of this size.
-      OdriveGains gains;
-      gains.vel_gain = 5.0 * 2.0 * std::numbers::pi;
-      gains.pos_gain_1_s = 20.0 / 5.0;
-      gains.vel_integrator_gain = 0.0;
-      gains.vel_limit_turns_s = 10.0;
-      gains.current_limit_a = 100.0;
-      return std::make_unique<OdriveProtocol>(bus, motor, gains);
-    }
+    case ProtocolKind::kOdrive:
+      return std::make_unique<OdriveProtocol>(bus, motor);
   }
   return nullptr;
+}
+/// `kind` on the default bus, over MotorFor(kind).
+inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind) {
+  return MakeProtocol(kind, MotorBusConfig{}, MotorFor(kind));
 }
 
 }  // namespace hw::testing
