@@ -43,8 +43,17 @@ std::array<bool, sim2d::kNumJoints> MotorEmulator::motor_mode() const {
   return motor_mode_;
 }
 
+sim2d::ImpedanceCommand MotorEmulator::LimpCommand(int joint) const {
+  // The MIT law with zero gains makes no torque. ODrive's cascade has no such command (an idle
+  // axis leaves its loop): there the command follows the joint, tick by tick, so that the
+  // cascade's errors, and its torque, stay near zero.
+  if (limb_.motor().law() != sim2d::MotorLaw::kOdriveCascade) return {};
+  const sim2d::LimbState& s = limb_.state();
+  return {s.q_rad[joint], s.omega_rad_s[joint], 0.0, 0.0, 0.0};
+}
+
 void MotorEmulator::GoLimp(int joint) {
-  commands_[joint] = sim2d::ImpedanceCommand{};
+  commands_[joint] = LimpCommand(joint);
   limb_.SetImpedance(joint, commands_[joint]);
   limp_[joint] = true;
 }
@@ -139,12 +148,34 @@ void MotorEmulator::Tick(CanBus& bus, Clock::time_point now) {
       ++counters_.limp_events;
     }
   }
+  for (int j = 0; j < sim2d::kNumJoints; ++j) {
+    if (limp_[j]) GoLimp(j);
+  }
   limb_.Advance();
   last_tick_ = now;
   ++counters_.ticks;
-  if (protocol_->feedback_mode() != FeedbackMode::kCyclic) return;
+  // Cyclic readings of the enabled motors and every drive's status, each on its own schedule
+  // (every tick when the protocol names no period).
+  auto due = [&](std::optional<Clock::time_point>& next, double period_s) {
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+    if (next && now < *next) return false;
+    next = next && now - *next < period ? *next + period : now + period;
+    return true;
+  };
+  const bool cyclic = protocol_->feedback_mode() == FeedbackMode::kCyclic;
+  const double status_period_s = protocol_->status_period_s();
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
-    if (motor_mode_[j] && !Silent(j, now)) Reply(bus, j, now);
+    if (Silent(j, now)) continue;
+    if (cyclic && motor_mode_[j] && due(next_reading_[j], protocol_->reading_period_s())) {
+      Reply(bus, j, now);
+    }
+    if (status_period_s > 0 && due(next_status_[j], status_period_s)) {
+      for (const CanFrame& frame :
+           protocol_->EncodeStatus(j, ReadingNow(j, now), motor_mode_[j] && !limp_[j])) {
+        Send(bus, j, frame, now);
+      }
+    }
   }
 }
 
@@ -192,6 +223,9 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
       motor_mode_[j] = false;
       GoLimp(j);
       break;
+    case MotorRequest::Kind::kSetting:
+      ++counters_.specials;
+      break;
     case MotorRequest::Kind::kSetZero:
       ++counters_.specials;
       encoder_shift_rad_[j] = limb_.state().q_rad[j] - limb_.motor().zero_offset_rad[j];
@@ -210,7 +244,7 @@ void MotorEmulator::HandleFrame(CanBus& bus, const CanFrame& frame, Clock::time_
   if (protocol_->feedback_mode() == FeedbackMode::kReplyPerCommand) Reply(bus, j, now);
 }
 
-void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
+MotorReading MotorEmulator::ReadingNow(int j, Clock::time_point now) const {
   const sim2d::LimbState& s = limb_.state();
   // The limb's state is from the last tick; extrapolate the angle to now, as a motor reading its
   // encoder between the simulator's steps would see it.
@@ -218,13 +252,11 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
       std::min(std::chrono::duration<double>(now - last_tick_).count(), limb_.control_period_s());
   double q = s.q_rad[j] + s.omega_rad_s[j] * since_tick;
   double temperature_c = config_.temperature_c;
-  uint8_t error_code = 0;
-  double delay_ms = config_.delay_ms;
+  uint32_t error_code = 0;
   if (const auto faulty_s = SecondsInto(config_.fault_after_s, config_.fault_joint, j, now)) {
     q += config_.fault_drift_rad_s * *faulty_s;
     temperature_c += config_.fault_heating_c_per_s * *faulty_s;
-    error_code = static_cast<uint8_t>(config_.fault_error_code);
-    delay_ms = std::min(delay_ms + config_.fault_delay_growth_ms_per_s * *faulty_s, kMaxDelay_ms);
+    error_code = static_cast<uint32_t>(config_.fault_error_code);
   }
   MotorReading reading;
   reading.q_rad = q - encoder_shift_rad_[j];
@@ -235,11 +267,27 @@ void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
     reading.temperature_c = static_cast<int>(std::lround(std::clamp(temperature_c, -128.0, 127.0)));
     reading.fault_code = error_code;
   }
-  CanFrame frame = protocol_->EncodeReading(j, reading);
+  return reading;
+}
+
+void MotorEmulator::Reply(CanBus& bus, int j, Clock::time_point now) {
+  for (const CanFrame& frame : protocol_->EncodeReading(j, ReadingNow(j, now))) {
+    Send(bus, j, frame, now);
+  }
+}
+
+double MotorEmulator::DelayMs(int j, Clock::time_point now) const {
+  const auto faulty_s = SecondsInto(config_.fault_after_s, config_.fault_joint, j, now);
+  if (!faulty_s) return config_.delay_ms;
+  return std::min(config_.delay_ms + config_.fault_delay_growth_ms_per_s * *faulty_s, kMaxDelay_ms);
+}
+
+void MotorEmulator::Send(CanBus& bus, int j, CanFrame frame, Clock::time_point now) {
   if (unit_(rng_) < config_.garble_probability) {
     protocol_->Garble(&frame, rng_);
     ++counters_.garbled;
   }
+  const double delay_ms = DelayMs(j, now);
   if (delay_ms > 0) {
     const auto delay = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(delay_ms / kMsPerS));

@@ -22,6 +22,7 @@
 #include "hw/mit_protocol.h"
 #include "hw/motor_bus.h"
 #include "hw/motor_protocol.h"
+#include "hw/odrive_protocol.h"
 #include "sim2d/motor.h"
 
 namespace hw::testing {
@@ -105,10 +106,10 @@ class TestProtocol final : public MotorProtocol {
     request.command = CommandOf(motor_.mount(request.joint), frame);
     return request;
   }
-  CanFrame EncodeReading(int joint, const MotorReading& reading) const override {
+  std::vector<CanFrame> EncodeReading(int joint, const MotorReading& reading) const override {
     CanFrame f = ReadingPayload(motor_.mount(joint), reading);
     f.id = kReadingBase + Node(joint);
-    return f;
+    return {f};
   }
   void Garble(CanFrame* frame, std::mt19937_64& rng) const override {
     switch (static_cast<int>(rng() % 3)) {
@@ -214,7 +215,7 @@ class TestProtocol final : public MotorProtocol {
 };
 
 /// The protocols the limb's safety tests run against.
-enum class ProtocolKind { kMit, kTestReplies, kTestCyclic };
+enum class ProtocolKind { kMit, kTestReplies, kTestCyclic, kOdrive };
 
 inline const char* ToString(ProtocolKind kind) {
   switch (kind) {
@@ -224,13 +225,28 @@ inline const char* ToString(ProtocolKind kind) {
       return "TestReplies";
     case ProtocolKind::kTestCyclic:
       return "TestCyclic";
+    case ProtocolKind::kOdrive:
+      return "Odrive";
   }
   return "?";
 }
 
+/// The motors each protocol's rigs emulate: the default section, or for ODrive the drive's cascade
+/// at the MIT law's stiffness (vel_gain = kd, pos_gain = kp/kd, no drive integrator, as
+/// experiments/motors/quickstart_odrive.yaml: the firmware's defaults hold no limb of this size).
+inline sim2d::MotorConfig MotorFor(ProtocolKind kind) {
+  sim2d::MotorConfig motor;
+  if (kind != ProtocolKind::kOdrive) return motor;
+  motor.model = "odrive_cascade";
+  motor.odrive_pos_gain_rad_s_per_rad = {2.0, 4.0, 15.0};
+  motor.odrive_vel_gain_nm_s_per_rad = {5.0, 5.0, 4.0};
+  motor.odrive_vel_integrator_gain_nm_per_rad = {0.0, 0.0, 0.0};
+  return motor;
+}
+
 inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind,
-                                                         const MotorBusConfig& bus = {},
-                                                         const sim2d::MotorConfig& motor = {}) {
+                                                         const MotorBusConfig& bus,
+                                                         const sim2d::MotorConfig& motor) {
   switch (kind) {
     case ProtocolKind::kMit:
       return std::make_unique<MitProtocol>(bus, motor);
@@ -238,8 +254,14 @@ inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind,
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kReplyPerCommand);
     case ProtocolKind::kTestCyclic:
       return std::make_unique<TestProtocol>(bus, motor, FeedbackMode::kCyclic);
+    case ProtocolKind::kOdrive:
+      return std::make_unique<OdriveProtocol>(bus, motor);
   }
   return nullptr;
+}
+/// `kind` on the default bus, over MotorFor(kind).
+inline std::unique_ptr<const MotorProtocol> MakeProtocol(ProtocolKind kind) {
+  return MakeProtocol(kind, MotorBusConfig{}, MotorFor(kind));
 }
 
 }  // namespace hw::testing
