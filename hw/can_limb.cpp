@@ -530,6 +530,7 @@ void CanLimb::Start() {
     }
   }
   omega_cmd_.setZero();
+  reference_.reset();
   for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
   missed_in_a_row_.fill(0);
   deadline_ = Clock::now();
@@ -576,15 +577,26 @@ void CanLimb::Reset(const sim2d::JointVector& q_home_rad) {
 }
 
 void CanLimb::Command(const sim2d::JointVector& omega_cmd_rad_s) {
+  if (reference_) {
+    // Leaving the reference: the velocity law's reference starts where the joints are measured.
+    for (int j = 0; j < sim2d::kNumJoints; ++j) controller_.ResetJoint(j, feedback_[j].q_rad);
+    reference_.reset();
+  }
   omega_cmd_ = omega_cmd_rad_s;
+}
+
+void CanLimb::CommandReference(const sim2d::JointReference& reference) {
+  reference_ = reference;
 }
 
 void CanLimb::HoldUntil(const std::atomic<bool>& release) {
   const sim2d::JointVector command = omega_cmd_;
+  const std::optional<sim2d::JointReference> reference = reference_;
   const double t_s = state_.t_s;
-  omega_cmd_.setZero();
+  Command(sim2d::JointVector::Zero());
   while (!release.load(std::memory_order_acquire)) Advance();
   omega_cmd_ = command;
+  reference_ = reference;
   state_.t_s = t_s;
 }
 
@@ -640,13 +652,25 @@ void CanLimb::Advance() {
   // Command: the safety layer, then the host's law (SimLimb's) per joint, in motor terms, from
   // the readings the poll brought in.
   const double dt = model_.control_period_s;
-  safe_omega_ = SafeOmega(omega_cmd_);
+  safe_omega_ = SafeOmega(reference_ ? reference_->omega_rad_s : omega_cmd_);
   const sim2d::JointVector lower = Eigen::Map<const sim2d::JointVector>(lower_rad_.data());
   const sim2d::JointVector upper = Eigen::Map<const sim2d::JointVector>(upper_rad_.data());
   sim2d::JointVector q;
   for (int j = 0; j < sim2d::kNumJoints; ++j) q[j] = feedback_[j].q_rad;
-  const sim2d::ImpedanceCommands laws = controller_.Step(
-      safe_omega_, q, dynamics_.BiasTorques(state_.q_rad, state_.omega_rad_s), lower, upper);
+  sim2d::ImpedanceCommands laws;
+  if (reference_) {
+    sim2d::JointReference safe = *reference_;
+    safe.omega_rad_s = safe_omega_;
+    // A non-finite feed-forward torque is dropped as a non-finite speed is.
+    for (int j = 0; j < sim2d::kNumJoints; ++j) {
+      if (!std::isfinite(safe.tau_ff_nm[j])) safe.tau_ff_nm[j] = 0.0;
+      if (!std::isfinite(safe.q_rad[j])) safe.q_rad[j] = q[j];
+    }
+    laws = controller_.Follow(safe, q, lower, upper);
+  } else {
+    laws = controller_.Step(safe_omega_, q, dynamics_.BiasTorques(state_.q_rad, state_.omega_rad_s),
+                            lower, upper);
+  }
   for (int j = 0; j < sim2d::kNumJoints; ++j) {
     last_sent_[j] = laws[j];
     bool nudged = false;

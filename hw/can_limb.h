@@ -150,6 +150,10 @@ class CanLimb final : public sim2d::Limb {
   void Reset(const sim2d::JointVector& q_home_rad) override;
   /// The joint speeds (rad/s) for the next Advance; the safety layer filters them there.
   void Command(const sim2d::JointVector& omega_cmd_rad_s) override;
+  /// The motors' reference (p_ref, ω_ref, τ_ff per joint) for every Advance until Command or Reset;
+  /// the safety layer filters it there: ω_ref as a speed command, p_ref within the soft limits and
+  /// the windup band around the measured angle.
+  void CommandReference(const sim2d::JointReference& reference) override;
   /// Sends one command per motor and waits for the control step's absolute deadline, collecting
   /// replies. Enabled or running only (demanded). @throws LimbStopped on any stop condition.
   void Advance() override;
@@ -162,7 +166,7 @@ class CanLimb final : public sim2d::Limb {
   /// Holds the limb where it is (zero speed, every control period, all safety checks on) until
   /// `release` is set, e.g. while `--step` waits for Enter: the motors are commanded throughout, so
   /// firmware that goes limp without commands does not drop the limb. The state's time and the
-  /// speed command are left as they were. @throws LimbStopped as Advance.
+  /// command (a speed or a reference) are left as they were. @throws LimbStopped as Advance.
   void HoldUntil(const std::atomic<bool>& release);
   /// Stops the limb on the caller's behalf (zero velocity, exit motor mode: stopped); no throw.
   void Shutdown();
@@ -278,6 +282,7 @@ class CanLimb final : public sim2d::Limb {
   std::array<double, sim2d::kNumJoints> drift_omega_before_rad_s_{};
   WarningSink warn_;
   sim2d::JointVector omega_cmd_ = sim2d::JointVector::Zero();
+  std::optional<sim2d::JointReference> reference_;  // the controller's, instead of omega_cmd_
   sim2d::JointVector safe_omega_ = sim2d::JointVector::Zero();
   sim2d::MotorController controller_;
   std::array<CanFrame, sim2d::kNumJoints> last_frames_{};

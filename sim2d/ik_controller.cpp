@@ -20,19 +20,47 @@ constexpr double kSearchWindowLeads = 4.0;
 
 }  // namespace
 
-IkController::IkController(const LimbConfig& limb, const LoadConfig& load, double gravity_m_s2,
-                           const ActionConfig& actions, const IkConfig& ik)
-    : limb_(limb), load_(load.Modelled()), gravity_m_s2_(gravity_m_s2), actions_(actions), ik_(ik) {
-  base::Check(ik_, "ik");
-  base::Check(actions_, "actions");
-  base::Check(limb_, "limb");
-  base::Check(load_, "load");
+namespace {
+// Checks the configs before a member is built from them (LimbDynamics demands valid ones).
+const LimbConfig& Checked(const LimbConfig& limb, const LoadConfig& load, const MotorConfig& motor,
+                          const ActionConfig& actions, const IkConfig& ik) {
+  base::Check(ik, "ik");
+  base::Check(actions, "actions");
+  base::Check(limb, "limb");
+  base::Check(load, "load");
+  base::Check(motor, "motor");
+  return limb;
 }
+}  // namespace
+
+IkController::IkController(const LimbConfig& limb, const LoadConfig& load, double gravity_m_s2,
+                           const MotorConfig& motor, const ActionConfig& actions,
+                           const IkConfig& ik)
+    : limb_(Checked(limb, load, motor, actions, ik)),
+      load_(load.Modelled()),
+      gravity_m_s2_(gravity_m_s2),
+      model_(limb, load.Modelled(), gravity_m_s2),
+      motor_(motor),
+      actions_(actions),
+      ik_(ik) {}
 
 void IkController::Reset(const TrackingEnv& env) {
   s_ref_m_ = 0.0;
   cycle_ = env.cycle();
   q_home_rad_ = env.q_home_rad();
+  // A chained cycle's reference goes on from the last one's, whose end is this one's start.
+  if (env.cycle() == 0 || !q_ref_rad_) {
+    q_ref_rad_ = env.limb_state().measured.q_rad;
+    qd_ref_rad_s_.setZero();
+    tau_integral_nm_.setZero();
+  }
+}
+
+JointVector IkController::FeedForwardTorque(const JointVector& q, const JointVector& qd,
+                                            const JointVector& qdd) const {
+  const JointVector armature = Eigen::Map<const JointVector>(motor_.armature_kg_m2.data());
+  return model_.InverseDynamics(q, qd, qdd) + armature.cwiseProduct(qdd) +
+         FrictionTorques(motor_, qd);
 }
 
 JointVector IkController::ResolvedRate(const JointVector& q, const Eigen::Vector2d& p_ref,
@@ -93,26 +121,51 @@ JointVector IkController::Limit(const JointVector& omega) const {
   return out;
 }
 
-JointVector IkController::Command(const TrackingEnv& env) {
-  const LimbState& s = env.limb_state();
-  const Eigen::Vector2d p = s.endpoint_W_m();
-  Eigen::Vector2d p_ref = env.target().p_W_m;
-  Eigen::Vector2d v_ff = Eigen::Vector2d::Zero();
+IkController::PathTarget IkController::NextPathTarget(const TrackingEnv& env) {
+  PathTarget t{env.target().p_W_m, Eigen::Vector2d::Zero()};
   if (ik_.mode == "track") {
     if (env.cycle() != cycle_) Reset(env);
     const GaitPath& path = env.path();
     const double dt = env.control_period_s();
     const double window = kSearchWindowLeads * ik_.max_lead_m;
-    const double s_closest = path.ArcLengthOf(p, s_ref_m_ - window, s_ref_m_ + window);
+    const double s_closest =
+        path.ArcLengthOf(env.limb_state().endpoint_W_m(), s_ref_m_ - window, s_ref_m_ + window);
     // The reference runs at the set speed but waits when the limb falls behind by max_lead_m.
     const double s_next =
         std::clamp(std::min(s_ref_m_ + ik_.path_speed_m_s * dt, s_closest + ik_.max_lead_m),
                    s_ref_m_, path.length());
-    p_ref = path.PointAt(s_ref_m_);
-    v_ff = (s_next - s_ref_m_) / dt * path.TangentAt(s_ref_m_);
+    t.p_W_m = path.PointAt(s_ref_m_);
+    t.v_W_m_s = (s_next - s_ref_m_) / dt * path.TangentAt(s_ref_m_);
     s_ref_m_ = s_next;
   }
-  return Limit(ResolvedRate(s.q_rad, p_ref, v_ff) + NullSpaceRate(s.q_rad));
+  return t;
+}
+
+JointVector IkController::Command(const TrackingEnv& env) {
+  const PathTarget t = NextPathTarget(env);
+  const JointVector& q = env.limb_state().q_rad;
+  return Limit(ResolvedRate(q, t.p_W_m, t.v_W_m_s) + NullSpaceRate(q));
+}
+
+JointReference IkController::Reference(const TrackingEnv& env) {
+  if (!q_ref_rad_) Reset(env);
+  const PathTarget t = NextPathTarget(env);
+  const JointVector q = *q_ref_rad_;
+  const JointVector qd = Limit(ResolvedRate(q, t.p_W_m, t.v_W_m_s) + NullSpaceRate(q));
+  const double dt = env.control_period_s();
+  const JointVector qdd = (qd - qd_ref_rad_s_) / dt;
+  const JointVector q_lead = q + ik_.reference_lead_s * qd;
+  // Integral action on the lag the readings show behind the reference of their time.
+  const JointVector lag = q - env.limb_state().measured.q_rad;
+  for (int j = 0; j < kNumJoints; ++j) {
+    tau_integral_nm_[j] =
+        std::clamp(tau_integral_nm_[j] + dt * ik_.integral_per_s * motor_.kp_nm_per_rad[j] * lag[j],
+                   -ik_.integral_limit_nm, ik_.integral_limit_nm);
+  }
+  JointReference r{q_lead, qd, FeedForwardTorque(q_lead, qd, qdd) + tau_integral_nm_};
+  q_ref_rad_ = q + dt * qd;
+  qd_ref_rad_s_ = qd;
+  return r;
 }
 
 }  // namespace sim2d

@@ -1,7 +1,9 @@
 #pragma once
-/// The limb as the tracking task sees it: three velocity-controlled joints (J1 hip, J2 knee, J3
-/// ankle). Both the Box2D limb (`SimLimb`) and the real limb on the CAN bus (`hw::CanLimb`)
-/// implement it.
+/// The limb as the tracking task sees it: three motor-driven joints (J1 hip, J2 knee, J3 ankle),
+/// commanded by a joint speed (the host's velocity law builds the motors' command from it, as for
+/// the DQN) or by a whole joint reference (position, speed and feed-forward torque, as the IK
+/// baseline sends). Both the Box2D limb (`SimLimb`) and the real limb on the CAN bus
+/// (`hw::CanLimb`) implement it.
 ///
 /// Frames and signs (docs/design.md §3): W is the rig frame, origin on the ground line below the
 /// hip, x forward, y up. q1 is link 1's angle from straight down, q2 and q3 each link's angle
@@ -70,6 +72,16 @@ struct LimbState {
   void MeasureExactly() { measured = {q_rad, omega_rad_s, endpoint_W_m()}; }
 };
 
+/// What a controller that plans the joints' motion itself asks of each motor (docs/design.md §3):
+/// the impedance command's position, velocity and feed-forward torque, joint side. The gains stay
+/// the motor section's (motor.kp_nm_per_rad, motor.kd_nm_s_per_rad); the limb bounds the position
+/// as it bounds the velocity law's reference.
+struct JointReference {
+  JointVector q_rad = JointVector::Zero();        ///< position reference p_ref, rad
+  JointVector omega_rad_s = JointVector::Zero();  ///< velocity reference ω_ref, rad/s
+  JointVector tau_ff_nm = JointVector::Zero();    ///< feed-forward torque τ_ff, N·m
+};
+
 /// The ramp obstacle's placement: a trapezoid standing on the ground, its base starting at x0_m.
 /// Its dimensions come from TerrainConfig.
 struct RampPlacement {
@@ -84,8 +96,13 @@ class Limb {
   /// at 0.
   /// @throws std::runtime_error if the limb cannot get there (a real limb out of range, say).
   virtual void Reset(const JointVector& q_home_rad) = 0;
-  /// Sets the joint speed command (rad/s) held through the next Advance.
+  /// Sets the joint speed command (rad/s) held until replaced: the host's velocity law turns it
+  /// into the motors' command at every Advance.
   virtual void Command(const JointVector& omega_cmd_rad_s) = 0;
+  /// Sets the motors' reference (p_ref, ω_ref and τ_ff of every joint's law) held until replaced
+  /// or until Command or Reset; sent as it is but for the limb's bounds (the position within the
+  /// joints' limits and the windup band, the speed within the velocity limit).
+  virtual void CommandReference(const JointReference& reference) = 0;
   /// Advances one control step (control_period_s) under the current command.
   virtual void Advance() = 0;
   virtual const LimbState& state() const = 0;

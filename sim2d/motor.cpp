@@ -51,27 +51,42 @@ void MotorController::Reset(const JointVector& q_rad) {
   p_ref_ = q_rad;
 }
 
+double MotorController::Bounded(int j, double p_rad, double q_rad, double lower_rad,
+                                double upper_rad) const {
+  const double kp = config_.kp_nm_per_rad[j];
+  // The reference is bounded before the windup band, so a joint pushed past a bound by more than
+  // the band gets a reference within the band, not at the bound.
+  if (kp > 0) {
+    const double windup = config_.windup_limit_factor * config_.joint_torque_limit_nm(j) / kp;
+    return std::clamp(std::clamp(p_rad, lower_rad, upper_rad), q_rad - windup, q_rad + windup);
+  }
+  // No position term: the reference just follows the joint (within the bounds).
+  return std::clamp(q_rad, lower_rad, upper_rad);
+}
+
 ImpedanceCommands MotorController::Step(const JointVector& omega_cmd_rad_s,
                                         const JointVector& q_measured_rad,
                                         const JointVector& bias_nm, const JointVector& p_lower_rad,
                                         const JointVector& p_upper_rad) {
   ImpedanceCommands commands;
   for (int j = 0; j < kNumJoints; ++j) {
-    const double kp = config_.kp_nm_per_rad[j];
-    const double q = q_measured_rad[j];
-    // The integrated reference is bounded before the windup band, so a joint pushed past a bound
-    // by more than the band gets a reference within the band, not at the bound.
-    p_ref_[j] =
-        std::clamp(p_ref_[j] + period_s_ * omega_cmd_rad_s[j], p_lower_rad[j], p_upper_rad[j]);
-    if (kp > 0) {
-      const double windup = config_.windup_limit_factor * config_.joint_torque_limit_nm(j) / kp;
-      p_ref_[j] = std::clamp(p_ref_[j], q - windup, q + windup);
-    } else {
-      // No position term: the reference just follows the joint (within the bounds).
-      p_ref_[j] = std::clamp(q, p_lower_rad[j], p_upper_rad[j]);
-    }
-    commands[j] = {p_ref_[j], omega_cmd_rad_s[j], kp, config_.kd_nm_s_per_rad[j],
-                   config_.bias_feedforward ? bias_nm[j] : 0.0};
+    p_ref_[j] = Bounded(j, p_ref_[j] + period_s_ * omega_cmd_rad_s[j], q_measured_rad[j],
+                        p_lower_rad[j], p_upper_rad[j]);
+    commands[j] = {p_ref_[j], omega_cmd_rad_s[j], config_.kp_nm_per_rad[j],
+                   config_.kd_nm_s_per_rad[j], config_.bias_feedforward ? bias_nm[j] : 0.0};
+  }
+  return commands;
+}
+
+ImpedanceCommands MotorController::Follow(const JointReference& reference,
+                                          const JointVector& q_measured_rad,
+                                          const JointVector& p_lower_rad,
+                                          const JointVector& p_upper_rad) {
+  ImpedanceCommands commands;
+  for (int j = 0; j < kNumJoints; ++j) {
+    p_ref_[j] = Bounded(j, reference.q_rad[j], q_measured_rad[j], p_lower_rad[j], p_upper_rad[j]);
+    commands[j] = {p_ref_[j], reference.omega_rad_s[j], config_.kp_nm_per_rad[j],
+                   config_.kd_nm_s_per_rad[j], reference.tau_ff_nm[j]};
   }
   return commands;
 }

@@ -195,9 +195,19 @@ class MotorController {
   ImpedanceCommands Step(const JointVector& omega_cmd_rad_s, const JointVector& q_measured_rad,
                          const JointVector& bias_nm, const JointVector& p_lower_rad,
                          const JointVector& p_upper_rad);
+  /// The commands that put each joint under `reference` (a controller's own p_ref, ω_ref and
+  /// τ_ff, with the configured gains): p_ref bounded as Step bounds its integrated reference (the
+  /// bounds, then the windup band around `q_measured_rad`), ω_ref and τ_ff as given. The reference
+  /// kept is the p_ref sent, so a later Step integrates on from it.
+  ImpedanceCommands Follow(const JointReference& reference, const JointVector& q_measured_rad,
+                           const JointVector& p_lower_rad, const JointVector& p_upper_rad);
   const JointVector& p_ref_rad() const { return p_ref_; }
 
  private:
+  // Joint j's position reference `p_rad` within [lower, upper] and the windup band around the
+  // measured `q_rad` (with kp = 0, the measured angle within the bounds).
+  double Bounded(int j, double p_rad, double q_rad, double lower_rad, double upper_rad) const;
+
   MotorConfig config_;
   double period_s_;
   JointVector p_ref_ = JointVector::Zero();

@@ -246,6 +246,21 @@ struct IkConfig {
   double barrier_weight_nm_per_m2{1e4};
   /// A DQN-like controller.
   bool quantize{false};
+  /// `impedance`: the whole motor command (docs/design.md §3) — the joint reference the IK
+  /// integrates, its speed and the model's inverse-dynamics torque as τ_ff, so the motors' PD only
+  /// corrects what the model misses; `velocity`: the joint speed through the host's velocity law,
+  /// as the DQN commands (the baseline before issue 24).
+  std::string command{"impedance"};
+  /// `impedance`: the position sent leads the reference by this much of its speed, s — a command
+  /// answers the state read one latency earlier and is held for a control period, so it should
+  /// hold the reference of the middle of the time it acts (motor.latency_s + half a period).
+  double reference_lead_s{0.007};
+  /// `impedance`: integral action on the joints' lag behind the reference, τ_I = λ·kp·∫(q_r − q)
+  /// added to τ_ff, so what the model and the wire miss (friction, the payload, the fields'
+  /// truncation) leaves no steady error; λ is per second, the joint's own kp scales it.
+  double integral_per_s{2.0};
+  /// `impedance`: |τ_I| at most this, N·m (a blocked joint does not wind it up).
+  double integral_limit_nm{3.0};
 
   template <class V>
   void Describe(V& v) {
@@ -271,6 +286,15 @@ struct IkConfig {
     v.Field("barrier_weight_nm_per_m2", barrier_weight_nm_per_m2, "N·m/m²", Range::Closed(0, 1e8),
             "weight of the ground barrier in the null-space cost");
     v.Flag("quantize", quantize, "quantise the commands to actions.levels_rad_s");
+    v.Choice("command", command, {"impedance", "velocity"},
+             "impedance: joint position, speed and inverse-dynamics torque; velocity: the speed "
+             "through the host's velocity law (as the DQN)");
+    v.Field("reference_lead_s", reference_lead_s, "s", Range::Closed(0, 0.1),
+            "impedance: the position sent leads the joint reference by this much of its speed");
+    v.Field("integral_per_s", integral_per_s, "1/s", Range::Closed(0, 100),
+            "impedance: integral action on the joints' lag, λ in τ_I = λ·kp·∫(q_ref − q) dt");
+    v.Field("integral_limit_nm", integral_limit_nm, "N·m", Range::Closed(0, 1000),
+            "impedance: the integral torque's bound per joint");
   }
 };
 

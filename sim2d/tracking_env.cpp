@@ -317,7 +317,14 @@ StepResult TrackingEnv::StepCommand(const JointVector& omega_cmd) {
   return Advance(omega_cmd.cwiseMax(-limit).cwiseMin(limit));
 }
 
-StepResult TrackingEnv::Advance(const JointVector& cmd) {
+StepResult TrackingEnv::StepReference(const JointReference& reference) {
+  const double limit = limb_config_.velocity_limit_rad_s;
+  JointReference bounded = reference;
+  bounded.omega_rad_s = reference.omega_rad_s.cwiseMax(-limit).cwiseMin(limit);
+  return Advance(bounded.omega_rad_s, &bounded);
+}
+
+StepResult TrackingEnv::Advance(const JointVector& cmd, const JointReference* reference) {
   GAITLAB_DEMAND(!done_ && "Step after the attempt ended: call Reset or ContinueNextCycle");
   const RewardConfig& w = task_.reward;
   const int n_points = gait_.points_per_cycle();
@@ -325,7 +332,11 @@ StepResult TrackingEnv::Advance(const JointVector& cmd) {
   const double d_before = (target.p_W_m - limb_.state().measured.endpoint_W_m).norm();
 
   // Act
-  limb_.Command(cmd);
+  if (reference != nullptr) {
+    limb_.CommandReference(*reference);
+  } else {
+    limb_.Command(cmd);
+  }
   limb_.Advance();
   // The task is judged and rewarded on what the sensors report, as on the real limb; the metrics
   // (path_err_m, endpoint_W_m) record the truth.

@@ -148,6 +148,11 @@ class TrackingEnv {
   /// One control step with a continuous joint speed command (rad/s), clamped to the limb's velocity
   /// limit; for controllers other than the DQN.
   StepResult StepCommand(const JointVector& omega_cmd_rad_s);
+  /// One control step under a whole joint reference (Limb::CommandReference: position, speed and
+  /// feed-forward torque), its speed clamped to the limb's velocity limit; for a controller that
+  /// plans the joints' motion itself (the IK baseline). The step's command (StepInfo's
+  /// omega_cmd_rad_s, the state's previous commands) is the reference's speed.
+  StepResult StepReference(const JointReference& reference);
   /// After a step that completed a cycle: goes on into the next cycle without re-posing the limb
   /// (ground offset advanced, target point 1, the ramp kept and the whole plan over it; with
   /// ramp.per_cycle the ramp leaves once the foot is clear and the cycle draws its own). Returns
@@ -209,7 +214,8 @@ class TrackingEnv {
   std::vector<GaitPoint> FullPlan() const;
   double GroundOffsetAt(const Eigen::Vector2d& p_W_m) const;
   Eigen::VectorXd StateFor(const Eigen::Vector2d& target_W_m) const;
-  StepResult Advance(const JointVector& omega_cmd_rad_s);
+  // One step under the speed command, or under `reference` (whose speed is the command) if given.
+  StepResult Advance(const JointVector& omega_cmd_rad_s, const JointReference* reference = nullptr);
 
   Limb& limb_;
   LimbConfig limb_config_;

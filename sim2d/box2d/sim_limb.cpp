@@ -58,7 +58,9 @@ bool AllFinite(const LimbState& s) {
   return s.q_rad.allFinite() && s.omega_rad_s.allFinite() && s.tau_nm.allFinite();
 }
 
-enum class JointMode { kVelocity, kImpedance };
+// kHost: under the host's law (the velocity law, or the controller's reference); kImpedance: a
+// raw motor command (SetImpedance).
+enum class JointMode { kHost, kImpedance };
 
 }  // namespace
 
@@ -84,7 +86,7 @@ struct SimLimb::Impl {
   void ControlStep();
   void ReadJoints(JointVector& q, JointVector& omega) const;
   void Measure();
-  void QueueCommand(const JointVector& omega_cmd);
+  void QueueCommand();
 
   // As configured, and as they act this attempt (the variation applied).
   SimConfig sim;
@@ -124,6 +126,7 @@ struct SimLimb::Impl {
   ImpedanceCommands active{};
   std::array<JointMode, kNumJoints> mode{};
   JointVector omega_cmd = JointVector::Zero();  // the velocity command, held until replaced
+  std::optional<JointReference> reference;      // the controller's, instead of the velocity law
   ImpedanceCommands impedance{};
   std::mt19937_64 noise_rng;
   LimbState state;
@@ -353,11 +356,13 @@ void SimLimb::Impl::Measure() {
   m.endpoint_W_m = ForwardKinematics(limb, m.q_rad)[kNumJoints];
 }
 
-void SimLimb::Impl::QueueCommand(const JointVector& omega_cmd) {
+void SimLimb::Impl::QueueCommand() {
   const Measurement& m = state.measured;
-  const JointVector bias = model.BiasTorques(m.q_rad, m.omega_rad_s);
   const JointVector unbounded = JointVector::Constant(std::numeric_limits<double>::infinity());
-  ImpedanceCommands commands = controller.Step(omega_cmd, m.q_rad, bias, -unbounded, unbounded);
+  ImpedanceCommands commands =
+      reference ? controller.Follow(*reference, m.q_rad, -unbounded, unbounded)
+                : controller.Step(omega_cmd, m.q_rad, model.BiasTorques(m.q_rad, m.omega_rad_s),
+                                  -unbounded, unbounded);
   for (int i = 0; i < kNumJoints; ++i)
     commands[i] = wire->CommandOverTheWire(motor, i, commands[i]);
   queue.push_back({state.t_s + plant_motor.latency_s, commands});
@@ -421,12 +426,13 @@ void SimLimb::Reset(const JointVector& q_home_rad) {
   m.ReadJoints(m.state.q_rad, m.state.omega_rad_s);
   m.state.p_W_m = ForwardKinematics(m.limb, m.state.q_rad);
   m.state.MeasureExactly();
-  m.mode.fill(JointMode::kVelocity);
+  m.mode.fill(JointMode::kHost);
   m.omega_cmd.setZero();
+  m.reference.reset();
   // The motors start under a hold command at once: nothing was in flight before the reset.
   m.controller.Reset(q_home_rad);
   m.queue.clear();
-  m.QueueCommand(JointVector::Zero());
+  m.QueueCommand();
   m.active = m.queue.front().commands;
   m.queue.clear();
   // Settle under a hold command: joint impulses and contacts warm up, the pose stays put.
@@ -438,15 +444,28 @@ void SimLimb::Command(const JointVector& omega_cmd_rad_s) {
   Impl& m = *impl_;
   const double limit = m.limb.velocity_limit_rad_s;
   for (int i = 0; i < kNumJoints; ++i) {
-    if (m.mode[i] != JointMode::kVelocity) {
+    if (m.mode[i] != JointMode::kHost || m.reference) {
       // Entering velocity mode: the position reference starts where the joint is measured.
-      m.mode[i] = JointMode::kVelocity;
+      m.mode[i] = JointMode::kHost;
       m.controller.ResetJoint(i, m.state.measured.q_rad[i]);
     }
     // NaN commands become 0 (std::clamp would pass them through).
     const double w = std::isfinite(omega_cmd_rad_s[i]) ? omega_cmd_rad_s[i] : 0.0;
     m.omega_cmd[i] = std::clamp(w, -limit, limit);
   }
+  m.reference.reset();
+}
+
+void SimLimb::CommandReference(const JointReference& reference) {
+  Impl& m = *impl_;
+  // The controller's numbers go out over the wire as bounded fixed point: a non-finite one is a
+  // bug.
+  GAITLAB_DEMAND(reference.q_rad.allFinite() && reference.omega_rad_s.allFinite() &&
+                 reference.tau_ff_nm.allFinite());
+  const double limit = m.limb.velocity_limit_rad_s;
+  m.mode.fill(JointMode::kHost);
+  m.reference = reference;
+  m.reference->omega_rad_s = reference.omega_rad_s.cwiseMax(-limit).cwiseMin(limit);
 }
 
 void SimLimb::SetVariation(const PlantVariation& variation) {
@@ -470,8 +489,8 @@ void SimLimb::Advance() {
   Impl& m = *impl_;
   // The host's law runs once per control step on the latest readings, for the command held.
   if (std::any_of(m.mode.begin(), m.mode.end(),
-                  [](JointMode mode) { return mode == JointMode::kVelocity; })) {
-    m.QueueCommand(m.omega_cmd);
+                  [](JointMode mode) { return mode == JointMode::kHost; })) {
+    m.QueueCommand();
   }
   m.ControlStep();
 }

@@ -20,8 +20,9 @@
 
 namespace sim2d::box2d {
 
-/// The simulated limb on Box2D. Joints are in velocity mode after construction, Reset and Command;
-/// SetImpedance puts one joint under a raw motor command until the next Command or Reset.
+/// The simulated limb on Box2D. Joints are in velocity mode after construction, Reset and Command,
+/// under the controller's reference after CommandReference; SetImpedance puts one joint under a
+/// raw motor command until the next Command, CommandReference or Reset.
 class SimLimb final : public Plant {
  public:
   /// Checks every config (base::Check) and poses the limb at rest mid-range; call Reset to start
@@ -43,6 +44,10 @@ class SimLimb final : public Plant {
   /// from the measured state, through the wire (motor.quantize); that command acts
   /// motor.latency_s later.
   void Command(const JointVector& omega_cmd_rad_s) override;
+  /// Every joint under the controller's reference (its speed clamped as Command's), held until
+  /// replaced, or until Command or Reset: at every Advance it goes out as the motors' command (the
+  /// configured gains) through the wire, motor.latency_s before it acts, as Command's does.
+  void CommandReference(const JointReference& reference) override;
   /// Puts joint (0-based) under the motor's law with this command at once (no latency, no
   /// quantising: the motor emulator passes what came over its own wire). Held until replaced, or
   /// until Command or Reset.

@@ -27,6 +27,11 @@ class FakeLimb final : public Limb {
     Update();
   }
   void Command(const JointVector& omega_cmd_rad_s) override { cmd_ = omega_cmd_rad_s; }
+  /// Moves at the reference's speed, as Command does, and keeps the reference.
+  void CommandReference(const JointReference& reference) override {
+    cmd_ = reference.omega_rad_s;
+    reference_ = reference;
+  }
   void Advance() override {
     state_.q_rad += cmd_ * dt_;
     state_.omega_rad_s = cmd_;
@@ -44,6 +49,8 @@ class FakeLimb final : public Limb {
 
   const std::optional<RampGeometry>& ramp() const { return ramp_; }
   const JointVector& command() const { return cmd_; }
+  /// The last CommandReference's reference, if any.
+  const std::optional<JointReference>& reference() const { return reference_; }
 
   // Test hooks.
   std::optional<JointVector> tau_override;  ///< torques reported instead of the static ones
@@ -91,6 +98,7 @@ class FakeLimb final : public Limb {
   double dt_;
   LimbState state_;
   JointVector cmd_ = JointVector::Zero();
+  std::optional<JointReference> reference_;
   std::optional<RampGeometry> ramp_;
 };
 

@@ -70,7 +70,7 @@ TEST(IkControllerTest, OneStepCutsTheErrorByTheFirstOrderAmount) {
   c.damping_m = 0.0;
   c.max_speed_rad_s = 20.0;
   c.kp_per_s = 20.0;
-  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, MotorConfig{}, task.actions, c);
   env.Reset();
   ik.Reset(env);
   const Eigen::Vector2d target = env.target().p_W_m;
@@ -86,7 +86,8 @@ TEST(IkControllerTest, OneStepCutsTheErrorByTheFirstOrderAmount) {
   // Damping shortens the step.
   IkConfig damped = c;
   damped.damping_m = 0.05;
-  const IkController ik_damped(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, damped);
+  const IkController ik_damped(limb, LoadConfig{}, terrain.gravity_m_s2, MotorConfig{},
+                               task.actions, damped);
   const JointVector q = fake.state().q_rad;
   const Eigen::Vector2d v_exact = EndpointJacobian(limb, q) * ik.ResolvedRate(q, target, {0, 0});
   const Eigen::Vector2d v_damped =
@@ -101,7 +102,7 @@ TEST(IkControllerTest, NullSpaceStepKeepsTheEndpointAndLowersTheCost) {
   load.mass_kg = 3.0;
   IkConfig c;
   c.null_space_gain = 0.5;
-  const IkController ik(limb, load, 9.81, ActionConfig{}, c);
+  const IkController ik(limb, load, 9.81, MotorConfig{}, ActionConfig{}, c);
   for (const JointVector& q :
        {JointVector(0.47, -1.30, 0.50), JointVector(0.2, -0.6, 0.3), JointVector(0.8, -1.6, 0.2)}) {
     const JointVector qd = ik.NullSpaceRate(q);
@@ -128,17 +129,17 @@ TEST(IkControllerTest, NullSpaceStepKeepsTheEndpointAndLowersTheCost) {
 TEST(IkControllerTest, LimitKeepsDirectionAndQuantises) {
   IkConfig c;
   c.max_speed_rad_s = 0.5;
-  const IkController ik(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+  const IkController ik(LimbConfig{}, LoadConfig{}, 9.81, MotorConfig{}, ActionConfig{}, c);
   const JointVector out = ik.Limit(JointVector(2.0, -1.0, 0.5));
   EXPECT_DOUBLE_EQ(out.cwiseAbs().maxCoeff(), 0.5);
   EXPECT_NEAR(out.normalized().dot(JointVector(2.0, -1.0, 0.5).normalized()), 1.0, 1e-15);
   EXPECT_EQ(ik.Limit(JointVector(0.1, -0.2, 0.3)), JointVector(0.1, -0.2, 0.3));
   c.quantize = true;
-  const IkController q(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+  const IkController q(LimbConfig{}, LoadConfig{}, 9.81, MotorConfig{}, ActionConfig{}, c);
   EXPECT_EQ(q.Limit(JointVector(0.1, -0.3, 0.45)), JointVector(0.0, -0.5, 0.5));
   c.mode = "spline";
   try {
-    IkController bad(LimbConfig{}, LoadConfig{}, 9.81, ActionConfig{}, c);
+    IkController bad(LimbConfig{}, LoadConfig{}, 9.81, MotorConfig{}, ActionConfig{}, c);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ik.mode"), std::string::npos);
@@ -154,7 +155,7 @@ TEST(IkControllerTest, TracksACycleOnTheFakeLimbInBothModes) {
   for (const char* mode : {"points", "track"}) {
     IkConfig c;
     c.mode = mode;
-    IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+    IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, MotorConfig{}, task.actions, c);
     const Rollout r = RunCycle(env, ik);
     EXPECT_TRUE(r.completed) << mode << " " << ToString(r.cause);
     EXPECT_LT(r.rms_path_err_m, 0.001) << mode;
@@ -162,7 +163,7 @@ TEST(IkControllerTest, TracksACycleOnTheFakeLimbInBothModes) {
   // Track mode takes about the path length over the reference speed.
   IkConfig c;
   c.mode = "track";
-  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, task.actions, c);
+  IkController ik(limb, LoadConfig{}, terrain.gravity_m_s2, MotorConfig{}, task.actions, c);
   const Rollout r = RunCycle(env, ik);
   const double expected_steps = env.path().length() / c.path_speed_m_s / 0.01;
   EXPECT_NEAR(r.steps, expected_steps, 0.05 * expected_steps);
@@ -181,7 +182,7 @@ TEST_P(IkOnPlantTest, TracksAndNullSpaceBalancesTorque) {
   TrackingEnv env(*plant, limb, terrain, task, 1);
   IkConfig c;
   c.mode = "track";
-  IkController plain(limb, load, terrain.gravity_m_s2, task.actions, c);
+  IkController plain(limb, load, terrain.gravity_m_s2, MotorConfig{}, task.actions, c);
   // The third cycle: the balancing needs a cycle or two to move the posture away from home.
   const Rollout a = RunCycle(env, plain, 3);
   ASSERT_TRUE(a.completed) << ToString(a.cause);
@@ -189,7 +190,7 @@ TEST_P(IkOnPlantTest, TracksAndNullSpaceBalancesTorque) {
   // 0.68 mm balanced (the speed lags its command by friction/kd until the integral catches up).
   EXPECT_LT(a.rms_path_err_m, 0.001);
   c.null_space_gain = 0.2;
-  IkController balanced(limb, load, terrain.gravity_m_s2, task.actions, c);
+  IkController balanced(limb, load, terrain.gravity_m_s2, MotorConfig{}, task.actions, c);
   const Rollout b = RunCycle(env, balanced, 3);
   ASSERT_TRUE(b.completed) << ToString(b.cause);
   EXPECT_LT(b.rms_path_err_m, 0.001);

@@ -70,6 +70,7 @@ class JointPlant final : public Plant {
     Pose(q_home_rad);
     impedance_mode_.fill(false);
     omega_cmd_.setZero();
+    reference_.reset();
     controller_.Reset(q_home_rad);
     queue_.clear();
     active_ = HostCommands(JointVector::Zero());
@@ -79,11 +80,18 @@ class JointPlant final : public Plant {
   void Command(const JointVector& omega_cmd_rad_s) override {
     const double limit = limb_.velocity_limit_rad_s;
     for (int i = 0; i < kNumJoints; ++i) {
-      if (impedance_mode_[i]) controller_.ResetJoint(i, state_.measured.q_rad[i]);
+      if (impedance_mode_[i] || reference_) controller_.ResetJoint(i, state_.measured.q_rad[i]);
       impedance_mode_[i] = false;
       const double w = std::isfinite(omega_cmd_rad_s[i]) ? omega_cmd_rad_s[i] : 0.0;
       omega_cmd_[i] = std::clamp(w, -limit, limit);
     }
+    reference_.reset();
+  }
+  void CommandReference(const JointReference& reference) override {
+    const double limit = limb_.velocity_limit_rad_s;
+    impedance_mode_.fill(false);
+    reference_ = reference;
+    reference_->omega_rad_s = reference.omega_rad_s.cwiseMax(-limit).cwiseMin(limit);
   }
   void Advance() override {
     if (std::count(impedance_mode_.begin(), impedance_mode_.end(), true) < kNumJoints) {
@@ -180,8 +188,11 @@ class JointPlant final : public Plant {
   ImpedanceCommands HostCommands(const JointVector& omega_cmd) {
     const Measurement& m = state_.measured;
     const JointVector unbounded = JointVector::Constant(std::numeric_limits<double>::infinity());
-    ImpedanceCommands commands = controller_.Step(
-        omega_cmd, m.q_rad, model_.BiasTorques(m.q_rad, m.omega_rad_s), -unbounded, unbounded);
+    ImpedanceCommands commands =
+        reference_
+            ? controller_.Follow(*reference_, m.q_rad, -unbounded, unbounded)
+            : controller_.Step(omega_cmd, m.q_rad, model_.BiasTorques(m.q_rad, m.omega_rad_s),
+                               -unbounded, unbounded);
     for (int i = 0; i < kNumJoints; ++i) {
       commands[i] = wire_->CommandOverTheWire(motor_, i, commands[i]);
     }
@@ -221,6 +232,7 @@ class JointPlant final : public Plant {
   ImpedanceCommands impedance_{};
   std::array<bool, kNumJoints> impedance_mode_{};
   JointVector omega_cmd_ = JointVector::Zero();
+  std::optional<JointReference> reference_;  // the controller's, instead of the velocity law
   std::mt19937_64 noise_rng_;
   LimbState state_;
 };
