@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -241,6 +242,66 @@ TEST(CanLimbTest, FollowsCommandedSpeedsThroughTheEmulator) {
     rig.StopEmulator(/*drain=*/false);
     const JointVector sim_q = rig.sim.state().q_rad;
     EXPECT_LE((sim_q - limb.state().q_rad).cwiseAbs().maxCoeff(), 0.4 * 0.02 + 0.002);
+  });
+}
+
+// A controller's whole reference goes to the emulated motors as it was set: the frames the
+// emulator receives carry its position, speed and feed-forward torque (within a field's step) and
+// the motor section's gains; a speed command afterwards is the velocity law's again.
+TEST(CanLimbTest, AReferenceReachesTheEmulatedMotorsAsSent) {
+  Rig rig(EmulatorConfig{}, Rig::Transport::kMemory);
+  std::atomic<bool> stop{false};
+  CanLimb limb(CanLimbConfig{}, LimbModel{}, *rig.limb_bus, &stop);
+  const sim2d::MotorConfig motor;
+  const sim2d::MotorRanges& r = motor.ranges;
+  testing::RunRealtime([&] {
+    limb.Reset(ClearPose());
+    const JointVector q = limb.state().q_rad;
+    const sim2d::JointReference reference{q + JointVector(0.01, -0.01, 0.005),
+                                          JointVector(0.1, -0.1, 0.05),
+                                          JointVector(0.5, -0.25, 1.125)};
+    limb.CommandReference(reference);
+    limb.Advance();
+    for (int j = 0; j < 3; ++j) {
+      const sim2d::ImpedanceCommand& sent = limb.last_commands()[j];
+      EXPECT_EQ(sent.p_ref_rad, reference.q_rad[j]);
+      EXPECT_EQ(sent.omega_ref_rad_s, reference.omega_rad_s[j]);
+      EXPECT_EQ(sent.kp_nm_per_rad, motor.kp_nm_per_rad[j]);
+      EXPECT_EQ(sent.kd_nm_s_per_rad, motor.kd_nm_s_per_rad[j]);
+      EXPECT_EQ(sent.tau_ff_nm, reference.tau_ff_nm[j]);
+    }
+    // Back to speeds: the velocity law's reference starts from the measured angles, its τ_ff is
+    // the model's bias again.
+    limb.Command(JointVector::Zero());
+    limb.Advance();
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(limb.last_commands()[j].p_ref_rad, q[j], 0.01) << "joint " << j;
+      EXPECT_NE(limb.last_commands()[j].tau_ff_nm, reference.tau_ff_nm[j]) << "joint " << j;
+    }
+    rig.StopEmulator();
+    // Each step sends its command and polls with it again: the reference's are the third last.
+    std::array<std::vector<MitCommand>, 3> received;
+    for (const WireEvent& e : rig.emulator->wire()) {
+      if (e.sent || e.frame.len != kMitCommandLen ||
+          ClassifySpecial(std::span(e.frame.data.data(), 8)))
+        continue;
+      received[e.frame.can_id() - 1].push_back(
+          UnpackCommand(std::span(e.frame.data.data(), 8), sim2d::MotorRanges{}));
+    }
+    const double p_step = (r.p_max_rad - r.p_min_rad) / ((1 << kMitPositionBits) - 1);
+    const double v_step = (r.v_max_rad_s - r.v_min_rad_s) / ((1 << kMitVelocityBits) - 1);
+    const double t_step = (r.t_max_nm - r.t_min_nm) / ((1 << kMitTorqueBits) - 1);
+    const double kp_step = (r.kp_max - r.kp_min) / ((1 << kMitGainBits) - 1);
+    const double kd_step = (r.kd_max - r.kd_min) / ((1 << kMitGainBits) - 1);
+    for (int j = 0; j < 3; ++j) {
+      ASSERT_GE(received[j].size(), 4u) << "joint " << j;
+      const MitCommand& c = received[j][received[j].size() - 3];
+      EXPECT_NEAR(c.p_rad, reference.q_rad[j], p_step) << "joint " << j;
+      EXPECT_NEAR(c.v_rad_s, reference.omega_rad_s[j], v_step) << "joint " << j;
+      EXPECT_NEAR(c.tau_ff_nm, reference.tau_ff_nm[j], t_step) << "joint " << j;
+      EXPECT_NEAR(c.kp, motor.kp_nm_per_rad[j], kp_step) << "joint " << j;
+      EXPECT_NEAR(c.kd, motor.kd_nm_s_per_rad[j], kd_step) << "joint " << j;
+    }
   });
 }
 

@@ -1,7 +1,9 @@
 #include "sim2d/ik_controller.h"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <numbers>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -31,7 +33,8 @@ struct Rollout {
 };
 
 /// `cycles` cycles from Reset under the controller; the figures are those of the last cycle.
-Rollout RunCycle(TrackingEnv& env, IkController& ik, int cycles = 1, int max_steps = 5000) {
+Rollout RunCycle(TrackingEnv& env, IkController& ik, int cycles = 1, int max_steps = 5000,
+                 bool reference = false) {
   env.Reset();
   ik.Reset(env);
   Rollout out;
@@ -47,7 +50,7 @@ Rollout RunCycle(TrackingEnv& env, IkController& ik, int cycles = 1, int max_ste
     out.steps = 0;
     se = td = 0.0;
     while (!r.done() && out.steps < max_steps) {
-      r = env.StepCommand(ik.Command(env));
+      r = reference ? env.StepReference(ik.Reference(env)) : env.StepCommand(ik.Command(env));
       se += r.info.path_err_m * r.info.path_err_m;
       td += r.info.torque_diff_nm;
       ++out.steps;
@@ -169,6 +172,99 @@ TEST(IkControllerTest, TracksACycleOnTheFakeLimbInBothModes) {
   EXPECT_NEAR(r.steps, expected_steps, 0.05 * expected_steps);
 }
 
+// The feed-forward torque by hand, on the straight limb held horizontal (q1 = 90°): its statics,
+// the whole limb's inertia about the hip, and the hip's friction.
+TEST(IkControllerTest, FeedForwardTorqueIsTheModelsInverseDynamicsByHand) {
+  const LimbConfig limb;
+  LoadConfig load;
+  load.mass_kg = 3.0;
+  const MotorConfig motor;
+  const double g = 9.81;
+  const IkController ik(limb, load, g, motor, ActionConfig{}, IkConfig{});
+  const JointVector q(std::numbers::pi / 2, 0, 0);
+  const auto& L = limb.link_length_m;
+  const auto& m = limb.link_mass_kg;
+  const double M = load.mass_kg;
+  // Each joint holds the links below it (uniform rods) and the payload at the endpoint.
+  const JointVector statics =
+      g * JointVector(m[0] * L[0] / 2 + m[1] * (L[0] + L[1] / 2) + m[2] * (L[0] + L[1] + L[2] / 2) +
+                          M * (L[0] + L[1] + L[2]),
+                      m[1] * L[1] / 2 + m[2] * (L[1] + L[2] / 2) + M * (L[1] + L[2]),
+                      m[2] * L[2] / 2 + M * L[2]);
+  EXPECT_LT((ik.FeedForwardTorque(q, JointVector::Zero(), JointVector::Zero()) - statics).norm(),
+            1e-9);
+
+  const IkController weightless(limb, load, 0.0, motor, ActionConfig{}, IkConfig{});
+  // 1 rad/s² at the hip of the straight limb: Σ (mL²/12 + m·d²) + M·(ΣL)² + the rotor.
+  const double d1 = L[0] / 2, d2 = L[0] + L[1] / 2, d3 = L[0] + L[1] + L[2] / 2;
+  const double inertia = m[0] * (L[0] * L[0] / 12 + d1 * d1) + m[1] * (L[1] * L[1] / 12 + d2 * d2) +
+                         m[2] * (L[2] * L[2] / 12 + d3 * d3) +
+                         M * (L[0] + L[1] + L[2]) * (L[0] + L[1] + L[2]) + motor.armature_kg_m2[0];
+  EXPECT_NEAR(weightless.FeedForwardTorque(q, JointVector::Zero(), JointVector(1, 0, 0))[0],
+              inertia, 1e-9);
+  // Turning at 0.1 rad/s: Coulomb c·tanh(ω/ε) and viscous β·ω; the straight limb's centripetal
+  // forces pass through the joints.
+  const JointVector turning =
+      weightless.FeedForwardTorque(q, JointVector(0.1, 0, 0), JointVector::Zero());
+  EXPECT_NEAR(turning[0],
+              motor.coulomb_friction_nm[0] * std::tanh(0.1 / motor.friction_smoothing_rad_s) +
+                  motor.viscous_friction_nm_s_per_rad[0] * 0.1,
+              1e-9);
+  EXPECT_NEAR(turning[1], 0.0, 1e-9);
+  EXPECT_NEAR(turning[2], 0.0, 1e-9);
+}
+
+// The whole command: the joint reference led by its speed, that speed (which moves the endpoint
+// along the path at the reference's speed), the inverse-dynamics torque of the step, and the
+// integral of the lag the readings show.
+TEST(IkControllerTest, ReferenceCarriesPositionSpeedAndTheInverseDynamicsTorque) {
+  const LimbConfig limb;
+  const TerrainConfig terrain;
+  LoadConfig load;
+  load.mass_kg = 3.0;
+  FakeLimb fake(limb, terrain, load);
+  const TaskConfig task;
+  TrackingEnv env(fake, limb, terrain, task, 1);
+  IkConfig c;
+  c.mode = "track";
+  const MotorConfig motor;
+  IkController ik(limb, load, terrain.gravity_m_s2, motor, task.actions, c);
+  env.Reset();
+  ik.Reset(env);
+  const double dt = env.control_period_s();
+  const JointVector q0 = fake.state().q_rad;
+  const JointReference r1 = ik.Reference(env);
+  EXPECT_EQ(r1.q_rad, q0 + c.reference_lead_s * r1.omega_rad_s);
+  // The endpoint stands on the path's start, so the rate is the feed-forward's, 5 cm/s along it.
+  const Eigen::Vector2d v = EndpointJacobian(limb, q0) * r1.omega_rad_s;
+  EXPECT_NEAR((v - c.path_speed_m_s * env.path().TangentAt(0)).norm(), 0.0,
+              0.01 * c.path_speed_m_s);
+  // From rest: q̈ = q̇ / Δt.
+  EXPECT_LT(
+      (r1.tau_ff_nm - ik.FeedForwardTorque(r1.q_rad, r1.omega_rad_s, r1.omega_rad_s / dt)).norm(),
+      1e-12);
+  ASSERT_TRUE(ik.joint_reference_rad().has_value());
+  EXPECT_LT((*ik.joint_reference_rad() - (q0 + dt * r1.omega_rad_s)).norm(), 1e-15);
+
+  // The fake limb follows the reference's speed exactly: no lag, no integral.
+  env.StepReference(r1);
+  const JointVector q1 = *ik.joint_reference_rad();
+  const JointReference r2 = ik.Reference(env);
+  EXPECT_EQ(r2.q_rad, q1 + c.reference_lead_s * r2.omega_rad_s);
+  const JointVector qdd2 = (r2.omega_rad_s - r1.omega_rad_s) / dt;
+  EXPECT_LT((r2.tau_ff_nm - ik.FeedForwardTorque(r2.q_rad, r2.omega_rad_s, qdd2)).norm(), 1e-9);
+
+  // Asked again without a step, the limb lags the reference by Δt·q̇: τ_I = Δt·λ·kp·lag.
+  const JointVector lag = *ik.joint_reference_rad() - fake.state().measured.q_rad;
+  const JointReference r3 = ik.Reference(env);
+  const JointVector qdd3 = (r3.omega_rad_s - r2.omega_rad_s) / dt;
+  const JointVector kp = Eigen::Map<const JointVector>(motor.kp_nm_per_rad.data());
+  const JointVector integral = dt * c.integral_per_s * kp.cwiseProduct(lag);
+  ASSERT_GT(integral.norm(), 1e-5);
+  EXPECT_LT((r3.tau_ff_nm - ik.FeedForwardTorque(r3.q_rad, r3.omega_rad_s, qdd3) - integral).norm(),
+            1e-9);
+}
+
 // The task on each plant (tests/sim2d/plants.h): Box2D and the test plant.
 class IkOnPlantTest : public ::testing::TestWithParam<testing::PlantMaker> {};
 
@@ -196,6 +292,37 @@ TEST_P(IkOnPlantTest, TracksAndNullSpaceBalancesTorque) {
   EXPECT_LT(b.rms_path_err_m, 0.001);
   // Measured: 2.5 → 2.0 N·m in the third cycle; the null space does not cost tracking.
   EXPECT_LT(b.mean_torque_diff_nm, 0.9 * a.mean_torque_diff_nm);
+}
+
+// Issue 24's baseline: the whole motor command tracks within 0.3 mm at 3 and 7 kg, far closer
+// than the speed command, and the null space still balances the torques.
+TEST_P(IkOnPlantTest, TheWholeMotorCommandTracksCloserThanTheSpeedCommand) {
+  const LimbConfig limb;
+  const TerrainConfig terrain;
+  for (const double mass_kg : {3.0, 7.0}) {
+    LoadConfig load;
+    load.mass_kg = mass_kg;
+    const MotorConfig motor;
+    const std::unique_ptr<Plant> plant = GetParam()(SimConfig{}, limb, load, terrain, motor);
+    const TaskConfig task;
+    TrackingEnv env(*plant, limb, terrain, task, 1);
+    IkConfig c;
+    c.mode = "track";
+    c.null_space_gain = 0.2;
+    IkController speed(limb, load, terrain.gravity_m_s2, motor, task.actions, c);
+    const Rollout by_speed = RunCycle(env, speed, 3);
+    IkController whole(limb, load, terrain.gravity_m_s2, motor, task.actions, c);
+    const Rollout by_reference = RunCycle(env, whole, 3, 5000, /*reference=*/true);
+    ASSERT_TRUE(by_reference.completed) << mass_kg << " kg: " << ToString(by_reference.cause);
+    std::printf("[ik %.0f kg] rms %.3f mm by speed, %.3f mm by the whole command\n", mass_kg,
+                by_speed.rms_path_err_m * 1e3, by_reference.rms_path_err_m * 1e3);
+    EXPECT_LT(by_reference.rms_path_err_m, 0.3e-3) << mass_kg << " kg";
+    EXPECT_LT(by_reference.rms_path_err_m, 0.5 * by_speed.rms_path_err_m) << mass_kg << " kg";
+    c.null_space_gain = 0.0;
+    IkController unbalanced(limb, load, terrain.gravity_m_s2, motor, task.actions, c);
+    const Rollout plain = RunCycle(env, unbalanced, 3, 5000, /*reference=*/true);
+    EXPECT_LT(by_reference.mean_torque_diff_nm, 0.8 * plain.mean_torque_diff_nm) << mass_kg;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Plants, IkOnPlantTest, ::testing::ValuesIn(testing::AllPlants()),

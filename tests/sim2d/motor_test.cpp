@@ -89,6 +89,35 @@ TEST(Motor, ControllerIntegratesTheReferenceAndStopsWindingUp) {
             0.0);
 }
 
+// A controller's reference goes out as it is, with the configured gains, its position bounded as
+// the integrated one is; the velocity law then integrates on from the position sent.
+TEST(Motor, FollowSendsTheReferenceWithTheConfiguredGains) {
+  MotorConfig motor;
+  MotorController controller(motor, 0.01);
+  const JointVector q(0.2, -1.0, 0.5);
+  controller.Reset(q);
+  const JointVector inf = JointVector::Constant(INFINITY);
+  const JointReference reference{JointVector(0.21, -1.02, 0.5 + 1.0), JointVector(0.3, -0.2, 0.1),
+                                 JointVector(1.25, -2.5, 0.0625)};
+  ImpedanceCommands c = controller.Follow(reference, q, -inf, inf);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_EQ(c[j].p_ref_rad, reference.q_rad[j]);
+    EXPECT_EQ(c[j].omega_ref_rad_s, reference.omega_rad_s[j]);
+    EXPECT_EQ(c[j].kp_nm_per_rad, motor.kp_nm_per_rad[j]);
+    EXPECT_EQ(c[j].kd_nm_s_per_rad, motor.kd_nm_s_per_rad[j]);
+    EXPECT_EQ(c[j].tau_ff_nm, reference.tau_ff_nm[j]);
+  }
+  // The ankle's 1 rad lead is past its windup band, 18 N·m / 60 N·m/rad = 0.3 rad.
+  EXPECT_DOUBLE_EQ(c[2].p_ref_rad, 0.5 + 0.3);
+  EXPECT_EQ(c[2].tau_ff_nm, 0.0625);
+  // A soft limit bounds it too.
+  c = controller.Follow(reference, q, -inf, JointVector(0.205, INFINITY, INFINITY));
+  EXPECT_EQ(c[0].p_ref_rad, 0.205);
+  c = controller.Step(JointVector(0.5, 0, 0), q, JointVector::Zero(), -inf, inf);
+  EXPECT_DOUBLE_EQ(c[0].p_ref_rad, 0.205 + 0.005);
+  EXPECT_DOUBLE_EQ(c[1].p_ref_rad, -1.02);
+}
+
 struct Plant {
   MassMatrix3 m;
   JointVector b;

@@ -252,6 +252,45 @@ TEST_P(PlantTest, CommandsCrossTheInjectedWire) {
   }
 }
 
+// A reference reaches the motors unchanged: with no wire and no latency, a plant under
+// CommandReference moves bit for bit as one under the same fields as raw impedance commands; on a
+// wire, the reference crosses it (the limp wire drops the gains and the limb falls).
+TEST_P(PlantTest, AReferenceReachesTheMotorsAsItsImpedanceCommand) {
+  MotorConfig motor;
+  motor.quantize = false;
+  motor.latency_s = 0.0;
+  const auto make = [&](const MotorConfig& m, std::shared_ptr<const WireModel> wire) {
+    return GetParam().make(SimConfig{}, LimbConfig{}, Load(3.0), TerrainConfig{}, m,
+                           std::move(wire), SensorConfig{});
+  };
+  const std::unique_ptr<Plant> referenced = make(motor, testing::MakeTestWire());
+  const std::unique_ptr<Plant> raw = make(motor, testing::MakeTestWire());
+  const JointVector q = ClearPose();
+  const JointReference reference{q + JointVector(0.02, -0.03, 0.01), JointVector(0.2, -0.3, 0.1),
+                                 StaticTorques(LimbConfig{}, Load(3.0), 9.81, q)};
+  referenced->Reset(q);
+  raw->Reset(q);
+  referenced->CommandReference(reference);
+  for (int j = 0; j < kNumJoints; ++j) {
+    raw->SetImpedance(j, {reference.q_rad[j], reference.omega_rad_s[j], motor.kp_nm_per_rad[j],
+                          motor.kd_nm_s_per_rad[j], reference.tau_ff_nm[j]});
+  }
+  for (int k = 0; k < 30; ++k) {
+    referenced->Advance();
+    raw->Advance();
+    ASSERT_EQ(referenced->state().q_rad, raw->state().q_rad) << "step " << k;
+    ASSERT_EQ(referenced->state().tau_nm, raw->state().tau_nm) << "step " << k;
+  }
+  EXPECT_GT((referenced->state().q_rad - q).cwiseAbs().maxCoeff(), 0.01);  // it moved
+
+  motor.quantize = true;
+  const std::unique_ptr<Plant> limp = make(motor, std::make_shared<LimpWire>());
+  limp->Reset(q);
+  limp->CommandReference({q, JointVector::Zero(), JointVector::Zero()});
+  for (int k = 0; k < 50; ++k) limp->Advance();
+  EXPECT_GT((limp->state().q_rad - q).cwiseAbs().maxCoeff(), 5 * kDeg);
+}
+
 INSTANTIATE_TEST_SUITE_P(Plants, PlantTest, ::testing::ValuesIn(testing::AllPlants()),
                          testing::PlantName);
 

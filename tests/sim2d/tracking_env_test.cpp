@@ -183,6 +183,24 @@ TEST(TrackingEnvTest, ActionDecoding) {
   EXPECT_EQ(two.env.DecodeAction(5), JointVector(1, -1, 1));
 }
 
+// A reference goes to the limb whole (its speed clamped to the limb's limit) and its speed is the
+// step's command; a discrete action still goes as a speed command and leaves no reference.
+TEST(TrackingEnvTest, StepReferenceHandsTheWholeReferenceToTheLimb) {
+  Fixture f;
+  f.env.Reset();
+  f.env.Step(26);
+  EXPECT_FALSE(f.fake.reference().has_value());
+  EXPECT_EQ(f.fake.command(), JointVector(0.5, 0.5, 0.5));
+  const JointReference reference{JointVector(0.4, -1.2, 0.5), JointVector(0.1, -30.0, 0.2),
+                                 JointVector(1.5, -0.25, 0.125)};
+  const StepResult r = f.env.StepReference(reference);
+  ASSERT_TRUE(f.fake.reference().has_value());
+  EXPECT_EQ(f.fake.reference()->q_rad, reference.q_rad);
+  EXPECT_EQ(f.fake.reference()->omega_rad_s, JointVector(0.1, -20.0, 0.2));  // the 20 rad/s limit
+  EXPECT_EQ(f.fake.reference()->tau_ff_nm, reference.tau_ff_nm);
+  EXPECT_EQ(r.info.omega_cmd_rad_s, JointVector(0.1, -20.0, 0.2));
+}
+
 TEST(TrackingEnvTest, ReachingAPointPaysReachAndAdvancesTheTarget) {
   Fixture f;
   f.env.Reset();
