@@ -355,8 +355,10 @@ py::dict ToDict(const app::lab::EvaluationReport& r) {
   d["attempt"] = r.attempt;
   d["completion"] = r.completion;
   d["rms_mm"] = r.rms_mm;
+  d["torque_diff_nm"] = r.torque_diff_nm;
   d["best_completion"] = r.best_completion;
   d["best_rms_mm"] = r.best_rms_mm;
+  d["best_torque_diff_nm"] = r.best_torque_diff_nm;
   return d;
 }
 
@@ -401,6 +403,7 @@ py::dict Train(const std::string& experiment_path, const std::vector<std::string
   d["stopped"] = result.stopped_by_callback;
   d["best_completion"] = result.best_completion;
   d["best_rms_mm"] = result.best_rms_mm;
+  d["best_torque_diff_nm"] = result.best_torque_diff_nm;
   return d;
 }
 

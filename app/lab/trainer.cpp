@@ -86,6 +86,7 @@ struct LoopState {
   bool have_best = false;
   double best_completion = -1.0;
   double best_rms_mm = 0.0;
+  double best_torque_diff_nm = kNaN;  ///< the best policy's (its first condition's), N·m
   double last_eval_completion = kNaN;
   std::array<long long, sim2d::kNumFailCauses> fail_causes{};
   std::vector<AttemptRow> rows;
@@ -102,10 +103,11 @@ struct LoopState {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LoopState, attempt, total_steps, wall_s, streak,
                                                 converged_at, first_accurate, have_best,
-                                                best_completion, best_rms_mm, last_eval_completion,
-                                                fail_causes, rows, env_generator, randomize_width,
-                                                block_attempts, block_completed, hard_plants,
-                                                hard_plants_next, finalists)
+                                                best_completion, best_rms_mm, best_torque_diff_nm,
+                                                last_eval_completion, fail_causes, rows,
+                                                env_generator, randomize_width, block_attempts,
+                                                block_completed, hard_plants, hard_plants_next,
+                                                finalists)
 
 // The torque-balance term's share of its weight at attempt `attempt` (train.torque_start).
 double TorqueBalanceScale(const TrainConfig& tc, int attempt, int first_accurate) {
@@ -350,6 +352,7 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
       s.have_best = true;
       s.best_completion = v.completion;
       s.best_rms_mm = v.rms_mm;
+      s.best_torque_diff_nm = m.torque_diff_nm;
       dqn.Save(best_ckpt.string(), false);
     }
     if (tc.finalists > 0) keep_finalist(v);
@@ -478,7 +481,8 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
       row.eval_completion = m.completion_rate;
       row.eval_rms_mm = m.tracking_rms_mm;
       stopped_by_callback = on_evaluation && !on_evaluation({s.attempt, v.completion, v.rms_mm,
-                                                             s.best_completion, s.best_rms_mm});
+                                                             m.torque_diff_nm, s.best_completion,
+                                                             s.best_rms_mm, s.best_torque_diff_nm});
     }
     row.wall_s = wall_now();
     s.wall_s = row.wall_s;
@@ -523,6 +527,7 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
   result.stopped_by_callback = stopped_by_callback;
   result.best_completion = s.best_completion;
   result.best_rms_mm = s.best_rms_mm;
+  result.best_torque_diff_nm = s.best_torque_diff_nm;
   result.attempts = s.attempt;
   result.steps = s.total_steps;
   result.wall_s = s.wall_s;

@@ -35,6 +35,9 @@ struct TrainResult {
   /// The verdict policy.ckpt was kept by: its (worst validation condition's) completion and rms.
   double best_completion = 0.0;
   double best_rms_mm = 0.0;
+  /// That policy's torque difference (EvalMetrics::torque_diff_nm) on the evaluation it was kept
+  /// by (with train.select_on suite, the suite's first condition), N·m.
+  double best_torque_diff_nm = 0.0;
 };
 
 /// A greedy evaluation during training, as the best policy is chosen by: this evaluation's verdict
@@ -44,8 +47,10 @@ struct EvaluationReport {
   int attempt = 0;
   double completion = 0.0;
   double rms_mm = 0.0;
+  double torque_diff_nm = 0.0;  ///< N·m (the suite's first condition's with select_on suite)
   double best_completion = 0.0;
   double best_rms_mm = 0.0;
+  double best_torque_diff_nm = 0.0;  ///< the best policy's, N·m
 };
 /// Called after each greedy evaluation during training; false ends training there (a tuner's
 /// pruner stops a hopeless trial so). It may throw: training ends with the exception.

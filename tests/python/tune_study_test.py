@@ -120,11 +120,14 @@ class TrainerCallbackTest(unittest.TestCase):
         self.assertEqual([r["attempt"] for r in reports], [4, 8, 12])
         self.assertFalse(result["stopped"])
         self.assertEqual(result["attempts"], 12)
-        best = (-1.0, 0.0)
+        best = (-1.0, 0.0, 0.0)
         for r in reports:
             if r["completion"] > best[0] or (r["completion"] == best[0] and r["rms_mm"] < best[1]):
-                best = (r["completion"], r["rms_mm"])
-            self.assertEqual((r["best_completion"], r["best_rms_mm"]), best)
+                best = (r["completion"], r["rms_mm"], r["torque_diff_nm"])
+            # The kept policy's torque difference is that of the evaluation it was kept by.
+            self.assertEqual((r["best_completion"], r["best_rms_mm"], r["best_torque_diff_nm"]),
+                             best)
+            self.assertGreater(r["torque_diff_nm"], 0.0)
         # The last policy competes at the end too: the result's best is at least the last report's.
         self.assertGreaterEqual(result["best_completion"], reports[-1]["best_completion"])
         self.assertTrue((self.dir / "run/policy.ckpt").exists())
