@@ -265,20 +265,27 @@ int main(int argc, char** argv) {
   CLI::App* tune_cmd = cli.add_subcommand(
       "tune",
       "Choose an experiment's keys by search, on Optuna: each trial trains the experiment on the "
-      "space's tuning seeds (1-3 by default; never a report seed) and scores the worst seed's "
-      "validation score, the one the trainer keeps its best policy by; a pruner stops hopeless "
-      "trials at their evaluations. Workers started with the same command share one study, on "
+      "space's tuning seeds (1-3 by default; never a report seed) and scores the worst seed on "
+      "the trainer's validation of the policy it keeps: the space's `objective: tracking` (the "
+      "default), the score the trainer keeps its best policy by (completion − rms/10 m), or "
+      "`objective: torque_balance`, the torque difference's reduction against the same seed "
+      "trained without the term (reward.torque_balance 0, trained once per study), a seed "
+      "below the space's min_completion (default 1) scoring under every other. A pruner stops "
+      "hopeless trials at their evaluations. Workers started with the same command share one "
+      "study, on "
       "one machine (SQLite, the default) or many (--storage postgresql://...). The study folder "
       "gets trials.csv, report.md, history and importance figures, best.yaml (extends "
       "EXPERIMENT, sets only the chosen keys) and its run on the report seeds. A killed worker's "
-      "trial is marked failed and the same command resumes the study. docs/tuning.md");
+      "trial is marked failed and the same command resumes the study, also with a newer "
+      "gaitlab whose added keys keep their defaults. docs/tuning.md");
   tune_cmd->add_option("experiment", tune.experiment, "Experiment file to tune (YAML)")
       ->required()
       ->type_name("EXPERIMENT.yaml");
   tune_cmd
       ->add_option("--space", tune.space,
                    "Search space: keys with a distribution each (uniform, log_uniform, int, "
-                   "categorical), seeds, sampler, pruner (docs/tuning.md; experiments/tune/)")
+                   "categorical), seeds, objective, sampler, pruner (docs/tuning.md; "
+                   "experiments/tune/)")
       ->required()
       ->type_name("SPACE.yaml");
   tune_cmd
@@ -295,7 +302,8 @@ int main(int argc, char** argv) {
   tune_cmd
       ->add_option("--study", tune.study,
                    "Study name in the storage (default: EXPERIMENT-NAME_SPACE-STEM); a study of "
-                   "that name made with another space or experiment is refused")
+                   "that name made with another space, or an experiment that differs in a key "
+                   "(one the tool gained since counts unless at its default), is refused")
       ->type_name("NAME");
   tune_cmd->add_option("--out", tune.out_dir, "Study folder (default: runs/tune/STUDY)")
       ->type_name("DIR");

@@ -39,7 +39,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr const char* kObjective = "worst seed's score (completion − rms/10 m)";
+// The objective in words (tune_space.h, TuneSettings::objective).
+std::string ObjectiveText(const lab::TuneSettings& s) {
+  if (s.objective == "torque_balance") {
+    return fmt::format(
+        "worst seed's torque-difference reduction against the seed without the term (validation "
+        "completion ≥ {:g})",
+        s.min_completion);
+  }
+  return "worst seed's score (completion − rms/10 m)";
+}
 
 void CheckStudyName(const std::string& name) {
   const bool ok = !name.empty() && name.front() != '.' &&
@@ -182,12 +191,13 @@ Counts CountTrials(const json& trials) {
 
 // best.yaml: the base experiment extended by the best trial's keys, nothing else.
 fs::path WriteBest(const json& best, const TuneOptions& options, const std::string& study,
-                   const fs::path& out, const std::vector<int>& seeds) {
+                   const fs::path& out, const lab::TuneSettings& settings) {
   const fs::path base = fs::relative(fs::absolute(options.experiment), fs::absolute(out));
   std::ostringstream y;
   y << "# The best trial of study " << study << " (gaitlab tune): trial " << best["number"]
-    << ", objective " << ValueText(best["value"]) << " (the " << kObjective << " over seeds";
-  for (const int s : seeds) y << " " << s;
+    << ", objective " << ValueText(best["value"]) << " (the " << ObjectiveText(settings)
+    << " over seeds";
+  for (const int s : settings.seeds) y << " " << s;
   y << ").\n";
   y << "extends: " << base.string() << "\n";
   y << "name: " << study << "_best\n";
@@ -223,7 +233,7 @@ void WriteTrialsCsv(const json& trials, const std::vector<std::string>& keys,
 
 // The history and importance figures; the importance's absence, said in words, or "".
 std::string DrawFigures(const json& trials, const json& importance, const fs::path& out,
-                        const render::PlotStyle& style) {
+                        const std::string& objective, const render::PlotStyle& style) {
   std::vector<render::TrialPoint> points;
   for (const json& t : trials) {
     const std::string state = t.value("state", "");
@@ -233,8 +243,7 @@ std::string DrawFigures(const json& trials, const json& importance, const fs::pa
   }
   if (std::any_of(points.begin(), points.end(),
                   [](const render::TrialPoint& p) { return std::isfinite(p.value); })) {
-    render::DrawOptimizationHistory(points, true, kObjective, (out / "history.png").string(),
-                                    style);
+    render::DrawOptimizationHistory(points, true, objective, (out / "history.png").string(), style);
   }
   if (!importance.contains("importance")) return importance.value("error", "not computed");
   std::vector<std::pair<double, std::string>> ranked;
@@ -266,7 +275,7 @@ void WriteReport(const json& record, const lab::TuneSpace& space, const TuneOpti
   md << "# Study " << study << "\n\n";
   md << "`gaitlab tune " << options.experiment << " --space " << options.space << "`; storage "
      << record.value("storage", "") << ".\n\n";
-  md << "Objective (maximised): the " << kObjective << ", over tuning seeds";
+  md << "Objective (maximised): the " << ObjectiveText(space.settings) << ", over tuning seeds";
   for (const int s : seeds) md << " " << s;
   md << "; sampler " << space.settings.sampler << ", pruner " << space.settings.pruner << ".\n\n";
   md << trials.size() << " trials: " << c.complete << " completed, " << c.pruned << " pruned, "
@@ -356,6 +365,9 @@ int TuneCommand(const TuneOptions& options) {
   fs::create_directories(out);
   json job{{"experiment", fs::absolute(options.experiment).string()},
            {"experiment_yaml", lab::EmitExperiment(experiment)},
+           // What an experiment of no file resolves to: a key the tool gained after a study was
+           // made may take its default on resume (python/gaitlab/tune.py, open_study).
+           {"defaults_yaml", lab::ExperimentSchema().Emit(lab::ExperimentConfig{}, "", "", {})},
            {"space", lab::TuneSpaceJson(space)},
            {"heartbeat_s", space.settings.heartbeat_s},
            {"study", study},
@@ -374,12 +386,13 @@ int TuneCommand(const TuneOptions& options) {
   for (const lab::TuneParam& p : space.params) keys.push_back(p.key);
   WriteTrialsCsv(record["trials"], keys, space.settings.seeds, out / "trials.csv");
   const std::string importance_missing =
-      DrawFigures(record["trials"], importance, out, experiment.config.render.style);
+      DrawFigures(record["trials"], importance, out, ObjectiveText(space.settings),
+                  experiment.config.render.style);
   std::optional<fs::path> best_file;
   if (record["best"].is_number()) {
     const auto best = std::find_if(record["trials"].begin(), record["trials"].end(),
                                    [&](const json& t) { return t["number"] == record["best"]; });
-    best_file = WriteBest(*best, options, study, out, space.settings.seeds);
+    best_file = WriteBest(*best, options, study, out, space.settings);
   }
   WriteReport(record, space, options, out, study, importance_missing, best_file);
   std::cout << (out / "report.md").string() << "\n";

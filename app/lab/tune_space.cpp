@@ -22,6 +22,8 @@ constexpr std::array<const char*, 4> kDistributions{"uniform", "log_uniform", "i
 /// report_seeds say.
 constexpr int kFirstReportSeed = 101;
 constexpr int kLastReportSeed = 110;
+/// The weight objective torque_balance compares with 0 (the seed without the term).
+constexpr const char* kTorqueWeight = "reward.torque_balance";
 
 int LineOf(const YAML::Node& node) {
   return node.Mark().line + 1;
@@ -90,6 +92,7 @@ class SpaceReader {
     }
     if (!have_params) Issue(1, kParams, "missing: the space names at least one key to choose");
     CheckSeeds(space.settings, root);
+    CheckObjective(space, root);
     if (!issues_.empty()) throw ConfigError(issues_);
     return space;
   }
@@ -264,6 +267,19 @@ class SpaceReader {
       Issue(line, "seeds", "a seed is given twice");
   }
 
+  // torque_balance compares each seed with the same seed without the term: the term must be on.
+  void CheckObjective(const TuneSpace& space, const YAML::Node& root) {
+    if (space.settings.objective != "torque_balance") return;
+    const bool tuned = std::any_of(space.params.begin(), space.params.end(),
+                                   [](const TuneParam& p) { return p.key == kTorqueWeight; });
+    if (!tuned && base_.task.reward.torque_balance == 0.0) {
+      Issue(root["objective"] ? LineOf(root["objective"]) : 1, "objective",
+            std::string("torque_balance compares each seed with the same seed without the term, "
+                        "and the experiment's ") +
+                kTorqueWeight + " is 0 and not a parameter: set it, or choose it in `params`");
+    }
+  }
+
   std::string file_;
   const ExperimentConfig& base_;
   std::map<std::string, std::string> types_;
@@ -290,6 +306,11 @@ nlohmann::json TuneSpaceJson(const TuneSpace& space) {
                    {"pruner", s.pruner},
                    {"pruner_min_evaluations", s.pruner_min_evaluations},
                    {"params", nlohmann::json::array()}};
+  // The default objective adds nothing: a tracking space searches as spaces did before the key.
+  if (s.objective != "tracking") {
+    j["objective"] = s.objective;
+    j["min_completion"] = s.min_completion;
+  }
   for (const TuneParam& p : space.params) {
     nlohmann::json param{{"key", p.key}, {"distribution", p.distribution}};
     if (p.distribution == "categorical") {

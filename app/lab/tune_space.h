@@ -44,6 +44,13 @@ struct TuneSettings {
   /// A worker records that it lives this often; a trial whose worker was silent for three times
   /// as long is marked failed by the next worker (a killed worker's trial).
   double heartbeat_s{10.0};
+  /// What a trial maximises (docs/tuning.md): `tracking`, the worst seed's validation score
+  /// (completion, then rms); `torque_balance`, the worst seed's validation torque-difference
+  /// reduction against the same seed trained without the term (reward.torque_balance 0), a seed
+  /// whose validation completion is below min_completion scoring below every one that is not.
+  std::string objective{"tracking"};
+  /// torque_balance: the validation completion a seed must reach for its reduction to count.
+  double min_completion{1.0};
 
   template <class V>
   void Describe(V& v) {
@@ -67,6 +74,13 @@ struct TuneSettings {
             "greedy evaluations a trial runs before it may be pruned");
     v.Field("heartbeat_s", heartbeat_s, "s", Range::Closed(0.5, 3600),
             "worker heartbeat; a trial silent for 3 heartbeats is marked failed");
+    v.Choice("objective", objective, {"tracking", "torque_balance"},
+             "tracking: the worst seed's validation completion − rms/10 m; torque_balance: the "
+             "worst seed's validation torque-difference reduction against the seed without the "
+             "term, constrained by min_completion");
+    v.Field("min_completion", min_completion, "1", Range::Closed(0, 1),
+            "torque_balance: the validation completion a seed must reach (below it, the seed "
+            "scores under every seed that reaches it)");
   }
 };
 

@@ -23,6 +23,7 @@ import warnings
 import zlib
 
 import optuna
+import yaml
 
 from gaitlab import _core
 
@@ -44,6 +45,35 @@ def score(completion, rms_mm):
     """The objective of one seed (maximised): completion − rms_mm / 10000."""
     rms = rms_mm if rms_mm is not None and math.isfinite(rms_mm) else _WORST_RMS_MM
     return max(completion, 0.0) - min(rms, _WORST_RMS_MM) / _RMS_PER_COMPLETION_MM
+
+
+def torque_score(completion, torque_diff_nm, baseline_nm, min_completion):
+    """The torque_balance objective of one seed (maximised): the reduction of its validation torque
+    difference against the same seed without the term, 1 − D / D₀, floored at −1 (D twice D₀), when
+    the validation completion reaches min_completion; below it, −2 − the completion missing, under
+    every seed that reaches it (and higher the closer it comes)."""
+    if completion < min_completion:
+        return -2.0 - (min_completion - max(completion, 0.0))
+    if torque_diff_nm is None or baseline_nm is None or not (
+            math.isfinite(torque_diff_nm) and baseline_nm > 0):
+        return -1.0
+    return max(1.0 - torque_diff_nm / baseline_nm, -1.0)
+
+
+class Objective:
+    """One seed's objective from the trainer's verdict on its best policy (the policy it keeps):
+    the space's `objective`, against the seed's baseline for torque_balance."""
+
+    def __init__(self, space, baselines):
+        self.kind = space.get("objective", "tracking")
+        self.min_completion = space.get("min_completion", 1.0)
+        self.baselines = baselines  # {seed (str): the seed without the term's torque_diff_nm}
+
+    def __call__(self, seed, best):
+        if self.kind == "torque_balance":
+            return torque_score(best["best_completion"], best["best_torque_diff_nm"],
+                                self.baselines[str(seed)], self.min_completion)
+        return score(best["best_completion"], best["best_rms_mm"])
 
 
 def masked(url):
@@ -122,11 +152,15 @@ def open_study(job, storage):
     if existing is not None:
         attrs = storage.get_study_user_attrs(existing)
         for key, what in (("gaitlab_space", "space"), ("gaitlab_experiment", "experiment")):
-            if key in attrs and attrs[key] != record[key]:
+            if key not in attrs or attrs[key] == record[key]:
+                continue
+            differs = (_space_difference(attrs[key], record[key]) if what == "space" else
+                       experiment_difference(attrs[key], record[key], job["defaults_yaml"]))
+            if differs:
                 raise StudyError(
                     f"study '{name}' in {masked(job['storage'])} was made with another {what} "
-                    f"({_difference(attrs[key], record[key], what)}): give another --study, or "
-                    f"the {what} it was made with; nothing stored was changed")
+                    f"({differs}): give another --study, or the {what} it was made with; "
+                    "nothing stored was changed")
         if attrs and not all(key in attrs for key in record):
             raise StudyError(f"study '{name}' in {masked(job['storage'])} is not a gaitlab "
                              "study: give another --study; nothing stored was changed")
@@ -141,9 +175,42 @@ def open_study(job, storage):
     return study
 
 
-def _difference(then, now, what):
-    if what != "space":
-        return "its resolved config.yaml differs"
+def _flat(node, prefix=""):
+    """A resolved experiment's YAML mapping as {dotted key: value}."""
+    if not isinstance(node, dict):
+        return {prefix: node}
+    flat = {}
+    for key, value in node.items():
+        flat.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
+    return flat
+
+
+def _same(x, y):
+    """Equal values, a NaN (an unset number, `.nan`) equal to a NaN."""
+    return json.dumps(x, sort_keys=True, default=str) == json.dumps(y, sort_keys=True, default=str)
+
+
+def experiment_difference(then, now, defaults):
+    """How the experiment a study was made with (its resolved YAML, `then`) differs from this one
+    (`now`), in what changes a trial: "" when it does not. A key of both that differs counts; a key
+    only `now` has (the tool gained it after the study was made) counts unless it takes its
+    default, which is the behaviour of a tool without the key; a key only `then` has (the tool
+    dropped it) does not, the loader refusing such a key in today's files. The name and
+    description change no trial."""
+    a, b, d = (_flat(yaml.safe_load(text) or {}) for text in (then, now, defaults))
+    keys = [k for k in sorted(set(a) | set(b)) if k not in ("name", "description")]
+    changed = [k for k in keys if k in a and k in b and not _same(a[k], b[k])]
+    gained = [k for k in keys if k not in a and k in b and (k not in d or not _same(b[k], d[k]))]
+    parts = []
+    if changed:
+        parts.append("it differs in " + ", ".join(changed))
+    if gained:
+        parts.append("it sets " + ", ".join(f"{k}: {b[k]}" for k in gained) +
+                     ", which the study's experiment had no key for")
+    return "; ".join(parts)
+
+
+def _space_difference(then, now):
     a, b = json.loads(then), json.loads(now)
     keys = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
     if "params" in keys:
@@ -178,14 +245,16 @@ def objective(job, trial):
         raise OverBudget()
     trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
     sets = [f"{p['key']}={suggest(trial, p)}" for p in space["params"]]
-    finished = {}
+    seed_score = Objective(space, job.get("baselines", {}))
+    finished, verdicts = {}, {}
     step = 0
+    seed = None
 
     def on_evaluation(report):
         nonlocal step
         step += 1
         # The worst seed so far: the finished seeds' scores and this seed's best policy yet.
-        now = score(report["best_completion"], report["best_rms_mm"])
+        now = seed_score(seed, report)
         trial.report(min([now, *finished.values()]), step)
         return not trial.should_prune()
 
@@ -197,12 +266,46 @@ def objective(job, trial):
             print(f"trial {trial.number}: pruned at evaluation {step} (seed {seed})",
                   file=sys.stderr, flush=True)
             raise optuna.TrialPruned()
-        finished[str(seed)] = score(result["best_completion"], result["best_rms_mm"])
+        finished[str(seed)] = seed_score(seed, result)
+        verdicts[str(seed)] = _verdict(result)
         trial.set_user_attr("scores", finished)
+        trial.set_user_attr("verdicts", verdicts)
     value = min(finished.values())
     print(f"trial {trial.number}: {value:.4f} (worst of seeds {', '.join(finished)})",
           file=sys.stderr, flush=True)
     return value
+
+
+def _verdict(result):
+    """What the trainer kept a seed's best policy by, and its torque difference (validation)."""
+    return {"completion": result["best_completion"], "rms_mm": _finite(result["best_rms_mm"]),
+            "torque_diff_nm": _finite(result["best_torque_diff_nm"])}
+
+
+_BASELINE_ATTR = "gaitlab_baseline_seed_"
+
+
+def baselines(job, study):
+    """torque_balance: each tuning seed's validation torque difference without the term (the
+    experiment with reward.torque_balance 0, none of the space's keys), trained once per study and
+    stored in it ({seed: torque_diff_nm}). A worker trains the seeds the study lacks; two workers
+    starting together may both train one, and store the same (the training is deterministic)."""
+    if job["space"].get("objective", "tracking") != "torque_balance":
+        return {}
+    found = {}
+    for seed in job["space"]["seeds"]:
+        key = f"{_BASELINE_ATTR}{seed}"
+        stored = study.user_attrs.get(key)
+        if stored is None:
+            run_dir = os.path.join(job["out"], "baseline", f"seed={seed}")
+            print(f"baseline: seed {seed} without the torque term (reward.torque_balance=0)",
+                  file=sys.stderr, flush=True)
+            result = _core.train(job["experiment"], ["reward.torque_balance=0", f"seed={seed}"],
+                                 run_dir, None)
+            stored = _verdict(result)
+            study.set_user_attr(key, stored)
+        found[str(seed)] = stored["torque_diff_nm"]
+    return found
 
 
 def budget_left(study, trials):
@@ -236,14 +339,18 @@ def write_record(job, study):
             "value": _finite(t.value if t.value is not None else None),
             "last_reported": _finite(last), "evaluations": len(t.intermediate_values),
             "params": t.params, "scores": t.user_attrs.get("scores", {}),
+            "verdicts": t.user_attrs.get("verdicts", {}),
             "worker": t.user_attrs.get("worker", ""),
             "duration_s": t.duration.total_seconds() if t.duration else None})
     complete = [t for t in study.get_trials(deepcopy=False)
                 if t.state == optuna.trial.TrialState.COMPLETE]
     best = study.best_trial.number if complete else None
+    baseline = {k[len(_BASELINE_ATTR):]: v for k, v in study.user_attrs.items()
+                if k.startswith(_BASELINE_ATTR)}
     write_json_atomic(os.path.join(job["out"], "trials.json"),
                       {"study": job["study"], "storage": masked(job["storage"]),
-                       "direction": "maximize", "best": best, "trials": trials})
+                       "direction": "maximize", "best": best, "baseline": baseline,
+                       "trials": trials})
     importance = {}
     if len(complete) >= 2 and len(job["space"]["params"]) >= 1:
         try:
@@ -268,6 +375,8 @@ def run(job):
         raise
     except Exception as e:
         raise StudyError(f"--storage {masked(job['storage'])}: {str(e).strip()}") from None
+    if budget_left(study, job["trials"]) > 0:
+        job = dict(job, baselines=baselines(job, study))
     fails = 0
     while budget_left(study, job["trials"]) > 0:
         states = []

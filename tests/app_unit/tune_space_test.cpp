@@ -115,5 +115,43 @@ TEST(TuneSpaceTest, TheStudysRecordLeavesOutWhatChangesNoTrial) {
             TuneSpaceJson(LoadTuneSpace(b.string(), base)));
 }
 
+TEST(TuneSpaceTest, TheTorqueObjectiveNeedsTheTermAndIsRecordedOnlyWhenChosen) {
+  // tiny.yaml's reward.torque_balance is 0: the objective has nothing to compare with the seed
+  // without the term unless the space chooses the weight.
+  const std::string off =
+      ErrorOf("objective: torque_balance\nparams:\n  reward.path: {uniform: [0, 1]}\n");
+  EXPECT_NE(off.find(":1: key 'objective': torque_balance compares each seed with the same seed "
+                     "without the term, and the experiment's reward.torque_balance is 0"),
+            std::string::npos)
+      << off;
+  EXPECT_NE(ErrorOf("objective: torque\nparams:\n  reward.path: {uniform: [0, 1]}\n")
+                .find("key 'objective'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("min_completion: 1.5\nparams:\n  reward.path: {uniform: [0, 1]}\n")
+                .find("key 'min_completion'"),
+            std::string::npos);
+  const fs::path tracking = fs::path(::testing::TempDir()) / "tracking.yaml";
+  const fs::path torque = fs::path(::testing::TempDir()) / "torque.yaml";
+  std::ofstream(tracking)
+      << "min_completion: 0.5\nparams:\n  reward.torque_balance: {uniform: [0, 1]}\n";
+  std::ofstream(torque) << "objective: torque_balance\nmin_completion: 0.9\n"
+                           "params:\n  reward.torque_balance: {uniform: [0, 1]}\n";
+  const ExperimentConfig base = LoadExperiment((kTune / "tiny.yaml").string(), {}).config;
+  // A tracking space's record is what it was before the key (a study made then resumes).
+  const nlohmann::json t = TuneSpaceJson(LoadTuneSpace(tracking.string(), base));
+  EXPECT_FALSE(t.contains("objective"));
+  EXPECT_FALSE(t.contains("min_completion"));
+  const nlohmann::json q = TuneSpaceJson(LoadTuneSpace(torque.string(), base));
+  EXPECT_EQ(q["objective"], "torque_balance");
+  EXPECT_EQ(q["min_completion"], 0.9);
+}
+
+TEST(TuneSpaceTest, TheProjectsTorqueSpaceScoresTheTorqueTerm) {
+  const ExperimentConfig base = LoadExperiment((kTune / "torque_7kg.yaml").string(), {}).config;
+  const TuneSpace space = LoadTuneSpace((kTune / "torque.yaml").string(), base);
+  EXPECT_EQ(space.settings.objective, "torque_balance");
+  EXPECT_EQ(space.settings.min_completion, 1.0);
+}
+
 }  // namespace
 }  // namespace app::lab
