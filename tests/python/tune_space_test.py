@@ -3,6 +3,7 @@ keys named with a "did you mean", bounds outside the key's declared range, repor
 
 import os
 import pathlib
+import re
 import subprocess
 import tempfile
 import unittest
@@ -83,15 +84,33 @@ class TuneSpaceTest(unittest.TestCase):
         self.assertIn("--study 'a/b': expected letters, digits",
                       self.refused(space, "--study", "a/b"))
 
-    def test_help_names_every_flag_the_docs_name(self):
+    def test_help_docs_and_readme_agree_on_every_flag(self):
         r = subprocess.run(tune_args("x", "y")[:2] + ["--help"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0)
-        docs = (pathlib.Path(__file__).resolve().parents[2] / "docs/tuning.md").read_text()
-        for flag in ("--space", "--trials", "--storage", "--study", "--out", "--no-final-run",
-                     "--jobs"):
-            self.assertIn(flag, r.stdout)
-            self.assertIn(flag, docs)
-
+        root = pathlib.Path(__file__).resolve().parents[2]
+        docs = (root / "docs/tuning.md").read_text()
+        readme = (root / "README.md").read_text()
+        # The usage line, as docs/tuning.md and the README's command list write it.
+        usage = re.search(r"gaitlab tune EXPERIMENT\.yaml [^`]*?--jobs N\]", docs)
+        self.assertIsNotNone(usage)
+        self.assertIn(" ".join(usage.group(0).split()), " ".join(readme.split()))
+        # Every option --help lists: in that usage line, and in the docs' table with its default.
+        options = re.findall(r"^  (--[a-z-]+)(?: (INT:NONNEGATIVE=(\d+)|[A-Z.]+))?",
+                             r.stdout, re.M)
+        flags = [flag for flag, _, _ in options]
+        self.assertEqual(flags, ["--space", "--trials", "--storage", "--study", "--out",
+                                 "--no-final-run", "--jobs"])
+        self.assertEqual([d for _, _, d in options if d], ["20", "0"])  # --trials, --jobs
+        for flag, _, default in options:
+            self.assertIn(flag, usage.group(0))
+            row = re.search(rf"^\| `{flag}[ `].*$", docs, re.M)
+            self.assertIsNotNone(row, f"{flag} has no row in docs/tuning.md's table")
+            if default:
+                self.assertIn(f"| {default} |", row.group(0), flag)
+        # The space's objectives, named alike in all three.
+        for objective in ("tracking", "torque_balance", "min_completion"):
+            for text in (r.stdout, docs, readme):
+                self.assertIn(objective, text)
 
 if __name__ == "__main__":
     unittest.main()
