@@ -50,6 +50,12 @@ std::string ObjectiveText(const lab::TuneSettings& s) {
   return "worst seed's score (completion − rms/10 m)";
 }
 
+// The objective as the history figure's axis names it: as short as the tracking one.
+std::string ObjectiveAxis(const lab::TuneSettings& s) {
+  return s.objective == "torque_balance" ? "worst seed's torque reduction 1 − D/D0"
+                                         : ObjectiveText(s);
+}
+
 void CheckStudyName(const std::string& name) {
   const bool ok = !name.empty() && name.front() != '.' &&
                   name.find_first_not_of(
@@ -278,6 +284,16 @@ void WriteReport(const json& record, const lab::TuneSpace& space, const TuneOpti
   md << "Objective (maximised): the " << ObjectiveText(space.settings) << ", over tuning seeds";
   for (const int s : seeds) md << " " << s;
   md << "; sampler " << space.settings.sampler << ", pruner " << space.settings.pruner << ".\n\n";
+  if (record.contains("baseline") && !record["baseline"].empty()) {
+    md << "Each seed without the term (reward.torque_balance 0; validation, the policy kept):";
+    for (const auto& [seed, b] : record["baseline"].items()) {
+      md << fmt::format(" seed {} D₀ {} N·m, completion {}, rms {} mm;", seed,
+                        Fixed(NumberOr(b["torque_diff_nm"]), 3),
+                        Fixed(NumberOr(b["completion"]), 2), Fixed(NumberOr(b["rms_mm"]), 3));
+    }
+    md.seekp(-1, std::ios_base::cur);
+    md << ".\n\n";
+  }
   md << trials.size() << " trials: " << c.complete << " completed, " << c.pruned << " pruned, "
      << c.failed << " failed" << (c.running ? ", " + std::to_string(c.running) + " running" : "")
      << ".\n\n";
@@ -386,7 +402,7 @@ int TuneCommand(const TuneOptions& options) {
   for (const lab::TuneParam& p : space.params) keys.push_back(p.key);
   WriteTrialsCsv(record["trials"], keys, space.settings.seeds, out / "trials.csv");
   const std::string importance_missing =
-      DrawFigures(record["trials"], importance, out, ObjectiveText(space.settings),
+      DrawFigures(record["trials"], importance, out, ObjectiveAxis(space.settings),
                   experiment.config.render.style);
   std::optional<fs::path> best_file;
   if (record["best"].is_number()) {

@@ -101,8 +101,10 @@ class TorqueObjectiveStudyTest(unittest.TestCase):
                 self.assertAlmostEqual(scores[seed], 1.0 - v["torque_diff_nm"] / base)
             self.assertEqual(t.user_attrs["scores"], scores)
             self.assertEqual(t.value, min(scores.values()))
-        self.assertIn("torque-difference reduction against the seed without the term",
-                      (self.out / "report.md").read_text())
+        report = (self.out / "report.md").read_text()
+        self.assertIn("torque-difference reduction against the seed without the term", report)
+        base = study.user_attrs["gaitlab_baseline_seed_1"]["torque_diff_nm"]
+        self.assertIn(f"seed 1 D₀ {base:.3f} N·m", report)
 
     def test_a_resumed_study_keeps_its_baselines(self):
         self.assertEqual(self.tuned.returncode, 0, self.tuned.stderr)
