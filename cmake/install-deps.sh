@@ -9,7 +9,8 @@ packages=(g++ cmake ninja-build libbox2d-dev libeigen3-dev libopencv-core-dev li
   libcairo2-dev fonts-dejavu-core  # figures: PNG and PDF through cairo, text in DejaVu Sans
   poppler-utils librsvg2-bin libxml2-utils  # render's tests: pdftoppm, pdftotext, rsvg-convert, xmllint
   chromium  # chromium: the live page's browser test (skipped without it)
-  python3-optuna python3-psycopg2 python3-sklearn  # gaitlab tune: Optuna 3.1, its PostgreSQL driver, fANOVA
+  python3-optuna python3-psycopg2 python3-sklearn python3-yaml  # gaitlab tune: Optuna 3.1, its PostgreSQL
+  # driver, fANOVA, and YAML for comparing a study's experiment on resume
   postgresql)  # gaitlab tune's tests: a private server on 127.0.0.1 (tests/tune_postgres.sh)
 missing=()
 for p in "${packages[@]}"; do
