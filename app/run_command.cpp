@@ -89,10 +89,12 @@ void CheckRunnable(const lab::ExperimentConfig& config, const fs::path& run_dir,
   }
 }
 
-// Keys a resumed run may change: how long it goes on, and what is done after training.
+// Keys a resumed run may change: how long it goes on, and what is done after training (the
+// finalists' second grade: train.finalists itself decides what training keeps, and may not).
 bool MayChangeOnResume(const std::string& key) {
-  static const std::vector<std::string> kKeys = {"train.max_attempts", "train.max_steps",
-                                                 "train.max_wall_s", "train.stop_when_solved"};
+  static const std::vector<std::string> kKeys = {
+      "train.max_attempts",     "train.max_steps",       "train.max_wall_s",
+      "train.stop_when_solved", "train.finalist_chains", "train.finalist_chain_cycles"};
   return std::find(kKeys.begin(), kKeys.end(), key) != kKeys.end() || key.rfind("eval.", 0) == 0 ||
          key.rfind("output.", 0) == 0;
 }
@@ -122,8 +124,9 @@ void CheckResumesTheSameRun(const lab::ExperimentConfig& config, const fs::path&
   throw lab::UsageError("--resume: " + recorded.string() +
                         " records another run; these keys differ:" + list +
                         "\nresume with the run's experiment and --set flags (only train.max_*, "
-                        "train.stop_when_solved, eval.* and output.* may change), or start anew "
-                        "with --force");
+                        "train.stop_when_solved, train.finalist_chains, "
+                        "train.finalist_chain_cycles, eval.* and output.* may change), or start "
+                        "anew with --force");
 }
 
 // A stop (SIGINT, SIGTERM, the live page's STOP) during the final evaluation.

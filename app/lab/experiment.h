@@ -54,6 +54,11 @@ struct TrainConfig {
   /// (finalists.csv lists them). 0: the screening's best is the policy.
   int finalists{0};
   int finalist_chains{20};
+  /// One more condition of the finalists' grade, run first: the experiment's own task in one chain
+  /// of this many cycles (re-posed only after a failure, as the final evaluation runs eval.cycles)
+  /// with ramps drawn per cycle, so that a finalist which loses cycles far down a chain, where the
+  /// suite's short chains do not go, scores that loss. 0: the suite's conditions only.
+  int finalist_chain_cycles{0};
   int checkpoint_every_attempts{100};
   /// A larger file, but --resume continues exactly.
   bool checkpoint_replay{true};
@@ -119,6 +124,9 @@ struct TrainConfig {
             "finalist_chains chains per validation-suite condition (0: the screening's best)");
     v.Field("finalist_chains", finalist_chains, "1", Range::Closed(1, 10000),
             "finalists: independent chains of validation_chain_cycles per condition");
+    v.Field("finalist_chain_cycles", finalist_chain_cycles, "1", Range::Closed(0, 1e6),
+            "finalists: one more condition, graded first: the experiment's own task chained over "
+            "this many cycles, ramps drawn per cycle (0: none)");
     v.Field("checkpoint_every_attempts", checkpoint_every_attempts, "1", Range::Closed(1, 1e6),
             "last.ckpt interval, attempts");
     v.Flag("checkpoint_replay", checkpoint_replay,

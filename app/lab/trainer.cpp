@@ -149,13 +149,15 @@ void WriteTrainCsv(const std::vector<AttemptRow>& rows, const std::filesystem::p
 }
 
 /// What the best policy is chosen by: the completion and rms of the condition it did worst in
-/// (the nominal validation's, with train.select_on validation), the first condition's metrics, and
-/// how many conditions ran (fewer than the suite's: the verdict is only known to lose).
+/// (the nominal validation's, with train.select_on validation), the first suite condition's
+/// metrics, how many conditions ran (fewer than asked: the verdict is only known to lose), and the
+/// long chain's metrics when one ran (train.finalist_chain_cycles).
 struct Verdict {
   double completion = 0.0;
   double rms_mm = 0.0;
   EvalMetrics first;
   int conditions = 0;
+  std::optional<EvalMetrics> chain;
 };
 
 // Ranks by completion, then the lower rms.
@@ -166,27 +168,41 @@ bool Better(double completion, double rms_mm, double than_completion, double tha
 // The validation suite (train.select_on suite, and the finalists' second grade): each condition of
 // `suite` on the episodes of seed(config, condition), in `chains` independent chains of
 // train.validation_chain_cycles with ramps drawn per cycle; the verdict is the worst condition's.
-// With a verdict to beat (`bar`), a policy stops running conditions once its worst so far cannot
-// beat it (the first condition is the cheap screen), and its verdict is then only known to lose.
+// With `chain_cycles` > 0 one more condition runs first: the experiment's own task in one chain of
+// that many cycles (re-posed only after a failure), ramps drawn per cycle, on the episodes of
+// seed(config, suite.size()), an index no suite condition has. With a verdict to beat (`bar`), a
+// policy stops running conditions once its worst so far cannot beat it (the first condition is the
+// cheap screen), and its verdict is then only known to lose.
 Verdict ValidateOnSuite(const ExperimentConfig& config,
                         const std::vector<ResolvedSuiteCondition>& suite,
                         const ControllerStep& greedy, int chains,
                         std::uint64_t (*seed)(const ExperimentConfig&, int),
-                        const std::optional<Verdict>& bar) {
-  const int chain_cycles = config.train.validation_chain_cycles;
+                        const std::optional<Verdict>& bar, int chain_cycles = 0) {
+  const int suite_chain_cycles = config.train.validation_chain_cycles;
   Verdict v;
-  for (std::size_t i = 0; i < suite.size(); ++i) {
-    ExperimentConfig c = suite[i].config;
-    c.task.ramp.per_cycle = true;
-    const EvalMetrics m = EvaluateFresh(c, greedy, chains * chain_cycles, chain_cycles,
-                                        seed(config, static_cast<int>(i)));
-    if (i == 0) v.first = m;
-    if (i == 0 || Better(v.completion, v.rms_mm, m.completion_rate, m.tracking_rms_mm)) {
+  // Scores one condition's metrics; false once the verdict cannot beat `bar`.
+  auto score = [&](const EvalMetrics& m) {
+    if (v.conditions == 0 || Better(v.completion, v.rms_mm, m.completion_rate, m.tracking_rms_mm)) {
       v.completion = m.completion_rate;
       v.rms_mm = m.tracking_rms_mm;
     }
     ++v.conditions;
-    if (bar && !Better(v.completion, v.rms_mm, bar->completion, bar->rms_mm)) break;
+    return !bar || Better(v.completion, v.rms_mm, bar->completion, bar->rms_mm);
+  };
+  if (chain_cycles > 0) {
+    ExperimentConfig c = config;
+    c.task.ramp.per_cycle = true;
+    v.chain =
+        EvaluateFresh(c, greedy, chain_cycles, 0, seed(config, static_cast<int>(suite.size())));
+    if (!score(*v.chain)) return v;
+  }
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    ExperimentConfig c = suite[i].config;
+    c.task.ramp.per_cycle = true;
+    const EvalMetrics m = EvaluateFresh(c, greedy, chains * suite_chain_cycles, suite_chain_cycles,
+                                        seed(config, static_cast<int>(i)));
+    if (i == 0) v.first = m;
+    if (!score(m)) break;
   }
   return v;
 }
@@ -197,9 +213,10 @@ std::string FinalistFile(int slot) {
 }
 
 // The finalists' second grade (train.finalists): each graded on the validation suite in
-// train.finalist_chains chains per condition on FinalistSeed's episodes, best screened first (so
-// that the early stop against the best graded so far cuts the most). The best of that grade is
-// copied to policy.ckpt; finalists.csv lists both grades.
+// train.finalist_chains chains per condition, after train.finalist_chain_cycles chained cycles of
+// the experiment's own task when asked, on FinalistSeed's episodes, best screened first (so that
+// the early stop against the best graded so far cuts the most). The best of that grade is copied
+// to policy.ckpt; finalists.csv lists both grades and the long chain's.
 void RegradeFinalists(const ExperimentConfig& config,
                       const std::vector<ResolvedSuiteCondition>& suite,
                       std::vector<Finalist> finalists, const std::filesystem::path& run_dir) {
@@ -215,7 +232,7 @@ void RegradeFinalists(const ExperimentConfig& config,
     const std::optional<Verdict> bar =
         grades.empty() ? std::nullopt : std::optional<Verdict>(grades[chosen]);
     grades.push_back(ValidateOnSuite(config, suite, policy.step, config.train.finalist_chains,
-                                     FinalistSeed, bar));
+                                     FinalistSeed, bar, config.train.finalist_chain_cycles));
     if (bar && Better(grades[i].completion, grades[i].rms_mm, bar->completion, bar->rms_mm))
       chosen = i;
   }
@@ -226,19 +243,24 @@ void RegradeFinalists(const ExperimentConfig& config,
   std::filesystem::rename(staged, policy);
 
   render::CsvWriter t({"rank", "attempt", "file", "screen_completion", "screen_rms_mm",
-                       "grade_completion", "grade_rms_mm", "grade_conditions", "chosen"});
+                       "grade_completion", "grade_rms_mm", "grade_conditions", "chain_completion",
+                       "chain_rms_mm", "chosen"});
   for (std::size_t i = 0; i < finalists.size(); ++i) {
     const Finalist& f = finalists[i];
+    const std::optional<EvalMetrics>& chain = grades[i].chain;
     t.Row().Add(static_cast<int>(i + 1)).Add(f.attempt).Add(FinalistFile(f.slot));
     t.Add(f.completion).Add(f.rms_mm).Add(grades[i].completion).Add(grades[i].rms_mm);
-    t.Add(grades[i].conditions).Add(i == chosen ? 1 : 0);
+    t.Add(grades[i].conditions).Add(chain ? chain->completion_rate : kNaN);
+    t.Add(chain ? chain->tracking_rms_mm : kNaN).Add(i == chosen ? 1 : 0);
   }
   t.Write((run_dir / "finalists.csv").string());
+  const int chain_cycles = config.train.finalist_chain_cycles;
   spdlog::info(
-      "finalists: {} graded again on {} cycles per condition; policy.ckpt is attempt {}'s "
+      "finalists: {} graded again on {} cycles per condition{}; policy.ckpt is attempt {}'s "
       "(worst condition {:.3f}, {:.2f} mm), screened {} of {} (the screening's best: attempt {}, "
       "{:.3f} there)",
       finalists.size(), config.train.finalist_chains * config.train.validation_chain_cycles,
+      chain_cycles > 0 ? fmt::format(" and {} chained", chain_cycles) : "",
       finalists[chosen].attempt, grades[chosen].completion, grades[chosen].rms_mm, chosen + 1,
       finalists.size(), finalists[0].attempt, grades[0].completion);
 }
@@ -301,11 +323,11 @@ TrainResult Train(const ExperimentConfig& config, const std::vector<ResolvedSuit
   auto screen_bar = [&]() -> std::optional<Verdict> {
     if (tc.finalists == 0) {
       if (!s.have_best) return std::nullopt;
-      return Verdict{s.best_completion, s.best_rms_mm, {}, 0};
+      return Verdict{s.best_completion, s.best_rms_mm, {}, 0, std::nullopt};
     }
     if (static_cast<int>(s.finalists.size()) < tc.finalists) return std::nullopt;
     const Finalist& worst = *worst_finalist();
-    return Verdict{worst.completion, worst.rms_mm, {}, 0};
+    return Verdict{worst.completion, worst.rms_mm, {}, 0, std::nullopt};
   };
   // Keeps the policy among the finalists when there is room, or in the slot of the worst one kept
   // when it beats that one (once: the last policy is evaluated again after the last attempt).

@@ -186,12 +186,8 @@ output: {figures: false}
   fs::remove_all(dir);
 }
 
-// train.finalists: the screening keeps its best policies, each is graded again on the validation
-// suite, and the best of that second grade (not the screening's best) is the policy. Training is
-// the same with and without them, and without them (the default) nothing of theirs is written.
-TEST(Run, FinalistsGradedAgainChooseThePolicy) {
-  const auto dir = TempDir("finalists");
-  WriteText(dir / "easy.yaml", R"(name: easy
+// A task the finalists' tests train on in 40 attempts, with a two-condition validation suite.
+constexpr const char* kFinalistsExperiment = R"(name: easy
 load: {mass_kg: 3}
 gait: {points_per_cycle: 4, stride_m: 0.03, step_height_m: 0.01}
 task: {reach_threshold_m: 0.03, home_spread_deg: 5, max_steps_per_point: 12}
@@ -200,7 +196,14 @@ train: {max_attempts: 40, eval_every_attempts: 4, eval_cycles: 2, validation_cha
 dqn: {learning_starts: 50, epsilon_decay_steps: 2000, replay_capacity: 5000}
 eval: {cycles: 2, suite: {nominal: {}, lighter: {load.mass_kg: 2.1, load.model_mass_kg: 3}}}
 output: {figures: false}
-)");
+)";
+
+// train.finalists: the screening keeps its best policies, each is graded again on the validation
+// suite, and the best of that second grade (not the screening's best) is the policy. Training is
+// the same with and without them, and without them (the default) nothing of theirs is written.
+TEST(Run, FinalistsGradedAgainChooseThePolicy) {
+  const auto dir = TempDir("finalists");
+  WriteText(dir / "easy.yaml", kFinalistsExperiment);
   ASSERT_EQ(Gaitlab("run easy.yaml --out plain", dir).exit_code, 0);
   const auto r = Gaitlab("run easy.yaml --out final --set train.finalists=3", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -239,6 +242,75 @@ output: {figures: false}
   EXPECT_EQ(Slurp(final / "policy.ckpt"), Slurp(final / f.Cell(chosen, "file")));
   EXPECT_NE(Slurp(final / "log.txt").find("finalists: 3 graded again on 6 cycles per condition"),
             std::string::npos);
+  fs::remove_all(dir);
+}
+
+// train.finalist_chain_cycles: the finalists' grade runs a long chain of ramp cycles first (ramps
+// drawn per cycle), and a finalist that loses cycles there is not chosen, however well it does in
+// the suite's short chains. On this seed the suite alone chooses a finalist that loses some of 30
+// chained cycles while another finalist does better in its worst condition, the chain included.
+// The key acts after training: a finished run resumed with it is graded again, as a run that had
+// it from the start (train.finalists, which decides what training keeps, may not change).
+TEST(Run, FinalistsLosingChainedRampCyclesAreNotChosen) {
+  const auto dir = TempDir("finalist_chain");
+  WriteText(dir / "easy.yaml", kFinalistsExperiment);
+  const std::string run =
+      "run easy.yaml --seed 4 --set ramp.enabled=true "
+      "--set ramp.appear_probability=0.5 --set train.finalists=3";
+  const std::string chain = " --set train.finalist_chain_cycles=30";
+  ASSERT_EQ(Gaitlab(run + " --out suite", dir).exit_code, 0);
+  const auto r = Gaitlab(run + chain + " --out chain", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path suite = dir / "suite/easy", chained = dir / "chain/easy";
+  EXPECT_EQ(TrainRowsWithoutWall(suite), TrainRowsWithoutWall(chained));
+
+  auto chosen_row = [](const Csv& f) {
+    std::size_t chosen = f.rows.size();
+    for (std::size_t i = 0; i < f.rows.size(); ++i) {
+      if (f.Cell(i, "chosen") == "1") chosen = i;
+    }
+    return chosen;
+  };
+  const Csv plain = ReadCsv(suite / "finalists.csv");
+  const Csv f = ReadCsv(chained / "finalists.csv");
+  ASSERT_EQ(plain.rows.size(), 3u);
+  ASSERT_EQ(f.rows.size(), 3u);
+  for (std::size_t i = 0; i < plain.rows.size(); ++i) {
+    EXPECT_TRUE(std::isnan(plain.Number(i, "chain_completion"))) << "row " << i;
+    // The chain runs first, so every finalist has its verdict, and the grade counts it.
+    ASSERT_FALSE(std::isnan(f.Number(i, "chain_completion"))) << "row " << i;
+    EXPECT_LE(f.Number(i, "grade_completion"), f.Number(i, "chain_completion")) << "row " << i;
+    EXPECT_EQ(f.Cell(i, "file"), plain.Cell(i, "file"));
+  }
+  const std::size_t by_suite = chosen_row(plain), chosen = chosen_row(f);
+  ASSERT_LT(by_suite, plain.rows.size());
+  ASSERT_LT(chosen, f.rows.size());
+  // The chain and both suite conditions ran for the chosen one, and none graded beats it.
+  EXPECT_EQ(f.Cell(chosen, "grade_conditions"), "3");
+  for (std::size_t i = 0; i < f.rows.size(); ++i) {
+    EXPECT_FALSE(f.Number(i, "grade_completion") > f.Number(chosen, "grade_completion") ||
+                 (f.Number(i, "grade_completion") == f.Number(chosen, "grade_completion") &&
+                  f.Number(i, "grade_rms_mm") < f.Number(chosen, "grade_rms_mm")))
+        << "row " << i << " beats the chosen row " << chosen;
+  }
+  // The suite's choice loses chained cycles, more than the chosen one loses anywhere: not chosen.
+  ASSERT_LT(f.Number(by_suite, "chain_completion"), f.Number(chosen, "grade_completion"))
+      << "on this seed the suite's choice no longer loses chained cycles: the test needs a seed "
+         "where it does";
+  EXPECT_NE(chosen, by_suite);
+  EXPECT_EQ(Slurp(chained / "policy.ckpt"), Slurp(chained / f.Cell(chosen, "file")));
+  EXPECT_NE(Slurp(chained / "log.txt").find("and 30 chained"), std::string::npos);
+
+  // Resumed after training with the chain, the suite-only run is graded as the chained run was.
+  fs::copy(dir / "suite", dir / "resumed", fs::copy_options::recursive);
+  const auto resumed = Gaitlab(run + chain + " --out resumed --resume", dir);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(Slurp(dir / "resumed/easy/finalists.csv"), Slurp(chained / "finalists.csv"));
+  EXPECT_EQ(Slurp(dir / "resumed/easy/policy.ckpt"), Slurp(chained / "policy.ckpt"));
+  const auto refused =
+      Gaitlab(run + chain + " --out resumed --resume --set train.finalists=2", dir);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("train.finalists 3 then, 2 now"), std::string::npos) << refused.err;
   fs::remove_all(dir);
 }
 
