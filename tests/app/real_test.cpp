@@ -202,6 +202,25 @@ TEST(Real, AConstantReplyDelayStopsTheLimbBeforeItMoves) {
   }
 }
 
+// Issue 1 of #24, after startup: a reply delay that creeps in mid-run (100 ms/s from 1 s after the
+// first frame) kept replies coming every step and exited 0 with a latency p99 of a few ms. Each
+// reply is matched to the command it answers: the limb stops with stale feedback, and
+// summary.json's reply_latency_ms is that matched latency, up to the stale limit.
+TEST(Real, ACreepingReplyDelayStopsTheLimbAndSummaryJsonHasItsLatency) {
+  Rig rig("real_creep",
+          "--set emulator.fault_after_s=1 --set emulator.fault_delay_growth_ms_per_s=100");
+  const auto r = rig.Real("--cycles 20");
+  EXPECT_NE(r.err.find("its newest reading answers a command sent"), std::string::npos) << r.err;
+  const nlohmann::json summary = rig.Summary();
+  EXPECT_GE(summary["reply_latency_ms"]["max"].get<double>(), 20.0) << summary.dump(2);
+  EXPECT_LT(summary["reply_latency_ms"]["p50"].get<double>(), 10.0) << summary.dump(2);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(summary["stopped"]["cause"], "stale feedback") << summary.dump(2);
+  // The three motors' replies are delayed alike: whichever was judged late first is named.
+  EXPECT_TRUE(summary["stopped"]["joint"].is_number_integer()) << summary.dump(2);
+  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors());
+}
+
 // A stop the user asks for (q and Enter on stdin, as STOP on the page) is a normal end: info, not
 // an error, and exit 3 as `gaitlab real --help` documents; before, it read as a failure (exit 1).
 TEST(Real, QOnStdinIsANormalEndWithItsOwnExitCode) {
