@@ -52,6 +52,7 @@ void IkController::Reset(const TrackingEnv& env) {
   if (env.cycle() == 0 || !q_ref_rad_) {
     q_ref_rad_ = env.limb_state().measured.q_rad;
     qd_ref_rad_s_.setZero();
+    qdd_ref_rad_s2_.setZero();
     tau_integral_nm_.setZero();
   }
 }
@@ -153,7 +154,8 @@ JointReference IkController::Reference(const TrackingEnv& env) {
   const JointVector q = *q_ref_rad_;
   const JointVector qd = Limit(ResolvedRate(q, t.p_W_m, t.v_W_m_s) + NullSpaceRate(q));
   const double dt = env.control_period_s();
-  const JointVector qdd = (qd - qd_ref_rad_s_) / dt;
+  qdd_ref_rad_s2_ += dt / (ik_.accel_filter_s + dt) * ((qd - qd_ref_rad_s_) / dt - qdd_ref_rad_s2_);
+  const JointVector& qdd = qdd_ref_rad_s2_;
   const JointVector q_lead = q + ik_.reference_lead_s * qd;
   // Integral action on the lag the readings show behind the reference of their time.
   const JointVector lag = q - env.limb_state().measured.q_rad;

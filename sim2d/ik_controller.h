@@ -100,6 +100,7 @@ class IkController {
   std::optional<JointVector> q_home_rad_;
   std::optional<JointVector> q_ref_rad_;               // the joint reference (impedance)
   JointVector qd_ref_rad_s_ = JointVector::Zero();     // its last rate
+  JointVector qdd_ref_rad_s2_ = JointVector::Zero();   // its filtered acceleration
   JointVector tau_integral_nm_ = JointVector::Zero();  // τ_I
 };
 

@@ -255,6 +255,12 @@ struct IkConfig {
   /// answers the state read one latency earlier and is held for a control period, so it should
   /// hold the reference of the middle of the time it acts (motor.latency_s + half a period).
   double reference_lead_s{0.007};
+  /// `impedance`: the inertia feed-forward's q̈ through a first-order filter of this time constant,
+  /// s: the path is a polyline, and each vertex turns the reference's velocity within one step,
+  /// which unfiltered is a one-step torque spike. Chosen on seeds 1-3 (baseline_ik, null space
+  /// on): 0 tracks at 0.21-0.25 mm with 0.24-0.34 N·m of ripple, 0.02 at 0.22-0.24 mm with
+  /// 0.09-0.12, 0.05 at 0.32-0.35 mm with 0.06-0.07.
+  double accel_filter_s{0.02};
   /// `impedance`: integral action on the joints' lag behind the reference, τ_I = λ·kp·∫(q_r − q)
   /// added to τ_ff, so what the model and the wire miss (friction, the payload, the fields'
   /// truncation) leaves no steady error; λ is per second, the joint's own kp scales it.
@@ -291,6 +297,8 @@ struct IkConfig {
              "through the host's velocity law (as the DQN)");
     v.Field("reference_lead_s", reference_lead_s, "s", Range::Closed(0, 0.1),
             "impedance: the position sent leads the joint reference by this much of its speed");
+    v.Field("accel_filter_s", accel_filter_s, "s", Range::Closed(0, 10),
+            "impedance: time constant of the filter on the inertia feed-forward's acceleration");
     v.Field("integral_per_s", integral_per_s, "1/s", Range::Closed(0, 100),
             "impedance: integral action on the joints' lag, λ in τ_I = λ·kp·∫(q_ref − q) dt");
     v.Field("integral_limit_nm", integral_limit_nm, "N·m", Range::Closed(0, 1000),

@@ -215,8 +215,8 @@ TEST(IkControllerTest, FeedForwardTorqueIsTheModelsInverseDynamicsByHand) {
 }
 
 // The whole command: the joint reference led by its speed, that speed (which moves the endpoint
-// along the path at the reference's speed), the inverse-dynamics torque of the step, and the
-// integral of the lag the readings show.
+// along the path at the reference's speed), the inverse-dynamics torque of the step (its q̈ the
+// rate's change, filtered), and the integral of the lag the readings show.
 TEST(IkControllerTest, ReferenceCarriesPositionSpeedAndTheInverseDynamicsTorque) {
   const LimbConfig limb;
   const TerrainConfig terrain;
@@ -239,10 +239,10 @@ TEST(IkControllerTest, ReferenceCarriesPositionSpeedAndTheInverseDynamicsTorque)
   const Eigen::Vector2d v = EndpointJacobian(limb, q0) * r1.omega_rad_s;
   EXPECT_NEAR((v - c.path_speed_m_s * env.path().TangentAt(0)).norm(), 0.0,
               0.01 * c.path_speed_m_s);
-  // From rest: q̈ = q̇ / Δt.
-  EXPECT_LT(
-      (r1.tau_ff_nm - ik.FeedForwardTorque(r1.q_rad, r1.omega_rad_s, r1.omega_rad_s / dt)).norm(),
-      1e-12);
+  // From rest the rate's change is q̇ / Δt, and q̈ that through the first-order filter.
+  const double a = dt / (c.accel_filter_s + dt);
+  const JointVector qdd1 = a * r1.omega_rad_s / dt;
+  EXPECT_LT((r1.tau_ff_nm - ik.FeedForwardTorque(r1.q_rad, r1.omega_rad_s, qdd1)).norm(), 1e-12);
   ASSERT_TRUE(ik.joint_reference_rad().has_value());
   EXPECT_LT((*ik.joint_reference_rad() - (q0 + dt * r1.omega_rad_s)).norm(), 1e-15);
 
@@ -251,13 +251,13 @@ TEST(IkControllerTest, ReferenceCarriesPositionSpeedAndTheInverseDynamicsTorque)
   const JointVector q1 = *ik.joint_reference_rad();
   const JointReference r2 = ik.Reference(env);
   EXPECT_EQ(r2.q_rad, q1 + c.reference_lead_s * r2.omega_rad_s);
-  const JointVector qdd2 = (r2.omega_rad_s - r1.omega_rad_s) / dt;
+  const JointVector qdd2 = qdd1 + a * ((r2.omega_rad_s - r1.omega_rad_s) / dt - qdd1);
   EXPECT_LT((r2.tau_ff_nm - ik.FeedForwardTorque(r2.q_rad, r2.omega_rad_s, qdd2)).norm(), 1e-9);
 
   // Asked again without a step, the limb lags the reference by Δt·q̇: τ_I = Δt·λ·kp·lag.
   const JointVector lag = *ik.joint_reference_rad() - fake.state().measured.q_rad;
   const JointReference r3 = ik.Reference(env);
-  const JointVector qdd3 = (r3.omega_rad_s - r2.omega_rad_s) / dt;
+  const JointVector qdd3 = qdd2 + a * ((r3.omega_rad_s - r2.omega_rad_s) / dt - qdd2);
   const JointVector kp = Eigen::Map<const JointVector>(motor.kp_nm_per_rad.data());
   const JointVector integral = dt * c.integral_per_s * kp.cwiseProduct(lag);
   ASSERT_GT(integral.norm(), 1e-5);
