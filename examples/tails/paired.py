@@ -24,6 +24,7 @@ for s in seeds:
     n = os.path.join(new_d, f"seed={s}"); o = os.path.join(old_d, f"seed={s}")
     if not os.path.exists(os.path.join(n, "suite.csv")): continue
     jn = json.load(open(os.path.join(n, "summary.json"))); jo = json.load(open(os.path.join(o, "summary.json")))
+    if "suite" not in jn: continue  # a resumed run whose suite is under way
     f, ch = chosen(n)
     _, och = chosen(o)
     wn = min(jn["suite"][c]["completion_rate"] for c in C); wo = min(jo["suite"][c]["completion_rate"] for c in C)
