@@ -162,16 +162,18 @@ void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
 
 void CheckDriveFits(const ExperimentConfig& trained, const ExperimentConfig& config,
                     const fs::path& trained_file) {
-  const std::string& was = trained.real.bus.protocol;
-  const std::string& is = config.real.bus.protocol;
-  if (was == is || config.real.motor_model_matches) return;
-  throw UsageError(trained_file.string() + ": the policy was trained for drives that speak " + was +
-                   " (real.protocol: its simulation ran their motor model and wire), but "
-                   "this run drives motors that speak " +
-                   is +
-                   ": a policy trained for one drive is refused on the other (train one for these "
-                   "drives, or set real.motor_model_matches=true if their motor model is the "
-                   "same)");
+  const auto drive = [](const ExperimentConfig& c) {
+    return c.real.bus.protocol + " (motor.model " + c.motor.model + ")";
+  };
+  const bool same = trained.real.bus.protocol == config.real.bus.protocol &&
+                    trained.motor.model == config.motor.model;
+  if (same || config.real.motor_model_matches) return;
+  throw UsageError(
+      trained_file.string() + ": the policy was trained for drives that speak " + drive(trained) +
+      ": its simulation ran their motor model and wire; this run drives " + drive(config) +
+      ": a policy trained for one drive is refused on the other (train one for these "
+      "drives, or set real.motor_model_matches=true if their motor model is the "
+      "same)");
 }
 
 LoadedController LoadController(const ExperimentConfig& config, const fs::path& run_dir,

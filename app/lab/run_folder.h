@@ -80,8 +80,9 @@ void CheckPolicyFits(const agent::Dqn& dqn, const ExperimentConfig& config,
 
 /// The drives of `config` (an experiment about to drive motors) are those the policy was trained
 /// for (`trained`, the run folder's own experiment, read from `trained_file`): the same protocol
-/// (real.protocol, whose wire and drive the training's plant simulated), unless `config` says the
-/// motor model matches (real.motor_model_matches). @throws UsageError naming both drives.
+/// (real.protocol, whose wire the training's plant simulated) and motor.model (the drive's law),
+/// unless `config` says the motor model matches (real.motor_model_matches). @throws UsageError
+/// naming both drives.
 void CheckDriveFits(const ExperimentConfig& trained, const ExperimentConfig& config,
                     const std::filesystem::path& trained_file);
 

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "hw/mit_protocol.h"
+#include "hw/odrive_protocol.h"
 #include "hw/realtime.h"
 
 #include "tests/app/gaitlab_process.h"
@@ -74,8 +75,9 @@ long long EvalRows(const Rig& rig) {
 
 /// What every stopped real run must leave behind: exit 1, the stop in log.txt (the `error:`
 /// line) and in summary.json, eval.csv of the steps run, and the stop frames at the motors.
-void ExpectStoppedRun(Rig& rig, const gaitlab_test::Result& r, const std::string& cause,
-                      int joint) {
+void ExpectStoppedRun(Rig& rig, const gaitlab_test::Result& r, const std::string& cause, int joint,
+                      const hw::MotorProtocol& protocol = hw::MitProtocol(hw::MotorBusConfig{},
+                                                                          sim2d::MotorConfig{})) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("limb stopped (" + cause + ")"), std::string::npos) << r.err;
   const std::string log = rig.Log();
@@ -94,7 +96,7 @@ void ExpectStoppedRun(Rig& rig, const gaitlab_test::Result& r, const std::string
   // eval.csv holds the steps run before the stop (of the cycles it logs; none if the limb stopped
   // while homing).
   EXPECT_LE(EvalRows(rig), summary["eval_steps"].get<long long>());
-  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors());
+  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors(), protocol);
 }
 
 /// The frames the motors received after wall-clock time `since_s`, from the emulator's log.
@@ -368,6 +370,146 @@ TEST(Real, MismatchedPolicyIsRefusedBeforeMotorMode) {
       rig.Real("--cycles 1 --set 'actions.levels_rad_s=[-0.5, -0.25, 0, 0.25, 0.5]'");
   EXPECT_EQ(more_actions.exit_code, 2) << more_actions.err;
   EXPECT_NE(more_actions.err.find("give 125 actions"), std::string::npos) << more_actions.err;
+  EXPECT_FALSE(fs::exists(rig.dir / "run/real"));
+  EXPECT_TRUE(rig.ReceivedByTheMotors().empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The same limb on ODrive axes (real.protocol: odrive): the reference policy (trained on the MIT
+// law) driven through ODrive's cascade at the same stiffness (vel_gain = kd, pos_gain = kp/kd, as
+// experiments/motors/quickstart_odrive.yaml), which the experiment must say matches.
+
+// The drives' keys, for the emulator and the limb alike.
+const std::string kOdrive =
+    "--set real.protocol=odrive --set motor.model=odrive_cascade "
+    "--set 'motor.odrive_pos_gain_rad_s_per_rad=[2, 4, 15]' "
+    "--set 'motor.odrive_vel_gain_nm_s_per_rad=[5, 5, 4]' "
+    "--set 'motor.odrive_vel_integrator_gain_nm_per_rad=[0, 0, 0]' ";
+const std::string kOdriveMatches = kOdrive + "--set real.motor_model_matches=true ";
+
+hw::MotorBusConfig OdriveBus() {
+  hw::MotorBusConfig bus;
+  bus.protocol = "odrive";
+  return bus;
+}
+const hw::OdriveProtocol kOdriveWire(OdriveBus(), sim2d::MotorConfig{});
+
+TEST(Real, OdrivePolicyCompletesCyclesThroughTheEmulator) {
+  Rig rig("real_odrive", kOdrive);
+  const auto r = rig.Real("--cycles 2 " + kOdriveMatches);
+  ASSERT_EQ(r.exit_code, 0) << r.err << Slurp(rig.emulator.err);
+  const auto summary = rig.Summary();
+  EXPECT_EQ(summary["completion_rate"].get<double>(), 1.0);
+  EXPECT_FALSE(summary.contains("stopped"));
+  std::cout << "ODrive: tracking rms " << summary["tracking_rms_mm"] << " mm over 2 cycles\n";
+  // What the limb sent are CANSimple frames: Set_Input_Pos to nodes 1-3, and the orderly stop.
+  const std::vector<hw::CanFrame> sent = MotorFrames(rig.dir / "run/real/can.log");
+  int input_pos = 0;
+  for (const hw::CanFrame& f : sent) {
+    const hw::OdriveDecoded d = hw::DecodeOdrive(f);
+    ASSERT_TRUE(d.message) << d.error;
+    input_pos += std::holds_alternative<hw::OdriveSetInputPos>(*d.message);
+  }
+  EXPECT_GE(input_pos, 3 * summary["eval_steps"].get<long long>());
+  ExpectZeroVelocityThenExit(rig.ReceivedByTheMotors(), kOdriveWire);
+  EXPECT_NE(Slurp(rig.emulator.err).find("emulating three ODrive CANSimple motors"),
+            std::string::npos);
+}
+
+TEST(Real, OdriveSilentDriveStopsTheLimbAndNamesIt) {
+  Rig rig("real_odrive_silent", kOdrive + "--silent-after 1.5 --set emulator.silent_joint=3");
+  const auto r = rig.Real("--cycles 5 " + kOdriveMatches);
+  EXPECT_NE(r.err.find("CAN id 3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no reading for"), std::string::npos) << r.err;
+  ExpectStoppedRun(rig, r, "stale feedback", 3, kOdriveWire);
+}
+
+// A drive error (axis error 64, MOTOR_FAILED, in the heartbeat) and a motor whose thermistor
+// trips (120 °C: 30 °C + 100 °C/s × 0.9 s) stop the limb naming the fault.
+TEST(Real, OdriveDriveErrorAndHotMotorStopTheLimbNamingTheFault) {
+  {
+    Rig rig("real_odrive_error", kOdrive +
+                                     "--set emulator.fault_after_s=1 --set emulator.fault_joint=2 "
+                                     "--set emulator.fault_error_code=64");
+    const auto r = rig.Real("--cycles 5 " + kOdriveMatches);
+    EXPECT_NE(r.err.find("error code 64: axis error 0x40: motor failed"), std::string::npos)
+        << r.err;
+    ExpectStoppedRun(rig, r, "motor fault", 2, kOdriveWire);
+  }
+  Rig rig("real_odrive_hot", kOdrive +
+                                 "--set emulator.fault_after_s=1 --set emulator.fault_joint=1 "
+                                 "--set emulator.fault_heating_c_per_s=100");
+  const auto r = rig.Real("--cycles 5 " + kOdriveMatches);
+  EXPECT_NE(r.err.find("over-temperature"), std::string::npos) << r.err;
+  ExpectStoppedRun(rig, r, "motor fault", 1, kOdriveWire);
+}
+
+// SIGINT stops an ODrive limb as a MIT one, and a second SIGINT during the stop's hold lets it
+// finish: Set_Axis_State IDLE reaches every axis after that second signal.
+TEST(Real, OdriveSigintAndASecondOneDuringTheHoldStopTheLimb) {
+  Rig rig("real_odrive_sigint", kOdrive);
+  const fs::path real_log = rig.dir / "run/real/can.log";
+  Background real("real run --bus " + rig.emulator.LimbBus() +
+                      " --cycles 20 --set output.figures=false --set real.stop_hold_s=1 " +
+                      kOdriveMatches,
+                  rig.dir, rig.dir / "real.out", rig.dir / "real.err");
+  ASSERT_TRUE(WaitUntil([&] { return rig.Log().find("homed:") != std::string::npos; }))
+      << Slurp(rig.dir / "real.err");
+  const std::size_t homed = MotorFrames(real_log).size();
+  ASSERT_TRUE(WaitUntil([&] { return MotorFrames(real_log).size() > homed + 300; }));
+  real.Signal(SIGINT);
+  // The stop began: the last three commands sent are zero velocity; the hold (1 s) runs.
+  ASSERT_TRUE(WaitUntil([&] {
+    int zero = 0, commands = 0;
+    const std::vector<hw::CanFrame> frames = MotorFrames(real_log);
+    for (auto f = frames.rbegin(); f != frames.rend() && commands < 3; ++f) {
+      const hw::MotorRequest request = kOdriveWire.DecodeRequest(*f);
+      if (request.kind != hw::MotorRequest::Kind::kCommand) continue;
+      ++commands;
+      zero += std::abs(request.command.omega_ref_rad_s) <= hw::testing::kSpeedStep;
+    }
+    return frames.size() > homed + 300 && zero == 3 &&
+           Slurp(rig.dir / "real.err").find("SIGINT") == std::string::npos;
+  })) << Slurp(rig.dir / "real.err");
+  const double second_s = WallSeconds();
+  real.Signal(SIGINT);
+  EXPECT_EQ(real.Wait(), 1) << Slurp(rig.dir / "real.err");
+  const std::string err = Slurp(rig.dir / "real.err");
+  EXPECT_NE(err.find("limb stopped (stop request): SIGINT received"), std::string::npos) << err;
+  EXPECT_NE(rig.Log().find("1 more signal(s) arrived during the stop"), std::string::npos)
+      << rig.Log();
+  EXPECT_EQ(rig.Summary()["stopped"]["cause"], "stop request");
+  const std::vector<hw::CanFrame> received = rig.ReceivedByTheMotors();
+  ExpectZeroVelocityThenExit(received, kOdriveWire);
+  int idle = 0;
+  for (const hw::testing::CandumpLine& l :
+       hw::testing::ReadCandumpFile(rig.dir / "emulator.log").lines) {
+    if (kOdriveWire.DecodeRequest(l.frame).kind != hw::MotorRequest::Kind::kDisable) continue;
+    ++idle;
+    EXPECT_GT(l.time_s, second_s);
+  }
+  EXPECT_EQ(idle, 3);
+}
+
+// A policy trained for one drive is refused on the other before anything is sent (exit 2): the
+// reference policy was trained on the MIT law. Said to match, its shape is checked as on MIT.
+TEST(Real, APolicyTrainedForOneDriveIsRefusedOnTheOther) {
+  Rig rig("real_odrive_mismatch", kOdrive);
+  const auto other = rig.Real("--cycles 1 " + kOdrive);
+  EXPECT_EQ(other.exit_code, 2) << other.err;
+  EXPECT_NE(other.err.find("the policy was trained for drives that speak mit (motor.model "
+                           "mit_impedance)"),
+            std::string::npos)
+      << other.err;
+  EXPECT_NE(other.err.find("this run drives odrive (motor.model odrive_cascade)"),
+            std::string::npos)
+      << other.err;
+  EXPECT_NE(other.err.find("nothing was sent to the limb"), std::string::npos) << other.err;
+  const auto shape =
+      rig.Real("--cycles 1 " + kOdriveMatches + "--set state.include_velocities=false");
+  EXPECT_EQ(shape.exit_code, 2) << shape.err;
+  EXPECT_NE(shape.err.find("the policy's network takes 8 state values"), std::string::npos)
+      << shape.err;
   EXPECT_FALSE(fs::exists(rig.dir / "run/real"));
   EXPECT_TRUE(rig.ReceivedByTheMotors().empty());
 }
