@@ -1175,7 +1175,7 @@ TEST_P(CanLimbSafetyTest, AFirstReadingNoPostureGivesIsNotAskedToBeMovedByHand) 
     garbled.q_rad = reading_deg * kDeg;
     garbled.temperature_c = 30;
     garbled.fault_code = 0;
-    bus.inject = rig.LimbProtocol()->EncodeReading(0, garbled);
+    bus.inject = rig.LimbProtocol()->EncodeReading(0, garbled).front();
     std::atomic<bool> stop{false};
     CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
     try {
@@ -1198,7 +1198,7 @@ TEST_P(CanLimbSafetyTest, AFirstReadingNoPostureGivesIsNotAskedToBeMovedByHand) 
   outside.q_rad = 118.0 * kDeg;
   outside.temperature_c = 30;
   outside.fault_code = 0;
-  bus.inject = rig.LimbProtocol()->EncodeReading(0, outside);
+  bus.inject = rig.LimbProtocol()->EncodeReading(0, outside).front();
   std::atomic<bool> stop{false};
   CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
   try {
