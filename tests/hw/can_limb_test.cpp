@@ -1236,9 +1236,7 @@ TEST_P(CanLimbSafetyTest, AFirstReadingNoPostureGivesIsNotAskedToBeMovedByHand) 
     garbled.q_rad = reading_deg * kDeg;
     garbled.temperature_c = 30;
     garbled.fault_code = 0;
-    bus.inject = rig.LimbProtocol()
-                     ->EncodeReading(0, garbled)
-                     .front();  // MIT: the reply; ODrive: the position estimate
+    bus.inject = rig.LimbProtocol()->EncodeReading(0, garbled).front();
     std::atomic<bool> stop{false};
     CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
     try {
