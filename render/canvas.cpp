@@ -397,6 +397,10 @@ double Figure::DrawLegend(const std::vector<LegendEntry>& entries, Pt top_left, 
         case LegendKind::kMarker:
           FillCircle({x + sample_w / 2, cy}, style_.marker_radius_pt * e.width_factor, e.color);
           break;
+        case LegendKind::kOpenMarker:
+          DrawCircle({x + sample_w / 2, cy}, style_.marker_radius_pt * e.width_factor, e.color,
+                     style_.thin_line_pt);
+          break;
         case LegendKind::kPatch: {
           const Box patch{x, y + body_h * kPatchInset, sample_w, body_h * (1 - 2 * kPatchInset)};
           FillRect(patch, e.color, e.opacity);

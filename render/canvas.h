@@ -61,7 +61,8 @@ Rgb Mix(Rgb a, Rgb b, double t);
 /// How a text is sized: tick labels, legends and cells (kBody), axis titles (kLabel), titles.
 enum class TextRole { kBody, kLabel, kTitle };
 
-enum class LegendKind { kLine, kDashed, kMarker, kPatch };
+/// A legend entry's sample: a line, a dashed line, a filled or an open marker, a patch.
+enum class LegendKind { kLine, kDashed, kMarker, kOpenMarker, kPatch };
 struct LegendEntry {
   std::string label;  ///< markup
   Rgb color;

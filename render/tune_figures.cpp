@@ -56,10 +56,13 @@ void DrawOptimizationHistory(const std::vector<TrialPoint>& trials, bool maximiz
   }
   const Rgb done_colour = style.palette[0];
   const Rgb pruned_colour = style.palette[1 % style.palette.size()];
+  // The legend's markers as the plot draws them: completed filled, pruned open, at 1.5 × radius.
+  constexpr double kMarkerScale = 1.5;
   std::vector<LegendEntry> legend{
-      {"completed (" + std::to_string(done_x.size()) + ")", done_colour, LegendKind::kMarker},
+      {"completed (" + std::to_string(done_x.size()) + ")", done_colour, LegendKind::kMarker,
+       kMarkerScale},
       {"pruned (" + std::to_string(pruned_x.size()) + "), at its last evaluation", pruned_colour,
-       LegendKind::kMarker},
+       LegendKind::kOpenMarker, kMarkerScale},
       {"best so far", style.foreground, LegendKind::kLine}};
   const std::string title = "Optimisation history";
   detail::HeadedPanelFigure figure(style, title, legend, kHistoryRows);
@@ -74,8 +77,8 @@ void DrawOptimizationHistory(const std::vector<TrialPoint>& trials, bool maximiz
   p.IncludeX(std::max(best_x.empty() ? 0.0 : best_x.back(), kMinTrialSpan));
   p.Layout();
   p.Line(best_x, best_y, style.foreground, style.line_width_pt);
-  p.Markers(pruned_x, pruned_y, pruned_colour, style.marker_radius_pt * 1.5, false);
-  p.Markers(done_x, done_y, done_colour, style.marker_radius_pt * 1.5, true);
+  p.Markers(pruned_x, pruned_y, pruned_colour, style.marker_radius_pt * kMarkerScale, false);
+  p.Markers(done_x, done_y, done_colour, style.marker_radius_pt * kMarkerScale, true);
   p.Finish();
   fig.Save(out);
 }
