@@ -1227,48 +1227,40 @@ class FaultyBus final : public CanBus {
 // what the reading is (a garbled reply, a wrong zero, another motor) and that nothing moved; a
 // joint really outside its soft limits but inside that range keeps the advice to move it.
 TEST_P(CanLimbSafetyTest, AFirstReadingNoPostureGivesIsNotAskedToBeMovedByHand) {
-  for (const double reading_deg :
-       {386.6, -200.0, 121.0 + CanLimbConfig{}.soft_limit_tolerance_deg}) {
-    SCOPED_TRACE(reading_deg);
+  // The message of the stop that J1's first reading at `reading_deg` gives (it must stop, out of
+  // limits, on J1).
+  const auto stop_message = [&](double reading_deg) -> std::string {
     Rig rig = MakeRig(EmulatorConfig{});
     FaultyBus bus(*rig.limb_bus);
-    MotorReading garbled;
-    garbled.q_rad = reading_deg * kDeg;
-    garbled.temperature_c = 30;
-    garbled.fault_code = 0;
-    bus.inject = rig.LimbProtocol()->EncodeReading(0, garbled).front();
+    MotorReading first;
+    first.q_rad = reading_deg * kDeg;
+    first.temperature_c = 30;
+    first.fault_code = 0;
+    bus.inject = rig.LimbProtocol()->EncodeReading(0, first).front();
     std::atomic<bool> stop{false};
     CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
     try {
       limb.Start();
-      FAIL() << "expected LimbStopped";
     } catch (const LimbStopped& e) {
       EXPECT_EQ(e.cause(), StopCause::kOutOfLimits) << e.what();
       EXPECT_EQ(e.joint(), 0) << e.what();
-      const std::string what = e.what();
-      EXPECT_NE(what.find("beyond the joint's mechanical range [-90.0, 120.0] deg"),
-                std::string::npos)
-          << what;
-      EXPECT_EQ(what.find("by hand"), std::string::npos) << what;
+      return e.what();
     }
+    ADD_FAILURE() << "expected LimbStopped";
+    return "";
+  };
+  for (const double reading_deg :
+       {386.6, -200.0, 121.0 + CanLimbConfig{}.soft_limit_tolerance_deg}) {
+    SCOPED_TRACE(reading_deg);
+    const std::string what = stop_message(reading_deg);
+    EXPECT_NE(what.find("beyond the joint's mechanical range [-90.0, 120.0] deg"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(what.find("by hand"), std::string::npos) << what;
   }
   // Outside the soft limits (115°) but inside the range: moved there by hand, moved back by hand.
-  Rig rig = MakeRig(EmulatorConfig{});
-  FaultyBus bus(*rig.limb_bus);
-  MotorReading outside;
-  outside.q_rad = 118.0 * kDeg;
-  outside.temperature_c = 30;
-  outside.fault_code = 0;
-  bus.inject = rig.LimbProtocol()->EncodeReading(0, outside).front();
-  std::atomic<bool> stop{false};
-  CanLimb limb(CanLimbConfig{}, LimbModel{}, bus, &stop, Protocol());
-  try {
-    limb.Start();
-    FAIL() << "expected LimbStopped";
-  } catch (const LimbStopped& e) {
-    EXPECT_EQ(e.cause(), StopCause::kOutOfLimits) << e.what();
-    EXPECT_NE(std::string(e.what()).find("move it inside by hand"), std::string::npos) << e.what();
-  }
+  const std::string what = stop_message(118.0);
+  EXPECT_NE(what.find("move it inside by hand"), std::string::npos) << what;
 }
 
 struct BusFault {
