@@ -25,9 +25,16 @@ std::string ReadText(const fs::path& path) {
   return s.str();
 }
 
+// A temporary file of the running test's own: ctest runs each test as its own process, side by
+// side, so a name shared by two tests is a race.
+fs::path TestFile(const std::string& name) {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  return fs::path(::testing::TempDir()) / (std::string(test->name()) + "_" + name);
+}
+
 // A space written to a temporary file, loaded against experiments/tune/tiny.yaml; the error.
 std::string ErrorOf(const std::string& text) {
-  const fs::path file = fs::path(::testing::TempDir()) / "space.yaml";
+  const fs::path file = TestFile("space.yaml");
   std::ofstream(file) << text;
   try {
     LoadTuneSpace(file.string(), LoadExperiment((kTune / "tiny.yaml").string(), {}).config);
@@ -102,8 +109,8 @@ TEST(TuneSpaceTest, ASpaceWithoutParamsOrWithAnIntOnANumberIsRefused) {
 }
 
 TEST(TuneSpaceTest, TheStudysRecordLeavesOutWhatChangesNoTrial) {
-  const fs::path a = fs::path(::testing::TempDir()) / "a.yaml";
-  const fs::path b = fs::path(::testing::TempDir()) / "b.yaml";
+  const fs::path a = TestFile("a.yaml");
+  const fs::path b = TestFile("b.yaml");
   std::ofstream(a) << "description: one\nparams:\n  reward.path: {uniform: [0, 1]}\n";
   std::ofstream(b) << "description: two\nreport_seeds: [201]\nheartbeat_s: 2\n"
                       "params:\n  reward.path: {uniform: [0, 1]}\n";
@@ -130,8 +137,8 @@ TEST(TuneSpaceTest, TheTorqueObjectiveNeedsTheTermAndIsRecordedOnlyWhenChosen) {
   EXPECT_NE(ErrorOf("min_completion: 1.5\nparams:\n  reward.path: {uniform: [0, 1]}\n")
                 .find("key 'min_completion'"),
             std::string::npos);
-  const fs::path tracking = fs::path(::testing::TempDir()) / "tracking.yaml";
-  const fs::path torque = fs::path(::testing::TempDir()) / "torque.yaml";
+  const fs::path tracking = TestFile("tracking.yaml");
+  const fs::path torque = TestFile("torque.yaml");
   std::ofstream(tracking)
       << "min_completion: 0.5\nparams:\n  reward.torque_balance: {uniform: [0, 1]}\n";
   std::ofstream(torque) << "objective: torque_balance\nmin_completion: 0.9\n"
