@@ -322,6 +322,18 @@ TEST(Real, EncoderDriftStopsTheLimbWithinASecond) {
 
 // A second SIGINT while the limb holds zero velocity does not cut the stop short: exit motor mode
 // still reaches every motor, after that second signal.
+// The second SIGINT, sent during the stop's hold: the run ends as a stop request (exit 1) that
+// counted the extra signal.
+void ExpectASecondSigintLetsTheStopFinish(Rig& rig, Background& real) {
+  real.Signal(SIGINT);
+  EXPECT_EQ(real.Wait(), 1) << Slurp(rig.dir / "real.err");
+  const std::string err = Slurp(rig.dir / "real.err");
+  EXPECT_NE(err.find("limb stopped (stop request): SIGINT received"), std::string::npos) << err;
+  EXPECT_NE(rig.Log().find("1 more signal(s) arrived during the stop"), std::string::npos)
+      << rig.Log();
+  EXPECT_EQ(rig.Summary()["stopped"]["cause"], "stop request");
+}
+
 TEST(Real, ASecondSigintDuringTheStopHoldLetsTheStopFinish) {
   Rig rig("real_sigint");
   const fs::path real_log = rig.dir / "run/real/can.log";
@@ -345,13 +357,7 @@ TEST(Real, ASecondSigintDuringTheStopHoldLetsTheStopFinish) {
            }) == 3;
   })) << Slurp(rig.dir / "real.err");
   const auto second_signal = std::chrono::system_clock::now();
-  real.Signal(SIGINT);
-  EXPECT_EQ(real.Wait(), 1) << Slurp(rig.dir / "real.err");
-  const std::string err = Slurp(rig.dir / "real.err");
-  EXPECT_NE(err.find("limb stopped (stop request): SIGINT received"), std::string::npos) << err;
-  EXPECT_NE(rig.Log().find("1 more signal(s) arrived during the stop"), std::string::npos)
-      << rig.Log();
-  EXPECT_EQ(rig.Summary()["stopped"]["cause"], "stop request");
+  ExpectASecondSigintLetsTheStopFinish(rig, real);
   // Stopped during the evaluation: eval.csv has its steps so far.
   EXPECT_GT(rig.Summary()["eval_steps"].get<long long>(), 0);
   EXPECT_GT(EvalRows(rig), 0);
@@ -491,13 +497,7 @@ TEST(Real, OdriveSigintAndASecondOneDuringTheHoldStopTheLimb) {
            Slurp(rig.dir / "real.err").find("SIGINT") == std::string::npos;
   })) << Slurp(rig.dir / "real.err");
   const double second_s = WallSeconds();
-  real.Signal(SIGINT);
-  EXPECT_EQ(real.Wait(), 1) << Slurp(rig.dir / "real.err");
-  const std::string err = Slurp(rig.dir / "real.err");
-  EXPECT_NE(err.find("limb stopped (stop request): SIGINT received"), std::string::npos) << err;
-  EXPECT_NE(rig.Log().find("1 more signal(s) arrived during the stop"), std::string::npos)
-      << rig.Log();
-  EXPECT_EQ(rig.Summary()["stopped"]["cause"], "stop request");
+  ExpectASecondSigintLetsTheStopFinish(rig, real);
   const std::vector<hw::CanFrame> received = rig.ReceivedByTheMotors();
   ExpectZeroVelocityThenExit(received, kOdriveWire);
   int idle = 0;
